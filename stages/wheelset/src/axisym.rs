@@ -70,12 +70,19 @@ impl DofMap {
     pub fn new(mesh: &Mesh, n: u32, clamped: &[usize]) -> DofMap {
         let mut map = vec![None; 3 * mesh.nodes.len()];
         let mut count = 0;
-        let mut is_clamped = vec![false; mesh.nodes.len()];
+        // Nodes that no element uses (geometry points of a Gmsh file) and clamped nodes get no
+        // unknowns.
+        let mut skip = vec![true; mesh.nodes.len()];
+        for el in &mesh.elements {
+            for &k in &el.nodes {
+                skip[k] = false;
+            }
+        }
         for &c in clamped {
-            is_clamped[c] = true;
+            skip[c] = true;
         }
         for (k, p) in mesh.nodes.iter().enumerate() {
-            if is_clamped[k] {
+            if skip[k] {
                 continue;
             }
             let axis = p[0] < AXIS_TOL;

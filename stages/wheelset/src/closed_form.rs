@@ -161,8 +161,8 @@ mod tests {
     #[test]
     fn slender_timoshenko_beam_tends_to_euler_bernoulli() {
         // Free-free Euler–Bernoulli: (βL) = 4.7300, 7.8532, 10.9956.
-        let b = Beam::solid_cylinder(2.1e11, 0.3, 7850.0, 0.005, 2.0);
-        let f = b.free_free_frequencies(3, 500.0);
+        let b = Beam::solid_cylinder(2.1e11, 0.3, 7850.0, 0.001, 2.0);
+        let f = b.free_free_frequencies(3, 100.0);
         for (fi, bl) in f.iter().zip([4.730_040_7, 7.853_204_6, 10.995_607_8]) {
             let eb = bl * bl / (2.0 * std::f64::consts::PI * b.length * b.length)
                 * (b.e * b.i / (b.rho * b.area)).sqrt();

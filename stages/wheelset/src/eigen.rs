@@ -54,6 +54,13 @@ impl SparseSym {
         }
     }
 
+    /// The stored entries `(row, col, value)`.
+    pub fn entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        (0..self.n).flat_map(move |i| {
+            (self.row_ptr[i]..self.row_ptr[i + 1]).map(move |p| (i, self.col[p], self.val[p]))
+        })
+    }
+
     /// `y = A x`.
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
         for i in 0..self.n {

@@ -125,8 +125,14 @@ pub struct OrderModel {
     pub k_sigma: DMatrix<f64>,
     /// Radial modal displacement at each contact: `m × contacts`.
     pub contact: DMatrix<f64>,
-    /// Residual flexibility of the truncated modes at the contacts (m/N, without 2π).
+    /// Residual flexibility of the truncated modes at the contacts, `Σ φφᵀ/(λ − σ)` (m/N,
+    /// without 2π).
     pub residual: DMatrix<f64>,
+    /// Its first-order frequency correction `Σ φφᵀ/(λ − σ)²`: the truncated modes contribute
+    /// `R₀ + (ω_b² − σ) R₁` (a Taylor expansion of `1/(λ − ω_b²)` about the shift).
+    pub residual_mass: DMatrix<f64>,
+    /// The shift σ of the eigen-solution (rad²/s²).
+    pub shift: f64,
     /// Outward normal modal displacement at the boundary nodes: `boundary × m`.
     pub boundary_normal: DMatrix<f64>,
     /// Kinetic-energy fractions of each mode in (r, y, θ).
@@ -356,27 +362,45 @@ fn build_order(
             contact[(j, c)] = nodal(j, node, 0);
         }
     }
-    // Residual flexibility: (K − σM)⁻¹ at the contacts minus the kept modes' share.
-    let mut residual = DMatrix::zeros(nc, nc);
-    for (cj, &nj) in body.contacts.iter().enumerate() {
+    // Residual flexibility. x_j = (K − σM)⁻¹ e_j holds every mode; its truncated part x̃_j is
+    // left after M-orthogonal projection off the kept modes (done on the vector: the rigid modes
+    // dominate x by (λ/σ) and would swamp a subtraction of scalars). Then
+    // R₀ = e_iᵀ x̃_j = Σ_trunc φφᵀ/(λ − σ) and R₁ = x̃_iᵀ M x̃_j = Σ_trunc φφᵀ/(λ − σ)².
+    let mut xs = vec![];
+    for &nj in &body.contacts {
         let Some((gj, sj)) = dofs.map[3 * nj] else {
             return Err(ModelError::Contact(nj));
         };
         let mut x = vec![0.0; dofs.count];
         x[gj] = sj;
         solver.solve(&mut x);
-        for (ci, &ni) in body.contacts.iter().enumerate() {
+        let mut mx = vec![0.0; dofs.count];
+        for _ in 0..2 {
+            m.mul(&x, &mut mx);
+            for &k in &kept {
+                let phi = &modes.vectors[k];
+                let c: f64 = phi.iter().zip(&mx).map(|(a, b)| a * b).sum();
+                for (xv, pv) in x.iter_mut().zip(phi) {
+                    *xv -= c * pv;
+                }
+            }
+        }
+        xs.push(x);
+    }
+    let mut residual = DMatrix::zeros(nc, nc);
+    let mut residual_mass = DMatrix::zeros(nc, nc);
+    for (cj, xj) in xs.iter().enumerate() {
+        for (ci, (&ni, xi)) in body.contacts.iter().zip(&xs).enumerate() {
             let Some((gi, si)) = dofs.map[3 * ni] else {
                 return Err(ModelError::Contact(ni));
             };
-            let modal: f64 = (0..mm)
-                .map(|j| contact[(j, ci)] * contact[(j, cj)] / (modes.values[kept[j]] - sigma))
-                .sum();
-            residual[(ci, cj)] = si * x[gi] - modal;
+            residual[(ci, cj)] = si * xj[gi];
+            residual_mass[(ci, cj)] = m.form(xi, xj);
         }
     }
     // Symmetrise (equal up to round-off).
     residual = 0.5 * (&residual + residual.transpose());
+    residual_mass = 0.5 * (&residual_mass + residual_mass.transpose());
     let mut boundary_normal = DMatrix::zeros(boundary.len(), mm);
     for (i, bn) in boundary.iter().enumerate() {
         for j in 0..mm {
@@ -393,6 +417,8 @@ fn build_order(
         k_sigma,
         contact,
         residual,
+        residual_mass,
+        shift: sigma,
         boundary_normal,
         energy_fractions: energy,
     })
@@ -527,11 +553,13 @@ impl WheelsetModel {
         let contact = (0..weights.len())
             .map(|c| {
                 let modal: C64 = (0..m).map(|j| q[j] * o.contact[(j, c)]).sum();
-                let res: f64 = (0..weights.len())
-                    .map(|d| o.residual[(c, d)] * weights[d])
-                    .sum::<f64>()
-                    / (2.0 * PI);
-                modal + res / damp
+                let (r0, r1) = (0..weights.len()).fold((0.0, 0.0), |(a, b), d| {
+                    (
+                        a + o.residual[(c, d)] * weights[d],
+                        b + o.residual_mass[(c, d)] * weights[d],
+                    )
+                });
+                modal + (r0 / damp + (omega_b * omega_b - o.shift) * r1 / (damp * damp)) / (2.0 * PI)
             })
             .collect();
         OrderResponse { q, contact }
@@ -628,4 +656,49 @@ impl WheelsetModel {
             .filter(|l| l.sqrt() < 2.0 * PI)
             .count()
     }
+}
+
+/// Receptance matrix between the contacts of the non-rotating body by a direct sparse solve of
+/// the full FE system of every order (no modal truncation): the reference for the truncation
+/// error of [`WheelsetModel::receptance`]. Orders 0..=n_max as in `opts` (a fixed count).
+pub fn direct_receptance(body: &Body, opts: &Reduction, omega: f64) -> Result<DMatrix<C64>, ModelError> {
+    use faer::linalg::solvers::Solve;
+    use faer::sparse::{SparseColMat, Triplet};
+    let mut body = body.clone();
+    body.mesh.validate()?;
+    let qs = all_points(&body.mesh);
+    let nmax = match opts.max_order {
+        MaxOrder::Fixed(n) => n,
+        MaxOrder::Auto { .. } => return Err(ModelError::Orders(0)),
+    };
+    let nc = body.contacts.len();
+    let mut out = DMatrix::<C64>::zeros(nc, nc);
+    for n in 0..=nmax {
+        let dofs = DofMap::new(&body.mesh, n, &body.clamped);
+        let (k, m) = assemble(&body, &qs, &dofs, n);
+        let eta = opts.loss.of(n);
+        let mut t = vec![];
+        for (a, s) in [(&k, C64::new(1.0, eta)), (&m, C64::new(-omega * omega, 0.0))] {
+            for (i, j, v) in a.entries() {
+                t.push(Triplet::new(i, j, s * v));
+            }
+        }
+        let a = SparseColMat::<usize, C64>::try_new_from_triplets(dofs.count, dofs.count, &t)
+            .map_err(|e| ModelError::Eigen { order: n, source: EigenError::Factorization(format!("{e:?}")) })?;
+        let lu = a
+            .sp_lu()
+            .map_err(|e| ModelError::Eigen { order: n, source: EigenError::Factorization(format!("{e:?}")) })?;
+        let mult = if n == 0 { 1.0 } else { 2.0 };
+        for (j, &cj) in body.contacts.iter().enumerate() {
+            let (gj, sj) = dofs.map[3 * cj].ok_or(ModelError::Contact(cj))?;
+            let mut x = vec![C64::new(0.0, 0.0); dofs.count];
+            x[gj] = C64::new(sj, 0.0);
+            lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut x, dofs.count, 1));
+            for (i, &ci) in body.contacts.iter().enumerate() {
+                let (gi, si) = dofs.map[3 * ci].ok_or(ModelError::Contact(ci))?;
+                out[(i, j)] += mult * si * x[gi] / (2.0 * PI);
+            }
+        }
+    }
+    Ok(out)
 }

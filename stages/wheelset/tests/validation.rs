@@ -2,7 +2,8 @@
 
 use rnpipe_wheelset::axisym::Material;
 use rnpipe_wheelset::closed_form::{bryan_factor, Beam};
-use rnpipe_wheelset::mesh::{rectangle, Mesh};
+use rnpipe_wheelset::mesh::{mesh_blocks, rectangle, Block, Mesh};
+use num_complex::Complex64 as C64;
 use rnpipe_wheelset::model::{build, Body, LossFactors, MaxOrder, Reduction, WheelsetModel};
 use std::f64::consts::PI;
 
@@ -208,5 +209,257 @@ fn symmetric_receptance_tends_to_rigid_mass() {
         assert!(d10 < 5e-3, "{d10}");
         let ratio = d20 / d10;
         assert!((ratio - 4.0).abs() < 0.2, "deviation should grow as f²: ratio {ratio}");
+    }
+}
+
+fn default_wheelset(size: f64) -> Body {
+    let mesh = rnpipe_wheelset::geometry::WheelsetShape::default().mesh(size).unwrap();
+    let contacts = vec![mesh.groups["contact_right"][0], mesh.groups["contact_left"][0]];
+    Body {
+        mesh,
+        material: STEEL,
+        contacts,
+        clamped: vec![],
+    }
+}
+
+/// Must show 1 and the defaults of Section III.A: mass 1105 kg within 1 %, first bending near
+/// 68 Hz, and below it the symmetric receptance of the rigid mass `2/((2πf)² m)`, rotating or not.
+#[test]
+fn default_wheelset_mass_first_bending_and_rigid_limit() {
+    let b = default_wheelset(0.015);
+    let m = build(&b, &reduction(1000.0, 2)).unwrap();
+    assert!((m.mass / 1105.0 - 1.0).abs() < 0.01, "mass {}", m.mass);
+    // First elastic mode of order 1 that is symmetric about the axle centre.
+    let o = &m.orders[1];
+    let f1 = (0..o.lambda.len())
+        .filter(|&j| o.lambda[j].sqrt() > 2.0 * PI && o.contact[(j, 0)] * o.contact[(j, 1)] > 0.0)
+        .map(|j| o.lambda[j].sqrt() / (2.0 * PI))
+        .next()
+        .unwrap();
+    println!("mass {:.1} kg, first bending {f1:.1} Hz", m.mass);
+    assert!((f1 - 68.0).abs() < 2.0, "{f1}");
+    let spin = 350.0 / 3.6 / 0.43;
+    for s in [0.0, spin] {
+        let dev = |f: f64| {
+            let w = 2.0 * PI * f;
+            let r = m.receptance(w, s);
+            let rigid = rnpipe_wheelset::closed_form::rigid_symmetric_receptance(w, m.mass);
+            ((r[(0, 0)] + r[(0, 1)]) / rigid - 1.0).norm()
+        };
+        let (d5, d10) = (dev(5.0), dev(10.0));
+        println!("spin {s:.1} rad/s: deviation from rigid at 5 Hz {d5:.2e}, 10 Hz {d10:.2e}, 30 Hz {:.2e}", dev(30.0));
+        assert!(d5 < 0.01 && d10 < 0.03, "{d5} {d10}");
+        assert!((d10 / d5 - 4.0).abs() < 0.4, "deviation grows as f²");
+    }
+}
+
+/// Must show 2: natural frequencies of every order up to 5 kHz change by less than 0.5 % when
+/// the element size is halved.
+#[test]
+fn default_wheelset_mesh_convergence() {
+    let opts = Reduction {
+        max_order: MaxOrder::Fixed(9),
+        ..reduction(2500.0, 0)
+    };
+    let coarse = build(&default_wheelset(0.01), &opts).unwrap();
+    let fine = build(&default_wheelset(0.005), &opts).unwrap();
+    let mut worst: f64 = 0.0;
+    for (oc, of) in coarse.orders.iter().zip(&fine.orders) {
+        for (lc, lf) in oc.lambda.iter().zip(&of.lambda) {
+            let (fc, ff) = (lc.sqrt() / (2.0 * PI), lf.sqrt() / (2.0 * PI));
+            if ff > 1.0 && ff < 5000.0 {
+                let d = (fc / ff - 1.0).abs();
+                if d > 0.002 {
+                    println!("n = {}: {fc:.1} vs {ff:.1} Hz ({d:.2e})", oc.order);
+                }
+                worst = worst.max(d);
+            }
+        }
+    }
+    println!("largest relative change below 5 kHz: {worst:.2e}");
+    assert!(worst < 0.005, "{worst}");
+}
+
+/// Kirchhoff annular plate, clamped at r = a and free at r = b: the frequency determinant of
+/// `W = A J_n(kr) + B Y_n(kr) + C I_n(kr) + D K_n(kr)` (I and K scaled to avoid overflow).
+fn annular_plate_determinant(n: u32, k: f64, a: f64, b: f64, nu: f64) -> f64 {
+    use complex_bessel::{besseli_scaled, besselj, besselk_scaled, bessely};
+    let nf = n as f64;
+    let z = |x: f64| num_complex::Complex64::new(x, 0.0);
+    // (Z, Z') at x for the four families, times the column scale.
+    let vals = |x: f64, r: f64| -> [(f64, f64, f64); 4] {
+        let jn = besselj(nf, z(x)).unwrap().re;
+        let jn1 = besselj(nf + 1.0, z(x)).unwrap().re;
+        let yn = bessely(nf, z(x)).unwrap().re;
+        let yn1 = bessely(nf + 1.0, z(x)).unwrap().re;
+        let si = (k * r - k * b).exp();
+        let sk = (-k * r + k * a).exp();
+        let inn = besseli_scaled(nf, z(x)).unwrap().re * si;
+        let in1 = besseli_scaled(nf + 1.0, z(x)).unwrap().re * si;
+        let kn = besselk_scaled(nf, z(x)).unwrap().re * sk;
+        let kn1 = besselk_scaled(nf + 1.0, z(x)).unwrap().re * sk;
+        let d_jy = |zn: f64, zn1: f64| nf / x * zn - zn1;
+        let ddj = |zn: f64, dz: f64| -dz / x - (1.0 - nf * nf / (x * x)) * zn;
+        let ddi = |zn: f64, dz: f64| -dz / x + (1.0 + nf * nf / (x * x)) * zn;
+        let (dj, dy) = (d_jy(jn, jn1), d_jy(yn, yn1));
+        let di = in1 + nf / x * inn;
+        let dk = -kn1 + nf / x * kn;
+        [
+            (jn, dj, ddj(jn, dj)),
+            (yn, dy, ddj(yn, dy)),
+            (inn, di, ddi(inn, di)),
+            (kn, dk, ddi(kn, dk)),
+        ]
+    };
+    let mut m = nalgebra::Matrix4::zeros();
+    let va = vals(k * a, a);
+    let vb = vals(k * b, b);
+    for c in 0..4 {
+        let (w, dw, _) = va[c];
+        m[(0, c)] = w;
+        m[(1, c)] = k * dw;
+        let (w, dw, ddw) = vb[c];
+        let (w1, w2) = (k * dw, k * k * ddw);
+        m[(2, c)] = w2 + nu * (w1 / b - nf * nf * w / (b * b));
+        // (∇²W)' = ∓k³ Z' for J, Y (−) and I, K (+).
+        let lap = if c < 2 { -k * k * w1 } else { k * k * w1 };
+        m[(3, c)] = lap - (1.0 - nu) * nf * nf / (b * b) * (w1 - w / b);
+    }
+    m.determinant()
+}
+
+/// Must show 3a: a thin annular plate clamped at its inner edge vs Kirchhoff's closed form,
+/// the two lowest bending modes of orders 0–3, within 1 %.
+#[test]
+fn clamped_free_annular_plate_matches_kirchhoff() {
+    let (a, b, h, nu) = (0.1, 0.4, 0.005, 0.3);
+    let mesh = rectangle([a, b], [-0.5 * h, 0.5 * h], 60, 2);
+    let body = body(mesh, &[(b, 0.5 * h)], Some(a));
+    let m = build(&body, &reduction(1500.0, 3)).unwrap();
+    let d = 2.1e11 * h.powi(3) / (12.0 * (1.0 - nu * nu));
+    let to_hz = |k: f64| k * k * (d / (7850.0 * h)).sqrt() / (2.0 * PI);
+    for n in 0..=3u32 {
+        let mut roots = vec![];
+        let (mut k0, dk) = (0.5, 0.01);
+        let mut d0 = annular_plate_determinant(n, k0, a, b, nu);
+        while roots.len() < 2 {
+            let k1 = k0 + dk;
+            let d1 = annular_plate_determinant(n, k1, a, b, nu);
+            if d0.signum() != d1.signum() {
+                let (mut lo, mut hi, mut dlo) = (k0, k1, d0);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    let dm = annular_plate_determinant(n, mid, a, b, nu);
+                    if dm.signum() == dlo.signum() {
+                        lo = mid;
+                        dlo = dm;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                roots.push(to_hz(0.5 * (lo + hi)));
+            }
+            k0 = k1;
+            d0 = d1;
+        }
+        let o = &m.orders[n as usize];
+        let fe: Vec<f64> = (0..o.lambda.len())
+            .filter(|&j| o.energy_fractions[j][1] > 0.5)
+            .map(|j| o.lambda[j].sqrt() / (2.0 * PI))
+            .take(2)
+            .collect();
+        println!("n = {n}: FE {fe:?}, Kirchhoff {roots:?}");
+        for (f, k) in fe.iter().zip(&roots) {
+            assert!((f / k - 1.0).abs() < 0.01, "n = {n}: {f} vs {k}");
+        }
+    }
+}
+
+/// An asymmetric L-shaped body of revolution (a shaft with a disc at one end) with two radial
+/// force/response points.
+fn l_body() -> Body {
+    let p = vec![
+        [0.0, 0.0],
+        [0.08, 0.0],
+        [0.08, 0.3],
+        [0.0, 0.3],
+        [0.35, 0.25],
+        [0.35, 0.3],
+        [0.08, 0.25],
+        [0.0, 0.25],
+    ];
+    let block = |corners| Block { corners, size: 0.02, counts: None };
+    let blocks = [block([0, 1, 6, 7]), block([7, 6, 2, 3]), block([6, 4, 5, 2])];
+    body(mesh_blocks(&p, &blocks), &[(0.35, 0.3), (0.08, 0.0)], None)
+}
+
+/// Must show 5a and the truncation error: modal receptances vs a direct solve of the full FE
+/// system (non-rotating), reciprocity `α12 = α21` of the direct solve, at frequencies up to 5 kHz.
+#[test]
+fn modal_truncation_error_and_reciprocity_against_direct_solve() {
+    let b = l_body();
+    let opts = Reduction {
+        max_order: MaxOrder::Fixed(4),
+        ..reduction(5000.0, 0)
+    };
+    let m = build(&b, &opts).unwrap();
+    for f in [30.0, 300.0, 1234.0, 3000.0, 4900.0] {
+        let w = 2.0 * PI * f;
+        let modal = m.receptance(w, 0.0);
+        let direct = rnpipe_wheelset::model::direct_receptance(&b, &opts, w).unwrap();
+        let rec = (direct[(0, 1)] - direct[(1, 0)]).norm() / direct[(0, 1)].norm();
+        assert!(rec < 1e-9, "reciprocity {rec}");
+        for i in 0..2 {
+            for j in 0..2 {
+                let e = (modal[(i, j)] - direct[(i, j)]).norm() / direct[(i, j)].norm();
+                println!("{f} Hz α{}{}: truncation error {e:.2e}", i + 1, j + 1);
+                assert!(e < 3e-3, "{f} Hz ({i},{j}): {e}");
+            }
+        }
+    }
+}
+
+/// Must show 5b: power balance. Per order, the power the force puts into the material through
+/// the modes (at the body frequency ω_b = ω − nΩ) equals the power dissipated by hysteretic
+/// damping, `½ |ω_b| η 2π Σ λ_i |q_i|²`; also for negative ω_b under rotation, where the loss
+/// factor must change sign with ω_b, and the Coriolis, centrifugal and pre-stress terms must do
+/// no work.
+#[test]
+fn power_input_equals_dissipation_rotating_or_not() {
+    let b = default_wheelset(0.02);
+    let m = build(&b, &reduction(3000.0, 6)).unwrap();
+    let spin = 350.0 / 3.6 / 0.43;
+    for s in [0.0, spin] {
+        for f in [40.0, 150.0, 900.0, 2500.0] {
+            let w = 2.0 * PI * f;
+            let (mut p_in, mut p_diss) = (0.0, 0.0);
+            let nmax = m.max_order() as i32;
+            for n in -nmax..=nmax {
+                let wb = w - n as f64 * s;
+                let o = &m.orders[n.unsigned_abs() as usize];
+                let weights = [1.0, 1.0];
+                let r = m.order_response(n, wb, s, &weights);
+                // Material power of the two unit forces through the modes.
+                let u: C64 = (0..o.lambda.len())
+                    .map(|j| r.q[j] * (o.contact[(j, 0)] + o.contact[(j, 1)]))
+                    .sum();
+                p_in += -0.5 * wb * u.im;
+                let modal: f64 = (0..o.lambda.len()).map(|i| o.lambda[i] * r.q[i].norm_sqr()).sum();
+                p_diss += 0.5 * wb.abs() * o.loss_factor * 2.0 * PI * modal;
+                assert!(wb.abs() * o.loss_factor * modal >= 0.0);
+            }
+            println!("spin {s:.0}, {f} Hz: power in {p_in:.4e} W, dissipated {p_diss:.4e} W");
+            assert!((p_in / p_diss - 1.0).abs() < 1e-6, "{p_in} vs {p_diss}");
+            if s == 0.0 {
+                // The contact-frame receptance gives the same input power.
+                let a = m.receptance(w, 0.0);
+                let p = -0.5 * w * (a[(0, 0)] + a[(0, 1)] + a[(1, 0)] + a[(1, 1)]).im;
+                // The contact-frame receptance adds the residual flexibility of the truncated
+                // modes, which must dissipate too.
+                println!("    receptance power {p:.4e} W (residual share {:.2e})", p / p_in - 1.0);
+                assert!(p >= p_in, "{p} vs {p_in}");
+            }
+        }
     }
 }
