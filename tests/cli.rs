@@ -95,15 +95,22 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "no-op build took {:?}",
         t.elapsed()
     );
-    // 3a. Receivers and the wheelset are not read by any track node: nothing rebuilds.
+    // 3a. Receivers are read by no node yet: nothing rebuilds. A wheelset loss factor rebuilds
+    // the wheelset nodes and no track node.
     let r = report(
         &store,
-        &[
-            "--set=receivers=[{name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]",
-            "--set=wheelset.mass_kg=1200.0",
-        ],
+        &["--set=receivers=[{name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]"],
     );
     assert!(r.iter().all(|(_, a, _)| a == "reused"), "{r:?}");
+    let r = report(&store, &["--set=wheelset.loss_factor_other=0.001"]);
+    for (n, a, _) in &r {
+        let want = if n.starts_with("wheelset.") {
+            "built"
+        } else {
+            "reused"
+        };
+        assert_eq!(a, want, "{n}");
+    }
     // 3b. Adding a speed reuses every speed-independent library and the other speed.
     let r = actions(&report(
         &store,
@@ -113,11 +120,15 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         ],
     ));
     assert_eq!(r["track.receptance@300kmh"], "built");
+    assert_eq!(r["wheelset.receptance@300kmh"], "built");
     for n in [
         "track.slab_modes",
         "track.decay",
         "track.point_receptance@0kmh",
         "track.receptance@350kmh",
+        "wheelset.model",
+        "wheelset.receptance@350kmh",
+        "wheelset.receptance@0kmh",
     ] {
         assert_eq!(r[n], "reused", "{n}");
     }
@@ -504,4 +515,134 @@ fn help_teaches() {
         s.contains("rnpipe build") && s.contains("--profile smoke") && s.contains("export"),
         "{s}"
     );
+}
+
+/// Issue 3: the wheelset tables, the mesh round trip through Gmsh (a user's own mesh runs through
+/// the same code and gives the same receptance), and bad mesh files named with exit code 2.
+#[test]
+fn wheelset_exports_and_user_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let only = [
+        "build",
+        "--no-plots",
+        "--only",
+        "wheelset.receptance@350kmh",
+    ];
+    ok(&tiny(&store, &[], &only));
+    let rec = ok(&tiny(
+        &store,
+        &[],
+        &["export", "wheelset.receptance", "--speed-kmh", "350"],
+    ));
+    let mut lines = rec.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "frequency_hz,a11_re,a11_im,a21_re,a21_im,sym_re,sym_im,anti_re,anti_im"
+    );
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // sym = a11 + a21, and at 20 Hz the wheelset is a rigid mass: |sym| ≈ 2/((2πf)² m).
+    assert!((first[5] - (first[1] + first[3])).abs() < 1e-20);
+    let w = 2.0 * std::f64::consts::PI * first[0];
+    let rigid = 2.0 / (w * w * 1105.6);
+    assert!(
+        (first[5].hypot(first[6]) / rigid - 1.0).abs() < 0.05,
+        "{first:?}"
+    );
+    let modes = ok(&tiny(
+        &store,
+        &[],
+        &[
+            "export",
+            "wheelset.modes",
+            "--speed-kmh",
+            "350",
+            "--format",
+            "json",
+        ],
+    ));
+    let v: serde_json::Value = serde_json::from_str(&modes).unwrap();
+    assert_eq!(v["columns"][6], "peak_low_hz");
+    assert!(!v["rows"].as_array().unwrap().is_empty());
+    let sv = ok(&tiny(
+        &store,
+        &[],
+        &[
+            "export",
+            "wheelset.surface_velocity",
+            "--speed-kmh",
+            "350",
+            "--frequency-hz",
+            "200",
+            "--order",
+            "-1",
+        ],
+    ));
+    assert!(sv.lines().count() > 10);
+    // Export the mesh, feed it back as a user mesh: the same receptance.
+    let msh = dir.path().join("wheelset.msh");
+    ok(&tiny(
+        &store,
+        &[],
+        &[
+            "export",
+            "wheelset.mesh",
+            "--format",
+            "msh",
+            "-o",
+            msh.to_str().unwrap(),
+        ],
+    ));
+    let set = format!("--set=wheelset.mesh=\"{}\"", msh.display());
+    ok(&tiny(&store, &[&set], &only));
+    let rec2 = ok(&tiny(
+        &store,
+        &[&set],
+        &["export", "wheelset.receptance", "--speed-kmh", "350"],
+    ));
+    let parse = |s: &str| -> Vec<f64> {
+        s.lines()
+            .nth(40)
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect()
+    };
+    let (a, b) = (parse(&rec), parse(&rec2));
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-9 * x.abs().max(1e-30), "{a:?} vs {b:?}");
+    }
+    // Bad mesh files: named, exit code 2.
+    let bad = dir.path().join("bad.msh");
+    std::fs::write(&bad, "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n").unwrap();
+    let o = tiny(
+        &store,
+        &[&format!("--set=wheelset.mesh=\"{}\"", bad.display())],
+        &["status"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("wheelset.mesh") && err.contains("version 4"),
+        "{err}"
+    );
+    let o = tiny(
+        &store,
+        &["--set=wheelset.mesh=\"missing.msh\""],
+        &["status"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let o = tiny(
+        &store,
+        &["--set=wheelset.shape.rim_thickness_m=0.5"],
+        &["status"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("wheelset.shape.rim_thickness_m"), "{err}");
 }

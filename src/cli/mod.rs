@@ -89,6 +89,9 @@ pub enum ExportFormat {
     Json,
     /// NumPy .npy (tables as structured arrays with named fields).
     Npy,
+    /// Gmsh .msh v4 ASCII (only for `wheelset.mesh`: the cross-section, to edit and feed back
+    /// through `wheelset.mesh = "file.msh"`).
+    Msh,
 }
 
 /// Commands.
@@ -139,7 +142,8 @@ pub enum Command {
     },
     /// Export a public table (or a node's raw array with --array) as CSV, JSON or NPY.
     Export {
-        /// Table name (`track.receptance`, `track.decay`, `track.slab_modes`) or, with --array, a node id.
+        /// Table name (`track.receptance`, `track.decay`, `track.slab_modes`, `wheelset.receptance`,
+        /// `wheelset.modes`, `wheelset.surface_velocity`, `wheelset.mesh`) or, with --array, a node id.
         name: String,
         /// Output format.
         #[arg(long, value_enum, default_value = "csv")]
@@ -159,6 +163,12 @@ pub enum Command {
         /// track.receptance: transfer receptance at x' metres ahead of the load.
         #[arg(long)]
         x_prime: Option<f64>,
+        /// wheelset.surface_velocity: the frequency in Hz.
+        #[arg(long)]
+        frequency_hz: Option<f64>,
+        /// wheelset.surface_velocity: only this circumferential order (default: all).
+        #[arg(long, allow_hyphen_values = true)]
+        order: Option<i32>,
         /// Export this raw array of node NAME instead of a table (npy keeps its shape and dtype).
         #[arg(long, value_name = "ARRAY")]
         array: Option<String>,
@@ -395,10 +405,22 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             loading,
             at,
             x_prime,
+            frequency_hz,
+            order,
             array,
         } => {
             let (s, g) = load(&cli)?;
             let store = open_store(&cli)?;
+            if name == "wheelset.mesh" {
+                let (_, mesh) = export::wheelset_model(&g, &store).map_err(|e| match e {
+                    export::ExportError::Usage(u) => CliError::Input(u.to_string()),
+                    other => failed(other),
+                })?;
+                return output::write_mesh(&mesh, *format, output.as_deref()).map_err(failed);
+            }
+            if matches!(format, ExportFormat::Msh) {
+                return Err(input("--format msh is only for wheelset.mesh"));
+            }
             if let Some(arr) = array {
                 let key = g.key(name).map_err(input)?;
                 let a = store
@@ -412,6 +434,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 loading: loading.clone(),
                 at: at.clone(),
                 x_prime: *x_prime,
+                frequency_hz: *frequency_hz,
+                order: *order,
             };
             let t = export::table(&s, &g, &store, name, &opts).map_err(|e| match e {
                 export::ExportError::Usage(u) => CliError::Input(u.to_string()),

@@ -42,6 +42,10 @@ pub fn npy_header(descr: &str, shape: &[usize]) -> Vec<u8> {
 /// Write a table.
 pub fn write_table(t: &Table, format: ExportFormat, path: Option<&Path>) -> std::io::Result<()> {
     match format {
+        ExportFormat::Msh => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "--format msh is only for wheelset.mesh",
+        )),
         ExportFormat::Csv => {
             let mut w = sink(path)?;
             writeln!(w, "{}", t.columns.join(","))?;
@@ -102,6 +106,10 @@ pub fn write_array(a: &Array, format: ExportFormat, path: Option<&Path>) -> std:
         ));
     }
     match format {
+        ExportFormat::Msh => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "--format msh is only for wheelset.mesh",
+        )),
         ExportFormat::Npy => {
             let Some(p) = path else {
                 return Err(std::io::Error::new(
@@ -155,6 +163,34 @@ pub fn write_array(a: &Array, format: ExportFormat, path: Option<&Path>) -> std:
                 rows.push(idx);
             }
             write_table(&Table { columns, rows }, format, path)
+        }
+    }
+}
+
+/// Write the wheelset cross-section: Gmsh `.msh` (to edit and read back), or a CSV/JSON table of
+/// the nodes `node,r_m,y_m`.
+pub fn write_mesh(
+    mesh: &rnpipe_wheelset::mesh::Mesh,
+    format: ExportFormat,
+    path: Option<&Path>,
+) -> std::io::Result<()> {
+    match format {
+        ExportFormat::Msh => {
+            let mut w = sink(path)?;
+            w.write_all(rnpipe_wheelset::gmsh::write(mesh).as_bytes())?;
+            w.flush()
+        }
+        other => {
+            let t = crate::study::export::Table {
+                columns: vec!["node".into(), "r_m".into(), "y_m".into()],
+                rows: mesh
+                    .nodes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| vec![i as f64, p[0], p[1]])
+                    .collect(),
+            };
+            write_table(&t, other, path)
         }
     }
 }

@@ -126,8 +126,6 @@ pub struct TrackNumerics {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WheelsetConfig {
-    /// Mass (kg).
-    pub mass_kg: f64,
     /// Running radius (m).
     pub running_radius_m: f64,
     /// Lateral distance between the contact points (m).
@@ -146,6 +144,36 @@ pub struct WheelsetConfig {
     pub loss_factor_order1: f64,
     /// Loss factor for the other orders.
     pub loss_factor_other: f64,
+    /// `default` (the dimensions of `[wheelset.shape]`) or a Gmsh `.msh` v4 ASCII file of the
+    /// half cross-section (x = radius, y = axial; physical points `contact_right`, `contact_left`).
+    pub mesh: String,
+    /// Element size of the default mesh in the wheels (m); the axle uses twice this.
+    pub mesh_size_m: f64,
+    /// Highest circumferential order: `"auto"` (from f_max and the highest speed) or an integer.
+    pub max_order: OrderSetting,
+    /// Modes are kept up to this multiple of f_max; the rest enter as residual flexibility.
+    pub mode_cutoff_factor: f64,
+    /// Centrifugal pre-stress (stress stiffening). The centrifugal softening and the Coriolis
+    /// terms are always included.
+    pub prestress: bool,
+    /// Add the quasi-static residual of the truncated modes at the contacts (mesh-dependent
+    /// local compliance of the point force, which the contact spring represents).
+    pub residual_flexibility: bool,
+    /// Log-spaced frequencies of the `wheelset.receptance` tables and plots.
+    pub receptance_points: usize,
+    /// Dimensions of the default wheelset (Fig. 6); every field has the documented default.
+    #[serde(default)]
+    pub shape: rnpipe_wheelset::geometry::Dimensions,
+}
+
+/// `"auto"` or a fixed highest order.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum OrderSetting {
+    /// A fixed n_max.
+    Fixed(u32),
+    /// `"auto"`.
+    Named(String),
 }
 
 /// `[train]` (Fig. 14).
@@ -375,7 +403,6 @@ pub fn validate(
     );
     let w = &c.wheelset;
     for (f, x) in [
-        ("wheelset.mass_kg", w.mass_kg),
         ("wheelset.running_radius_m", w.running_radius_m),
         ("wheelset.contact_spacing_m", w.contact_spacing_m),
         ("wheelset.static_wheel_load_n", w.static_wheel_load_n),
@@ -391,6 +418,51 @@ pub fn validate(
         ("wheelset.loss_factor_other", w.loss_factor_other),
     ] {
         v.within(f, x, 0.0, 1.0);
+    }
+    v.check(
+        w.mesh_size_m.is_finite() && w.mesh_size_m > 0.0 && w.mesh_size_m <= 0.1,
+        "wheelset.mesh_size_m",
+        w.mesh_size_m,
+        "must lie in (0, 0.1] m",
+    );
+    if let OrderSetting::Named(n) = &w.max_order {
+        v.check(
+            n == "auto",
+            "wheelset.max_order",
+            format!("\"{n}\""),
+            "must be \"auto\" or a whole number of circumferential orders (0–64)",
+        );
+    }
+    if let OrderSetting::Fixed(n) = &w.max_order {
+        v.check(*n <= 64, "wheelset.max_order", n, "must be ≤ 64");
+    }
+    v.check(
+        w.mode_cutoff_factor.is_finite()
+            && w.mode_cutoff_factor >= 1.0
+            && w.mode_cutoff_factor <= 10.0,
+        "wheelset.mode_cutoff_factor",
+        w.mode_cutoff_factor,
+        "must lie in [1, 10] (modes up to this multiple of study.frequency_max_hz are kept)",
+    );
+    v.check(
+        w.receptance_points >= 2 && w.receptance_points <= 200_000,
+        "wheelset.receptance_points",
+        w.receptance_points,
+        "must lie in [2, 200000]",
+    );
+    if w.mesh == "default" {
+        let shape = rnpipe_wheelset::geometry::WheelsetShape {
+            running_radius_m: w.running_radius_m,
+            contact_spacing_m: w.contact_spacing_m,
+            dims: w.shape.clone(),
+        };
+        if let Err(e) = shape.check() {
+            let field = match e.field {
+                "running_radius_m" | "contact_spacing_m" => format!("wheelset.{}", e.field),
+                other => format!("wheelset.shape.{other}"),
+            };
+            v.check(false, &field, e.value, &e.message);
+        }
     }
     let tr = &c.train;
     v.positive("train.length_m", tr.length_m);

@@ -5,6 +5,7 @@ pub mod export;
 pub mod plots;
 pub mod roughness;
 pub mod track_stages;
+pub mod wheelset_stages;
 
 use crate::config::{ConfigError, ConfigErrors, Layered};
 use crate::runner::{Graph, GraphError, Node};
@@ -28,6 +29,8 @@ pub struct LoadedStudy {
     pub config: StudyConfig,
     /// Where it came from (file name or `<embedded pipeline.toml>`).
     pub source: String,
+    /// The user's wheelset cross-section (`wheelset.mesh = "file.msh"`), read and checked.
+    pub wheelset_mesh: Option<rnpipe_wheelset::mesh::Mesh>,
 }
 
 /// Load a study from a file (or the embedded default), with a profile and overrides.
@@ -69,10 +72,118 @@ pub fn load(
         }])
     })?;
     config::validate(&config, &layered, range)?;
+    let wheelset_mesh = if config.wheelset.mesh == "default" {
+        None
+    } else {
+        let w = &config.wheelset;
+        let path = dir.join(&w.mesh);
+        let err = |message: String| {
+            ConfigErrors(vec![ConfigError {
+                origin: layered.origin("wheelset.mesh"),
+                field: "wheelset.mesh".into(),
+                value: format!("\"{}\"", w.mesh),
+                message,
+            }])
+        };
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            err(format!(
+                "cannot read {}: {e} (\"default\" or a Gmsh .msh v4 ASCII file)",
+                path.display()
+            ))
+        })?;
+        let mut mesh = rnpipe_wheelset::gmsh::parse(&text)
+            .map_err(|e| err(format!("{}: {e}", path.display())))?;
+        mesh.validate()
+            .map_err(|e| err(format!("{}: {e}", path.display())))?;
+        let one = |name: &str| -> Result<Option<[f64; 2]>, ConfigErrors> {
+            match mesh.groups.get(name).map(|g| g.as_slice()) {
+                None => Ok(None),
+                Some([k]) => Ok(Some(mesh.nodes[*k])),
+                Some(g) => Err(err(format!(
+                    "physical group {name} must hold exactly one node, it has {}",
+                    g.len()
+                ))),
+            }
+        };
+        let right = one("contact_right")?.ok_or_else(|| {
+            err("the mesh has no physical point contact_right (the node under the right-hand contact force)".into())
+        })?;
+        if (right[0] - w.running_radius_m).abs() > 1e-3 {
+            return Err(err(format!(
+                "contact_right is at r = {} m but wheelset.running_radius_m = {} m (they must agree within 1 mm)",
+                right[0], w.running_radius_m
+            )));
+        }
+        if let Some(left) = one("contact_left")? {
+            if ((right[1] - left[1]).abs() - w.contact_spacing_m).abs() > 1e-3 {
+                return Err(err(format!(
+                    "contact_left and contact_right are {} m apart but wheelset.contact_spacing_m = {} m",
+                    (right[1] - left[1]).abs(),
+                    w.contact_spacing_m
+                )));
+            }
+        }
+        Some(mesh)
+    };
     Ok(LoadedStudy {
         config,
         source: name,
+        wheelset_mesh,
     })
+}
+
+/// Parameters of the `wheelset.model` node.
+pub fn wheelset_model_params(study: &LoadedStudy) -> wheelset_stages::ModelParams {
+    use rnpipe_wheelset::model::{LossFactors, MaxOrder, Reduction};
+    let c = &study.config;
+    let w = &c.wheelset;
+    let section = match &study.wheelset_mesh {
+        Some(m) => wheelset_stages::Section::Mesh(m.clone()),
+        None => wheelset_stages::Section::Default {
+            shape: rnpipe_wheelset::geometry::WheelsetShape {
+                running_radius_m: w.running_radius_m,
+                contact_spacing_m: w.contact_spacing_m,
+                dims: w.shape.clone(),
+            },
+            size_m: w.mesh_size_m,
+        },
+    };
+    let v_max = c.study.speeds_kmh.iter().fold(0.0f64, |a, b| a.max(*b)) / 3.6;
+    wheelset_stages::ModelParams {
+        section,
+        material: rnpipe_wheelset::axisym::Material {
+            youngs_modulus: w.youngs_modulus_pa,
+            poisson_ratio: w.poisson_ratio,
+            density: w.density_kg_per_m3,
+        },
+        reduction: Reduction {
+            f_max_hz: c.study.frequency_max_hz,
+            mode_cutoff_factor: w.mode_cutoff_factor,
+            max_order: match &w.max_order {
+                config::OrderSetting::Fixed(n) => MaxOrder::Fixed(*n),
+                config::OrderSetting::Named(_) => MaxOrder::Auto { factor: 1.2 },
+            },
+            max_spin: v_max / w.running_radius_m,
+            prestress: w.prestress,
+            residual_flexibility: w.residual_flexibility,
+            loss: LossFactors {
+                order0: w.loss_factor_order0,
+                order1: w.loss_factor_order1,
+                other: w.loss_factor_other,
+            },
+        },
+    }
+}
+
+/// Speeds (km/h) with a `wheelset.receptance` node: 0 (not rotating) and the study speeds.
+pub fn wheelset_speeds(c: &StudyConfig) -> Vec<f64> {
+    let mut v = vec![0.0];
+    for s in &c.study.speeds_kmh {
+        if !v.iter().any(|x: &f64| (x - s).abs() < 1e-9) {
+            v.push(*s);
+        }
+    }
+    v
 }
 
 /// Speed label used in node ids: `350kmh`, `162.5kmh`.
@@ -235,6 +346,27 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
         params: json(&dp),
         inputs: slab_inputs.clone(),
     });
+    nodes.push(Node {
+        id: wheelset_stages::MODEL.into(),
+        stage: Arc::new(wheelset_stages::ModelStage),
+        params: json(&wheelset_model_params(study)),
+        inputs: vec![],
+    });
+    for v in wheelset_speeds(c) {
+        let p = wheelset_stages::ReceptanceParams {
+            speed_m_per_s: v / 3.6,
+            running_radius_m: c.wheelset.running_radius_m,
+            f_min_hz: c.study.frequency_min_hz,
+            f_max_hz: c.study.frequency_max_hz,
+            points: c.wheelset.receptance_points,
+        };
+        nodes.push(Node {
+            id: format!("wheelset.receptance@{}", speed_label(v)),
+            stage: Arc::new(wheelset_stages::ReceptanceStage),
+            params: json(&p),
+            inputs: vec![wheelset_stages::MODEL.into()],
+        });
+    }
     let seps = wheelset_separations(c);
     for (v, nb) in c
         .study

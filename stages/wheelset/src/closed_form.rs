@@ -68,10 +68,20 @@ impl Beam {
                 [
                     // w = cosh kx, ψ = r sinh kx: (w', ψ, ψ')
                     Box::new(move |x: f64| {
-                        (k * (k * x).sinh(), r * (k * x).sinh(), r * k * (k * x).cosh(), 0.0)
+                        (
+                            k * (k * x).sinh(),
+                            r * (k * x).sinh(),
+                            r * k * (k * x).cosh(),
+                            0.0,
+                        )
                     }),
                     Box::new(move |x: f64| {
-                        (k * (k * x).cosh(), r * (k * x).cosh(), r * k * (k * x).sinh(), 0.0)
+                        (
+                            k * (k * x).cosh(),
+                            r * (k * x).cosh(),
+                            r * k * (k * x).sinh(),
+                            0.0,
+                        )
                     }),
                 ]
             } else {
@@ -79,11 +89,21 @@ impl Beam {
                 [
                     // w = cos kx, ψ = r sin kx.
                     Box::new(move |x: f64| {
-                        (-k * (k * x).sin(), r * (k * x).sin(), r * k * (k * x).cos(), 0.0)
+                        (
+                            -k * (k * x).sin(),
+                            r * (k * x).sin(),
+                            r * k * (k * x).cos(),
+                            0.0,
+                        )
                     }),
                     // w = sin kx, ψ = −r cos kx.
                     Box::new(move |x: f64| {
-                        (k * (k * x).cos(), -r * (k * x).cos(), r * k * (k * x).sin(), 0.0)
+                        (
+                            k * (k * x).cos(),
+                            -r * (k * x).cos(),
+                            r * k * (k * x).sin(),
+                            0.0,
+                        )
                     }),
                 ]
             };

@@ -183,7 +183,17 @@ pub fn lowest_modes(
     let mut found_m: Vec<Vec<f64>> = vec![];
     for pass in 0..4u64 {
         let want = min_count.saturating_sub(found.values.len());
-        let new = lanczos_pass(k, m, solver, sigma, lambda_cut, want, &found.vectors, &found_m, pass)?;
+        let new = lanczos_pass(
+            k,
+            m,
+            solver,
+            sigma,
+            lambda_cut,
+            want,
+            &found.vectors,
+            &found_m,
+            pass,
+        )?;
         if new.values.is_empty() {
             break;
         }
@@ -353,14 +363,22 @@ mod tests {
         }
         let k = SparseSym::from_triplets(n, tk);
         let m = SparseSym::from_triplets(n, tm);
-        let cut = 4.0 * kk / mm * (30.0 * std::f64::consts::PI / (2.0 * n as f64)).sin().powi(2);
+        let cut = 4.0 * kk / mm
+            * (30.0 * std::f64::consts::PI / (2.0 * n as f64))
+                .sin()
+                .powi(2);
         let s = ShiftedSolver::new(&k, &m, -0.01).unwrap();
         let modes = lowest_modes(&k, &m, &s, cut * 1.0001, 0).unwrap();
         assert_eq!(modes.values.len(), 31);
         for (j, l) in modes.values.iter().enumerate() {
-            let exact =
-                4.0 * kk / mm * (j as f64 * std::f64::consts::PI / (2.0 * n as f64)).sin().powi(2);
-            assert!((l - exact).abs() <= 1e-9 * (exact + 1e-3), "{j}: {l} vs {exact}");
+            let exact = 4.0 * kk / mm
+                * (j as f64 * std::f64::consts::PI / (2.0 * n as f64))
+                    .sin()
+                    .powi(2);
+            assert!(
+                (l - exact).abs() <= 1e-9 * (exact + 1e-3),
+                "{j}: {l} vs {exact}"
+            );
         }
         // M-orthonormal.
         let mut mv = vec![0.0; n];
@@ -391,7 +409,9 @@ mod tests {
         let modes = lowest_modes(&k, &m, &s, 0.05, 0).unwrap();
         // Fixed-fixed chain: 2 − 2 cos(jπ/(n+1)) ≤ 0.05 for j = 1..8.
         let count = (1..=n)
-            .filter(|&j| 2.0 - 2.0 * (j as f64 * std::f64::consts::PI / (n + 1) as f64).cos() <= 0.05)
+            .filter(|&j| {
+                2.0 - 2.0 * (j as f64 * std::f64::consts::PI / (n + 1) as f64).cos() <= 0.05
+            })
             .count();
         assert_eq!(modes.values.len(), 2 * count);
     }

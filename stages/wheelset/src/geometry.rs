@@ -36,15 +36,24 @@ use crate::mesh::{mesh_blocks, Block, Mesh};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
-/// Dimensions of a symmetric wheelset (m). Axial positions `y` are measured from the wheelset
-/// centre; the right wheel is at `y > 0`, the left one is its mirror image.
+/// A symmetric wheelset: running radius, contact spacing and the dimensions of Fig. 6. Axial
+/// positions `y` are measured from the wheelset centre; the right wheel is at `y > 0`, the left
+/// one is its mirror image.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct WheelsetShape {
-    /// Running (tread) radius R at the contact.
+    /// Running (tread) radius R at the contact (m).
     pub running_radius_m: f64,
-    /// Distance between the contact points (running circles).
+    /// Distance between the contact points (running circles) (m).
     pub contact_spacing_m: f64,
+    /// The other dimensions.
+    pub dims: Dimensions,
+}
+
+/// Dimensions of the wheels and the axle (m); `[wheelset.shape]` in `pipeline.toml`, every
+/// field defaulting to the table above.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Dimensions {
     /// Distance from the inner (flange-back) face of the rim to the running circle.
     pub flange_back_to_contact_m: f64,
     /// Axial width of the rim.
@@ -89,11 +98,9 @@ pub struct WheelsetShape {
     pub brake_disc_thickness_m: f64,
 }
 
-impl Default for WheelsetShape {
+impl Default for Dimensions {
     fn default() -> Self {
-        WheelsetShape {
-            running_radius_m: 0.43,
-            contact_spacing_m: 1.5,
+        Dimensions {
             flange_back_to_contact_m: 0.07,
             rim_width_m: 0.135,
             rim_thickness_m: 0.086,
@@ -119,9 +126,19 @@ impl Default for WheelsetShape {
     }
 }
 
+impl Default for WheelsetShape {
+    fn default() -> Self {
+        WheelsetShape {
+            running_radius_m: 0.43,
+            contact_spacing_m: 1.5,
+            dims: Dimensions::default(),
+        }
+    }
+}
+
 /// A geometric inconsistency in the dimensions: the field and what is required.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("wheelset.shape.{field} = {value}: {message}")]
+#[error("{field} = {value}: {message}")]
 pub struct ShapeError {
     /// Field name.
     pub field: &'static str,
@@ -134,8 +151,8 @@ pub struct ShapeError {
 impl WheelsetShape {
     /// Axial extent of the right rim: (inner face, outer face).
     pub fn rim_y(&self) -> (f64, f64) {
-        let y_in = 0.5 * self.contact_spacing_m - self.flange_back_to_contact_m;
-        (y_in, y_in + self.rim_width_m)
+        let y_in = 0.5 * self.contact_spacing_m - self.dims.flange_back_to_contact_m;
+        (y_in, y_in + self.dims.rim_width_m)
     }
 
     /// Check that the dimensions describe a body that can be meshed.
@@ -150,58 +167,66 @@ impl WheelsetShape {
         let fields = [
             ("running_radius_m", self.running_radius_m),
             ("contact_spacing_m", self.contact_spacing_m),
-            ("flange_back_to_contact_m", self.flange_back_to_contact_m),
-            ("rim_width_m", self.rim_width_m),
-            ("rim_thickness_m", self.rim_thickness_m),
-            ("flange_height_m", self.flange_height_m),
-            ("flange_thickness_m", self.flange_thickness_m),
-            ("web_thickness_hub_m", self.web_thickness_hub_m),
-            ("web_thickness_rim_m", self.web_thickness_rim_m),
-            ("hub_radius_m", self.hub_radius_m),
-            ("hub_width_m", self.hub_width_m),
-            ("seat_radius_m", self.seat_radius_m),
-            ("axle_body_radius_m", self.axle_body_radius_m),
-            ("journal_radius_m", self.journal_radius_m),
-            ("axle_half_length_m", self.axle_half_length_m),
+            (
+                "flange_back_to_contact_m",
+                self.dims.flange_back_to_contact_m,
+            ),
+            ("rim_width_m", self.dims.rim_width_m),
+            ("rim_thickness_m", self.dims.rim_thickness_m),
+            ("flange_height_m", self.dims.flange_height_m),
+            ("flange_thickness_m", self.dims.flange_thickness_m),
+            ("web_thickness_hub_m", self.dims.web_thickness_hub_m),
+            ("web_thickness_rim_m", self.dims.web_thickness_rim_m),
+            ("hub_radius_m", self.dims.hub_radius_m),
+            ("hub_width_m", self.dims.hub_width_m),
+            ("seat_radius_m", self.dims.seat_radius_m),
+            ("axle_body_radius_m", self.dims.axle_body_radius_m),
+            ("journal_radius_m", self.dims.journal_radius_m),
+            ("axle_half_length_m", self.dims.axle_half_length_m),
         ];
         for (f, v) in fields {
             if !(v.is_finite() && v > 0.0) {
                 return err(f, v, "must be a positive length in metres");
             }
         }
-        if !(self.bore_radius_m >= 0.0 && self.bore_radius_m < self.journal_radius_m) {
+        if !(self.dims.bore_radius_m >= 0.0 && self.dims.bore_radius_m < self.dims.journal_radius_m)
+        {
             return err(
                 "bore_radius_m",
-                self.bore_radius_m,
+                self.dims.bore_radius_m,
                 "must be ≥ 0 and below journal_radius_m",
             );
         }
-        if !(self.journal_radius_m < self.axle_body_radius_m
-            && self.axle_body_radius_m < self.seat_radius_m)
+        if !(self.dims.journal_radius_m < self.dims.axle_body_radius_m
+            && self.dims.axle_body_radius_m < self.dims.seat_radius_m)
         {
             return err(
                 "axle_body_radius_m",
-                self.axle_body_radius_m,
+                self.dims.axle_body_radius_m,
                 "radii must increase: journal < axle body < wheel seat",
             );
         }
-        if self.seat_radius_m >= self.hub_radius_m {
-            return err("hub_radius_m", self.hub_radius_m, "must exceed seat_radius_m");
+        if self.dims.seat_radius_m >= self.dims.hub_radius_m {
+            return err(
+                "hub_radius_m",
+                self.dims.hub_radius_m,
+                "must exceed seat_radius_m",
+            );
         }
-        let r_rim = self.running_radius_m - self.rim_thickness_m;
-        if r_rim <= self.hub_radius_m {
+        let r_rim = self.running_radius_m - self.dims.rim_thickness_m;
+        if r_rim <= self.dims.hub_radius_m {
             return err(
                 "rim_thickness_m",
-                self.rim_thickness_m,
+                self.dims.rim_thickness_m,
                 "the rim must end above the hub (running radius − rim thickness > hub radius)",
             );
         }
         let (yi, yo) = self.rim_y();
         let yc = 0.5 * self.contact_spacing_m;
-        if !(yc > yi + self.flange_thickness_m + 1e-4 && yc < yo - 1e-4) {
+        if !(yc > yi + self.dims.flange_thickness_m + 1e-4 && yc < yo - 1e-4) {
             return err(
                 "flange_back_to_contact_m",
-                self.flange_back_to_contact_m,
+                self.dims.flange_back_to_contact_m,
                 "the running circle must lie on the tread, between the flange root and the rim's outer face",
             );
         }
@@ -210,21 +235,24 @@ impl WheelsetShape {
         if !(w1 > yi + 1e-4 && w2 < yo - 1e-4) {
             return err(
                 "web_offset_rim_m",
-                self.web_offset_rim_m,
+                self.dims.web_offset_rim_m,
                 "the web must attach within the rim width",
             );
         }
-        let hc = rim_c + self.hub_offset_m;
-        let (h1, h2) = (hc - 0.5 * self.hub_width_m, hc + 0.5 * self.hub_width_m);
-        if h1 <= 1e-3 || h2 >= self.axle_half_length_m - 1e-3 {
+        let hc = rim_c + self.dims.hub_offset_m;
+        let (h1, h2) = (
+            hc - 0.5 * self.dims.hub_width_m,
+            hc + 0.5 * self.dims.hub_width_m,
+        );
+        if h1 <= 1e-3 || h2 >= self.dims.axle_half_length_m - 1e-3 {
             return err(
                 "hub_offset_m",
-                self.hub_offset_m,
+                self.dims.hub_offset_m,
                 "the hub must lie on the axle, outboard of its centre",
             );
         }
-        if let Some(yd) = self.brake_disc_y_m {
-            let t = 0.5 * self.brake_disc_thickness_m;
+        if let Some(yd) = self.dims.brake_disc_y_m {
+            let t = 0.5 * self.dims.brake_disc_thickness_m;
             if !(yd - t > 1e-3 && yd + t < h1 - 1e-3) {
                 return err(
                     "brake_disc_y_m",
@@ -232,13 +260,13 @@ impl WheelsetShape {
                     "the discs must sit on the axle body between the wheel hubs, clear of the centre",
                 );
             }
-            if !(self.brake_disc_radius_m > self.axle_body_radius_m
-                && self.brake_disc_radius_m < self.running_radius_m)
-                || !(self.brake_disc_thickness_m > 0.0)
+            if !(self.dims.brake_disc_radius_m > self.dims.axle_body_radius_m
+                && self.dims.brake_disc_radius_m < self.running_radius_m)
+                || !(self.dims.brake_disc_thickness_m > 0.0)
             {
                 return err(
                     "brake_disc_radius_m",
-                    self.brake_disc_radius_m,
+                    self.dims.brake_disc_radius_m,
                     "must lie between the axle body radius and the running radius, with a positive thickness",
                 );
             }
@@ -247,17 +275,17 @@ impl WheelsetShape {
         if !(v1 > h1 + 1e-4 && v2 < h2 - 1e-4) {
             return err(
                 "web_offset_hub_m",
-                self.web_offset_hub_m,
+                self.dims.web_offset_hub_m,
                 "the web must attach within the hub width",
             );
         }
-        let rho = self.fillet_radius_m;
+        let rho = self.dims.fillet_radius_m;
         if !(rho >= 0.0
             && v1 - rho > h1 + 1e-4
             && v2 + rho < h2 - 1e-4
             && w1 - rho > yi + 1e-4
             && w2 + rho < yo - 1e-4
-            && 2.0 * rho < r_rim - self.hub_radius_m - 1e-4)
+            && 2.0 * rho < r_rim - self.dims.hub_radius_m - 1e-4)
         {
             return err(
                 "fillet_radius_m",
@@ -270,19 +298,19 @@ impl WheelsetShape {
 
     fn web_at_rim(&self) -> (f64, f64) {
         let (yi, yo) = self.rim_y();
-        let c = 0.5 * (yi + yo) + self.web_offset_rim_m;
+        let c = 0.5 * (yi + yo) + self.dims.web_offset_rim_m;
         (
-            c - 0.5 * self.web_thickness_rim_m,
-            c + 0.5 * self.web_thickness_rim_m,
+            c - 0.5 * self.dims.web_thickness_rim_m,
+            c + 0.5 * self.dims.web_thickness_rim_m,
         )
     }
 
     fn web_at_hub(&self) -> (f64, f64) {
         let (yi, yo) = self.rim_y();
-        let c = 0.5 * (yi + yo) + self.hub_offset_m + self.web_offset_hub_m;
+        let c = 0.5 * (yi + yo) + self.dims.hub_offset_m + self.dims.web_offset_hub_m;
         (
-            c - 0.5 * self.web_thickness_hub_m,
-            c + 0.5 * self.web_thickness_hub_m,
+            c - 0.5 * self.dims.web_thickness_hub_m,
+            c + 0.5 * self.dims.web_thickness_hub_m,
         )
     }
 
@@ -305,15 +333,15 @@ impl WheelsetShape {
         // Axle body between the wheels, split at the brake discs' faces.
         let h1 = self.hub_y().0;
         let mut ys = vec![-h1, h1];
-        let disc = self.brake_disc_y_m.map(|yd| {
-            let t = 0.5 * self.brake_disc_thickness_m;
+        let disc = self.dims.brake_disc_y_m.map(|yd| {
+            let t = 0.5 * self.dims.brake_disc_thickness_m;
             [yd - t, yd + t]
         });
         if let Some([d1, d2]) = disc {
             ys.extend([d1, d2, -d1, -d2]);
         }
         ys.sort_by(f64::total_cmp);
-        let rads = self.axle_levels(self.axle_body_radius_m);
+        let rads = self.axle_levels(self.dims.axle_body_radius_m);
         for yw in ys.windows(2) {
             for w in rads.windows(2) {
                 b.block([w[0], w[1]], [yw[0], yw[1]], 2.0 * size, true);
@@ -321,7 +349,12 @@ impl WheelsetShape {
         }
         if let Some([d1, d2]) = disc {
             for y in [[d1, d2], [-d2, -d1]] {
-                b.block([self.axle_body_radius_m, self.brake_disc_radius_m], y, size, false);
+                b.block(
+                    [self.dims.axle_body_radius_m, self.dims.brake_disc_radius_m],
+                    y,
+                    size,
+                    false,
+                );
             }
         }
         let mut mesh = mesh_blocks(&b.points, &b.blocks);
@@ -336,15 +369,22 @@ impl WheelsetShape {
 
     fn hub_y(&self) -> (f64, f64) {
         let (yi, yo) = self.rim_y();
-        let hc = 0.5 * (yi + yo) + self.hub_offset_m;
-        (hc - 0.5 * self.hub_width_m, hc + 0.5 * self.hub_width_m)
+        let hc = 0.5 * (yi + yo) + self.dims.hub_offset_m;
+        (
+            hc - 0.5 * self.dims.hub_width_m,
+            hc + 0.5 * self.dims.hub_width_m,
+        )
     }
 
     /// Radial levels of the axle from the bore (or axis) up to `top`, through every smaller
     /// axle radius (so that neighbouring columns conform).
     fn axle_levels(&self, top: f64) -> Vec<f64> {
-        let mut v = vec![self.bore_radius_m];
-        for r in [self.journal_radius_m, self.axle_body_radius_m, self.seat_radius_m] {
+        let mut v = vec![self.dims.bore_radius_m];
+        for r in [
+            self.dims.journal_radius_m,
+            self.dims.axle_body_radius_m,
+            self.dims.seat_radius_m,
+        ] {
             if r <= top + 1e-12 {
                 v.push(r);
             }
@@ -354,37 +394,53 @@ impl WheelsetShape {
 
     fn add_wheel_and_seat(&self, b: &mut Builder, side: f64, size: f64) {
         let r = self.running_radius_m;
-        let r_rim = r - self.rim_thickness_m;
+        let r_rim = r - self.dims.rim_thickness_m;
         let (yi, yo) = self.rim_y();
         let (h1, h2) = self.hub_y();
         let (v1, v2) = self.web_at_hub();
         let (w1, w2) = self.web_at_rim();
         let yc = 0.5 * self.contact_spacing_m;
-        let yf = yi + self.flange_thickness_m;
-        let rho = self.fillet_radius_m;
+        let yf = yi + self.dims.flange_thickness_m;
+        let rho = self.dims.fillet_radius_m;
         // Hub and wheel seat: columns split at the web attachment and the fillet ends.
-        let mut hub_ys = vec![h1, v1 - rho, v1 - 0.5 * rho, v1, v2, v2 + 0.5 * rho, v2 + rho, h2];
+        let mut hub_ys = vec![
+            h1,
+            v1 - rho,
+            v1 - 0.5 * rho,
+            v1,
+            v2,
+            v2 + 0.5 * rho,
+            v2 + rho,
+            h2,
+        ];
         hub_ys.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
         for w in hub_ys.windows(2) {
             let ys = [w[0], w[1]];
-            let levels = self.axle_levels(self.seat_radius_m);
+            let levels = self.axle_levels(self.dims.seat_radius_m);
             for l in levels.windows(2) {
                 b.block_side(side, [l[0], l[1]], ys, 2.0 * size, true);
             }
-            b.block_side(side, [self.seat_radius_m, self.hub_radius_m], ys, size, false);
+            b.block_side(
+                side,
+                [self.dims.seat_radius_m, self.dims.hub_radius_m],
+                ys,
+                size,
+                false,
+            );
         }
         // Journal outboard of the hub.
         b.block_side(
             side,
-            [self.bore_radius_m, self.journal_radius_m],
-            [h2, self.axle_half_length_m],
+            [self.dims.bore_radius_m, self.dims.journal_radius_m],
+            [h2, self.dims.axle_half_length_m],
             2.0 * size,
             true,
         );
         // Web: a straight quadrilateral from the hub to the rim, split where the fillets end.
-        let hr = self.hub_radius_m;
+        let hr = self.dims.hub_radius_m;
         let face = |y0: f64, y1: f64, r: f64| y0 + (y1 - y0) * (r - hr) / (r_rim - hr);
-        let face_at = |u: [f64; 2], v: [f64; 2], r: f64| u[1] + (v[1] - u[1]) * (r - u[0]) / (v[0] - u[0]);
+        let face_at =
+            |u: [f64; 2], v: [f64; 2], r: f64| u[1] + (v[1] - u[1]) * (r - u[0]) / (v[0] - u[0]);
         let mut rs = vec![
             hr,
             hr + 0.5 * rho,
@@ -413,15 +469,30 @@ impl WheelsetShape {
             let corners = [
                 ([hr, v1], [hr + rho, face(v1, w1, hr + rho)], [hr, v1 - rho]),
                 ([hr, v2], [hr + rho, face(v2, w2, hr + rho)], [hr, v2 + rho]),
-                ([r_rim, w1], [r_rim - rho, face(v1, w1, r_rim - rho)], [r_rim, w1 - rho]),
-                ([r_rim, w2], [r_rim - rho, face(v2, w2, r_rim - rho)], [r_rim, w2 + rho]),
+                (
+                    [r_rim, w1],
+                    [r_rim - rho, face(v1, w1, r_rim - rho)],
+                    [r_rim, w1 - rho],
+                ),
+                (
+                    [r_rim, w2],
+                    [r_rim - rho, face(v2, w2, r_rim - rho)],
+                    [r_rim, w2 + rho],
+                ),
             ];
             for (p, a, q) in corners {
                 let mid = |u: [f64; 2], v: [f64; 2]| [0.5 * (u[0] + v[0]), 0.5 * (u[1] + v[1])];
                 let g = [(p[0] + a[0] + q[0]) / 3.0, (p[1] + a[1] + q[1]) / 3.0];
                 let (pa, aq, qp) = (mid(p, a), mid(a, q), mid(q, p));
                 // The web-face midpoint must be the node of the split web block.
-                let pa = [pa[0], if p[0] < a[0] { face_at(p, a, pa[0]) } else { face_at(a, p, pa[0]) }];
+                let pa = [
+                    pa[0],
+                    if p[0] < a[0] {
+                        face_at(p, a, pa[0])
+                    } else {
+                        face_at(a, p, pa[0])
+                    },
+                ];
                 b.quad_side(side, [p, pa, g, qp], size);
                 b.quad_side(side, [pa, a, aq, g], size);
                 b.quad_side(side, [qp, g, aq, q], size);
@@ -447,15 +518,15 @@ impl WheelsetShape {
         }
         // Flange: a trapezoid on the tread at the inner face, split where the rim is (so that
         // its root conforms to the tread).
-        let top = 0.4 * self.flange_thickness_m;
+        let top = 0.4 * self.dims.flange_thickness_m;
         let top_y = |y: f64| yi + (y - yi) / (yf - yi) * top;
         for w in ys.windows(2).filter(|w| w[1] <= yf + 1e-12) {
             b.quad_side(
                 side,
                 [
                     [r, w[0]],
-                    [r + self.flange_height_m, top_y(w[0])],
-                    [r + self.flange_height_m, top_y(w[1])],
+                    [r + self.dims.flange_height_m, top_y(w[0])],
+                    [r + self.dims.flange_height_m, top_y(w[1])],
                     [r, w[1]],
                 ],
                 size,
@@ -511,7 +582,11 @@ impl Builder {
         let area: f64 = (0..4)
             .map(|i| p[i][0] * p[(i + 1) % 4][1] - p[(i + 1) % 4][0] * p[i][1])
             .sum();
-        let p = if area < 0.0 { [p[0], p[3], p[2], p[1]] } else { p };
+        let p = if area < 0.0 {
+            [p[0], p[3], p[2], p[1]]
+        } else {
+            p
+        };
         let c = p.map(|q| self.point(q[0], q[1]));
         self.blocks.push(Block {
             corners: c,
@@ -541,16 +616,12 @@ mod tests {
 
     #[test]
     fn inconsistent_dimensions_are_named() {
-        let s = WheelsetShape {
-            rim_thickness_m: 0.3,
-            ..WheelsetShape::default()
-        };
+        let mut s = WheelsetShape::default();
+        s.dims.rim_thickness_m = 0.3;
         let e = s.mesh(0.02).unwrap_err();
         assert_eq!(e.field, "rim_thickness_m");
-        let s = WheelsetShape {
-            bore_radius_m: -0.01,
-            ..WheelsetShape::default()
-        };
+        let mut s = WheelsetShape::default();
+        s.dims.bore_radius_m = -0.01;
         assert_eq!(s.mesh(0.02).unwrap_err().field, "bore_radius_m");
         let e = WheelsetShape::default().mesh(0.0).unwrap_err();
         assert_eq!(e.field, "mesh_size_m");

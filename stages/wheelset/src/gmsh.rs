@@ -49,7 +49,10 @@ impl<'a> Lines<'a> {
         let v: Result<Vec<T>, _> = l.split_whitespace().map(str::parse).collect();
         match v {
             Ok(v) if v.len() >= want => Ok((n, v)),
-            _ => err(Some(n), format!("expected at least {want} numbers, found `{l}`")),
+            _ => err(
+                Some(n),
+                format!("expected at least {want} numbers, found `{l}`"),
+            ),
         }
     }
     fn skip_section(&mut self, name: &str) -> Result<(), MshError> {
@@ -125,7 +128,10 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                         if v.len() < at + 1 + np {
                             return err(Some(n), "truncated entity line");
                         }
-                        let phys = v[at + 1..at + 1 + np].iter().map(|x| x.abs() as i32).collect();
+                        let phys = v[at + 1..at + 1 + np]
+                            .iter()
+                            .map(|x| x.abs() as i32)
+                            .collect();
                         entity_phys.insert((dim as i32, tag), phys);
                     }
                 }
@@ -178,13 +184,10 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
         return err(None, "not a Gmsh .msh file (no $MeshFormat section)");
     }
     let node = |t: u64, line: usize| -> Result<usize, MshError> {
-        node_index
-            .get(&t)
-            .copied()
-            .ok_or(MshError {
-                line: Some(line),
-                message: format!("element refers to node {t}, which is not defined"),
-            })
+        node_index.get(&t).copied().ok_or(MshError {
+            line: Some(line),
+            message: format!("element refers to node {t}, which is not defined"),
+        })
     };
     for (line, dim, tag, ty, tags) in pending {
         let kind = match ty {
@@ -242,8 +245,12 @@ pub fn write(mesh: &Mesh) -> String {
     }
     s.push_str("2 1 \"section\"\n$EndPhysicalNames\n");
     // Entities: one point (or curve) per group, one surface.
-    let points: Vec<usize> = (0..groups.len()).filter(|&i| groups[i].1.len() == 1).collect();
-    let curves: Vec<usize> = (0..groups.len()).filter(|&i| groups[i].1.len() != 1).collect();
+    let points: Vec<usize> = (0..groups.len())
+        .filter(|&i| groups[i].1.len() == 1)
+        .collect();
+    let curves: Vec<usize> = (0..groups.len())
+        .filter(|&i| groups[i].1.len() != 1)
+        .collect();
     let _ = writeln!(s, "$Entities\n{} {} 1 0", points.len(), curves.len());
     for (e, &i) in points.iter().enumerate() {
         let p = mesh.nodes[groups[i].1[0]];
@@ -382,7 +389,9 @@ $EndElements
 
     #[test]
     fn our_meshes_round_trip() {
-        let mut m = crate::geometry::WheelsetShape::default().mesh(0.03).unwrap();
+        let mut m = crate::geometry::WheelsetShape::default()
+            .mesh(0.03)
+            .unwrap();
         m.validate().unwrap();
         let mut back = parse(&write(&m)).unwrap();
         back.validate().unwrap();
@@ -393,7 +402,10 @@ $EndElements
 
     #[test]
     fn bad_files_say_what_is_wrong() {
-        assert!(parse("hello").unwrap_err().message.contains("unexpected line"));
+        assert!(parse("hello")
+            .unwrap_err()
+            .message
+            .contains("unexpected line"));
         let v2 = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
         assert!(parse(v2).unwrap_err().message.contains("version 4"));
         let linear = SMALL.replace("2 3 16 1\n2 1 3 11 2 6 8 7 4", "2 3 3 1\n2 1 3 11 2");

@@ -433,7 +433,8 @@ mod tests {
         // No duplicate nodes.
         for i in 0..m.nodes.len() {
             for j in 0..i {
-                let d = (m.nodes[i][0] - m.nodes[j][0]).abs() + (m.nodes[i][1] - m.nodes[j][1]).abs();
+                let d =
+                    (m.nodes[i][0] - m.nodes[j][0]).abs() + (m.nodes[i][1] - m.nodes[j][1]).abs();
                 assert!(d > 1e-12, "nodes {i} and {j} coincide");
             }
         }

@@ -78,8 +78,17 @@ pub struct Reduction {
     pub mode_cutoff_factor: f64,
     /// Number of orders.
     pub max_order: MaxOrder,
+    /// Highest spin Ω the model will be used at (rad/s): with [`MaxOrder::Auto`], an order is
+    /// the last when its lowest mode, lowered by `nΩ` in the contact-fixed frame, is still above
+    /// `factor × f_max`.
+    pub max_spin: f64,
     /// Centrifugal pre-stress stiffening (with the centrifugal softening always present).
     pub prestress: bool,
+    /// Add the residual (quasi-static) flexibility of the truncated modes at the contacts. For a
+    /// point force this is mostly the local compliance under the load, which grows without bound
+    /// as the mesh is refined (the displacement under a point force is singular) and which the
+    /// Hertzian contact spring already represents; off by default in the study, as in TWINS.
+    pub residual_flexibility: bool,
     /// Loss factors.
     pub loss: LossFactors,
 }
@@ -240,13 +249,8 @@ pub fn centrifugal_prestress(body: &Body) -> Result<Vec<Vec<Stress>>, ModelError
         source: e,
     })?;
     solver.solve(&mut f);
-    let nodal = |node: usize| {
-        [0, 1].map(|c| {
-            dofs.map[3 * node + c]
-                .map(|(g, s)| s * f[g])
-                .unwrap_or(0.0)
-        })
-    };
+    let nodal =
+        |node: usize| [0, 1].map(|c| dofs.map[3 * node + c].map(|(g, s)| s * f[g]).unwrap_or(0.0));
     Ok(body
         .mesh
         .elements
@@ -344,7 +348,9 @@ fn build_order(
                 let mut s = 0.0;
                 for a in 0..el.nodes.len() {
                     for b in 0..el.nodes.len() {
-                        s += phi[(3 * a + c, j)] * em.m[(3 * a + c, 3 * b + c)] * phi[(3 * b + c, j)];
+                        s += phi[(3 * a + c, j)]
+                            * em.m[(3 * a + c, 3 * b + c)]
+                            * phi[(3 * b + c, j)];
                     }
                 }
                 energy[j][c] += s;
@@ -367,7 +373,7 @@ fn build_order(
     // dominate x by (λ/σ) and would swamp a subtraction of scalars). Then
     // R₀ = e_iᵀ x̃_j = Σ_trunc φφᵀ/(λ − σ) and R₁ = x̃_iᵀ M x̃_j = Σ_trunc φφᵀ/(λ − σ)².
     let mut xs = vec![];
-    for &nj in &body.contacts {
+    for &nj in body.contacts.iter().filter(|_| opts.residual_flexibility) {
         let Some((gj, sj)) = dofs.map[3 * nj] else {
             return Err(ModelError::Contact(nj));
         };
@@ -389,6 +395,13 @@ fn build_order(
     }
     let mut residual = DMatrix::zeros(nc, nc);
     let mut residual_mass = DMatrix::zeros(nc, nc);
+    if !opts.residual_flexibility {
+        for (c, &n) in body.contacts.iter().enumerate() {
+            if dofs.map[3 * n].is_none() {
+                return Err(ModelError::Contact(body.contacts[c]));
+            }
+        }
+    }
     for (cj, xj) in xs.iter().enumerate() {
         for (ci, (&ni, xi)) in body.contacts.iter().zip(&xs).enumerate() {
             let Some((gi, si)) = dofs.map[3 * ni] else {
@@ -426,6 +439,15 @@ fn build_order(
 
 /// Build the reduced model: pre-stress, then the orders in parallel.
 pub fn build(body: &Body, opts: &Reduction) -> Result<WheelsetModel, ModelError> {
+    build_with_progress(body, opts, &|| {})
+}
+
+/// [`build`], calling `order_done` after each order.
+pub fn build_with_progress(
+    body: &Body,
+    opts: &Reduction,
+    order_done: &(dyn Fn() + Sync),
+) -> Result<WheelsetModel, ModelError> {
     let mut body = body.clone();
     body.mesh.validate()?;
     for &c in &body.contacts {
@@ -441,14 +463,19 @@ pub fn build(body: &Body, opts: &Reduction) -> Result<WheelsetModel, ModelError>
     };
     let boundary = boundary_nodes(&body.mesh);
     let f_limit = |o: &OrderModel, factor: f64| {
-        o.lowest_lambda.sqrt() / (2.0 * PI) > factor * opts.f_max_hz
+        (o.lowest_lambda.sqrt() - o.order as f64 * opts.max_spin) / (2.0 * PI)
+            > factor * opts.f_max_hz
     };
     let mut orders: Vec<OrderModel> = vec![];
     match opts.max_order {
         MaxOrder::Fixed(nmax) => {
             orders = (0..=nmax)
                 .into_par_iter()
-                .map(|n| build_order(&body, &qs, stress.as_deref(), &boundary, n, opts))
+                .map(|n| {
+                    let o = build_order(&body, &qs, stress.as_deref(), &boundary, n, opts);
+                    order_done();
+                    o
+                })
                 .collect::<Result<_, _>>()?;
         }
         MaxOrder::Auto { factor } => {
@@ -458,7 +485,11 @@ pub fn build(body: &Body, opts: &Reduction) -> Result<WheelsetModel, ModelError>
             'outer: loop {
                 let chunk: Vec<OrderModel> = (start..start + CHUNK)
                     .into_par_iter()
-                    .map(|n| build_order(&body, &qs, stress.as_deref(), &boundary, n, opts))
+                    .map(|n| {
+                        let o = build_order(&body, &qs, stress.as_deref(), &boundary, n, opts);
+                        order_done();
+                        o
+                    })
                     .collect::<Result<_, _>>()?;
                 for o in chunk {
                     // Orders 0 and 1 hold the rigid-body modes: never the last.
@@ -519,14 +550,23 @@ impl WheelsetModel {
                     + spin * spin * o.k_sigma[(i, j)];
                 a[(i, j)] = C64::new(v, 0.0);
             }
-            a[(i, i)] += C64::new(o.lambda[i] - omega_b * omega_b, o.lambda[i] * o.loss_factor * s);
+            a[(i, i)] += C64::new(
+                o.lambda[i] - omega_b * omega_b,
+                o.lambda[i] * o.loss_factor * s,
+            );
         }
         a
     }
 
     /// Order-n response (n signed) at body frequency `ω_b` to radial forces `weights` (N) at the
     /// contacts, fixed in space at the same angle θ_c (the phase `e^{−inθ_c}` is left out).
-    pub fn order_response(&self, n: i32, omega_b: f64, spin: f64, weights: &[f64]) -> OrderResponse {
+    pub fn order_response(
+        &self,
+        n: i32,
+        omega_b: f64,
+        spin: f64,
+        weights: &[f64],
+    ) -> OrderResponse {
         let o = &self.orders[n.unsigned_abs() as usize];
         let m = o.lambda.len();
         let s = if omega_b >= 0.0 { 1.0 } else { -1.0 };
@@ -534,7 +574,9 @@ impl WheelsetModel {
             m,
             (0..m).map(|j| {
                 C64::new(
-                    (0..weights.len()).map(|c| o.contact[(j, c)] * weights[c]).sum::<f64>()
+                    (0..weights.len())
+                        .map(|c| o.contact[(j, c)] * weights[c])
+                        .sum::<f64>()
                         / (2.0 * PI),
                     0.0,
                 )
@@ -559,7 +601,8 @@ impl WheelsetModel {
                         b + o.residual_mass[(c, d)] * weights[d],
                     )
                 });
-                modal + (r0 / damp + (omega_b * omega_b - o.shift) * r1 / (damp * damp)) / (2.0 * PI)
+                modal
+                    + (r0 / damp + (omega_b * omega_b - o.shift) * r1 / (damp * damp)) / (2.0 * PI)
             })
             .collect();
         OrderResponse { q, contact }
@@ -661,7 +704,11 @@ impl WheelsetModel {
 /// Receptance matrix between the contacts of the non-rotating body by a direct sparse solve of
 /// the full FE system of every order (no modal truncation): the reference for the truncation
 /// error of [`WheelsetModel::receptance`]. Orders 0..=n_max as in `opts` (a fixed count).
-pub fn direct_receptance(body: &Body, opts: &Reduction, omega: f64) -> Result<DMatrix<C64>, ModelError> {
+pub fn direct_receptance(
+    body: &Body,
+    opts: &Reduction,
+    omega: f64,
+) -> Result<DMatrix<C64>, ModelError> {
     use faer::linalg::solvers::Solve;
     use faer::sparse::{SparseColMat, Triplet};
     let mut body = body.clone();
@@ -678,22 +725,31 @@ pub fn direct_receptance(body: &Body, opts: &Reduction, omega: f64) -> Result<DM
         let (k, m) = assemble(&body, &qs, &dofs, n);
         let eta = opts.loss.of(n);
         let mut t = vec![];
-        for (a, s) in [(&k, C64::new(1.0, eta)), (&m, C64::new(-omega * omega, 0.0))] {
+        for (a, s) in [
+            (&k, C64::new(1.0, eta)),
+            (&m, C64::new(-omega * omega, 0.0)),
+        ] {
             for (i, j, v) in a.entries() {
                 t.push(Triplet::new(i, j, s * v));
             }
         }
         let a = SparseColMat::<usize, C64>::try_new_from_triplets(dofs.count, dofs.count, &t)
-            .map_err(|e| ModelError::Eigen { order: n, source: EigenError::Factorization(format!("{e:?}")) })?;
-        let lu = a
-            .sp_lu()
-            .map_err(|e| ModelError::Eigen { order: n, source: EigenError::Factorization(format!("{e:?}")) })?;
+            .map_err(|e| ModelError::Eigen {
+                order: n,
+                source: EigenError::Factorization(format!("{e:?}")),
+            })?;
+        let lu = a.sp_lu().map_err(|e| ModelError::Eigen {
+            order: n,
+            source: EigenError::Factorization(format!("{e:?}")),
+        })?;
         let mult = if n == 0 { 1.0 } else { 2.0 };
         for (j, &cj) in body.contacts.iter().enumerate() {
             let (gj, sj) = dofs.map[3 * cj].ok_or(ModelError::Contact(cj))?;
             let mut x = vec![C64::new(0.0, 0.0); dofs.count];
             x[gj] = C64::new(sj, 0.0);
-            lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut x, dofs.count, 1));
+            lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(
+                &mut x, dofs.count, 1,
+            ));
             for (i, &ci) in body.contacts.iter().enumerate() {
                 let (gi, si) = dofs.map[3 * ci].ok_or(ModelError::Contact(ci))?;
                 out[(i, j)] += mult * si * x[gi] / (2.0 * PI);

@@ -1,9 +1,9 @@
 //! Stage 1 against independent solutions: closed forms, a second formulation, limits.
 
+use num_complex::Complex64 as C64;
 use rnpipe_wheelset::axisym::Material;
 use rnpipe_wheelset::closed_form::{bryan_factor, Beam};
 use rnpipe_wheelset::mesh::{mesh_blocks, rectangle, Block, Mesh};
-use num_complex::Complex64 as C64;
 use rnpipe_wheelset::model::{build, Body, LossFactors, MaxOrder, Reduction, WheelsetModel};
 use std::f64::consts::PI;
 
@@ -18,7 +18,9 @@ fn reduction(f_max: f64, orders: u32) -> Reduction {
         f_max_hz: f_max,
         mode_cutoff_factor: 2.0,
         max_order: MaxOrder::Fixed(orders),
+        max_spin: 0.0,
         prestress: true,
+        residual_flexibility: true,
         loss: LossFactors {
             order0: 0.002,
             order1: 0.02,
@@ -110,8 +112,15 @@ fn thin_ring_shows_bryans_coriolis_splitting() {
         let lower = near(m.rotating_frequencies(n as i32, spin));
         let upper = near(m.rotating_frequencies(-(n as i32), spin));
         let g = (upper - lower) / (2.0 * spin);
-        println!("n = {n}: f0 = {:.2} Hz, split factor {g:.5} vs Bryan {:.5}", w0 / (2.0 * PI), bryan_factor(n as u32));
-        assert!((g / bryan_factor(n as u32) - 1.0).abs() < 0.01, "n = {n}: {g}");
+        println!(
+            "n = {n}: f0 = {:.2} Hz, split factor {g:.5} vs Bryan {:.5}",
+            w0 / (2.0 * PI),
+            bryan_factor(n as u32)
+        );
+        assert!(
+            (g / bryan_factor(n as u32) - 1.0).abs() < 0.01,
+            "n = {n}: {g}"
+        );
     }
 }
 
@@ -145,7 +154,11 @@ fn contact_frame_peaks_split_into_pairs() {
     };
     for e in expected {
         let (w, amp) = peak(e);
-        println!("predicted {:.3} Hz, peak at {:.3} Hz ({amp:.3e} m/N)", e / (2.0 * PI), w / (2.0 * PI));
+        println!(
+            "predicted {:.3} Hz, peak at {:.3} Hz ({amp:.3e} m/N)",
+            e / (2.0 * PI),
+            w / (2.0 * PI)
+        );
         assert!((w / e - 1.0).abs() < 2e-4, "{w} vs {e}");
     }
     // Between the pair, at the non-rotating frequency, the response is far below the peaks.
@@ -172,15 +185,27 @@ fn free_spinning_cylinder_nutates_at_euler_frequency() {
         .map(|w| w + spin)
         .filter(|w| w.abs() < 0.5 * spin)
         .collect();
-    println!("space-frame low roots of order 1 (Hz): {:?}", space.iter().map(|w| w / (2.0 * PI)).collect::<Vec<_>>());
+    println!(
+        "space-frame low roots of order 1 (Hz): {:?}",
+        space.iter().map(|w| w / (2.0 * PI)).collect::<Vec<_>>()
+    );
     let nut = space
         .iter()
         .copied()
         .filter(|w| w.abs() > 1e-3 * spin)
         .collect::<Vec<_>>();
     assert_eq!(nut.len(), 1, "{space:?}");
-    assert!((nut[0].abs() / (ratio * spin) - 1.0).abs() < 0.005, "{} vs {}", nut[0], ratio * spin);
-    assert_eq!(space.len(), 4, "translation (double) and static tilt at 0, nutation");
+    assert!(
+        (nut[0].abs() / (ratio * spin) - 1.0).abs() < 0.005,
+        "{} vs {}",
+        nut[0],
+        ratio * spin
+    );
+    assert_eq!(
+        space.len(),
+        4,
+        "translation (double) and static tilt at 0, nutation"
+    );
     for w in space.iter().filter(|w| w.abs() <= 1e-3 * spin) {
         assert!(w.abs() < 1e-3 * spin);
     }
@@ -208,13 +233,21 @@ fn symmetric_receptance_tends_to_rigid_mass() {
         println!("spin {spin}: deviation at 10 Hz {d10:.2e}, at 20 Hz {d20:.2e}");
         assert!(d10 < 5e-3, "{d10}");
         let ratio = d20 / d10;
-        assert!((ratio - 4.0).abs() < 0.2, "deviation should grow as f²: ratio {ratio}");
+        assert!(
+            (ratio - 4.0).abs() < 0.2,
+            "deviation should grow as f²: ratio {ratio}"
+        );
     }
 }
 
 fn default_wheelset(size: f64) -> Body {
-    let mesh = rnpipe_wheelset::geometry::WheelsetShape::default().mesh(size).unwrap();
-    let contacts = vec![mesh.groups["contact_right"][0], mesh.groups["contact_left"][0]];
+    let mesh = rnpipe_wheelset::geometry::WheelsetShape::default()
+        .mesh(size)
+        .unwrap();
+    let contacts = vec![
+        mesh.groups["contact_right"][0],
+        mesh.groups["contact_left"][0],
+    ];
     Body {
         mesh,
         material: STEEL,
@@ -252,33 +285,6 @@ fn default_wheelset_mass_first_bending_and_rigid_limit() {
         assert!(d5 < 0.01 && d10 < 0.03, "{d5} {d10}");
         assert!((d10 / d5 - 4.0).abs() < 0.4, "deviation grows as f²");
     }
-}
-
-/// Must show 2: natural frequencies of every order up to 5 kHz change by less than 0.5 % when
-/// the element size is halved.
-#[test]
-fn default_wheelset_mesh_convergence() {
-    let opts = Reduction {
-        max_order: MaxOrder::Fixed(9),
-        ..reduction(2500.0, 0)
-    };
-    let coarse = build(&default_wheelset(0.01), &opts).unwrap();
-    let fine = build(&default_wheelset(0.005), &opts).unwrap();
-    let mut worst: f64 = 0.0;
-    for (oc, of) in coarse.orders.iter().zip(&fine.orders) {
-        for (lc, lf) in oc.lambda.iter().zip(&of.lambda) {
-            let (fc, ff) = (lc.sqrt() / (2.0 * PI), lf.sqrt() / (2.0 * PI));
-            if ff > 1.0 && ff < 5000.0 {
-                let d = (fc / ff - 1.0).abs();
-                if d > 0.002 {
-                    println!("n = {}: {fc:.1} vs {ff:.1} Hz ({d:.2e})", oc.order);
-                }
-                worst = worst.max(d);
-            }
-        }
-    }
-    println!("largest relative change below 5 kHz: {worst:.2e}");
-    assert!(worst < 0.005, "{worst}");
 }
 
 /// Kirchhoff annular plate, clamped at r = a and free at r = b: the frequency determinant of
@@ -389,8 +395,16 @@ fn l_body() -> Body {
         [0.08, 0.25],
         [0.0, 0.25],
     ];
-    let block = |corners| Block { corners, size: 0.02, counts: None };
-    let blocks = [block([0, 1, 6, 7]), block([7, 6, 2, 3]), block([6, 4, 5, 2])];
+    let block = |corners| Block {
+        corners,
+        size: 0.02,
+        counts: None,
+    };
+    let blocks = [
+        block([0, 1, 6, 7]),
+        block([7, 6, 2, 3]),
+        block([6, 4, 5, 2]),
+    ];
     body(mesh_blocks(&p, &blocks), &[(0.35, 0.3), (0.08, 0.0)], None)
 }
 
@@ -445,7 +459,9 @@ fn power_input_equals_dissipation_rotating_or_not() {
                     .map(|j| r.q[j] * (o.contact[(j, 0)] + o.contact[(j, 1)]))
                     .sum();
                 p_in += -0.5 * wb * u.im;
-                let modal: f64 = (0..o.lambda.len()).map(|i| o.lambda[i] * r.q[i].norm_sqr()).sum();
+                let modal: f64 = (0..o.lambda.len())
+                    .map(|i| o.lambda[i] * r.q[i].norm_sqr())
+                    .sum();
                 p_diss += 0.5 * wb.abs() * o.loss_factor * 2.0 * PI * modal;
                 assert!(wb.abs() * o.loss_factor * modal >= 0.0);
             }
@@ -457,9 +473,61 @@ fn power_input_equals_dissipation_rotating_or_not() {
                 let p = -0.5 * w * (a[(0, 0)] + a[(0, 1)] + a[(1, 0)] + a[(1, 1)]).im;
                 // The contact-frame receptance adds the residual flexibility of the truncated
                 // modes, which must dissipate too.
-                println!("    receptance power {p:.4e} W (residual share {:.2e})", p / p_in - 1.0);
+                println!(
+                    "    receptance power {p:.4e} W (residual share {:.2e})",
+                    p / p_in - 1.0
+                );
                 assert!(p >= p_in, "{p} vs {p_in}");
             }
+        }
+    }
+}
+
+/// Must show 2: natural frequencies of every order up to 5 kHz change by less than 0.5 % when
+/// the element size is halved (10 mm → 5 mm). And why the study leaves the residual flexibility
+/// out: at the contact, the quasi-static share of the truncated modes is the local compliance
+/// under a point force, which grows as the mesh is refined, whereas the receptance of the kept
+/// modes converges.
+#[test]
+fn default_wheelset_mesh_convergence() {
+    let opts = Reduction {
+        max_order: MaxOrder::Fixed(9),
+        residual_flexibility: true,
+        ..reduction(5000.0, 0)
+    };
+    let coarse = build(&default_wheelset(0.01), &opts).unwrap();
+    let fine = build(&default_wheelset(0.005), &opts).unwrap();
+    let mut worst: f64 = 0.0;
+    for (oc, of) in coarse.orders.iter().zip(&fine.orders) {
+        for (lc, lf) in oc.lambda.iter().zip(&of.lambda) {
+            let (fc, ff) = (lc.sqrt() / (2.0 * PI), lf.sqrt() / (2.0 * PI));
+            if ff > 1.0 && ff < 5000.0 {
+                worst = worst.max((fc / ff - 1.0).abs());
+            }
+        }
+    }
+    println!("natural frequencies: largest relative change below 5 kHz {worst:.2e}");
+    assert!(worst < 0.005, "{worst}");
+    let without = |m: &WheelsetModel| {
+        let mut m = m.clone();
+        for o in m.orders.iter_mut() {
+            o.residual.fill(0.0);
+            o.residual_mass.fill(0.0);
+        }
+        m
+    };
+    let sym = |m: &WheelsetModel, f: f64| {
+        let a = m.receptance(2.0 * PI * f, 0.0);
+        (a[(0, 0)] + a[(0, 1)]).norm()
+    };
+    let (mc, mf) = (without(&coarse), without(&fine));
+    for f in [100.0, 1000.0, 1500.0] {
+        let modal = sym(&mf, f) / sym(&mc, f) - 1.0;
+        let with_res = sym(&fine, f) / sym(&coarse, f) - 1.0;
+        println!("{f} Hz: receptance change on halving h, modes only {modal:+.2e}, with residual {with_res:+.2e}");
+        assert!(modal.abs() < 0.03, "{f}: {modal}");
+        if f >= 1000.0 {
+            assert!(with_res > 0.05, "{f}: {with_res}");
         }
     }
 }
