@@ -31,6 +31,7 @@ fn ensure_font() -> bool {
 }
 
 type Curve = (String, Vec<(f64, f64)>);
+type Line = Vec<(f64, f64)>;
 
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
@@ -316,9 +317,8 @@ fn wheelset_figures(
     let speeds: Vec<f64> = (0..=40)
         .map(|i| fast.max(100.0) * i as f64 / 40.0)
         .collect();
-    // (order, index) → (f0, low line, high line)
-    let mut table: std::collections::BTreeMap<(i64, i64), (Vec<(f64, f64)>, Vec<(f64, f64)>)> =
-        Default::default();
+    // (order, index) → (low line, high line)
+    let mut table: std::collections::BTreeMap<(i64, i64), [Line; 2]> = Default::default();
     for v in &speeds {
         for row in super::export::mode_rows(&model, *v, c.wheelset.running_radius_m) {
             let (n, j, f0) = (row[1] as i64, row[2] as i64, row[3]);
@@ -326,12 +326,12 @@ fn wheelset_figures(
                 continue;
             }
             let e = table.entry((n, j)).or_default();
-            e.0.push((*v, row[6]));
-            e.1.push((*v, row[7]));
+            e[0].push((*v, row[6]));
+            e[1].push((*v, row[7]));
         }
     }
     let mut lines: Vec<(i64, Vec<(f64, f64)>)> = vec![];
-    for ((n, _), (low, high)) in table {
+    for ((n, _), [low, high]) in table {
         lines.push((n, low));
         lines.push((n, high));
     }

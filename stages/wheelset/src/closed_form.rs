@@ -63,53 +63,9 @@ impl Beam {
         let mut col = 0;
         for s in roots {
             let k = s.abs().sqrt();
-            let funcs: [Box<dyn Fn(f64) -> (f64, f64, f64, f64)>; 2] = if s > 0.0 {
-                let r = (s + cc) / k;
-                [
-                    // w = cosh kx, ψ = r sinh kx: (w', ψ, ψ')
-                    Box::new(move |x: f64| {
-                        (
-                            k * (k * x).sinh(),
-                            r * (k * x).sinh(),
-                            r * k * (k * x).cosh(),
-                            0.0,
-                        )
-                    }),
-                    Box::new(move |x: f64| {
-                        (
-                            k * (k * x).cosh(),
-                            r * (k * x).cosh(),
-                            r * k * (k * x).sinh(),
-                            0.0,
-                        )
-                    }),
-                ]
-            } else {
-                let r = (cc - k * k) / k;
-                [
-                    // w = cos kx, ψ = r sin kx.
-                    Box::new(move |x: f64| {
-                        (
-                            -k * (k * x).sin(),
-                            r * (k * x).sin(),
-                            r * k * (k * x).cos(),
-                            0.0,
-                        )
-                    }),
-                    // w = sin kx, ψ = −r cos kx.
-                    Box::new(move |x: f64| {
-                        (
-                            k * (k * x).cos(),
-                            -r * (k * x).cos(),
-                            r * k * (k * x).sin(),
-                            0.0,
-                        )
-                    }),
-                ]
-            };
-            for f in funcs {
-                let (dw0, p0, dp0, _) = f(0.0);
-                let (dwl, pl, dpl, _) = f(l);
+            for which in 0..2 {
+                let (dw0, p0, dp0) = basis(s, cc, k, which, 0.0);
+                let (dwl, pl, dpl) = basis(s, cc, k, which, l);
                 m[(0, col)] = dp0;
                 m[(1, col)] = dw0 - p0;
                 m[(2, col)] = dpl;
@@ -159,6 +115,29 @@ impl Beam {
             d0 = d1;
         }
         out
+    }
+}
+
+/// Basis function `which` (0: cosh/cos, 1: sinh/sin) of root `s = k²` at x: `(w', ψ, ψ')`, with
+/// `ψ' = w'' + c w` (c = ρω²/κG).
+fn basis(s: f64, c: f64, k: f64, which: usize, x: f64) -> (f64, f64, f64) {
+    let kx = k * x;
+    if s > 0.0 {
+        let r = (s + c) / k;
+        match which {
+            // w = cosh kx, ψ = r sinh kx.
+            0 => (k * kx.sinh(), r * kx.sinh(), r * k * kx.cosh()),
+            // w = sinh kx, ψ = r cosh kx.
+            _ => (k * kx.cosh(), r * kx.cosh(), r * k * kx.sinh()),
+        }
+    } else {
+        let r = (c - k * k) / k;
+        match which {
+            // w = cos kx, ψ = r sin kx.
+            0 => (-k * kx.sin(), r * kx.sin(), r * k * kx.cos()),
+            // w = sin kx, ψ = −r cos kx.
+            _ => (k * kx.cos(), -r * kx.cos(), r * k * kx.sin()),
+        }
     }
 }
 

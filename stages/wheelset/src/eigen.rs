@@ -268,7 +268,7 @@ fn lanczos_pass(
         let (b, mw) = normalise(&mut w);
         steps += 1;
         let exhausted = q.len() + locked.len() >= n;
-        let check = steps >= 10 && (steps % 10 == 0 || exhausted) || exhausted;
+        let check = exhausted || (steps >= 10 && steps % 10 == 0);
         if check || b <= 1e-10 * a.abs() {
             // Ritz values of the tridiagonal T.
             let kk = alpha.len();

@@ -260,10 +260,10 @@ impl WheelsetShape {
                     "the discs must sit on the axle body between the wheel hubs, clear of the centre",
                 );
             }
-            if !(self.dims.brake_disc_radius_m > self.dims.axle_body_radius_m
-                && self.dims.brake_disc_radius_m < self.running_radius_m)
-                || !(self.dims.brake_disc_thickness_m > 0.0)
-            {
+            let fits = self.dims.brake_disc_radius_m > self.dims.axle_body_radius_m
+                && self.dims.brake_disc_radius_m < self.running_radius_m
+                && self.dims.brake_disc_thickness_m > 0.0;
+            if !fits {
                 return err(
                     "brake_disc_radius_m",
                     self.dims.brake_disc_radius_m,

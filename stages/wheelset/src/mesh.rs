@@ -301,14 +301,15 @@ pub fn mesh_blocks(points: &[[f64; 2]], blocks: &[Block]) -> Mesh {
         grid[ns - 1] = cn[1];
         grid[ns * nt - 1] = cn[2];
         grid[(nt - 1) * ns] = cn[3];
-        // Edges: 0→1 (t = 0), 1→2 (s = 1), 3→2 (t = 1), 0→3 (s = 0).
-        let sides: [(usize, usize, Box<dyn Fn(usize) -> usize>); 4] = [
-            (0, 1, Box::new(|i| i)),
-            (1, 2, Box::new(move |j| j * ns + ns - 1)),
-            (3, 2, Box::new(move |i| (nt - 1) * ns + i)),
-            (0, 3, Box::new(move |j| j * ns)),
-        ];
-        for (a, z, slot) in sides.iter() {
+        // Edges: 0→1 (t = 0), 1→2 (s = 1), 3→2 (t = 1), 0→3 (s = 0); slot of node i along each.
+        let slot = |side: usize, i: usize| match side {
+            0 => i,
+            1 => i * ns + ns - 1,
+            2 => (nt - 1) * ns + i,
+            _ => i * ns,
+        };
+        let sides = [(0usize, 1usize), (1, 2), (3, 2), (0, 3)];
+        for (side, (a, z)) in sides.iter().enumerate() {
             let (pa, pz) = (b.corners[*a], b.corners[*z]);
             let count = if *a == 0 && *z == 1 || *a == 3 && *z == 2 {
                 ns
@@ -329,7 +330,7 @@ pub fn mesh_blocks(points: &[[f64; 2]], blocks: &[Block]) -> Mesh {
             });
             for i in 1..count - 1 {
                 let idx = if pa < pz { i - 1 } else { count - 2 - i };
-                grid[slot(i)] = nodes[idx];
+                grid[slot(side, i)] = nodes[idx];
             }
         }
         for j in 1..nt - 1 {

@@ -531,3 +531,48 @@ fn default_wheelset_mesh_convergence() {
         }
     }
 }
+
+/// The sum over circumferential orders is converged at the automatic n_max: two more orders
+/// change the contact-frame receptance (350 km/h) up to 5 kHz by less than 1 % where it exceeds
+/// 5e-10 m/N, and everywhere by less than 1 % of the Hertzian contact receptance
+/// (`(2/3) C P₀^{-1/3}` ≈ 6e-10 m/N for the default wheel and rail): what the orders above n_max
+/// add is quasi-static, the local compliance under the point force.
+#[test]
+fn sum_over_orders_is_converged_at_auto_max_order() {
+    let b = default_wheelset(0.02);
+    let spin = 350.0 / 3.6 / 0.43;
+    let auto = Reduction {
+        max_order: MaxOrder::Auto { factor: 1.2 },
+        max_spin: 400.0 / 3.6 / 0.43,
+        residual_flexibility: false,
+        ..reduction(5000.0, 0)
+    };
+    let m = build(&b, &auto).unwrap();
+    let more = build(
+        &b,
+        &Reduction {
+            max_order: MaxOrder::Fixed(m.max_order() + 2),
+            ..auto
+        },
+    )
+    .unwrap();
+    let (mut worst_rel, mut worst_abs): (f64, f64) = (0.0, 0.0);
+    for i in 0..400 {
+        let f = 20.0 * (250.0f64).powf(i as f64 / 399.0);
+        let (a, b) = (
+            m.receptance(2.0 * PI * f, spin),
+            more.receptance(2.0 * PI * f, spin),
+        );
+        let (sa, sb) = (a[(0, 0)] + a[(0, 1)], b[(0, 0)] + b[(0, 1)]);
+        worst_abs = worst_abs.max((sa - sb).norm());
+        if sb.norm() > 5e-10 {
+            worst_rel = worst_rel.max((sa - sb).norm() / sb.norm());
+        }
+    }
+    println!(
+        "n_max = {}: two more orders change the receptance by at most {worst_rel:.2e} (relative, where > 5e-10 m/N) and {worst_abs:.2e} m/N",
+        m.max_order()
+    );
+    assert!(worst_rel < 0.01, "{worst_rel}");
+    assert!(worst_abs < 0.01 * 6e-10, "{worst_abs}");
+}
