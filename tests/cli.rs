@@ -399,6 +399,12 @@ fn exports_dag_and_figures() {
         "track_point_receptance.png",
         "track_decay.svg",
         "track_decay.png",
+        "wheelset_mesh.svg",
+        "wheelset_mesh.png",
+        "wheelset_receptance.svg",
+        "wheelset_receptance.png",
+        "wheelset_campbell.svg",
+        "wheelset_campbell.png",
     ] {
         assert!(
             out.join(f)

@@ -646,6 +646,9 @@ impl WheelsetModel {
         let o = &self.orders[n.unsigned_abs() as usize];
         let sg = if n < 0 { -1.0 } else { 1.0 };
         let m = o.lambda.len();
+        if m == 0 {
+            return vec![];
+        }
         // ω [x; ωx] = [[0, I], [K̃, −2ΩG]] [x; ωx].
         let mut a = DMatrix::<f64>::zeros(2 * m, 2 * m);
         for i in 0..m {
@@ -657,7 +660,10 @@ impl WheelsetModel {
             }
         }
         let scale = o.lambda.last().copied().unwrap_or(1.0).sqrt().max(1.0);
-        let mut w: Vec<f64> = a
+        let Some(schur) = nalgebra::linalg::Schur::try_new(a, 1e-14, 100_000) else {
+            return vec![];
+        };
+        let mut w: Vec<f64> = schur
             .complex_eigenvalues()
             .iter()
             .filter(|z| z.im.abs() <= 1e-6 * scale)

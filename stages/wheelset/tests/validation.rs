@@ -576,3 +576,14 @@ fn sum_over_orders_is_converged_at_auto_max_order() {
     assert!(worst_rel < 0.01, "{worst_rel}");
     assert!(worst_abs < 0.01 * 6e-10, "{worst_abs}");
 }
+
+/// Orders with no mode below the cut-off (high orders on a low f_max) are harmless.
+#[test]
+fn orders_without_kept_modes_are_harmless() {
+    let m = build(&thin_ring(), &reduction(30.0, 6)).unwrap();
+    assert!(m.orders[6].lambda.is_empty());
+    assert!(m.rotating_frequencies(6, 10.0).is_empty());
+    assert!(m.rotating_frequencies(-6, 10.0).is_empty());
+    let a = m.receptance(2.0 * PI * 20.0, 10.0);
+    assert!(a[(0, 0)].re.is_finite() && a[(0, 0)].norm() > 0.0);
+}
