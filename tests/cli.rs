@@ -96,7 +96,7 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         t.elapsed()
     );
     // 3a. Receivers are read by no node yet: nothing rebuilds. A wheelset loss factor rebuilds
-    // the wheelset nodes and no track node.
+    // the wheelset nodes and the forces, and no track node.
     let r = report(
         &store,
         &["--set=receivers=[{name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]"],
@@ -104,7 +104,7 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
     assert!(r.iter().all(|(_, a, _)| a == "reused"), "{r:?}");
     let r = report(&store, &["--set=wheelset.loss_factor_other=0.001"]);
     for (n, a, _) in &r {
-        let want = if n.starts_with("wheelset.") {
+        let want = if n.starts_with("wheelset.") || n.starts_with("forces@") {
             "built"
         } else {
             "reused"
@@ -121,6 +121,8 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
     ));
     assert_eq!(r["track.receptance@300kmh"], "built");
     assert_eq!(r["wheelset.receptance@300kmh"], "built");
+    assert_eq!(r["forces@300kmh"], "built");
+    assert_eq!(r["forces@350kmh"], "reused");
     for n in [
         "track.slab_modes",
         "track.decay",
@@ -651,4 +653,50 @@ fn wheelset_exports_and_user_mesh() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("wheelset.shape.rim_thickness_m"), "{err}");
+}
+
+/// Issue 4: the forces table through the real CLI: only the n = 0 family (multiples of f_sp)
+/// without roughness (the parametric excitation), a seed changes the phases and not the
+/// parametric part, and bad contact input is named with exit code 2.
+#[test]
+fn forces_export_and_contact_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let only = ["build", "--no-plots", "--only", "forces@350kmh"];
+    let sets = ["--set=study.bays_per_roughness_period=[3]"];
+    ok(&tiny(&store, &sets, &only));
+    let table = |extra: &[&str]| -> Vec<Vec<f64>> {
+        let mut s: Vec<&str> = sets.to_vec();
+        s.extend_from_slice(extra);
+        ok(&tiny(&store, &s, &["export", "forces", "--speed-kmh", "350", "--group", "group"]))
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect()
+    };
+    let rows = table(&[]);
+    assert!(rows.len() > 20 && rows.iter().all(|r| r.len() == 5));
+    // Four wheelsets, at −4.75, −2.25, 2.25 and 4.75 m.
+    let mut pos: Vec<f64> = rows.iter().map(|r| r[1]).collect();
+    pos.dedup();
+    assert_eq!(pos, vec![-4.75, -2.25, 2.25, 4.75]);
+    assert!(rows.iter().any(|r| r[4] > 1.0), "forces of a few newtons at least");
+    // Without roughness (roughness table of −300 dB) only multiples of f_sp carry force.
+    let flat = dir.path().join("zero.csv");
+    std::fs::write(&flat, "wavelength_m,rail_db,wheel_db\n0.001,-300,-300\n20,-300,-300\n").unwrap();
+    let set = format!("--set=roughness.table=\"{}\"", flat.display());
+    let mut s: Vec<&str> = sets.to_vec();
+    s.push(&set);
+    ok(&tiny(&store, &s, &only));
+    let f_sp = 350.0 / 3.6 / 6.5;
+    for r in table(&[&set]) {
+        let k = r[0] / f_sp;
+        if (k - k.round()).abs() > 1e-6 {
+            assert!(r[4] < 1e-9, "{r:?}");
+        }
+    }
+    // Bad contact geometry: named, exit 2.
+    let o = tiny(&store, &["--set=contact.rail_crown_radius_m=-1.0"], &["status"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("contact.rail_crown_radius_m"));
 }

@@ -142,7 +142,7 @@ pub enum Command {
     },
     /// Export a public table (or a node's raw array with --array) as CSV, JSON or NPY.
     Export {
-        /// Table name (`track.receptance`, `track.decay`, `track.slab_modes`, `wheelset.receptance`,
+        /// Table name (`forces`, `track.receptance`, `track.decay`, `track.slab_modes`, `wheelset.receptance`,
         /// `wheelset.modes`, `wheelset.surface_velocity`, `wheelset.mesh`) or, with --array, a node id.
         name: String,
         /// Output format.
@@ -169,6 +169,9 @@ pub enum Command {
         /// wheelset.surface_velocity: only this circumferential order (default: all).
         #[arg(long, allow_hyphen_values = true)]
         order: Option<i32>,
+        /// forces: the group of wheelsets, single, group (two adjacent bogies) or lead.
+        #[arg(long)]
+        group: Option<String>,
         /// Export this raw array of node NAME instead of a table (npy keeps its shape and dtype).
         #[arg(long, value_name = "ARRAY")]
         array: Option<String>,
@@ -407,6 +410,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             x_prime,
             frequency_hz,
             order,
+            group,
             array,
         } => {
             let (s, g) = load(&cli)?;
@@ -436,6 +440,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 x_prime: *x_prime,
                 frequency_hz: *frequency_hz,
                 order: *order,
+                group: group.clone(),
             };
             let t = export::table(&s, &g, &store, name, &opts).map_err(|e| match e {
                 export::ExportError::Usage(u) => CliError::Input(u.to_string()),

@@ -20,6 +20,8 @@ pub struct StudyConfig {
     pub receivers: Vec<Receiver>,
     /// Roughness data.
     pub roughness: RoughnessConfig,
+    /// Wheel/rail contact.
+    pub contact: ContactConfig,
     /// Air.
     pub air: AirConfig,
 }
@@ -206,6 +208,18 @@ pub struct Receiver {
 pub struct RoughnessConfig {
     /// `default`, or a CSV file `wavelength_m,rail_db,wheel_db` (path relative to the config).
     pub table: String,
+    /// Seed of the random phases of the narrow-band roughness (right rail; left: seed + 1).
+    pub seed: u64,
+}
+
+/// `[contact]`: the Hertzian wheel/rail contact (Eq. 9).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactConfig {
+    /// Rail head crown radius (m).
+    pub rail_crown_radius_m: f64,
+    /// Wheel transverse tread radius (m); `inf` for a conical tread.
+    pub wheel_transverse_radius_m: f64,
 }
 
 /// `[air]`.
@@ -528,6 +542,18 @@ pub fn validate(
             "receiver is below the ground (slab surface)",
         );
     }
+    v.check(
+        c.contact.rail_crown_radius_m > 0.0 && c.contact.rail_crown_radius_m.is_finite(),
+        "contact.rail_crown_radius_m",
+        c.contact.rail_crown_radius_m,
+        "must be a finite positive radius in metres (a point contact needs a crowned head)",
+    );
+    v.check(
+        c.contact.wheel_transverse_radius_m > 0.0 && !c.contact.wheel_transverse_radius_m.is_nan(),
+        "contact.wheel_transverse_radius_m",
+        c.contact.wheel_transverse_radius_m,
+        "must be a positive radius in metres (inf for a conical tread)",
+    );
     v.positive("air.density_kg_per_m3", c.air.density_kg_per_m3);
     v.positive("air.sound_speed_m_per_s", c.air.sound_speed_m_per_s);
     // Roughness must cover every wavelength V/f met in [f_min, f_max] at every speed.

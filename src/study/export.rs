@@ -5,6 +5,9 @@
 //!   t = 0) and `--x-prime` (transfer receptance at x' ahead of the load).
 //! - `track.decay`: `band_hz,decay_db_per_m`.
 //! - `track.slab_modes`: `mode,frequency_free_hz,frequency_on_ca_hz`.
+//! - `forces`: `frequency_hz,wheelset,re,im,abs` (N; dynamic compressive contact force at
+//!   `(σ + n/N) f_sp`, f ≥ 0; the negative frequencies are the conjugates), with `--speed-kmh`,
+//!   `--loading sym|anti` and `--group single|group|lead`; `wheelset` is the position (m) at t = 0.
 //! - `wheelset.receptance`: `frequency_hz,a11_re,a11_im,a21_re,a21_im,sym_re,sym_im,anti_re,
 //!   anti_im` (m/N; right-wheel force, vertical at the contacts; sym = a11 + a21, anti = a11 −
 //!   a21), with `--speed-kmh` (0 = not rotating).
@@ -49,6 +52,8 @@ pub struct ExportOptions {
     pub frequency_hz: Option<f64>,
     /// Circumferential order.
     pub order: Option<i32>,
+    /// Force group.
+    pub group: Option<String>,
 }
 
 /// Why an export failed.
@@ -82,7 +87,8 @@ fn st(e: impl std::fmt::Display) -> ExportError {
 }
 
 /// Names of the public tables.
-pub const PUBLIC: [&str; 6] = [
+pub const PUBLIC: [&str; 7] = [
+    "forces",
     "track.receptance",
     "track.decay",
     "track.slab_modes",
@@ -117,6 +123,7 @@ pub fn table(
         }
         "track.receptance" => receptance_table(study, graph, store, opts),
         "wheelset.receptance" => wheelset_receptance_table(study, graph, store, opts),
+        "forces" => forces_table(study, graph, store, opts),
         "wheelset.modes" => wheelset_modes_table(study, graph, store, opts),
         "wheelset.surface_velocity" => surface_velocity_table(study, graph, store, opts),
         other => Err(ExportError::Usage(usage_error("NODE", other, &format!("no public table of that name; public tables: {}; any node's raw arrays: --array NAME", PUBLIC.join(", "))))),
@@ -497,6 +504,61 @@ fn surface_velocity_table(
     ];
     Ok(Table {
         columns: cols.iter().map(|s| s.to_string()).collect(),
+        rows,
+    })
+}
+
+fn forces_table(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    opts: &ExportOptions,
+) -> Result<Table, ExportError> {
+    let c = &study.config;
+    let speed = opts.speed_kmh.unwrap_or_else(|| c.study.speeds_kmh[0]);
+    if !c.study.speeds_kmh.iter().any(|v| (v - speed).abs() < 1e-9) {
+        return Err(ExportError::Usage(usage_error(
+            "--speed-kmh",
+            &speed.to_string(),
+            &format!("forces are computed at the study speeds: {:?}", c.study.speeds_kmh),
+        )));
+    }
+    let li = match opts.loading.as_deref().unwrap_or("sym") {
+        "sym" => 0,
+        "anti" => 1,
+        other => {
+            return Err(ExportError::Usage(usage_error(
+                "--loading",
+                other,
+                "must be sym or anti",
+            )))
+        }
+    };
+    let g = opts.group.clone().unwrap_or_else(|| "single".into());
+    if !super::force_stages::GROUPS.contains(&g.as_str()) {
+        return Err(ExportError::Usage(usage_error(
+            "--group",
+            &g,
+            "must be single, group (the four wheelsets of two bogies) or lead (the leading bogie)",
+        )));
+    }
+    let a = artifact(graph, store, &format!("forces@{}", speed_label(speed)))?;
+    let (_, f) = a.payload.f64s("frequency_hz").map_err(st)?;
+    let (shape, v) = a.payload.c128s(&format!("forces_{g}")).map_err(st)?;
+    let (_, pos) = a.payload.f64s(&format!("positions_{g}")).map_err(st)?;
+    let (nw, nf) = (shape[1], shape[2]);
+    let mut rows = vec![];
+    for w in 0..nw {
+        for i in 0..nf {
+            let x = v[(li * nw + w) * nf + i];
+            rows.push(vec![f[i], pos[w], x.re, x.im, x.norm()]);
+        }
+    }
+    Ok(Table {
+        columns: ["frequency_hz", "wheelset", "re", "im", "abs"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
         rows,
     })
 }

@@ -2,6 +2,7 @@
 
 pub mod config;
 pub mod export;
+pub mod force_stages;
 pub mod plots;
 pub mod roughness;
 pub mod track_stages;
@@ -31,6 +32,8 @@ pub struct LoadedStudy {
     pub source: String,
     /// The user's wheelset cross-section (`wheelset.mesh = "file.msh"`), read and checked.
     pub wheelset_mesh: Option<rnpipe_wheelset::mesh::Mesh>,
+    /// The combined (rail + wheel) roughness band spectrum of `[roughness] table`.
+    pub roughness: rnpipe_interaction::roughness::BandSpectrum,
 }
 
 /// Load a study from a file (or the embedded default), with a profile and overrides.
@@ -125,10 +128,19 @@ pub fn load(
         }
         Some(mesh)
     };
+    let roughness = roughness::combined_spectrum(&config.roughness.table, &dir).map_err(|msg| {
+        ConfigErrors(vec![ConfigError {
+            origin: layered.origin("roughness.table"),
+            field: "roughness.table".into(),
+            value: format!("\"{}\"", config.roughness.table),
+            message: msg,
+        }])
+    })?;
     Ok(LoadedStudy {
         config,
         source: name,
         wheelset_mesh,
+        roughness,
     })
 }
 
@@ -173,6 +185,26 @@ pub fn wheelset_model_params(study: &LoadedStudy) -> wheelset_stages::ModelParam
             },
         },
     }
+}
+
+/// The Hertz contact geometry of the study.
+pub fn contact_geometry(c: &StudyConfig) -> rnpipe_interaction::hertz::ContactGeometry {
+    rnpipe_interaction::hertz::ContactGeometry {
+        wheel_radius_m: c.wheelset.running_radius_m,
+        wheel_transverse_radius_m: Some(c.contact.wheel_transverse_radius_m)
+            .filter(|r| r.is_finite()),
+        rail_crown_radius_m: c.contact.rail_crown_radius_m,
+        wheel_modulus_pa: c.wheelset.youngs_modulus_pa,
+        wheel_poisson: c.wheelset.poisson_ratio,
+        rail_modulus_pa: c.track.rail_youngs_modulus_pa,
+        rail_poisson: c.track.rail_poisson_ratio,
+    }
+}
+
+/// Wheelset positions of the force groups `single`, `group`, `lead`.
+pub fn force_groups(c: &StudyConfig) -> Vec<Vec<f64>> {
+    let lead: Vec<f64> = c.train.wheelset_positions_m.iter().take(2).copied().collect();
+    vec![vec![0.0], c.train.group_positions_m.clone(), lead]
 }
 
 /// Speeds (km/h) with a `wheelset.receptance` node: 0 (not rotating) and the study speeds.
@@ -382,11 +414,30 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             x_primes_m: seps.clone(),
             space_harmonics: n.space_harmonics,
         };
+        let track_id = format!("track.receptance@{}", speed_label(*v));
         nodes.push(Node {
-            id: format!("track.receptance@{}", speed_label(*v)),
+            id: track_id.clone(),
             stage: Arc::new(ReceptanceStage),
             params: json(&p),
             inputs: slab_inputs.clone(),
+        });
+        let fp = force_stages::ForcesParams {
+            speed_m_per_s: v / 3.6,
+            running_radius_m: c.wheelset.running_radius_m,
+            bays_per_period: *nb,
+            bay_length_m: c.track.bay_length_m,
+            static_wheel_load_n: c.wheelset.static_wheel_load_n,
+            contact: contact_geometry(c),
+            roughness: study.roughness.clone(),
+            seed: c.roughness.seed,
+            groups: force_groups(c),
+            f_max_hz: c.study.frequency_max_hz,
+        };
+        nodes.push(Node {
+            id: format!("forces@{}", speed_label(*v)),
+            stage: Arc::new(force_stages::ForcesStage),
+            params: json(&fp),
+            inputs: vec![track_id, wheelset_stages::MODEL.into()],
         });
     }
     Graph::new(nodes)

@@ -11,6 +11,31 @@ pub fn wavelength_range(table: &str, config_dir: &Path) -> Result<(f64, f64), St
     if table == "default" {
         return Ok(DEFAULT_ROUGHNESS_WAVELENGTHS_M);
     }
+    let (rail, _) = read_table(table, config_dir)?;
+    let lo = rail.wavelengths_m.iter().copied().fold(f64::MAX, f64::min);
+    let hi = rail.wavelengths_m.iter().copied().fold(0.0, f64::max);
+    Ok((lo, hi))
+}
+
+/// The combined (rail + wheel, incoherent) band spectrum of `[roughness] table`.
+pub fn combined_spectrum(
+    table: &str,
+    config_dir: &Path,
+) -> Result<rnpipe_interaction::roughness::BandSpectrum, String> {
+    if table == "default" {
+        return Ok(rnpipe_interaction::roughness::default_combined());
+    }
+    let (rail, wheel) = read_table(table, config_dir)?;
+    Ok(rnpipe_interaction::roughness::combine(&rail, &wheel))
+}
+
+type Spectra = (
+    rnpipe_interaction::roughness::BandSpectrum,
+    rnpipe_interaction::roughness::BandSpectrum,
+);
+
+fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
+    use rnpipe_interaction::roughness::BandSpectrum;
     let path = config_dir.join(table);
     let text = std::fs::read_to_string(&path).map_err(|e| {
         format!(
@@ -18,7 +43,7 @@ pub fn wavelength_range(table: &str, config_dir: &Path) -> Result<(f64, f64), St
             path.display()
         )
     })?;
-    let mut rows: Vec<f64> = vec![];
+    let mut rows: Vec<[f64; 3]> = vec![];
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty()
@@ -46,12 +71,14 @@ pub fn wavelength_range(table: &str, config_dir: &Path) -> Result<(f64, f64), St
         if !(nums[1].is_finite() && nums[2].is_finite()) {
             return Err(bad("levels must be finite"));
         }
-        rows.push(nums[0]);
+        rows.push([nums[0], nums[1], nums[2]]);
     }
     if rows.len() < 2 {
         return Err(format!("{}: needs at least two rows", path.display()));
     }
-    let lo = rows.iter().copied().fold(f64::MAX, f64::min);
-    let hi = rows.iter().copied().fold(0.0, f64::max);
-    Ok((lo, hi))
+    let spec = |c: usize| BandSpectrum {
+        wavelengths_m: rows.iter().map(|r| r[0]).collect(),
+        levels_db: rows.iter().map(|r| r[c]).collect(),
+    };
+    Ok((spec(1), spec(2)))
 }

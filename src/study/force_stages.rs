@@ -1,0 +1,198 @@
+//! Stage 3 nodes: `forces@<v>kmh`, the wheel/rail forces by the Fourier-series method for the
+//! groups of wheelsets the study needs, both loading cases.
+//!
+//! Inputs: `track.receptance@<v>kmh` (the coefficients Q̃_j at the load frequencies Ω_q) and
+//! `wheelset.model` (the rotating wheelset's receptance at the same frequencies, spin V/R).
+//! Groups: `single` (one wheelset at x = 0, Fig. 11), `group` (the four wheelsets of two
+//! adjacent bogies, `train.group_positions_m`, Figs. 12–13) and `lead` (the leading bogie, the
+//! first two of `train.wheelset_positions_m`). The symmetric case carries the parametric
+//! excitation of the static loads; the antisymmetric case does not (equal and opposite loads do
+//! not exist). Forces are stored for q = 0..=ΣN (`F[−q] = conj F[q]`).
+
+use crate::runner::{Ctx, Stage, StageError};
+use crate::store::Payload;
+use num_complex::Complex64 as C64;
+use rayon::prelude::*;
+use rnpipe_interaction::fourier_series::{sigma_for, solve, Problem, TrackCoefficients};
+use rnpipe_interaction::hertz::{contact, ContactGeometry};
+use rnpipe_interaction::roughness::{
+    contact_filter_db, harmonic_amplitudes, symmetric_antisymmetric, BandSpectrum,
+};
+use rnpipe_wheelset::model::WheelsetModel;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Groups of wheelsets solved together.
+pub const GROUPS: [&str; 3] = ["single", "group", "lead"];
+
+/// Parameters of `forces@v`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ForcesParams {
+    /// Train speed (m/s).
+    pub speed_m_per_s: f64,
+    /// Running radius (m): spin V/R.
+    pub running_radius_m: f64,
+    /// N.
+    pub bays_per_period: u32,
+    /// Bay length L (m).
+    pub bay_length_m: f64,
+    /// Static wheel load P₀ (N).
+    pub static_wheel_load_n: f64,
+    /// Hertz geometry.
+    pub contact: ContactGeometry,
+    /// Combined roughness (1/3-octave bands, unfiltered).
+    pub roughness: BandSpectrum,
+    /// Phase seed.
+    pub seed: u64,
+    /// Positions of each group (m), in the order of [`GROUPS`].
+    pub groups: Vec<Vec<f64>>,
+    /// Highest force frequency (Hz).
+    pub f_max_hz: f64,
+}
+
+/// `forces@v`.
+pub struct ForcesStage;
+impl Stage for ForcesStage {
+    fn name(&self) -> &str {
+        "forces"
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        let p: ForcesParams = ctx.params_as()?;
+        let inv = |e: String| StageError::Invalid(e);
+        let track_id = ctx
+            .inputs
+            .keys()
+            .find(|k| k.starts_with("track.receptance@"))
+            .cloned()
+            .ok_or_else(|| inv("missing track.receptance input".into()))?;
+        let ta = ctx.input(&track_id)?;
+        let (_, xs) = ta.payload.f64s("x_prime_m").map_err(|e| inv(e.to_string()))?;
+        let (_, js) = ta.payload.f64s("j").map_err(|e| inv(e.to_string()))?;
+        let (shape, q) = ta.payload.c128s("q_tilde").map_err(|e| inv(e.to_string()))?;
+        let model: WheelsetModel = ctx
+            .input(super::wheelset_stages::MODEL)?
+            .payload
+            .bincode("model")
+            .map_err(|e| inv(e.to_string()))?;
+        let (nf, nx, nj) = (shape[1], shape[2], shape[3]);
+        let j_max = (js.len() - 1) / 2;
+        let per = nf * nx * nj;
+        let coeffs = |li: usize| TrackCoefficients {
+            bay_length_m: p.bay_length_m,
+            x_primes_m: xs.clone(),
+            j_max,
+            data: q[li * per..(li + 1) * per].to_vec(),
+        };
+        let q_max = nf - 1;
+        let nb = p.bays_per_period;
+        let df = p.speed_m_per_s / p.bay_length_m / nb as f64;
+        let sigma = sigma_for(q_max, nb).min((p.f_max_hz / df / nb as f64).ceil() as usize);
+        // Wheel receptance at every load frequency: sym = α11 + α21, anti = α11 − α21.
+        let spin = p.speed_m_per_s / p.running_radius_m;
+        ctx.progress.set_total((q_max + 1 + 2 * GROUPS.len()) as u64);
+        let w: Vec<(C64, C64)> = (0..=q_max)
+            .into_par_iter()
+            .map(|qq| {
+                ctx.progress.inc(1);
+                if qq == 0 {
+                    return (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+                }
+                let a = model.receptance(2.0 * PI * qq as f64 * df, spin);
+                let a21 = if a.nrows() > 1 { a[(1, 0)] } else { C64::new(0.0, 0.0) };
+                (a[(0, 0)] + a21, a[(0, 0)] - a21)
+            })
+            .collect();
+        let wheels = [
+            w.iter().map(|x| x.0).collect::<Vec<_>>(),
+            w.iter().map(|x| x.1).collect::<Vec<_>>(),
+        ];
+        let hz = contact(&p.contact, p.static_wheel_load_n);
+        let period = nb as f64 * p.bay_length_m;
+        let raw = harmonic_amplitudes(&p.roughness, period, q_max, 0.0);
+        let filtered = harmonic_amplitudes(&p.roughness, period, q_max, hz.a_m);
+        let (zs, za) = symmetric_antisymmetric(&filtered, p.seed);
+        let rough = [zs, za];
+        let mut out = Payload::new();
+        let nq = sigma * nb as usize + 1;
+        let freqs: Vec<f64> = (0..nq).map(|k| k as f64 * df).collect();
+        out.push_f64("frequency_hz", &["frequency"], &[nq], "Hz", &freqs);
+        for (g, positions) in GROUPS.iter().zip(&p.groups) {
+            let mut data = vec![];
+            for li in 0..2 {
+                let t = coeffs(li);
+                let f = solve(&Problem {
+                    track: &t,
+                    bays_per_period: nb,
+                    wheel: &wheels[li],
+                    contact_receptance: hz.receptance_m_per_n,
+                    positions_m: positions,
+                    roughness: &rough[li],
+                    static_load_n: if li == 0 { p.static_wheel_load_n } else { 0.0 },
+                    sigma_max: sigma,
+                })
+                .map_err(|e| inv(format!("group {g}: {e}")))?;
+                for l in 0..positions.len() {
+                    data.extend_from_slice(&f.forces[l][f.q_offset..f.q_offset + nq]);
+                }
+                ctx.progress.inc(1);
+            }
+            out.push_c128(
+                &format!("forces_{g}"),
+                &["loading", "wheelset", "frequency"],
+                &[2, positions.len(), nq],
+                "N",
+                &data,
+            );
+            out.push_f64(
+                &format!("positions_{g}"),
+                &["wheelset"],
+                &[positions.len()],
+                "m",
+                positions,
+            );
+        }
+        // Roughness at the harmonics (Fig. 7), one rail, dB re 1 µm per harmonic.
+        let wl: Vec<f64> = (1..=q_max).map(|k| period / k as f64).collect();
+        out.push_f64("roughness_wavelength_m", &["harmonic"], &[q_max], "m", &wl);
+        out.push_f64("roughness_raw_m", &["harmonic"], &[q_max], "m", &raw);
+        out.push_f64("roughness_filtered_m", &["harmonic"], &[q_max], "m", &filtered);
+        out.push_f64(
+            "contact",
+            &["quantity"],
+            &[3],
+            "a (m), C (m N^-2/3), receptance (m/N)",
+            &[hz.a_m, hz.c, hz.receptance_m_per_n],
+        );
+        let bands: Vec<f64> = p
+            .roughness
+            .wavelengths_m
+            .iter()
+            .map(|l| contact_filter_db(*l, hz.a_m))
+            .collect();
+        out.push_f64(
+            "roughness_band_wavelength_m",
+            &["band"],
+            &[bands.len()],
+            "m",
+            &p.roughness.wavelengths_m,
+        );
+        out.push_f64(
+            "roughness_band_db",
+            &["band"],
+            &[bands.len()],
+            "dB re 1 um",
+            &p.roughness.levels_db,
+        );
+        out.push_f64(
+            "contact_filter_db",
+            &["band"],
+            &[bands.len()],
+            "dB",
+            &bands,
+        );
+        Ok(out)
+    }
+}

@@ -1,0 +1,235 @@
+//! The Fourier-series method for the wheel/rail forces of one or several wheelsets on the
+//! periodic track (Section II.C, Eq. 9; Ref. 29).
+//!
+//! Conventions (the paper's): displacements and loads positive downward, `e^{+iωt}`. Roughness
+//! positive when the rail is high (or the wheel large). Wheelset l is at `X_l = x_l + ct`; the
+//! roughness it meets is `z(X) = Σ_q z_q e^{i2πqX/(NL)}` (one profile for every wheelset), so
+//! component q acts at `Ω_q = 2π q f_sp / N`, `f_sp = c/L`. With the dynamic compressive contact
+//! force `F_l = Σ_q F_l[q] e^{iΩ_q t}`:
+//!
+//! - the wheel moves up by `α_w(Ω) F` (α_w: the rotating wheelset's receptance along the force,
+//!   `α11 ± α21` for the symmetric/antisymmetric case), i.e. `w^W = −α_w F` downward;
+//! - the rail under wheel l moves down by
+//!   `Σ_m Σ_j Q̃_j(x_l − x_m, Ω_{q}) e^{−i2πj x_l/L} F_m[q] e^{i(Ω_q − 2πj f_sp)t}` (Eqs. 1–2),
+//!   so force component q feeds rail displacement at `Ω_{q − jN}`, and the static loads P₀
+//!   (symmetric case) feed `Σ_m Q̃_j(x_l − x_m, 0) e^{−i2πj x_l/L} P₀` at `Ω_{−jN}` (parametric
+//!   excitation);
+//! - Eq. 9 at each `Ω_p` then reads, for `p = σN + n`,
+//!   `(α_C + α_w(Ω_p)) F_l[p] + Σ_m Σ_j Q̃_j(x_l − x_m, Ω_{p+jN}) e^{−i2πj x_l/L} F_m[p + jN]
+//!    = z_p e^{i2πp x_l/(NL)} − S_l[p]`,
+//!   one system of `M (2Σ + 1)` unknowns per n = 0..N−1 (σ = −Σ..Σ). The dynamic force at zero
+//!   frequency is zero (the static load is in equilibrium with the free wheelset).
+//!
+//! On a homogeneous track (Q̃_j = 0 for j ≠ 0) this reduces to `F = z / (α_W + α_R + α_C)` at
+//! every harmonic: the paper's Eq. 33 with its sign of α_w.
+//!
+//! The matrix is banded (σ couples to σ + j, |j| ≤ J); it is solved by faer's sparse LU.
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use num_complex::Complex64 as C64;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use thiserror::Error;
+
+/// Track Fourier coefficients `Q̃_j(x', Ω_q)` of one loading case at `Ω_q = 2π q f_sp / N`,
+/// q = 0..=q_max; negative q by `Q̃_j(x', −Ω) = conj(Q̃_{−j}(x', Ω))`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TrackCoefficients {
+    /// Bay length L (m).
+    pub bay_length_m: f64,
+    /// Distances x' ahead of the load (m).
+    pub x_primes_m: Vec<f64>,
+    /// J: j = −J..=J.
+    pub j_max: usize,
+    /// `data[(q · n_x + k) · (2J + 1) + (j + J)]`.
+    pub data: Vec<C64>,
+}
+
+impl TrackCoefficients {
+    /// Highest stored q.
+    pub fn q_max(&self) -> usize {
+        self.data.len() / (self.x_primes_m.len() * (2 * self.j_max + 1)) - 1
+    }
+    /// `Q̃_j(x'_k, Ω_q)`, any sign of q; zero for |j| > J.
+    pub fn get(&self, q: i64, k: usize, j: i64) -> C64 {
+        let jm = self.j_max as i64;
+        if j.abs() > jm {
+            return C64::new(0.0, 0.0);
+        }
+        let nj = (2 * self.j_max + 1) as i64;
+        let nx = self.x_primes_m.len() as i64;
+        let at = |q: i64, j: i64| self.data[((q * nx + k as i64) * nj + j + jm) as usize];
+        if q >= 0 {
+            at(q, j)
+        } else {
+            at(-q, -j).conj()
+        }
+    }
+}
+
+/// One Fourier-series problem (one loading case, one group of wheelsets).
+pub struct Problem<'a> {
+    /// Track coefficients of the loading case.
+    pub track: &'a TrackCoefficients,
+    /// N: the roughness period in bays.
+    pub bays_per_period: u32,
+    /// Wheelset receptance along the force, `α_w(Ω_q)` for q = 0..=q_max (q = 0 unused);
+    /// negative q by conjugation.
+    pub wheel: &'a [C64],
+    /// Contact receptance `(2/3) C P₀^{-1/3}` (m/N).
+    pub contact_receptance: f64,
+    /// Wheelset positions x_l at t = 0 (m).
+    pub positions_m: &'a [f64],
+    /// Roughness harmonics z_q, q = −q_max..=q_max (index q + q_max), m.
+    pub roughness: &'a [C64],
+    /// Static wheel load P₀ (N) for the parametric excitation (0 to leave it out; symmetric
+    /// case only).
+    pub static_load_n: f64,
+    /// Σ: force components |σ| ≤ Σ.
+    pub sigma_max: usize,
+}
+
+/// The forces `F_l[q]` for |q| ≤ Σ N (index q + ΣN); the components Σ N < q < (Σ + 1) N that
+/// the families also carry are dropped so that the spectrum is conjugate-symmetric.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Forces {
+    /// Offset of q = 0 in the rows.
+    pub q_offset: usize,
+    /// `forces[l][q + q_offset]` (N).
+    pub forces: Vec<Vec<C64>>,
+}
+
+/// What is wrong with a problem.
+#[derive(Debug, Error, PartialEq)]
+pub enum FourierError {
+    /// A wheelset separation has no track coefficients.
+    #[error("the track coefficients hold no x' = {0} m (wheelset separation); rebuild the track receptance with it")]
+    Separation(f64),
+    /// Too few frequencies.
+    #[error("Σ = {sigma} needs track and wheel data up to q = {need}, there are {have}")]
+    Range {
+        /// Σ.
+        sigma: usize,
+        /// Needed q_max.
+        need: usize,
+        /// Stored q_max.
+        have: usize,
+    },
+    /// The solve failed.
+    #[error("the Fourier-series system of family n = {0} is singular")]
+    Singular(u32),
+}
+
+/// Highest Σ the stored data allow: forces up to `Σ N + N − 1 ≤ q_max`.
+pub fn sigma_for(q_max: usize, bays_per_period: u32) -> usize {
+    let n = bays_per_period as usize;
+    (q_max + 1).saturating_sub(n) / n
+}
+
+/// Solve all N families.
+pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
+    let nb = p.bays_per_period as i64;
+    let sig = p.sigma_max as i64;
+    let m = p.positions_m.len();
+    let q_need = (sig * nb + nb - 1) as usize;
+    let have = p.track.q_max().min(p.wheel.len() - 1).min((p.roughness.len() - 1) / 2);
+    if q_need > have {
+        return Err(FourierError::Range {
+            sigma: p.sigma_max,
+            need: q_need,
+            have,
+        });
+    }
+    let l_bay = p.track.bay_length_m;
+    // Separation index of every (l, m).
+    let mut sep = vec![vec![0usize; m]; m];
+    for l in 0..m {
+        for k in 0..m {
+            let d = p.positions_m[l] - p.positions_m[k];
+            sep[l][k] = p
+                .track
+                .x_primes_m
+                .iter()
+                .position(|x| (x - d).abs() < 1e-6)
+                .ok_or(FourierError::Separation(d))?;
+        }
+    }
+    let zq = |q: i64| p.roughness[(q + ((p.roughness.len() - 1) / 2) as i64) as usize];
+    let wheel = |q: i64| {
+        if q >= 0 {
+            p.wheel[q as usize]
+        } else {
+            p.wheel[(-q) as usize].conj()
+        }
+    };
+    let jm = p.track.j_max as i64;
+    let q_off = (sig * nb) as usize;
+    let mut out = vec![vec![C64::new(0.0, 0.0); 2 * q_off + 1]; m];
+    let ns = (2 * sig + 1) as usize;
+    let dim = ns * m;
+    let idx = |s: i64, l: usize| ((s + sig) as usize) * m + l;
+    for n in 0..nb {
+        let mut t: Vec<Triplet<usize, usize, C64>> = vec![];
+        let mut rhs = vec![C64::new(0.0, 0.0); dim];
+        for s in -sig..=sig {
+            let pq = s * nb + n;
+            for l in 0..m {
+                let row = idx(s, l);
+                if pq == 0 {
+                    t.push(Triplet::new(row, row, C64::new(1.0, 0.0)));
+                    continue;
+                }
+                t.push(Triplet::new(
+                    row,
+                    row,
+                    C64::new(p.contact_receptance, 0.0) + wheel(pq),
+                ));
+                let xl = p.positions_m[l];
+                for j in -jm..=jm {
+                    let s2 = s + j;
+                    if s2.abs() > sig {
+                        continue;
+                    }
+                    let q2 = pq + j * nb;
+                    let ph = C64::from_polar(1.0, -2.0 * PI * j as f64 * xl / l_bay);
+                    for k in 0..m {
+                        let v = p.track.get(q2, sep[l][k], j) * ph;
+                        if v != C64::new(0.0, 0.0) {
+                            t.push(Triplet::new(row, idx(s2, k), v));
+                        }
+                    }
+                }
+                let mut b = zq(pq) * C64::from_polar(1.0, 2.0 * PI * pq as f64 * xl / (nb as f64 * l_bay));
+                if n == 0 && p.static_load_n != 0.0 && (-s).abs() <= jm {
+                    let j = -s;
+                    let ph = C64::from_polar(1.0, -2.0 * PI * j as f64 * xl / l_bay);
+                    for k in 0..m {
+                        b -= p.track.get(0, sep[l][k], j) * ph * p.static_load_n;
+                    }
+                }
+                rhs[row] = b;
+            }
+        }
+        let a = SparseColMat::<usize, C64>::try_new_from_triplets(dim, dim, &t)
+            .map_err(|_| FourierError::Singular(n as u32))?;
+        let lu = a.sp_lu().map_err(|_| FourierError::Singular(n as u32))?;
+        lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut rhs, dim, 1));
+        if rhs.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
+            return Err(FourierError::Singular(n as u32));
+        }
+        for s in -sig..=sig {
+            let pq = s * nb + n;
+            if pq.unsigned_abs() as usize > q_off {
+                continue;
+            }
+            for l in 0..m {
+                out[l][(pq + q_off as i64) as usize] = rhs[idx(s, l)];
+            }
+        }
+    }
+    Ok(Forces {
+        q_offset: q_off,
+        forces: out,
+    })
+}

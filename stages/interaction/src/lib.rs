@@ -1,0 +1,17 @@
+//! Stage 3 of rnpipe: wheel/rail forces by the Fourier-series method (paper Section II.C and
+//! III.D; derivation in `shared/notes/track-periodic.md`).
+//!
+//! - [`hertz`]: the Hertzian contact of wheel and rail, its linearisation (Eq. 9) and the
+//!   contact-patch half-length;
+//! - [`roughness`]: 1/3-octave wavelength spectra, the default synthesis, the contact filter
+//!   (Eq. 32) and the periodic narrow-band roughness `z_q` with seeded random phases;
+//! - [`fourier_series`]: the linear systems of the Fourier-series method for one or several
+//!   wheelsets interacting through the rail, with parametric excitation.
+//!
+//! Pure: plain functions on typed inputs, no I/O.
+
+#![allow(clippy::needless_range_loop)]
+
+pub mod fourier_series;
+pub mod hertz;
+pub mod roughness;
