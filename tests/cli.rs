@@ -668,11 +668,15 @@ fn forces_export_and_contact_errors() {
     let table = |extra: &[&str]| -> Vec<Vec<f64>> {
         let mut s: Vec<&str> = sets.to_vec();
         s.extend_from_slice(extra);
-        ok(&tiny(&store, &s, &["export", "forces", "--speed-kmh", "350", "--group", "group"]))
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-            .collect()
+        ok(&tiny(
+            &store,
+            &s,
+            &["export", "forces", "--speed-kmh", "350", "--group", "group"],
+        ))
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
     };
     let rows = table(&[]);
     assert!(rows.len() > 20 && rows.iter().all(|r| r.len() == 5));
@@ -680,10 +684,17 @@ fn forces_export_and_contact_errors() {
     let mut pos: Vec<f64> = rows.iter().map(|r| r[1]).collect();
     pos.dedup();
     assert_eq!(pos, vec![-4.75, -2.25, 2.25, 4.75]);
-    assert!(rows.iter().any(|r| r[4] > 1.0), "forces of a few newtons at least");
+    assert!(
+        rows.iter().any(|r| r[4] > 1.0),
+        "forces of a few newtons at least"
+    );
     // Without roughness (roughness table of −300 dB) only multiples of f_sp carry force.
     let flat = dir.path().join("zero.csv");
-    std::fs::write(&flat, "wavelength_m,rail_db,wheel_db\n0.001,-300,-300\n20,-300,-300\n").unwrap();
+    std::fs::write(
+        &flat,
+        "wavelength_m,rail_db,wheel_db\n0.001,-300,-300\n20,-300,-300\n",
+    )
+    .unwrap();
     let set = format!("--set=roughness.table=\"{}\"", flat.display());
     let mut s: Vec<&str> = sets.to_vec();
     s.push(&set);
@@ -696,7 +707,11 @@ fn forces_export_and_contact_errors() {
         }
     }
     // Bad contact geometry: named, exit 2.
-    let o = tiny(&store, &["--set=contact.rail_crown_radius_m=-1.0"], &["status"]);
+    let o = tiny(
+        &store,
+        &["--set=contact.rail_crown_radius_m=-1.0"],
+        &["status"],
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("contact.rail_crown_radius_m"));
 }

@@ -520,7 +520,10 @@ fn forces_table(
         return Err(ExportError::Usage(usage_error(
             "--speed-kmh",
             &speed.to_string(),
-            &format!("forces are computed at the study speeds: {:?}", c.study.speeds_kmh),
+            &format!(
+                "forces are computed at the study speeds: {:?}",
+                c.study.speeds_kmh
+            ),
         )));
     }
     let li = match opts.loading.as_deref().unwrap_or("sym") {

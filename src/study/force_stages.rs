@@ -69,9 +69,15 @@ impl Stage for ForcesStage {
             .cloned()
             .ok_or_else(|| inv("missing track.receptance input".into()))?;
         let ta = ctx.input(&track_id)?;
-        let (_, xs) = ta.payload.f64s("x_prime_m").map_err(|e| inv(e.to_string()))?;
+        let (_, xs) = ta
+            .payload
+            .f64s("x_prime_m")
+            .map_err(|e| inv(e.to_string()))?;
         let (_, js) = ta.payload.f64s("j").map_err(|e| inv(e.to_string()))?;
-        let (shape, q) = ta.payload.c128s("q_tilde").map_err(|e| inv(e.to_string()))?;
+        let (shape, q) = ta
+            .payload
+            .c128s("q_tilde")
+            .map_err(|e| inv(e.to_string()))?;
         let model: WheelsetModel = ctx
             .input(super::wheelset_stages::MODEL)?
             .payload
@@ -92,7 +98,8 @@ impl Stage for ForcesStage {
         let sigma = sigma_for(q_max, nb).min((p.f_max_hz / df / nb as f64).ceil() as usize);
         // Wheel receptance at every load frequency: sym = α11 + α21, anti = α11 − α21.
         let spin = p.speed_m_per_s / p.running_radius_m;
-        ctx.progress.set_total((q_max + 1 + 2 * GROUPS.len()) as u64);
+        ctx.progress
+            .set_total((q_max + 1 + 2 * GROUPS.len()) as u64);
         let w: Vec<(C64, C64)> = (0..=q_max)
             .into_par_iter()
             .map(|qq| {
@@ -101,7 +108,11 @@ impl Stage for ForcesStage {
                     return (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
                 }
                 let a = model.receptance(2.0 * PI * qq as f64 * df, spin);
-                let a21 = if a.nrows() > 1 { a[(1, 0)] } else { C64::new(0.0, 0.0) };
+                let a21 = if a.nrows() > 1 {
+                    a[(1, 0)]
+                } else {
+                    C64::new(0.0, 0.0)
+                };
                 (a[(0, 0)] + a21, a[(0, 0)] - a21)
             })
             .collect();
@@ -158,7 +169,13 @@ impl Stage for ForcesStage {
         let wl: Vec<f64> = (1..=q_max).map(|k| period / k as f64).collect();
         out.push_f64("roughness_wavelength_m", &["harmonic"], &[q_max], "m", &wl);
         out.push_f64("roughness_raw_m", &["harmonic"], &[q_max], "m", &raw);
-        out.push_f64("roughness_filtered_m", &["harmonic"], &[q_max], "m", &filtered);
+        out.push_f64(
+            "roughness_filtered_m",
+            &["harmonic"],
+            &[q_max],
+            "m",
+            &filtered,
+        );
         out.push_f64(
             "contact",
             &["quantity"],
@@ -186,13 +203,7 @@ impl Stage for ForcesStage {
             "dB re 1 um",
             &p.roughness.levels_db,
         );
-        out.push_f64(
-            "contact_filter_db",
-            &["band"],
-            &[bands.len()],
-            "dB",
-            &bands,
-        );
+        out.push_f64("contact_filter_db", &["band"], &[bands.len()], "dB", &bands);
         Ok(out)
     }
 }

@@ -203,7 +203,13 @@ pub fn contact_geometry(c: &StudyConfig) -> rnpipe_interaction::hertz::ContactGe
 
 /// Wheelset positions of the force groups `single`, `group`, `lead`.
 pub fn force_groups(c: &StudyConfig) -> Vec<Vec<f64>> {
-    let lead: Vec<f64> = c.train.wheelset_positions_m.iter().take(2).copied().collect();
+    let lead: Vec<f64> = c
+        .train
+        .wheelset_positions_m
+        .iter()
+        .take(2)
+        .copied()
+        .collect();
     vec![vec![0.0], c.train.group_positions_m.clone(), lead]
 }
 

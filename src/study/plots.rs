@@ -546,7 +546,10 @@ fn force_figures(
                 &[(
                     "level (dB re 1 um)",
                     false,
-                    vec![("roughness".into(), raw), ("contact-filtered (Eq. 32)".into(), fl)],
+                    vec![
+                        ("roughness".into(), raw),
+                        ("contact-filtered (Eq. 32)".into(), fl),
+                    ],
                 )],
                 (900, 550),
             )?);
@@ -593,7 +596,13 @@ fn force_figures(
                 .map(|i| four.iter().map(|w| w[i]).sum::<f64>() / four.len() as f64)
                 .collect();
             let ratio: Vec<f64> = (0..f.len())
-                .map(|i| if one[0][i] > 0.0 { avg[i] / one[0][i] } else { 0.0 })
+                .map(|i| {
+                    if one[0][i] > 0.0 {
+                        avg[i] / one[0][i]
+                    } else {
+                        0.0
+                    }
+                })
                 .collect();
             let v = fig_speeds[0];
             files.extend(both(

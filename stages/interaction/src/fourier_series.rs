@@ -133,7 +133,11 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
     let sig = p.sigma_max as i64;
     let m = p.positions_m.len();
     let q_need = (sig * nb + nb - 1) as usize;
-    let have = p.track.q_max().min(p.wheel.len() - 1).min((p.roughness.len() - 1) / 2);
+    let have = p
+        .track
+        .q_max()
+        .min(p.wheel.len() - 1)
+        .min((p.roughness.len() - 1) / 2);
     if q_need > have {
         return Err(FourierError::Range {
             sigma: p.sigma_max,
@@ -200,7 +204,8 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
                         }
                     }
                 }
-                let mut b = zq(pq) * C64::from_polar(1.0, 2.0 * PI * pq as f64 * xl / (nb as f64 * l_bay));
+                let mut b =
+                    zq(pq) * C64::from_polar(1.0, 2.0 * PI * pq as f64 * xl / (nb as f64 * l_bay));
                 if n == 0 && p.static_load_n != 0.0 && (-s).abs() <= jm {
                     let j = -s;
                     let ph = C64::from_polar(1.0, -2.0 * PI * j as f64 * xl / l_bay);

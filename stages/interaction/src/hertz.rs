@@ -77,7 +77,8 @@ pub fn contact(g: &ContactGeometry, p: f64) -> Contact {
         / ((1.0 - g.wheel_poisson.powi(2)) / g.wheel_modulus_pa
             + (1.0 - g.rail_poisson.powi(2)) / g.rail_modulus_pa);
     let ca = 0.5 / g.wheel_radius_m;
-    let cb = 0.5 * (1.0 / g.rail_crown_radius_m + g.wheel_transverse_radius_m.map_or(0.0, |r| 1.0 / r));
+    let cb =
+        0.5 * (1.0 / g.rail_crown_radius_m + g.wheel_transverse_radius_m.map_or(0.0, |r| 1.0 / r));
     // Longer semi-axis along the smaller curvature.
     let (small, large) = if ca <= cb { (ca, cb) } else { (cb, ca) };
     let ratio = large / small;
@@ -111,9 +112,17 @@ pub fn contact(g: &ContactGeometry, p: f64) -> Contact {
         let (k, e) = elliptic_ke(m);
         // small = 3P (K − E)/(2π E* e² a³).
         let a = (3.0 * p * (k - e) / (2.0 * PI * e_star * m * small)).cbrt();
-        (a, a * (1.0 - m).sqrt(), 3.0 * p * k / (2.0 * PI * a * e_star))
+        (
+            a,
+            a * (1.0 - m).sqrt(),
+            3.0 * p * k / (2.0 * PI * a * e_star),
+        )
     };
-    let (a_m, b_m) = if ca <= cb { (long, short) } else { (short, long) };
+    let (a_m, b_m) = if ca <= cb {
+        (long, short)
+    } else {
+        (short, long)
+    };
     let c = delta / p.powf(2.0 / 3.0);
     Contact {
         a_m,

@@ -376,6 +376,8 @@ mod tests {
         // Long waves pass; at λ = 2πa the filter is 20 lg(1 + π/4) = 5.03 dB.
         assert!(contact_filter_db(10.0, 0.00672) < 1e-6);
         let a = 0.00672;
-        assert!((contact_filter_db(2.0 * PI * a, a) - 20.0 * (1.0 + 0.25 * PI).log10()).abs() < 1e-12);
+        assert!(
+            (contact_filter_db(2.0 * PI * a, a) - 20.0 * (1.0 + 0.25 * PI).log10()).abs() < 1e-12
+        );
     }
 }

@@ -139,10 +139,21 @@ fn continuous_track_reproduces_the_single_frequency_formula() {
         if q == 0 {
             continue;
         }
-        let w = if q > 0 { wheel[q as usize] } else { wheel[(-q) as usize].conj() };
-        let r = if q > 0 { exact_r(q) } else { exact_r(-q).conj() };
+        let w = if q > 0 {
+            wheel[q as usize]
+        } else {
+            wheel[(-q) as usize].conj()
+        };
+        let r = if q > 0 {
+            exact_r(q)
+        } else {
+            exact_r(-q).conj()
+        };
         let zq = z[(q + q_max as i64) as usize]
-            * C64::from_polar(1.0, 2.0 * PI * q as f64 * 1.234 / (nb as f64 * track.bay_length));
+            * C64::from_polar(
+                1.0,
+                2.0 * PI * q as f64 * 1.234 / (nb as f64 * track.bay_length),
+            );
         let eq33 = zq / (w + r + alpha_c);
         let i = (q + f.q_offset as i64) as usize;
         worst_exact = worst_exact.max((f.forces[0][i] - eq33).norm() / eq33.norm());
@@ -168,7 +179,10 @@ fn parametric_excitation_linearity_and_convergence() {
         let q_max = (500.0 / df) as usize;
         let coeffs = stage2(&track, None, speed, df, q_max, &[0.0], j_max);
         let wheel = rigid_wheel(q_max, df);
-        let z: Vec<C64> = unit_roughness(q_max, seed).iter().map(|v| v * zscale).collect();
+        let z: Vec<C64> = unit_roughness(q_max, seed)
+            .iter()
+            .map(|v| v * zscale)
+            .collect();
         let s = sigma.unwrap_or(sigma_for(q_max, nb));
         let f = solve(&Problem {
             track: &coeffs,
@@ -187,15 +201,21 @@ fn parametric_excitation_linearity_and_convergence() {
     let (f, df) = run(kp, 0.0, P0, None, 12, 1);
     let off = f.q_offset as i64;
     let fsp_q = nb as i64; // q of f_sp
-    // Only multiples of f_sp carry force; the fastener-passing harmonic (10 f_sp) is strong.
+                           // Only multiples of f_sp carry force; the fastener-passing harmonic (10 f_sp) is strong.
     for q in -off..=off {
         let v = f.forces[0][(q + off) as usize].norm();
         if q % fsp_q != 0 {
             assert!(v == 0.0, "q = {q}: {v}");
         }
     }
-    let fp = |f: &rnpipe_interaction::fourier_series::Forces, h: i64| f.forces[0][(h * fsp_q + off) as usize].norm();
-    println!("parametric force at 10 f_sp = {:.1} Hz: {:.1} N", 10.0 * fsp_q as f64 * df, fp(&f, 10));
+    let fp = |f: &rnpipe_interaction::fourier_series::Forces, h: i64| {
+        f.forces[0][(h * fsp_q + off) as usize].norm()
+    };
+    println!(
+        "parametric force at 10 f_sp = {:.1} Hz: {:.1} N",
+        10.0 * fsp_q as f64 * df,
+        fp(&f, 10)
+    );
     assert!(fp(&f, 10) > 10.0 * fp(&f, 7), "fastener passing dominates");
     // Linear in P0.
     let (f2, _) = run(kp, 0.0, 2.0 * P0, None, 12, 1);
@@ -242,7 +262,14 @@ fn peak_a_and_dip_b_on_the_default_slab_track() {
     let track = table1_track(Foundation::Slab);
     let slab = table1_slab();
     let modes = free_plate_modes(&slab, table1_ritz(), 3.25);
-    let seats = SeatModes::new(&track, &modes, slab.ca_stiffness, slab.ca_loss_factor, slab.loss_factor, 1000.0);
+    let seats = SeatModes::new(
+        &track,
+        &modes,
+        slab.ca_stiffness,
+        slab.ca_loss_factor,
+        slab.loss_factor,
+        1000.0,
+    );
     let alpha_c = contact(&geometry(), P0).receptance_m_per_n;
     let mut dips = vec![];
     for (kmh, nb) in [(250.0, 6u32), (350.0, 8u32)] {
@@ -268,7 +295,10 @@ fn peak_a_and_dip_b_on_the_default_slab_track() {
         let qn = off - 4;
         let smooth: Vec<(f64, f64)> = (5..qn)
             .map(|q| {
-                let s: f64 = (-4..=4).map(|d| f.forces[0][(q + d + off) as usize].norm() / 1e-6).sum::<f64>() / 9.0;
+                let s: f64 = (-4..=4)
+                    .map(|d| f.forces[0][(q + d + off) as usize].norm() / 1e-6)
+                    .sum::<f64>()
+                    / 9.0;
                 (q as f64 * df, s)
             })
             .collect();
@@ -282,10 +312,16 @@ fn peak_a_and_dip_b_on_the_default_slab_track() {
             .filter(|p| p.0 > 120.0 && p.0 < 280.0)
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .unwrap();
-        println!("{kmh} km/h: Peak A at {:.1} Hz, Dip B at {:.1} Hz", peak.0, dip.0);
+        println!(
+            "{kmh} km/h: Peak A at {:.1} Hz, Dip B at {:.1} Hz",
+            peak.0, dip.0
+        );
         assert!((peak.0 - 66.0).abs() < 8.0, "{peak:?}");
         assert!((dip.0 - 180.0).abs() < 25.0, "{dip:?}");
         dips.push(dip.0);
     }
-    assert!(dips[1] <= dips[0] + 2.0, "Dip B should not rise with speed: {dips:?}");
+    assert!(
+        dips[1] <= dips[0] + 2.0,
+        "Dip B should not rise with speed: {dips:?}"
+    );
 }
