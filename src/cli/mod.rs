@@ -169,7 +169,8 @@ pub enum Command {
         /// wheelset.surface_velocity: only this circumferential order (default: all).
         #[arg(long, allow_hyphen_values = true)]
         order: Option<i32>,
-        /// forces: the group of wheelsets, single, group (two adjacent bogies) or lead.
+        /// forces: the group of wheelsets: single, group (two adjacent bogies), lead, block
+        /// (wheelsets 3-6), train (all, the paper's strategy) or extraN.
         #[arg(long)]
         group: Option<String>,
         /// Export this raw array of node NAME instead of a table (npy keeps its shape and dtype).

@@ -22,6 +22,8 @@ pub struct StudyConfig {
     pub roughness: RoughnessConfig,
     /// Wheel/rail contact.
     pub contact: ContactConfig,
+    /// Force groups.
+    pub forces: ForcesConfig,
     /// Air.
     pub air: AirConfig,
 }
@@ -210,6 +212,17 @@ pub struct RoughnessConfig {
     pub table: String,
     /// Seed of the random phases of the narrow-band roughness (right rail; left: seed + 1).
     pub seed: u64,
+    /// `eq32` (the filter of Eq. 32 with the Hertz half-length) or a CSV file
+    /// `wavelength_m,filter_db` (attenuation in dB, interpolated in log wavelength).
+    pub contact_filter: String,
+}
+
+/// `[forces]`: groups of wheelsets solved together besides the defaults.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForcesConfig {
+    /// Extra groups (positions at t = 0, m), exported as `--group extra1`, `extra2`, …
+    pub extra_groups_m: Vec<Vec<f64>>,
 }
 
 /// `[contact]`: the Hertzian wheel/rail contact (Eq. 9).
@@ -492,10 +505,30 @@ pub fn validate(
         "[]",
         "needs at least one wheelset",
     );
-    for (name, list) in [
-        ("train.wheelset_positions_m", &tr.wheelset_positions_m),
-        ("train.group_positions_m", &tr.group_positions_m),
-    ] {
+    let extra: Vec<(String, &Vec<f64>)> = c
+        .forces
+        .extra_groups_m
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (format!("forces.extra_groups_m[{i}]"), g))
+        .collect();
+    for (i, g) in c.forces.extra_groups_m.iter().enumerate() {
+        v.check(
+            !g.is_empty(),
+            &format!("forces.extra_groups_m[{i}]"),
+            "[]",
+            "a group needs at least one wheelset",
+        );
+    }
+    let named = [
+        (
+            "train.wheelset_positions_m".to_string(),
+            &tr.wheelset_positions_m,
+        ),
+        ("train.group_positions_m".to_string(), &tr.group_positions_m),
+    ];
+    for (name, list) in named.iter().cloned().chain(extra) {
+        let name = name.as_str();
         for (i, x) in list.iter().enumerate() {
             v.check(x.is_finite(), &format!("{name}[{i}]"), x, "must be finite");
             for y in &list[..i] {

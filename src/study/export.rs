@@ -7,7 +7,8 @@
 //! - `track.slab_modes`: `mode,frequency_free_hz,frequency_on_ca_hz`.
 //! - `forces`: `frequency_hz,wheelset,re,im,abs` (N; dynamic compressive contact force at
 //!   `(σ + n/N) f_sp`, f ≥ 0; the negative frequencies are the conjugates), with `--speed-kmh`,
-//!   `--loading sym|anti` and `--group single|group|lead`; `wheelset` is the position (m) at t = 0.
+//!   `--loading sym|anti` and `--group single|group|lead|block|train|extraN`; `wheelset` is the
+//!   position (m) at t = 0.
 //! - `wheelset.receptance`: `frequency_hz,a11_re,a11_im,a21_re,a21_im,sym_re,sym_im,anti_re,
 //!   anti_im` (m/N; right-wheel force, vertical at the contacts; sym = a11 + a21, anti = a11 −
 //!   a21), with `--speed-kmh` (0 = not rotating).
@@ -538,11 +539,13 @@ fn forces_table(
         }
     };
     let g = opts.group.clone().unwrap_or_else(|| "single".into());
-    if !super::force_stages::GROUPS.contains(&g.as_str()) {
+    let n_groups = super::force_groups(c).len();
+    let known = g == "train" || (0..n_groups).any(|i| super::force_stages::group_name(i) == g);
+    if !known {
         return Err(ExportError::Usage(usage_error(
             "--group",
             &g,
-            "must be single, group (the four wheelsets of two bogies) or lead (the leading bogie)",
+            "must be single, group (the four wheelsets of two bogies), lead (the leading bogie), block (wheelsets 3-6), train (every wheelset) or extraN",
         )));
     }
     let a = artifact(graph, store, &format!("forces@{}", speed_label(speed)))?;

@@ -4,8 +4,13 @@
 //! Inputs: `track.receptance@<v>kmh` (the coefficients Q̃_j at the load frequencies Ω_q) and
 //! `wheelset.model` (the rotating wheelset's receptance at the same frequencies, spin V/R).
 //! Groups: `single` (one wheelset at x = 0, Fig. 11), `group` (the four wheelsets of two
-//! adjacent bogies, `train.group_positions_m`, Figs. 12–13) and `lead` (the leading bogie, the
-//! first two of `train.wheelset_positions_m`). The symmetric case carries the parametric
+//! adjacent bogies, `train.group_positions_m`, Figs. 12–13), `lead` (the leading bogie, the
+//! first two of `train.wheelset_positions_m`), `block` (wheelsets 3–6) and the extra groups of
+//! `[forces]`. `train` holds every wheelset of the train by the paper's strategy: 1–2 from
+//! `lead`, 3–6 from `block`, each further wheelset k a time-shifted copy of block member
+//! (k − 3) mod 4: a group shifted by Δ meets the same track and roughness Δ/c later, so
+//! `F[q] → F[q] e^{i2πqΔ/(NL)}` exactly; only the interaction between the groups (15–17.5 m
+//! apart) is left out. The symmetric case carries the parametric
 //! excitation of the static loads; the antisymmetric case does not (equal and opposite loads do
 //! not exist). Forces are stored for q = 0..=ΣN (`F[−q] = conj F[q]`).
 
@@ -16,14 +21,24 @@ use rayon::prelude::*;
 use rnpipe_interaction::fourier_series::{sigma_for, solve, Problem, TrackCoefficients};
 use rnpipe_interaction::hertz::{contact, ContactGeometry};
 use rnpipe_interaction::roughness::{
-    contact_filter_db, harmonic_amplitudes, symmetric_antisymmetric, BandSpectrum,
+    harmonic_amplitudes, symmetric_antisymmetric, ContactFilter, RoughnessSource,
 };
 use rnpipe_wheelset::model::WheelsetModel;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Groups of wheelsets solved together.
-pub const GROUPS: [&str; 3] = ["single", "group", "lead"];
+/// Groups of wheelsets solved together, in the order of [`ForcesParams::groups`] (then
+/// `extra1`, `extra2`, … for `[forces] extra_groups_m`); `train` is assembled from `lead` and
+/// `block`.
+pub const GROUPS: [&str; 4] = ["single", "group", "lead", "block"];
+
+/// Name of group i.
+pub fn group_name(i: usize) -> String {
+    GROUPS
+        .get(i)
+        .map(|s| s.to_string())
+        .unwrap_or_else(|| format!("extra{}", i + 1 - GROUPS.len()))
+}
 
 /// Parameters of `forces@v`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -40,12 +55,16 @@ pub struct ForcesParams {
     pub static_wheel_load_n: f64,
     /// Hertz geometry.
     pub contact: ContactGeometry,
-    /// Combined roughness (1/3-octave bands, unfiltered).
-    pub roughness: BandSpectrum,
+    /// Roughness (1/3-octave bands, unfiltered).
+    pub roughness: RoughnessSource,
     /// Phase seed.
     pub seed: u64,
-    /// Positions of each group (m), in the order of [`GROUPS`].
+    /// A user's contact filter table `(wavelength m, dB)`; `None`: Eq. 32 with the Hertz a.
+    pub filter_table: Option<Vec<(f64, f64)>>,
+    /// Positions of each group (m): single, group, lead, block, extras.
     pub groups: Vec<Vec<f64>>,
+    /// The wheelsets of the train after the first six (m), by time shifts of `block`.
+    pub train_rest: Vec<f64>,
     /// Highest force frequency (Hz).
     pub f_max_hz: f64,
 }
@@ -122,17 +141,27 @@ impl Stage for ForcesStage {
         ];
         let hz = contact(&p.contact, p.static_wheel_load_n);
         let period = nb as f64 * p.bay_length_m;
-        let raw = harmonic_amplitudes(&p.roughness, period, q_max, 0.0);
-        let filtered = harmonic_amplitudes(&p.roughness, period, q_max, hz.a_m);
+        let filter = match &p.filter_table {
+            Some(t) => ContactFilter::Table(t.clone()),
+            None => ContactFilter::Eq32 { a_m: hz.a_m },
+        };
+        let spectrum = p.roughness.combined();
+        let raw = harmonic_amplitudes(&spectrum, period, q_max, &ContactFilter::None);
+        let filtered = harmonic_amplitudes(&spectrum, period, q_max, &filter);
         let (zs, za) = symmetric_antisymmetric(&filtered, p.seed);
         let rough = [zs, za];
         let mut out = Payload::new();
         let nq = sigma * nb as usize + 1;
         let freqs: Vec<f64> = (0..nq).map(|k| k as f64 * df).collect();
         out.push_f64("frequency_hz", &["frequency"], &[nq], "Hz", &freqs);
-        for (g, positions) in GROUPS.iter().zip(&p.groups) {
+        let mut solved: Vec<Vec<C64>> = vec![];
+        for (gi, positions) in p.groups.iter().enumerate() {
+            let g = group_name(gi);
             let mut data = vec![];
             for li in 0..2 {
+                if positions.is_empty() {
+                    continue;
+                }
                 let t = coeffs(li);
                 let f = solve(&Problem {
                     track: &t,
@@ -157,6 +186,7 @@ impl Stage for ForcesStage {
                 "N",
                 &data,
             );
+            solved.push(data);
             out.push_f64(
                 &format!("positions_{g}"),
                 &["wheelset"],
@@ -165,6 +195,41 @@ impl Stage for ForcesStage {
                 positions,
             );
         }
+        // The whole train: lead (groups[2]) and block (groups[3]) shifted.
+        let (lead, block) = (&p.groups[2], &p.groups[3]);
+        let mut train_pos: Vec<f64> = lead.clone();
+        train_pos.extend(block.iter());
+        train_pos.extend(p.train_rest.iter());
+        let nt = train_pos.len();
+        let mut train = vec![C64::new(0.0, 0.0); 2 * nt * nq];
+        for li in 0..2 {
+            for (k, x) in train_pos.iter().enumerate() {
+                let (src, i, dx) = if k < lead.len() {
+                    (2, k, 0.0)
+                } else if k < lead.len() + block.len() {
+                    (3, k - lead.len(), 0.0)
+                } else if block.is_empty() {
+                    let i = (k - lead.len()) % lead.len().max(1);
+                    (2, i, x - lead[i])
+                } else {
+                    let i = (k - lead.len()) % block.len();
+                    (3, i, x - block[i])
+                };
+                let ng = p.groups[src].len();
+                for qq in 0..nq {
+                    let ph = C64::from_polar(1.0, 2.0 * PI * qq as f64 * dx / period);
+                    train[(li * nt + k) * nq + qq] = solved[src][(li * ng + i) * nq + qq] * ph;
+                }
+            }
+        }
+        out.push_c128(
+            "forces_train",
+            &["loading", "wheelset", "frequency"],
+            &[2, nt, nq],
+            "N",
+            &train,
+        );
+        out.push_f64("positions_train", &["wheelset"], &[nt], "m", &train_pos);
         // Roughness at the harmonics (Fig. 7), one rail, dB re 1 µm per harmonic.
         let wl: Vec<f64> = (1..=q_max).map(|k| period / k as f64).collect();
         out.push_f64("roughness_wavelength_m", &["harmonic"], &[q_max], "m", &wl);
@@ -183,25 +248,24 @@ impl Stage for ForcesStage {
             "a (m), C (m N^-2/3), receptance (m/N)",
             &[hz.a_m, hz.c, hz.receptance_m_per_n],
         );
-        let bands: Vec<f64> = p
-            .roughness
+        let bands: Vec<f64> = spectrum
             .wavelengths_m
             .iter()
-            .map(|l| contact_filter_db(*l, hz.a_m))
+            .map(|l| filter.db(*l))
             .collect();
         out.push_f64(
             "roughness_band_wavelength_m",
             &["band"],
             &[bands.len()],
             "m",
-            &p.roughness.wavelengths_m,
+            &spectrum.wavelengths_m,
         );
         out.push_f64(
             "roughness_band_db",
             &["band"],
             &[bands.len()],
             "dB re 1 um",
-            &p.roughness.levels_db,
+            &spectrum.levels_db,
         );
         out.push_f64("contact_filter_db", &["band"], &[bands.len()], "dB", &bands);
         Ok(out)

@@ -32,8 +32,10 @@ pub struct LoadedStudy {
     pub source: String,
     /// The user's wheelset cross-section (`wheelset.mesh = "file.msh"`), read and checked.
     pub wheelset_mesh: Option<rnpipe_wheelset::mesh::Mesh>,
-    /// The combined (rail + wheel) roughness band spectrum of `[roughness] table`.
-    pub roughness: rnpipe_interaction::roughness::BandSpectrum,
+    /// The roughness of `[roughness] table`.
+    pub roughness: rnpipe_interaction::roughness::RoughnessSource,
+    /// The contact filter table of `[roughness] contact_filter` (None: Eq. 32).
+    pub filter_table: Option<Vec<(f64, f64)>>,
 }
 
 /// Load a study from a file (or the embedded default), with a profile and overrides.
@@ -128,7 +130,7 @@ pub fn load(
         }
         Some(mesh)
     };
-    let roughness = roughness::combined_spectrum(&config.roughness.table, &dir).map_err(|msg| {
+    let roughness = roughness::source(&config.roughness.table, &dir).map_err(|msg| {
         ConfigErrors(vec![ConfigError {
             origin: layered.origin("roughness.table"),
             field: "roughness.table".into(),
@@ -136,11 +138,21 @@ pub fn load(
             message: msg,
         }])
     })?;
+    let filter_table =
+        roughness::filter_table(&config.roughness.contact_filter, &dir).map_err(|msg| {
+            ConfigErrors(vec![ConfigError {
+                origin: layered.origin("roughness.contact_filter"),
+                field: "roughness.contact_filter".into(),
+                value: format!("\"{}\"", config.roughness.contact_filter),
+                message: msg,
+            }])
+        })?;
     Ok(LoadedStudy {
         config,
         source: name,
         wheelset_mesh,
         roughness,
+        filter_table,
     })
 }
 
@@ -201,16 +213,15 @@ pub fn contact_geometry(c: &StudyConfig) -> rnpipe_interaction::hertz::ContactGe
     }
 }
 
-/// Wheelset positions of the force groups `single`, `group`, `lead`.
+/// Wheelset positions of the force groups solved directly: `single`, `group`, `lead`,
+/// `block` (wheelsets 3–6 of the train, the paper's strategy) and the extra groups.
 pub fn force_groups(c: &StudyConfig) -> Vec<Vec<f64>> {
-    let lead: Vec<f64> = c
-        .train
-        .wheelset_positions_m
-        .iter()
-        .take(2)
-        .copied()
-        .collect();
-    vec![vec![0.0], c.train.group_positions_m.clone(), lead]
+    let t = &c.train.wheelset_positions_m;
+    let lead: Vec<f64> = t.iter().take(2).copied().collect();
+    let block: Vec<f64> = t.iter().skip(2).take(4).copied().collect();
+    let mut g = vec![vec![0.0], c.train.group_positions_m.clone(), lead, block];
+    g.extend(c.forces.extra_groups_m.iter().cloned());
+    g
 }
 
 /// Speeds (km/h) with a `wheelset.receptance` node: 0 (not rotating) and the study speeds.
@@ -301,7 +312,17 @@ pub fn wheelset_separations(c: &StudyConfig) -> Vec<f64> {
         .take(2)
         .copied()
         .collect();
-    for list in [&c.train.group_positions_m, &lead] {
+    let block: Vec<f64> = c
+        .train
+        .wheelset_positions_m
+        .iter()
+        .skip(2)
+        .take(4)
+        .copied()
+        .collect();
+    let mut lists = vec![c.train.group_positions_m.clone(), lead, block];
+    lists.extend(c.forces.extra_groups_m.iter().cloned());
+    for list in &lists {
         for a in list.iter() {
             for b in list.iter() {
                 let d = ((a - b) * 1000.0).round() / 1000.0;
@@ -436,7 +457,15 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             contact: contact_geometry(c),
             roughness: study.roughness.clone(),
             seed: c.roughness.seed,
+            filter_table: study.filter_table.clone(),
             groups: force_groups(c),
+            train_rest: c
+                .train
+                .wheelset_positions_m
+                .iter()
+                .skip(6)
+                .copied()
+                .collect(),
             f_max_hz: c.study.frequency_max_hz,
         };
         nodes.push(Node {

@@ -84,7 +84,13 @@ where
                     .x_desc(xlabel)
                     .y_desc(*ylabel)
                     .x_labels(8)
-                    .x_label_formatter(&|x| format!("{x:.0}"))
+                    .x_label_formatter(&|x| {
+                        if *x >= 1.0 {
+                            format!("{x:.0}")
+                        } else {
+                            format!("{}", (x * 1000.0).round() / 1000.0)
+                        }
+                    })
                     .y_label_formatter(&|y| {
                         if *log_y && (y.abs() < 1e-3 || y.abs() >= 1e4) {
                             format!("{y:.0e}")

@@ -17,16 +17,17 @@ pub fn wavelength_range(table: &str, config_dir: &Path) -> Result<(f64, f64), St
     Ok((lo, hi))
 }
 
-/// The combined (rail + wheel, incoherent) band spectrum of `[roughness] table`.
-pub fn combined_spectrum(
+/// The roughness source of `[roughness] table`.
+pub fn source(
     table: &str,
     config_dir: &Path,
-) -> Result<rnpipe_interaction::roughness::BandSpectrum, String> {
+) -> Result<rnpipe_interaction::roughness::RoughnessSource, String> {
+    use rnpipe_interaction::roughness::RoughnessSource;
     if table == "default" {
-        return Ok(rnpipe_interaction::roughness::default_combined());
+        return Ok(RoughnessSource::Default);
     }
     let (rail, wheel) = read_table(table, config_dir)?;
-    Ok(rnpipe_interaction::roughness::combine(&rail, &wheel))
+    Ok(RoughnessSource::Tables { rail, wheel })
 }
 
 type Spectra = (
@@ -81,4 +82,45 @@ fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
         levels_db: rows.iter().map(|r| r[c]).collect(),
     };
     Ok((spec(1), spec(2)))
+}
+
+/// The contact filter table of `[roughness] contact_filter` (`None` for `eq32`).
+pub fn filter_table(name: &str, config_dir: &Path) -> Result<Option<Vec<(f64, f64)>>, String> {
+    if name == "eq32" {
+        return Ok(None);
+    }
+    let path = config_dir.join(name);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        format!(
+            "cannot read contact filter table {}: {e} (give \"eq32\" or a CSV file wavelength_m,filter_db)",
+            path.display()
+        )
+    })?;
+    let mut rows = vec![];
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty()
+            || line.starts_with('#')
+            || (i == 0 && line.chars().next().is_some_and(|c| c.is_alphabetic()))
+        {
+            continue;
+        }
+        let nums: Result<Vec<f64>, _> = line.split(',').map(|c| c.trim().parse::<f64>()).collect();
+        match nums {
+            Ok(n) if n.len() == 2 && n[0].is_finite() && n[0] > 0.0 && n[1].is_finite() => {
+                rows.push((n[0], n[1]))
+            }
+            _ => {
+                return Err(format!(
+                    "{}:{}: `{line}` is not `wavelength_m,filter_db` with a positive wavelength",
+                    path.display(),
+                    i + 1
+                ))
+            }
+        }
+    }
+    if rows.len() < 2 {
+        return Err(format!("{}: needs at least two rows", path.display()));
+    }
+    Ok(Some(rows))
 }

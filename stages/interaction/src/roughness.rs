@@ -187,6 +187,31 @@ pub fn default_combined() -> BandSpectrum {
     out
 }
 
+/// Where the roughness comes from: the default synthesis (computed where it is used, so that
+/// cache keys hold the choice, not floating-point results) or a user's rail and wheel tables.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum RoughnessSource {
+    /// [`default_combined`].
+    Default,
+    /// Rail and wheel spectra, combined incoherently.
+    Tables {
+        /// Rail.
+        rail: BandSpectrum,
+        /// Wheel.
+        wheel: BandSpectrum,
+    },
+}
+
+impl RoughnessSource {
+    /// The combined spectrum.
+    pub fn combined(&self) -> BandSpectrum {
+        match self {
+            RoughnessSource::Default => default_combined(),
+            RoughnessSource::Tables { rail, wheel } => combine(rail, wheel),
+        }
+    }
+}
+
 /// Combine rail and wheel spectra incoherently on the rail's band centres.
 pub fn combine(rail: &BandSpectrum, wheel: &BandSpectrum) -> BandSpectrum {
     let table = |s: &BandSpectrum| {
@@ -241,9 +266,44 @@ impl SplitMix64 {
     }
 }
 
+/// The contact filter applied to the roughness.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ContactFilter {
+    /// None.
+    None,
+    /// Eq. 32 with the contact half-length a (m).
+    Eq32 {
+        /// Half-length of the contact patch along the track (m).
+        a_m: f64,
+    },
+    /// A user's table `(wavelength m, attenuation dB)`, interpolated in log wavelength (flat
+    /// outside).
+    Table(Vec<(f64, f64)>),
+}
+
+impl ContactFilter {
+    /// Attenuation (dB, ≥ 0 means reduction) at wavelength λ.
+    pub fn db(&self, lambda_m: f64) -> f64 {
+        match self {
+            ContactFilter::None => 0.0,
+            ContactFilter::Eq32 { a_m } => contact_filter_db(lambda_m, *a_m),
+            ContactFilter::Table(t) => {
+                let mut t: Vec<(f64, f64)> = t.iter().map(|(l, d)| (l.log10(), *d)).collect();
+                t.sort_by(|a, b| a.0.total_cmp(&b.0));
+                interp(&t, lambda_m.log10())
+            }
+        }
+    }
+}
+
 /// Amplitudes `|z_q|` (m) for q = 1..=q_max of a roughness of period `period_m`, from a band
-/// spectrum, with the contact filter of half-length `a_m` applied per harmonic (0: none).
-pub fn harmonic_amplitudes(spec: &BandSpectrum, period_m: f64, q_max: usize, a_m: f64) -> Vec<f64> {
+/// spectrum, with the contact filter applied per harmonic.
+pub fn harmonic_amplitudes(
+    spec: &BandSpectrum,
+    period_m: f64,
+    q_max: usize,
+    filter: &ContactFilter,
+) -> Vec<f64> {
     let mut t: Vec<(f64, f64)> = spec
         .wavelengths_m
         .iter()
@@ -281,11 +341,7 @@ pub fn harmonic_amplitudes(spec: &BandSpectrum, period_m: f64, q_max: usize, a_m
     (0..q_max)
         .map(|i| {
             let lam = period_m / (i + 1) as f64;
-            let filt = if a_m > 0.0 {
-                10f64.powf(-contact_filter_db(lam, a_m) / 20.0)
-            } else {
-                1.0
-            };
+            let filt = 10f64.powf(-filter.db(lam) / 20.0);
             (0.5 * two_z2[i]).sqrt() * filt
         })
         .collect()
@@ -325,7 +381,7 @@ mod tests {
         let spec = default_combined();
         let period = 8.0 * 6.5;
         let q_max = 20_000;
-        let amp = harmonic_amplitudes(&spec, period, q_max, 0.0);
+        let amp = harmonic_amplitudes(&spec, period, q_max, &ContactFilter::None);
         // Every band fully inside the harmonic range holds its level exactly.
         for (lam, db) in spec.wavelengths_m.iter().zip(&spec.levels_db) {
             if *lam > period / 4.0 || *lam < period / q_max as f64 * 2.0 {

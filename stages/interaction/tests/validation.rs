@@ -6,7 +6,7 @@ use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_interaction::fourier_series::{sigma_for, solve, Problem, TrackCoefficients};
 use rnpipe_interaction::hertz::{contact, ContactGeometry};
-use rnpipe_interaction::roughness::{default_combined, harmonic_amplitudes, harmonics};
+use rnpipe_interaction::roughness::harmonics;
 use rnpipe_track::fixtures::{table1_ritz, table1_slab, table1_track};
 use rnpipe_track::moving::{receptance_at, BetaQuadrature, ReceptanceRequest};
 use rnpipe_track::periodic::{Foundation, Loading, SeatModes, Track};
@@ -324,4 +324,55 @@ fn peak_a_and_dip_b_on_the_default_slab_track() {
         dips[1] <= dips[0] + 2.0,
         "Dip B should not rise with speed: {dips:?}"
     );
+}
+
+/// The paper's strategy for the whole train is exact for the time shift: a group shifted by any
+/// Δ (here a car pitch, 24.5 m, not a whole number of bays) has forces `F[q] e^{i2πqΔ/(NL)}`,
+/// parametric excitation included; two wheelsets interact through the rail (the pair differs from
+/// two single wheelsets).
+#[test]
+fn shifted_group_is_a_time_shift_and_wheelsets_interact() {
+    let (speed, nb) = (300.0 / 3.6, 2u32);
+    let track = table1_track(Foundation::Rigid);
+    let df = speed / track.bay_length / nb as f64;
+    let q_max = (400.0 / df) as usize;
+    let coeffs = stage2(&track, None, speed, df, q_max, &[-2.5, 0.0, 2.5], 12);
+    let wheel = rigid_wheel(q_max, df);
+    let z = unit_roughness(q_max, 5);
+    let alpha_c = contact(&geometry(), P0).receptance_m_per_n;
+    let run = |pos: &[f64]| {
+        solve(&Problem {
+            track: &coeffs,
+            bays_per_period: nb,
+            wheel: &wheel,
+            contact_receptance: alpha_c,
+            positions_m: pos,
+            roughness: &z,
+            static_load_n: P0,
+            sigma_max: sigma_for(q_max, nb),
+        })
+        .unwrap()
+    };
+    let delta = 24.5;
+    let a = run(&[0.0, 2.5]);
+    let b = run(&[delta, delta + 2.5]);
+    let period = nb as f64 * track.bay_length;
+    let mut worst: f64 = 0.0;
+    for l in 0..2 {
+        for (i, (fa, fb)) in a.forces[l].iter().zip(&b.forces[l]).enumerate() {
+            let q = i as f64 - a.q_offset as f64;
+            let shifted = fa * C64::from_polar(1.0, 2.0 * PI * q * delta / period);
+            worst = worst.max((shifted - fb).norm() / fa.norm().max(1e-12));
+        }
+    }
+    println!("time shift of a pair by 24.5 m: {worst:.1e}");
+    assert!(worst < 1e-9, "{worst}");
+    // Interaction: the leading wheelset of the pair differs from a single wheelset.
+    let s = run(&[0.0]);
+    let diff: f64 = s.forces[0]
+        .iter()
+        .zip(&a.forces[0])
+        .map(|(x, y)| (x - y).norm() / x.norm().max(1e-12))
+        .fold(0.0, f64::max);
+    assert!(diff > 0.05, "{diff}");
 }
