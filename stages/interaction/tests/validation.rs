@@ -376,3 +376,62 @@ fn shifted_group_is_a_time_shift_and_wheelsets_interact() {
         .fold(0.0, f64::max);
     assert!(diff > 0.05, "{diff}");
 }
+
+/// Must show 3 (convergence in N): the force's mean square per 1/3-octave band does not depend
+/// on the roughness period N L (harmonics are denser for larger N and each carries less
+/// roughness power). Rigid foundation, 350 km/h, default roughness, N = 6 vs 12, within 1.5 dB (the
+/// P2 peak is sampled by a few harmonics per band).
+#[test]
+fn band_force_levels_converge_in_n() {
+    use rnpipe_interaction::roughness::{default_combined, harmonic_amplitudes, ContactFilter};
+    let speed = 350.0 / 3.6;
+    let track = table1_track(Foundation::Rigid);
+    let alpha_c = contact(&geometry(), P0);
+    let spec = default_combined();
+    let band = |nb: u32| -> Vec<f64> {
+        let df = speed / track.bay_length / nb as f64;
+        let q_max = (450.0 / df) as usize;
+        let coeffs = stage2(&track, None, speed, df, q_max, &[0.0], 12);
+        let wheel = rigid_wheel(q_max, df);
+        let amp = harmonic_amplitudes(
+            &spec,
+            nb as f64 * track.bay_length,
+            q_max,
+            &ContactFilter::Eq32 { a_m: alpha_c.a_m },
+        );
+        let z = harmonics(&amp, 21);
+        let f = solve(&Problem {
+            track: &coeffs,
+            bays_per_period: nb,
+            wheel: &wheel,
+            contact_receptance: alpha_c.receptance_m_per_n,
+            positions_m: &[0.0],
+            roughness: &z,
+            static_load_n: 0.0,
+            sigma_max: sigma_for(q_max, nb),
+        })
+        .unwrap();
+        [50.0, 63.0, 80.0, 100.0, 125.0, 160.0, 200.0, 250.0]
+            .iter()
+            .map(|fc: &f64| {
+                let (lo, hi) = (fc * 2f64.powf(-1.0 / 6.0), fc * 2f64.powf(1.0 / 6.0));
+                let ms: f64 = f.forces[0]
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| ((i as f64 - f.q_offset as f64) * df, v))
+                    .filter(|(fr, _)| fr.abs() >= lo && fr.abs() < hi)
+                    .map(|(_, v)| v.norm_sqr())
+                    .sum();
+                10.0 * ms.log10()
+            })
+            .collect()
+    };
+    let (a, b) = (band(6), band(12));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    println!("band force levels, N = 6 vs 12: largest difference {worst:.2} dB");
+    assert!(worst < 1.5, "{a:?} vs {b:?}");
+}
