@@ -26,6 +26,10 @@ use std::path::PathBuf;
 ///   rnpipe --set track.pad_stiffness_n_per_m=8e7 status
 ///   rnpipe export track.receptance --speed-kmh 350 --at joint -o q.csv
 ///   rnpipe export track.receptance@350kmh --array q_tilde --format npy -o q.npy
+///   rnpipe export wheelset.receptance --speed-kmh 350 -o aw.csv
+///   rnpipe export wheelset.modes --speed-kmh 350 --format json
+///   rnpipe export wheelset.mesh --format msh -o wheel.msh   # edit, then --set wheelset.mesh='"wheel.msh"'
+///   rnpipe export forces --speed-kmh 250 --group group --loading sym -o f.csv
 #[derive(Parser, Debug)]
 #[command(name = "rnpipe", version, verbatim_doc_comment)]
 pub struct Cli {
