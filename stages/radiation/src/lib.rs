@@ -1,0 +1,9 @@
+//! Acoustic radiation kernels of rnpipe (stage 5, track radiation; in progress).
+//!
+//! - [`bem2p5d`]: the 2.5D (wavenumber-domain) boundary element method for a body uniform along
+//!   x, with the kernel `K₀(κr)/2π`, `κ = √(β² − k₀²)`, an optional rigid plane by image
+//!   sources and CHIEF points against irregular frequencies.
+
+#![allow(clippy::needless_range_loop)]
+
+pub mod bem2p5d;
