@@ -3,9 +3,11 @@
 //! - [`bem2p5d`]: the 2.5D (wavenumber-domain) boundary element method for a body uniform along
 //!   x, with the kernel `K₀(κr)/2π`, `κ = √(β² − k₀²)`, an optional rigid plane by image
 //!   sources and CHIEF points against irregular frequencies;
-//! - [`rayleigh`]: the slab sound transfer functions, Eq. 22.
+//! - [`rayleigh`]: the slab sound transfer functions, Eq. 22;
+//! - [`rail_section`]: the default 60 kg/m rail outline.
 
 #![allow(clippy::needless_range_loop)]
 
 pub mod bem2p5d;
+pub mod rail_section;
 pub mod rayleigh;
