@@ -103,6 +103,15 @@ const GL8: [(f64, f64); 8] = [
     (0.960_289_856_497_536, 0.101_228_536_290_376),
 ];
 
+const GL2: [(f64, f64); 2] = [(-0.577_350_269_189_626, 1.0), (0.577_350_269_189_626, 1.0)];
+
+const GL4: [(f64, f64); 4] = [
+    (-0.861_136_311_594_053, 0.347_854_845_137_454),
+    (-0.339_981_043_584_856, 0.652_145_154_862_546),
+    (0.339_981_043_584_856, 0.652_145_154_862_546),
+    (0.861_136_311_594_053, 0.347_854_845_137_454),
+];
+
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 
 impl Problem<'_> {
@@ -120,7 +129,8 @@ impl Problem<'_> {
     pub fn panel_integrals(&self, x: [f64; 2], p: &Panel, own: bool) -> (C64, C64) {
         let k = self.kappa;
         let (mut g, mut h) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-        // Subdivide when x is close to the panel.
+        // Subdivide when x is close to the panel; fewer points far away (the kernel is smooth
+        // there; with k₀ L < 1 per panel, 2 points at 12 panel lengths err by < 1e-6).
         let dist = ((x[0] - p.mid[0]).powi(2) + (x[1] - p.mid[1]).powi(2)).sqrt();
         let subs = if own {
             2
@@ -131,7 +141,17 @@ impl Problem<'_> {
         } else {
             1
         };
+        let far = (dist / p.len, (k.norm() * p.len) < 1.0);
+        let rule: &[(f64, f64)] = if own || !far.1 || far.0 < 4.0 {
+            &GL8
+        } else if far.0 < 12.0 {
+            &GL4
+        } else {
+            &GL2
+        };
         for (img, (_, nn)) in self.images(p.a, p.normal).into_iter().enumerate() {
+            // The image of a panel is as far as the panel itself or farther.
+            let rule = if img == 0 { rule } else { &GL4[..] };
             let (a, b) = if img == 0 {
                 (p.a, p.b)
             } else {
@@ -142,7 +162,7 @@ impl Problem<'_> {
             for s in 0..subs {
                 let (t0, t1) = (s as f64 / subs as f64, (s + 1) as f64 / subs as f64);
                 let w_len = p.len * (t1 - t0);
-                for (xi, w) in GL8 {
+                for &(xi, w) in rule {
                     let t = t0 + (t1 - t0) * 0.5 * (xi + 1.0);
                     let y = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
                     let d = [y[0] - x[0], y[1] - x[1]];
@@ -183,15 +203,26 @@ impl Problem<'_> {
             .map(|(i, p)| (p.mid, Some(i)))
             .chain(self.chief.iter().filter(|_| radiating).map(|&c| (c, None)))
             .collect();
-        for (row, (x, own)) in points.iter().enumerate() {
-            let mut b = C64::new(0.0, 0.0);
-            for (j, p) in self.panels.iter().enumerate() {
-                let (g, h) = self.panel_integrals(*x, p, *own == Some(j));
-                a[(row, j)] = h;
-                b += g * dpdn[j];
-            }
-            if own.is_some() {
-                a[(row, row)] -= C64::new(0.5, 0.0);
+        use rayon::prelude::*;
+        let rows_data: Vec<(Vec<C64>, C64)> = points
+            .par_iter()
+            .map(|(x, own)| {
+                let mut b = C64::new(0.0, 0.0);
+                let mut h_row = vec![C64::new(0.0, 0.0); n];
+                for (j, p) in self.panels.iter().enumerate() {
+                    let (g, h) = self.panel_integrals(*x, p, *own == Some(j));
+                    h_row[j] = h;
+                    b += g * dpdn[j];
+                }
+                if let Some(i) = own {
+                    h_row[*i] -= C64::new(0.5, 0.0);
+                }
+                (h_row, b)
+            })
+            .collect();
+        for (row, (h_row, b)) in rows_data.into_iter().enumerate() {
+            for j in 0..n {
+                a[(row, j)] = h_row[j];
             }
             rhs[(row, 0)] = b;
         }
