@@ -655,9 +655,9 @@ fn wheelset_exports_and_user_mesh() {
     assert!(err.contains("wheelset.shape.rim_thickness_m"), "{err}");
 }
 
-/// Issue 4: the forces table through the real CLI: only the n = 0 family (multiples of f_sp)
-/// without roughness (the parametric excitation), a seed changes the phases and not the
-/// parametric part, and bad contact input is named with exit code 2.
+/// Issue 4: the forces table through the real CLI: the four wheelsets of the group at their
+/// positions, force only at multiples of f_sp without roughness (the parametric excitation), and
+/// bad contact input named with exit code 2.
 #[test]
 fn forces_export_and_contact_errors() {
     let dir = tempfile::tempdir().unwrap();

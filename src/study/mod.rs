@@ -68,14 +68,21 @@ pub fn load(
     };
     let layered = Layered::load(&name, &text, profile, sets)?;
     let config: StudyConfig = layered.deserialize()?;
-    let range = roughness::wavelength_range(&config.roughness.table, &dir).map_err(|msg| {
-        ConfigErrors(vec![ConfigError {
-            origin: layered.origin("roughness.table"),
-            field: "roughness.table".into(),
-            value: format!("\"{}\"", config.roughness.table),
-            message: msg,
-        }])
-    })?;
+    // An error in a file the configuration names: the field, its value, the file's problem.
+    let file_error = |field: &str, value: &str| {
+        let origin = layered.origin(field);
+        let (field, value) = (field.to_string(), format!("\"{value}\""));
+        move |message: String| {
+            ConfigErrors(vec![ConfigError {
+                origin,
+                field,
+                value,
+                message,
+            }])
+        }
+    };
+    let range = roughness::wavelength_range(&config.roughness.table, &dir)
+        .map_err(file_error("roughness.table", &config.roughness.table))?;
     config::validate(&config, &layered, range)?;
     let wheelset_mesh = if config.wheelset.mesh == "default" {
         None
@@ -130,23 +137,11 @@ pub fn load(
         }
         Some(mesh)
     };
-    let roughness = roughness::source(&config.roughness.table, &dir).map_err(|msg| {
-        ConfigErrors(vec![ConfigError {
-            origin: layered.origin("roughness.table"),
-            field: "roughness.table".into(),
-            value: format!("\"{}\"", config.roughness.table),
-            message: msg,
-        }])
-    })?;
-    let filter_table =
-        roughness::filter_table(&config.roughness.contact_filter, &dir).map_err(|msg| {
-            ConfigErrors(vec![ConfigError {
-                origin: layered.origin("roughness.contact_filter"),
-                field: "roughness.contact_filter".into(),
-                value: format!("\"{}\"", config.roughness.contact_filter),
-                message: msg,
-            }])
-        })?;
+    let roughness = roughness::source(&config.roughness.table, &dir)
+        .map_err(file_error("roughness.table", &config.roughness.table))?;
+    let filter_table = roughness::filter_table(&config.roughness.contact_filter, &dir).map_err(
+        file_error("roughness.contact_filter", &config.roughness.contact_filter),
+    )?;
     Ok(LoadedStudy {
         config,
         source: name,

@@ -35,16 +35,17 @@ type Spectra = (
     rnpipe_interaction::roughness::BandSpectrum,
 );
 
-fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
-    use rnpipe_interaction::roughness::BandSpectrum;
-    let path = config_dir.join(table);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        format!(
-            "cannot read roughness table {}: {e} (give \"default\" or a CSV file)",
-            path.display()
-        )
-    })?;
-    let mut rows: Vec<[f64; 3]> = vec![];
+/// Rows of `width` numbers of a CSV file (a header line and `#` comments skipped); errors name
+/// the file, the line and the expected columns.
+fn read_rows(
+    path: &Path,
+    width: usize,
+    columns: &str,
+    what: &str,
+) -> Result<Vec<Vec<f64>>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {what} {}: {e}", path.display()))?;
+    let mut rows = vec![];
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty()
@@ -53,30 +54,38 @@ fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
         {
             continue;
         }
+        let bad = |msg: &str| format!("{}:{}: {msg} (expected `{columns}`)", path.display(), i + 1);
         let cols: Vec<&str> = line.split(',').map(str::trim).collect();
-        let bad = |what: &str| {
-            format!(
-                "{}:{}: {what} (expected `wavelength_m,rail_db,wheel_db`)",
-                path.display(),
-                i + 1
-            )
-        };
-        if cols.len() != 3 {
+        if cols.len() != width {
             return Err(bad(&format!("{} columns", cols.len())));
         }
-        let nums: Result<Vec<f64>, _> = cols.iter().map(|c| c.parse::<f64>()).collect();
-        let nums = nums.map_err(|_| bad(&format!("`{line}` is not three numbers")))?;
+        let nums: Vec<f64> = cols
+            .iter()
+            .map(|c| c.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad(&format!("`{line}` is not {width} numbers")))?;
         if !(nums[0].is_finite() && nums[0] > 0.0) {
             return Err(bad(&format!("wavelength {} must be > 0", nums[0])));
         }
-        if !(nums[1].is_finite() && nums[2].is_finite()) {
+        if nums.iter().any(|v| !v.is_finite()) {
             return Err(bad("levels must be finite"));
         }
-        rows.push([nums[0], nums[1], nums[2]]);
+        rows.push(nums);
     }
     if rows.len() < 2 {
         return Err(format!("{}: needs at least two rows", path.display()));
     }
+    Ok(rows)
+}
+
+fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
+    use rnpipe_interaction::roughness::BandSpectrum;
+    let rows = read_rows(
+        &config_dir.join(table),
+        3,
+        "wavelength_m,rail_db,wheel_db",
+        "roughness table (give \"default\" or a CSV file)",
+    )?;
     let spec = |c: usize| BandSpectrum {
         wavelengths_m: rows.iter().map(|r| r[0]).collect(),
         levels_db: rows.iter().map(|r| r[c]).collect(),
@@ -89,38 +98,11 @@ pub fn filter_table(name: &str, config_dir: &Path) -> Result<Option<Vec<(f64, f6
     if name == "eq32" {
         return Ok(None);
     }
-    let path = config_dir.join(name);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        format!(
-            "cannot read contact filter table {}: {e} (give \"eq32\" or a CSV file wavelength_m,filter_db)",
-            path.display()
-        )
-    })?;
-    let mut rows = vec![];
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty()
-            || line.starts_with('#')
-            || (i == 0 && line.chars().next().is_some_and(|c| c.is_alphabetic()))
-        {
-            continue;
-        }
-        let nums: Result<Vec<f64>, _> = line.split(',').map(|c| c.trim().parse::<f64>()).collect();
-        match nums {
-            Ok(n) if n.len() == 2 && n[0].is_finite() && n[0] > 0.0 && n[1].is_finite() => {
-                rows.push((n[0], n[1]))
-            }
-            _ => {
-                return Err(format!(
-                    "{}:{}: `{line}` is not `wavelength_m,filter_db` with a positive wavelength",
-                    path.display(),
-                    i + 1
-                ))
-            }
-        }
-    }
-    if rows.len() < 2 {
-        return Err(format!("{}: needs at least two rows", path.display()));
-    }
-    Ok(Some(rows))
+    let rows = read_rows(
+        &config_dir.join(name),
+        2,
+        "wavelength_m,filter_db",
+        "contact filter table (give \"eq32\" or a CSV file)",
+    )?;
+    Ok(Some(rows.iter().map(|r| (r[0], r[1])).collect()))
 }
