@@ -24,6 +24,18 @@ pub struct QPoint {
     pub dy: Vec<f64>,
 }
 
+/// Natural coordinates of the corner and mid-side nodes of the quadrilaterals (Gmsh order).
+pub const QUAD_NODES: [(f64, f64); 8] = [
+    (-1.0, -1.0),
+    (1.0, -1.0),
+    (1.0, 1.0),
+    (-1.0, 1.0),
+    (0.0, -1.0),
+    (1.0, 0.0),
+    (0.0, 1.0),
+    (-1.0, 0.0),
+];
+
 /// Shape functions and natural derivatives at `(ξ, η)`.
 pub fn natural(kind: ElementKind, xi: f64, eta: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     match kind {
@@ -57,16 +69,7 @@ pub fn natural(kind: ElementKind, xi: f64, eta: f64) -> (Vec<f64>, Vec<f64>, Vec
             (n, dxi, deta)
         }
         ElementKind::Quad8 => {
-            const C: [(f64, f64); 8] = [
-                (-1.0, -1.0),
-                (1.0, -1.0),
-                (1.0, 1.0),
-                (-1.0, 1.0),
-                (0.0, -1.0),
-                (1.0, 0.0),
-                (0.0, 1.0),
-                (-1.0, 0.0),
-            ];
+            const C: [(f64, f64); 8] = QUAD_NODES;
             let mut n = vec![0.0; 8];
             let mut dx = vec![0.0; 8];
             let mut de = vec![0.0; 8];
@@ -214,16 +217,7 @@ mod tests {
                     (0.0, 0.5),
                 ],
                 _ => {
-                    let mut v = vec![
-                        (-1.0, -1.0),
-                        (1.0, -1.0),
-                        (1.0, 1.0),
-                        (-1.0, 1.0),
-                        (0.0, -1.0),
-                        (1.0, 0.0),
-                        (0.0, 1.0),
-                        (-1.0, 0.0),
-                    ];
+                    let mut v = QUAD_NODES.to_vec();
                     if kind == ElementKind::Quad9 {
                         v.push((0.0, 0.0));
                     }
