@@ -208,8 +208,18 @@ pub struct Receiver {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoughnessConfig {
-    /// `default`, or a CSV file `wavelength_m,rail_db,wheel_db` (path relative to the config).
+    /// `default`, `inline` (the three lists below) or a CSV file `wavelength_m,rail_db,wheel_db`
+    /// (path relative to the config).
     pub table: String,
+    /// `inline`: 1/3-octave centre wavelengths (m).
+    #[serde(default)]
+    pub wavelengths_m: Vec<f64>,
+    /// `inline`: rail roughness levels (dB re 1 µm).
+    #[serde(default)]
+    pub rail_db: Vec<f64>,
+    /// `inline`: wheel roughness levels (dB re 1 µm).
+    #[serde(default)]
+    pub wheel_db: Vec<f64>,
     /// Seed of the random phases of the narrow-band roughness (right rail; left: seed + 1).
     pub seed: u64,
     /// `eq32` (the filter of Eq. 32 with the Hertz half-length) or a CSV file

@@ -81,7 +81,7 @@ pub fn load(
             }])
         }
     };
-    let range = roughness::wavelength_range(&config.roughness.table, &dir)
+    let range = roughness::wavelength_range(&config.roughness, &dir)
         .map_err(file_error("roughness.table", &config.roughness.table))?;
     config::validate(&config, &layered, range)?;
     let wheelset_mesh = if config.wheelset.mesh == "default" {
@@ -137,7 +137,7 @@ pub fn load(
         }
         Some(mesh)
     };
-    let roughness = roughness::source(&config.roughness.table, &dir)
+    let roughness = roughness::source(&config.roughness, &dir)
         .map_err(file_error("roughness.table", &config.roughness.table))?;
     let filter_table = roughness::filter_table(&config.roughness.contact_filter, &dir).map_err(
         file_error("roughness.contact_filter", &config.roughness.contact_filter),

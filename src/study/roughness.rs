@@ -1,33 +1,65 @@
-//! Roughness tables handed in by users: `wavelength_m,rail_db,wheel_db` CSV (dB re 1 µm,
-//! 1/3-octave wavelength bands). Stage 3 turns them into narrow-band periodic roughness; here the
+//! Roughness tables handed in by users: `wavelength_m,rail_db,wheel_db` CSV or inline lists
+//! (dB re 1 µm, 1/3-octave wavelength bands), and contact-filter tables. Stage 3 turns them into narrow-band periodic roughness; here the
 //! file is checked (so a bad file is a configuration error) and its wavelength range returned.
 
-use super::config::DEFAULT_ROUGHNESS_WAVELENGTHS_M;
+use super::config::{RoughnessConfig, DEFAULT_ROUGHNESS_WAVELENGTHS_M};
 use std::path::Path;
 
-/// The wavelength range of the table named in `[roughness] table`, or a message naming the file,
-/// line and problem.
-pub fn wavelength_range(table: &str, config_dir: &Path) -> Result<(f64, f64), String> {
-    if table == "default" {
+/// The wavelength range of the roughness of `[roughness]`, or a message naming the file, line
+/// and problem.
+pub fn wavelength_range(r: &RoughnessConfig, config_dir: &Path) -> Result<(f64, f64), String> {
+    if r.table == "default" {
         return Ok(DEFAULT_ROUGHNESS_WAVELENGTHS_M);
     }
-    let (rail, _) = read_table(table, config_dir)?;
+    let (rail, _) = spectra(r, config_dir)?;
     let lo = rail.wavelengths_m.iter().copied().fold(f64::MAX, f64::min);
     let hi = rail.wavelengths_m.iter().copied().fold(0.0, f64::max);
     Ok((lo, hi))
 }
 
-/// The roughness source of `[roughness] table`.
+/// The roughness source of `[roughness]`.
 pub fn source(
-    table: &str,
+    r: &RoughnessConfig,
     config_dir: &Path,
 ) -> Result<rnpipe_interaction::roughness::RoughnessSource, String> {
     use rnpipe_interaction::roughness::RoughnessSource;
-    if table == "default" {
+    if r.table == "default" {
         return Ok(RoughnessSource::Default);
     }
-    let (rail, wheel) = read_table(table, config_dir)?;
+    let (rail, wheel) = spectra(r, config_dir)?;
     Ok(RoughnessSource::Tables { rail, wheel })
+}
+
+/// Rail and wheel spectra of `inline` lists or a CSV file.
+fn spectra(r: &RoughnessConfig, config_dir: &Path) -> Result<Spectra, String> {
+    use rnpipe_interaction::roughness::BandSpectrum;
+    if r.table != "inline" {
+        return read_table(&r.table, config_dir);
+    }
+    let n = r.wavelengths_m.len();
+    if n < 2 || r.rail_db.len() != n || r.wheel_db.len() != n {
+        return Err(format!(
+            "inline roughness needs roughness.wavelengths_m, rail_db and wheel_db of one length ≥ 2 (they have {}, {}, {})",
+            n,
+            r.rail_db.len(),
+            r.wheel_db.len()
+        ));
+    }
+    for (i, l) in r.wavelengths_m.iter().enumerate() {
+        if !(l.is_finite() && *l > 0.0) {
+            return Err(format!(
+                "roughness.wavelengths_m[{i}] = {l}: must be a positive wavelength in metres"
+            ));
+        }
+    }
+    if r.rail_db.iter().chain(&r.wheel_db).any(|v| !v.is_finite()) {
+        return Err("inline roughness levels must be finite (dB re 1 µm)".into());
+    }
+    let spec = |levels: &Vec<f64>| BandSpectrum {
+        wavelengths_m: r.wavelengths_m.clone(),
+        levels_db: levels.clone(),
+    };
+    Ok((spec(&r.rail_db), spec(&r.wheel_db)))
 }
 
 type Spectra = (
