@@ -243,6 +243,9 @@ pub struct ContactConfig {
     pub rail_crown_radius_m: f64,
     /// Wheel transverse tread radius (m); `inf` for a conical tread.
     pub wheel_transverse_radius_m: f64,
+    /// The constant C of Eq. 9 (m N^-2/3), if given; otherwise from Hertz theory and the radii.
+    #[serde(default)]
+    pub hertz_constant_m_per_n23: Option<f64>,
 }
 
 /// `[air]`.
@@ -597,6 +600,14 @@ pub fn validate(
         c.contact.wheel_transverse_radius_m,
         "must be a positive radius in metres (inf for a conical tread)",
     );
+    if let Some(hc) = c.contact.hertz_constant_m_per_n23 {
+        v.check(
+            hc.is_finite() && hc > 0.0,
+            "contact.hertz_constant_m_per_n23",
+            hc,
+            "must be a positive constant C of Eq. 9 (about 4.9e-8 m N^-2/3 for the default wheel and rail), or left out",
+        );
+    }
     v.positive("air.density_kg_per_m3", c.air.density_kg_per_m3);
     v.positive("air.sound_speed_m_per_s", c.air.sound_speed_m_per_s);
     // Roughness must cover every wavelength V/f met in [f_min, f_max] at every speed.

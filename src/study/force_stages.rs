@@ -55,6 +55,8 @@ pub struct ForcesParams {
     pub static_wheel_load_n: f64,
     /// Hertz geometry.
     pub contact: ContactGeometry,
+    /// The constant C of Eq. 9 if given (m N^-2/3); `None`: from the geometry.
+    pub hertz_constant: Option<f64>,
     /// Roughness (1/3-octave bands, unfiltered).
     pub roughness: RoughnessSource,
     /// Phase seed.
@@ -139,7 +141,12 @@ impl Stage for ForcesStage {
             w.iter().map(|x| x.0).collect::<Vec<_>>(),
             w.iter().map(|x| x.1).collect::<Vec<_>>(),
         ];
-        let hz = contact(&p.contact, p.static_wheel_load_n);
+        let mut hz = contact(&p.contact, p.static_wheel_load_n);
+        if let Some(c) = p.hertz_constant {
+            // A given C sets the contact stiffness; the patch size (for the filter) stays Hertz's.
+            hz.c = c;
+            hz.receptance_m_per_n = 2.0 / 3.0 * c * p.static_wheel_load_n.powf(-1.0 / 3.0);
+        }
         let period = nb as f64 * p.bay_length_m;
         let filter = match &p.filter_table {
             Some(t) => ContactFilter::Table(t.clone()),

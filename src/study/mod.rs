@@ -450,6 +450,7 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             bay_length_m: c.track.bay_length_m,
             static_wheel_load_n: c.wheelset.static_wheel_load_n,
             contact: contact_geometry(c),
+            hertz_constant: c.contact.hertz_constant_m_per_n23,
             roughness: study.roughness.clone(),
             seed: c.roughness.seed,
             filter_table: study.filter_table.clone(),
