@@ -17,13 +17,11 @@
 use crate::runner::{Ctx, Stage, StageError};
 use crate::store::Payload;
 use num_complex::Complex64 as C64;
-use rayon::prelude::*;
 use rnpipe_interaction::fourier_series::{sigma_for, solve, Problem, TrackCoefficients};
 use rnpipe_interaction::hertz::{contact, ContactGeometry};
 use rnpipe_interaction::roughness::{
     harmonic_amplitudes, symmetric_antisymmetric, ContactFilter, RoughnessSource,
 };
-use rnpipe_wheelset::model::WheelsetModel;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -78,7 +76,9 @@ impl Stage for ForcesStage {
         "forces"
     }
     fn version(&self) -> u32 {
-        1
+        // 2: the wheel receptance through `wheelset_stages::receptances` (2π f rounded
+        // differently: forces change by < 1e-12 relative).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: ForcesParams = ctx.params_as()?;
@@ -99,11 +99,7 @@ impl Stage for ForcesStage {
             .payload
             .c128s("q_tilde")
             .map_err(|e| inv(e.to_string()))?;
-        let model: WheelsetModel = ctx
-            .input(super::wheelset_stages::MODEL)?
-            .payload
-            .bincode("model")
-            .map_err(|e| inv(e.to_string()))?;
+        let model = super::wheelset_stages::input_model(ctx)?;
         let (nf, nx, nj) = (shape[1], shape[2], shape[3]);
         let j_max = (js.len() - 1) / 2;
         let per = nf * nx * nj;
@@ -121,22 +117,16 @@ impl Stage for ForcesStage {
         let spin = p.speed_m_per_s / p.running_radius_m;
         ctx.progress
             .set_total((q_max + 1 + 2 * GROUPS.len()) as u64);
-        let w: Vec<(C64, C64)> = (0..=q_max)
-            .into_par_iter()
-            .map(|qq| {
-                ctx.progress.inc(1);
-                if qq == 0 {
-                    return (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-                }
-                let a = model.receptance(2.0 * PI * qq as f64 * df, spin);
-                let a21 = if a.nrows() > 1 {
-                    a[(1, 0)]
-                } else {
-                    C64::new(0.0, 0.0)
-                };
-                (a[(0, 0)] + a21, a[(0, 0)] - a21)
-            })
-            .collect();
+        let freqs_w: Vec<f64> = (0..=q_max).map(|qq| qq as f64 * df).collect();
+        // q = 0 is never used (no dynamic force at 0 Hz, where the free wheelset's receptance is
+        // infinite): evaluate from q = 1.
+        let mut w = vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0))];
+        w.extend(
+            super::wheelset_stages::receptances(&model, &freqs_w[1..], spin)
+                .into_iter()
+                .map(|(a11, a21)| (a11 + a21, a11 - a21)),
+        );
+        ctx.progress.inc(q_max as u64 + 1);
         let wheels = [
             w.iter().map(|x| x.0).collect::<Vec<_>>(),
             w.iter().map(|x| x.1).collect::<Vec<_>>(),

@@ -139,6 +139,14 @@ pub fn log_grid(f0: f64, f1: f64, n: usize) -> Vec<f64> {
     super::track_stages::log_grid(f0, f1, n)
 }
 
+/// The reduced model from the `wheelset.model` input of a node.
+pub fn input_model(ctx: &Ctx<'_>) -> Result<WheelsetModel, StageError> {
+    ctx.input(MODEL)?
+        .payload
+        .bincode("model")
+        .map_err(|e| StageError::Invalid(e.to_string()))
+}
+
 /// `α11, α21` at each frequency (Hz) with spin Ω (rad/s); `α21 = 0` for a single contact.
 pub fn receptances(model: &WheelsetModel, freqs: &[f64], spin: f64) -> Vec<(C64, C64)> {
     freqs
@@ -166,11 +174,7 @@ impl Stage for ReceptanceStage {
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: ReceptanceParams = ctx.params_as()?;
-        let model: WheelsetModel = ctx
-            .input(MODEL)?
-            .payload
-            .bincode("model")
-            .map_err(|e| StageError::Invalid(e.to_string()))?;
+        let model = input_model(ctx)?;
         let freqs = log_grid(p.f_min_hz, p.f_max_hz, p.points);
         let spin = p.speed_m_per_s / p.running_radius_m;
         ctx.progress.set_total(freqs.len() as u64);
