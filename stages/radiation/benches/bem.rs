@@ -11,14 +11,15 @@ use std::time::Instant;
 
 fn main() {
     for h in [0.008, 0.004] {
-        let rails = RailPair::new(&chn60_outline(h), [0.75, -0.75], 0.1);
+        let rails = RailPair::new(&chn60_outline(h), 0.75, 0.1, true);
         let t = Instant::now();
         let reps = 3;
+        let k = kappa(5.0, 2.0 * PI * 2000.0 / 343.0);
         for _ in 0..reps {
-            std::hint::black_box(rails.solve(0, 2000.0, 5.0, 343.0, 1.21));
+            std::hint::black_box(rails.boundary(k));
         }
         println!(
-            "rail pair BEM, {} panels ({} mm), one (f, β) solve: {:8.3} s",
+            "rail pair BEM, 2 x {} panels ({} mm), one κ (even and odd): {:8.3} s",
             rails.panels.len(),
             h * 1e3,
             t.elapsed().as_secs_f64() / reps as f64

@@ -19,7 +19,7 @@
 //! inside the body add `0 = ∫ [p ∂G/∂n − G ∂p/∂n]` and the system is solved by least squares
 //! (QR).
 
-use complex_bessel::besselk_scaled;
+use complex_bessel::{besselk_seq_into, Scaling};
 use faer::linalg::solvers::SolveLstsq;
 use num_complex::Complex64 as C64;
 use std::f64::consts::PI;
@@ -73,13 +73,26 @@ pub fn kappa(beta: f64, k0: f64) -> C64 {
 
 /// `K₀(z)` and `K₁(z)` by the exponentially scaled Amos routines (no underflow for large Re z).
 pub fn k0_k1(z: C64) -> (C64, C64) {
-    let e = (-z).exp();
-    let k0 = besselk_scaled(0.0, z).unwrap_or(C64::new(0.0, 0.0)) * e;
-    let k1 = besselk_scaled(1.0, z).unwrap_or(C64::new(0.0, 0.0)) * e;
-    (k0, k1)
+    let mut out = [C64::new(0.0, 0.0); 2];
+    k0_k1_into(z, &mut out);
+    (out[0], out[1])
 }
 
-/// The problem: panels, κ, an optional rigid plane z = z_g, CHIEF points.
+/// `[K₀(z), K₁(z)]` in one Amos sequence call (half the cost of two), exponentially scaled and
+/// unscaled here; zero where the scaled value underflows (Re z ≫ 700).
+pub fn k0_k1_into(z: C64, out: &mut [C64; 2]) {
+    match besselk_seq_into(0.0, z, Scaling::Exponential, out) {
+        Ok(_) => {
+            let e = (-z).exp();
+            out[0] *= e;
+            out[1] *= e;
+        }
+        Err(_) => *out = [C64::new(0.0, 0.0); 2],
+    }
+}
+
+/// The problem: panels, κ, an optional rigid plane z = z_g, an optional mirror plane y = 0,
+/// CHIEF points.
 #[derive(Clone, Debug)]
 pub struct Problem<'a> {
     /// Boundary panels.
@@ -88,6 +101,10 @@ pub struct Problem<'a> {
     pub kappa: C64,
     /// Rigid plane z = z_g (image sources), or `None` for the free field.
     pub ground_z: Option<f64>,
+    /// Symmetry about the plane y = 0: the panels are one half of a body (or of a pair of bodies)
+    /// whose other half is their mirror image, and the data are even (`Some(1.0)`) or odd
+    /// (`Some(−1.0)`) in y. Halves the unknowns and the kernel evaluations of the full problem.
+    pub mirror_y: Option<f64>,
     /// Interior points for CHIEF (used when |β| < k₀).
     pub chief: &'a [[f64; 2]],
 }
@@ -114,51 +131,107 @@ const GL4: [(f64, f64); 4] = [
 
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 
+/// An image of the boundary: optionally mirrored in y = 0 (its strength then takes the parity
+/// sign), optionally mirrored in the ground plane.
+#[derive(Clone, Copy, Debug)]
+struct Image {
+    flip_y: bool,
+    flip_z: bool,
+}
+
 impl Problem<'_> {
-    /// Source points of the kernel for a field point y: y itself and its image.
-    fn images(&self, y: [f64; 2], n: [f64; 2]) -> Vec<([f64; 2], [f64; 2])> {
-        let mut v = vec![(y, n)];
-        if let Some(zg) = self.ground_z {
-            v.push(([y[0], 2.0 * zg - y[1]], [n[0], -n[1]]));
-        }
-        v
+    /// The images of every panel: itself, its ground image, its mirror in y = 0 and the ground
+    /// image of that mirror, as configured.
+    fn images(&self) -> impl Iterator<Item = Image> + '_ {
+        let parity = self.mirror_y;
+        let ground = self.ground_z.is_some();
+        [
+            Some(Image {
+                flip_y: false,
+                flip_z: false,
+            }),
+            ground.then_some(Image {
+                flip_y: false,
+                flip_z: true,
+            }),
+            parity.map(|_| Image {
+                flip_y: true,
+                flip_z: false,
+            }),
+            parity.filter(|_| ground).map(|_| Image {
+                flip_y: true,
+                flip_z: true,
+            }),
+        ]
+        .into_iter()
+        .flatten()
+    }
+
+    fn map(&self, img: Image, p: [f64; 2]) -> [f64; 2] {
+        let zg = self.ground_z.unwrap_or(0.0);
+        [
+            if img.flip_y { -p[0] } else { p[0] },
+            if img.flip_z { 2.0 * zg - p[1] } else { p[1] },
+        ]
     }
 
     /// `(∫_panel G dΓ, ∫_panel ∂G/∂n_y dΓ)` for the field point x (x may be the panel's own
-    /// midpoint: `own`).
+    /// midpoint: `own`), the kernel including every image.
+    ///
+    /// Quadrature by the distance d from x to each (image) panel of length L: the self panel in
+    /// two halves of 8 Gauss points with the logarithm of `K₀(κr) ~ −ln r` integrated exactly;
+    /// d < 1.5 L: 8 × 8 points; d < 4 L: 2 × 8; otherwise 8, 4 or 2 points as d/L grows past 4
+    /// and 12 (8 whenever |κ| L ≥ 1). With |κ| L < 1, two points at 12 panel lengths err by less
+    /// than 1e-6 relative.
     pub fn panel_integrals(&self, x: [f64; 2], p: &Panel, own: bool) -> (C64, C64) {
+        let [(g0, h0), (g1, h1)] = self.panel_integral_groups(x, p, own);
+        let s = self.mirror_y.unwrap_or(0.0);
+        (g0 + s * g1, h0 + s * h1)
+    }
+
+    /// The panel integrals split into the images not mirrored in y = 0 (the panel and its
+    /// ground image) and the mirrored ones (without the parity sign): the even and the odd
+    /// problem share these kernel evaluations.
+    fn panel_integral_groups(&self, x: [f64; 2], p: &Panel, own: bool) -> [(C64, C64); 2] {
         let k = self.kappa;
-        let (mut g, mut h) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-        // Subdivide when x is close to the panel; fewer points far away (the kernel is smooth
-        // there; with k₀ L < 1 per panel, 2 points at 12 panel lengths err by < 1e-6).
-        let dist = ((x[0] - p.mid[0]).powi(2) + (x[1] - p.mid[1]).powi(2)).sqrt();
-        let subs = if own {
-            2
-        } else if dist < 1.5 * p.len {
-            8
-        } else if dist < 4.0 * p.len {
-            2
-        } else {
-            1
-        };
-        let far = (dist / p.len, (k.norm() * p.len) < 1.0);
-        let rule: &[(f64, f64)] = if own || !far.1 || far.0 < 4.0 {
-            &GL8
-        } else if far.0 < 12.0 {
-            &GL4
-        } else {
-            &GL2
-        };
-        for (img, (_, nn)) in self.images(p.a, p.normal).into_iter().enumerate() {
-            // The image of a panel is as far as the panel itself or farther.
-            let rule = if img == 0 { rule } else { &GL4[..] };
-            let (a, b) = if img == 0 {
-                (p.a, p.b)
+        let fine = (k.norm() * p.len) < 1.0;
+        let mut groups = [(C64::new(0.0, 0.0), C64::new(0.0, 0.0)); 2];
+        let mut bessel = [C64::new(0.0, 0.0); 2];
+        for (ii, img) in self.images().enumerate() {
+            let (a, b) = (self.map(img, p.a), self.map(img, p.b));
+            let nn = [
+                if img.flip_y {
+                    -p.normal[0]
+                } else {
+                    p.normal[0]
+                },
+                if img.flip_z {
+                    -p.normal[1]
+                } else {
+                    p.normal[1]
+                },
+            ];
+            let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+            let dist = ((x[0] - mid[0]).powi(2) + (x[1] - mid[1]).powi(2)).sqrt();
+            let singular = own && ii == 0;
+            let rel = dist / p.len;
+            let subs = if singular {
+                2
+            } else if rel < 1.5 {
+                8
+            } else if rel < 4.0 {
+                2
             } else {
-                let zg = self.ground_z.unwrap_or(0.0);
-                ([p.a[0], 2.0 * zg - p.a[1]], [p.b[0], 2.0 * zg - p.b[1]])
+                1
             };
-            let singular = own && img == 0;
+            let rule: &[(f64, f64)] = if singular || !fine || rel < 4.0 {
+                &GL8
+            } else if rel < 12.0 {
+                &GL4
+            } else {
+                &GL2
+            };
+            let (mut g, mut h) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
             for s in 0..subs {
                 let (t0, t1) = (s as f64 / subs as f64, (s + 1) as f64 / subs as f64);
                 let w_len = p.len * (t1 - t0);
@@ -168,7 +241,8 @@ impl Problem<'_> {
                     let d = [y[0] - x[0], y[1] - x[1]];
                     let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
                     let wt = 0.5 * w * w_len;
-                    let (k0v, k1v) = k0_k1(k * r);
+                    k0_k1_into(k * r, &mut bessel);
+                    let [k0v, k1v] = bessel;
                     if singular {
                         // K₀(κr) + ln r is smooth; −ln r is integrated exactly below.
                         g += wt * (k0v + r.ln());
@@ -185,17 +259,33 @@ impl Problem<'_> {
                 // straight self panel.
                 g += -p.len * ((0.5 * p.len).ln() - 1.0);
             }
+            let grp = &mut groups[usize::from(img.flip_y)];
+            grp.0 += g / (2.0 * PI);
+            grp.1 += h / (2.0 * PI);
         }
-        (g / (2.0 * PI), h / (2.0 * PI))
+        groups
     }
 
     /// Surface pressure per panel for the normal derivative `dpdn` (= −iωρ₀ v_n) per panel.
     pub fn solve(&self, dpdn: &[C64]) -> Vec<C64> {
+        let s = self.mirror_y.unwrap_or(0.0);
+        let [x] = self.solve_with(dpdn, &[s]);
+        x
+    }
+
+    /// With the mirror plane y = 0: the even and the odd solution for the same datum on the
+    /// given half, from one set of kernel evaluations.
+    pub fn solve_parities(&self, dpdn: &[C64]) -> [Vec<C64>; 2] {
+        assert!(
+            self.mirror_y.is_some(),
+            "solve_parities needs a mirror plane"
+        );
+        self.solve_with(dpdn, &[1.0, -1.0])
+    }
+
+    fn solve_with<const P: usize>(&self, dpdn: &[C64], parities: &[f64; P]) -> [Vec<C64>; P] {
         let n = self.panels.len();
         let radiating = self.kappa.re.abs() < 1e-12 * self.kappa.norm().max(1e-300);
-        let rows = n + if radiating { self.chief.len() } else { 0 };
-        let mut a = faer::Mat::<C64>::zeros(rows, n);
-        let mut rhs = faer::Mat::<C64>::zeros(rows, 1);
         let points: Vec<([f64; 2], Option<usize>)> = self
             .panels
             .iter()
@@ -203,32 +293,44 @@ impl Problem<'_> {
             .map(|(i, p)| (p.mid, Some(i)))
             .chain(self.chief.iter().filter(|_| radiating).map(|&c| (c, None)))
             .collect();
+        let rows = points.len();
         use rayon::prelude::*;
-        let rows_data: Vec<(Vec<C64>, C64)> = points
+        // Per collocation point: the two image groups' G and H rows.
+        let data: Vec<[(Vec<C64>, Vec<C64>); 2]> = points
             .par_iter()
             .map(|(x, own)| {
-                let mut b = C64::new(0.0, 0.0);
-                let mut h_row = vec![C64::new(0.0, 0.0); n];
+                let mut out = [
+                    (vec![C64::new(0.0, 0.0); n], vec![C64::new(0.0, 0.0); n]),
+                    (vec![C64::new(0.0, 0.0); n], vec![C64::new(0.0, 0.0); n]),
+                ];
                 for (j, p) in self.panels.iter().enumerate() {
-                    let (g, h) = self.panel_integrals(*x, p, *own == Some(j));
-                    h_row[j] = h;
-                    b += g * dpdn[j];
+                    let gr = self.panel_integral_groups(*x, p, *own == Some(j));
+                    for (o, (g, h)) in out.iter_mut().zip(gr) {
+                        o.0[j] = g;
+                        o.1[j] = h;
+                    }
                 }
-                if let Some(i) = own {
-                    h_row[*i] -= C64::new(0.5, 0.0);
-                }
-                (h_row, b)
+                out
             })
             .collect();
-        for (row, (h_row, b)) in rows_data.into_iter().enumerate() {
-            for j in 0..n {
-                a[(row, j)] = h_row[j];
+        parities.map(|s| {
+            let mut a = faer::Mat::<C64>::zeros(rows, n);
+            let mut rhs = faer::Mat::<C64>::zeros(rows, 1);
+            for (row, ((_, own), d)) in points.iter().zip(&data).enumerate() {
+                let mut b = C64::new(0.0, 0.0);
+                for j in 0..n {
+                    a[(row, j)] = d[0].1[j] + s * d[1].1[j];
+                    b += (d[0].0[j] + s * d[1].0[j]) * dpdn[j];
+                }
+                if let Some(i) = own {
+                    a[(row, *i)] -= C64::new(0.5, 0.0);
+                }
+                rhs[(row, 0)] = b;
             }
-            rhs[(row, 0)] = b;
-        }
-        // ½p − ∫p ∂G/∂n = −∫G q, i.e. (H − ½I) p = G q.
-        let x = a.qr().solve_lstsq(&rhs);
-        (0..n).map(|i| x[(i, 0)]).collect()
+            // ½p − ∫p ∂G/∂n = −∫G q, i.e. (H − ½I) p = G q.
+            let x = a.qr().solve_lstsq(&rhs);
+            (0..n).map(|i| x[(i, 0)]).collect()
+        })
     }
 
     /// Pressure at a point of the air from the surface solution.

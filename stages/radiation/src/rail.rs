@@ -1,108 +1,220 @@
 //! Rail sound transfer functions (Eqs. 23–24): the sound of a travelling wave of unit vertical
 //! velocity of one rail, both rails present, the slab surface a rigid plane (image sources,
-//! Fig. 5), by the 2.5D BEM.
+//! Fig. 5) or absent (`ground = none`), by the 2.5D BEM.
 //!
 //! With the Timoshenko rail the section moves rigidly up and down: the normal velocity on its
-//! periphery is `v n_z` (one shape function, Ψ(s) = n_z(s)). Geometry: the outline's foot bottom
-//! at z = 0 is placed at height `foot_height` above the slab surface z = 0, centred at each
-//! rail's y.
+//! periphery is `v n_z` (one shape function, `Ψ(s) = n_z(s)`). Geometry: the outline of the right
+//! rail (rail 0, at y = +g/2) in its own frame, foot bottom at z = 0 and centred on y = 0, is
+//! placed with its foot `foot_height` above the slab surface z = 0; the left rail (rail 1) is its
+//! mirror image in the track's centre plane y = 0.
+//!
+//! **Only κ matters.** The boundary problem is `∇²p − κ²p = 0` with `∂p/∂n = −iωρ₀ v n_z`, and
+//! κ² = β² − k₀² is the only place where f and β enter. Writing `p = −iωρ₀ v u` with
+//! `∂u/∂n = n_z`, the reduced field `u(κ)` depends on κ alone, and
+//! `RSTF(f, β) = −iωρ₀ U(κ(f, β))` with U the field of u at the receiver. The library is
+//! therefore a one-parameter family of boundary solutions: κ = iγ, γ ∈ [0, k₀,max] (radiating,
+//! |β| ≤ k₀) and κ ∈ [0, κ_max] (evanescent).
+//!
+//! **Symmetry.** The pair is symmetric about y = 0; a wave on rail 0 alone is half the sum of the
+//! even (both rails in phase) and odd (rails in antiphase) waves, each solved on rail 0's panels
+//! with the mirror image in the kernel ([`crate::bem2p5d::Problem::mirror_y`]).
 
-use crate::bem2p5d::{kappa, panels, Panel, Problem};
+use crate::bem2p5d::{panels, Panel, Problem};
 use num_complex::Complex64 as C64;
-use std::f64::consts::PI;
+use rayon::prelude::*;
 
-/// Two rails over the slab.
+/// The two rails over the slab (or in free field), described by rail 0's panels.
 #[derive(Clone, Debug)]
 pub struct RailPair {
-    /// Panels of both rails (rail 0 first).
+    /// Panels of rail 0 (the right rail, y > 0).
     pub panels: Vec<Panel>,
-    /// Number of panels of rail 0.
-    pub split: usize,
-    /// CHIEF points inside each rail.
+    /// CHIEF points inside rail 0.
     pub chief: Vec<[f64; 2]>,
+    /// Rigid slab surface at z = 0 (image sources), or free field.
+    pub ground: bool,
+}
+
+/// Boundary solution `u` on rail 0's panels at one κ, for the even and the odd wave.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RailBoundary {
+    /// Both rails moving in phase.
+    pub even: Vec<C64>,
+    /// Rails in antiphase (rail 0 up, rail 1 down).
+    pub odd: Vec<C64>,
+}
+
+/// Interior points of an outline for CHIEF: points inside the polygon, away from its edges, at
+/// irregular positions (so that they do not all sit on nodal lines of an interior mode). Picks up
+/// to `n` points of a jittered grid over the bounding box, farthest from the boundary first.
+pub fn chief_points(outline: &[[f64; 2]], n: usize) -> Vec<[f64; 2]> {
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for p in outline {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let m = 24;
+    let mut cands: Vec<([f64; 2], f64)> = vec![];
+    for i in 0..m {
+        for j in 0..m {
+            // Golden-ratio jitter: deterministic, irregular.
+            let ji = ((i * 7 + j * 13) as f64 * 0.618_033_988_75).fract() - 0.5;
+            let jj = ((i * 11 + j * 5) as f64 * 0.618_033_988_75).fract() - 0.5;
+            let x = [
+                lo[0] + (hi[0] - lo[0]) * (i as f64 + 0.5 + 0.4 * ji) / m as f64,
+                lo[1] + (hi[1] - lo[1]) * (j as f64 + 0.5 + 0.4 * jj) / m as f64,
+            ];
+            if point_in_polygon(x, outline) {
+                cands.push((x, distance_to_polygon(x, outline)));
+            }
+        }
+    }
+    cands.sort_by(|a, b| b.1.total_cmp(&a.1));
+    // Spread: take the deepest, then points at least a third of the deepest depth apart.
+    let mut out: Vec<[f64; 2]> = vec![];
+    let sep = cands.first().map(|c| c.1).unwrap_or(0.0) / 3.0;
+    for (x, _) in &cands {
+        if out.len() == n {
+            break;
+        }
+        if out
+            .iter()
+            .all(|o| ((o[0] - x[0]).powi(2) + (o[1] - x[1]).powi(2)).sqrt() > sep)
+        {
+            out.push(*x);
+        }
+    }
+    out
+}
+
+/// Even–odd rule.
+pub fn point_in_polygon(x: [f64; 2], poly: &[[f64; 2]]) -> bool {
+    let n = poly.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a[1] > x[1]) != (b[1] > x[1]) {
+            let t = (x[1] - a[1]) / (b[1] - a[1]);
+            if x[0] < a[0] + t * (b[0] - a[0]) {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+fn distance_to_polygon(x: [f64; 2], poly: &[[f64; 2]]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let l2 = d[0] * d[0] + d[1] * d[1];
+            let t = (((x[0] - a[0]) * d[0] + (x[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0);
+            ((x[0] - a[0] - t * d[0]).powi(2) + (x[1] - a[1] - t * d[1]).powi(2)).sqrt()
+        })
+        .fold(f64::MAX, f64::min)
+}
+
+/// The mirror image of a panel in y = 0 (ends swapped so that the normal stays outward).
+pub fn mirror_panel(p: &Panel) -> Panel {
+    Panel {
+        a: [-p.b[0], p.b[1]],
+        b: [-p.a[0], p.a[1]],
+        mid: [-p.mid[0], p.mid[1]],
+        normal: [-p.normal[0], p.normal[1]],
+        len: p.len,
+    }
 }
 
 impl RailPair {
-    /// Place the outline (foot bottom at z = 0, centred on y = 0) at each rail position.
-    pub fn new(outline: &[[f64; 2]], rail_y: [f64; 2], foot_height: f64) -> RailPair {
-        let place = |y0: f64| -> Vec<[f64; 2]> {
-            outline
-                .iter()
-                .map(|p| [p[0] + y0, p[1] + foot_height])
-                .collect()
-        };
-        let polys = vec![place(rail_y[0]), place(rail_y[1])];
-        let split = outline.len();
-        // Interior points: in the head and the web of each rail (not on symmetry lines of the
-        // interior modes).
-        let chief = rail_y
+    /// Place rail 0's outline (counter-clockwise, foot bottom at z = 0, centred on y = 0) at
+    /// `y = rail_y > 0` with its foot `foot_height` above the slab surface.
+    pub fn new(outline: &[[f64; 2]], rail_y: f64, foot_height: f64, ground: bool) -> RailPair {
+        let placed: Vec<[f64; 2]> = outline
             .iter()
-            .flat_map(|&y0| {
-                [
-                    [y0 + 0.011, foot_height + 0.15],
-                    [y0 - 0.017, foot_height + 0.145],
-                    [y0 + 0.003, foot_height + 0.08],
-                    [y0 + 0.031, foot_height + 0.005],
-                ]
-            })
+            .map(|p| [p[0] + rail_y, p[1] + foot_height])
             .collect();
         RailPair {
-            panels: panels(&polys),
-            split,
-            chief,
+            chief: chief_points(&placed, 6),
+            panels: panels(&[placed]),
+            ground,
         }
     }
 
-    /// Solve for unit vertical velocity of rail `k` (0 or 1) at frequency f (Hz) and wavenumber
-    /// β (rad/m): the surface pressure and its normal derivative per panel.
-    pub fn solve(
-        &self,
-        k: usize,
-        f_hz: f64,
-        beta: f64,
-        c0: f64,
-        rho0: f64,
-    ) -> (Vec<C64>, Vec<C64>) {
-        let omega = 2.0 * PI * f_hz;
-        let prob = self.problem(f_hz, beta, c0);
-        let dpdn: Vec<C64> = self
-            .panels
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let on = (i < self.split) == (k == 0);
-                if on {
-                    C64::new(0.0, -omega * rho0) * p.normal[1]
-                } else {
-                    C64::new(0.0, 0.0)
-                }
-            })
-            .collect();
-        (prob.solve(&dpdn), dpdn)
+    /// Both rails' panels, rail 0 then rail 1 (panel j of rail 1 is the mirror of panel j of
+    /// rail 0): for checks against the unreduced problem.
+    pub fn full_panels(&self) -> Vec<Panel> {
+        let mut v = self.panels.clone();
+        v.extend(self.panels.iter().map(mirror_panel));
+        v
     }
 
-    /// The BEM problem (rigid slab surface z = 0).
-    pub fn problem(&self, f_hz: f64, beta: f64, c0: f64) -> Problem<'_> {
+    /// The reduced problem at κ for the even (`parity = 1`) or odd (`−1`) wave.
+    pub fn problem(&self, kappa: C64, parity: f64) -> Problem<'_> {
         Problem {
             panels: &self.panels,
-            kappa: kappa(beta, 2.0 * PI * f_hz / c0),
-            ground_z: Some(0.0),
+            kappa,
+            ground_z: self.ground.then_some(0.0),
+            mirror_y: Some(parity),
             chief: &self.chief,
         }
     }
 
-    /// Radiation ratio of rail k for a vertical velocity wave at (f, β):
-    /// `σ = W / (ρ₀ c₀ ½ ∫ |v_n|² ds)`, `W = ½ Re ∫ p v_n* ds` per unit length.
-    pub fn radiation_ratio(&self, k: usize, f_hz: f64, beta: f64, c0: f64, rho0: f64) -> f64 {
-        let omega = 2.0 * PI * f_hz;
-        let (p, dpdn) = self.solve(k, f_hz, beta, c0, rho0);
-        let (mut w, mut v2) = (0.0, 0.0);
-        for (i, pan) in self.panels.iter().enumerate() {
-            // v_n = −(∂p/∂n)/(iωρ₀).
-            let vn = -dpdn[i] / C64::new(0.0, omega * rho0);
-            w += 0.5 * (p[i] * vn.conj()).re * pan.len;
-            v2 += 0.5 * vn.norm_sqr() * pan.len;
+    /// The Neumann datum `∂u/∂n = n_z` on rail 0.
+    pub fn datum(&self) -> Vec<C64> {
+        self.panels
+            .iter()
+            .map(|p| C64::new(p.normal[1], 0.0))
+            .collect()
+    }
+
+    /// Boundary solution at κ (both parities).
+    pub fn boundary(&self, kappa: C64) -> RailBoundary {
+        let [even, odd] = self.problem(kappa, 1.0).solve_parities(&self.datum());
+        RailBoundary { even, odd }
+    }
+
+    /// Boundary solutions at many κ (in parallel).
+    pub fn boundaries(&self, kappas: &[C64]) -> Vec<RailBoundary> {
+        kappas.par_iter().map(|k| self.boundary(*k)).collect()
+    }
+
+    /// `U(x)` for rail 0 alone and rail 1 alone moving with `∂u/∂n = n_z` (the other rail still,
+    /// present as a scatterer): `RSTF_k = −iωρ₀ U_k`.
+    pub fn field(&self, kappa: C64, b: &RailBoundary, x: [f64; 2]) -> [C64; 2] {
+        let q = self.datum();
+        let ue = self.problem(kappa, 1.0).field(x, &b.even, &q);
+        let uo = self.problem(kappa, -1.0).field(x, &b.odd, &q);
+        [0.5 * (ue + uo), 0.5 * (ue - uo)]
+    }
+
+    /// Surface u on both rails' panels ([`RailPair::full_panels`] order) when rail `k` alone
+    /// moves.
+    pub fn full_surface(&self, b: &RailBoundary, k: usize) -> Vec<C64> {
+        // Rail k alone = ½(even ± odd); on rail 1 the odd wave has the opposite sign.
+        let s = if k == 0 { 1.0 } else { -1.0 };
+        let on = |sign: f64| -> Vec<C64> {
+            b.even
+                .iter()
+                .zip(&b.odd)
+                .map(|(e, o)| 0.5 * (e + sign * o))
+                .collect()
+        };
+        [on(s), on(-s)].concat()
+    }
+
+    /// Radiation ratio of rail 0 for a vertical velocity wave at κ = iγ with γ = k₀ (β = 0) or
+    /// any radiating κ: `σ = W / (ρ₀ c₀ ½ ∫ |v_n|² ds)` with `W = ½ Re ∫ p v_n* ds` per unit
+    /// length; with `p = −iωρ₀ v u` this is `σ = k₀ Im ∫ u n_z ds / ∫ n_z² ds`, where `k₀ = ω/c₀`.
+    pub fn radiation_ratio(&self, k0: f64, b: &RailBoundary) -> f64 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for (i, p) in self.panels.iter().enumerate() {
+            let u = 0.5 * (b.even[i] + b.odd[i]);
+            num += (u * p.normal[1]).im * p.len;
+            den += p.normal[1].powi(2) * p.len;
         }
-        w / (rho0 * c0 * v2)
+        k0 * num / den
     }
 }

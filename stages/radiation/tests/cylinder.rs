@@ -71,6 +71,7 @@ fn run_with(m: u32, k0a: f64, beta_over_k0: f64, n: usize, use_chief: bool) -> (
         panels: &pans,
         kappa: k,
         ground_z: None,
+        mirror_y: None,
         chief: &ch,
     };
     let phi = |p: &Panel| p.mid[1].atan2(p.mid[0]);
@@ -171,12 +172,14 @@ fn rigid_plane_equals_mirror_twin() {
             panels: &single,
             kappa: k,
             ground_z: Some(0.0),
+            mirror_y: None,
             chief: &ch,
         };
         let free = Problem {
             panels: &both,
             kappa: k,
             ground_z: None,
+            mirror_y: None,
             chief: &ch2,
         };
         let (s1, s2) = (ground.solve(&q1), free.solve(&q2));

@@ -1,7 +1,7 @@
 //! Rail radiation: radiation ratio limits, reciprocity, convergence with the element size.
 
 use num_complex::Complex64 as C64;
-use rnpipe_radiation::bem2p5d::{k0_k1, kappa};
+use rnpipe_radiation::bem2p5d::{k0_k1, kappa, Problem};
 use rnpipe_radiation::rail::RailPair;
 use rnpipe_radiation::rail_section::chn60_outline;
 use std::f64::consts::PI;
@@ -12,13 +12,14 @@ const RHO0: f64 = 1.21;
 /// Radiation ratio `σ` of a vertically vibrating rail at β = 0 from the BEM solution, free field
 /// (one rail) or over the slab (both rails, ground image).
 fn sigma_free(f: f64) -> f64 {
-    use rnpipe_radiation::bem2p5d::{panels, Problem};
+    use rnpipe_radiation::bem2p5d::panels;
     let single = panels(&[chn60_outline(0.004)]);
     let ch = vec![[0.011, 0.15], [-0.017, 0.145], [0.003, 0.08]];
     let prob = Problem {
         panels: &single,
         kappa: kappa(0.0, 2.0 * PI * f / C0),
         ground_z: None,
+        mirror_y: None,
         chief: &ch,
     };
     let w = 2.0 * PI * f;
@@ -42,8 +43,11 @@ fn sigma_free(f: f64) -> f64 {
 /// 2 kHz, stable under mesh and CHIEF changes).
 #[test]
 fn radiation_ratio_limits() {
-    let rails = RailPair::new(&chn60_outline(0.004), [0.75, -0.75], 0.1);
-    let s = |f: f64, b: f64| rails.radiation_ratio(0, f, b, C0, RHO0);
+    let rails = RailPair::new(&chn60_outline(0.004), 0.75, 0.1, true);
+    let s = |f: f64, b: f64| {
+        let k0 = 2.0 * PI * f / C0;
+        rails.radiation_ratio(k0, &rails.boundary(kappa(b, k0)))
+    };
     let slope_ground = (s(100.0, 0.0) / s(50.0, 0.0)).log2();
     let slope_free = (sigma_free(100.0) / sigma_free(50.0)).log2();
     println!("low-frequency slopes: free {slope_free:.2}, over the slab {slope_ground:.2}");
@@ -67,18 +71,45 @@ fn radiation_ratio_limits() {
 /// and the ground present in both problems).
 #[test]
 fn reciprocity_with_a_line_source() {
-    let rails = RailPair::new(&chn60_outline(0.004), [0.75, -0.75], 0.1);
+    let rails = RailPair::new(&chn60_outline(0.004), 0.75, 0.1, true);
     let (f, beta) = (800.0, 3.0);
     let k = kappa(beta, 2.0 * PI * f / C0);
-    let prob = rails.problem(f, beta, C0);
+    let full = rails.full_panels();
+    let ch: Vec<[f64; 2]> = rails
+        .chief
+        .iter()
+        .flat_map(|c| [*c, [-c[0], c[1]]])
+        .collect();
+    let prob = Problem {
+        panels: &full,
+        kappa: k,
+        ground_z: Some(0.0),
+        mirror_y: None,
+        chief: &ch,
+    };
     let x = [4.0, 1.6];
-    // (a) rail 0 vibrates: pressure at x.
-    let (p, dpdn) = rails.solve(0, f, beta, C0, RHO0);
-    let pa = prob.field(x, &p, &dpdn);
+    // (a) rail 0 vibrates (∂u/∂n = n_z on rail 0, 0 on rail 1): u at x.
+    let b = rails.boundary(k);
+    let ua = rails.field(k, &b, x)[0];
+    let u_surf = rails.full_surface(&b, 0);
+    let dudn: Vec<C64> = full
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            C64::new(
+                if i < rails.panels.len() {
+                    p.normal[1]
+                } else {
+                    0.0
+                },
+                0.0,
+            )
+        })
+        .collect();
+    let ua_full = prob.field(x, &u_surf, &dudn);
     // (b) a line source at x (with its ground image) scattered by the rigid rails: total
     // pressure on the rails p_b = incident + scattered, with ∂p_b/∂n = 0. Reciprocity:
-    // p_a(x) = −∫_rail0 p_b ∂p_a/∂n ds (unit-strength source G).
-    // Incident field of a unit line source at x with its ground image.
+    // u_a(x) = −∫_rail0 p_b ∂u_a/∂n ds (unit-strength source G).
     let g = |y: [f64; 2]| -> C64 {
         [x, [x[0], -x[1]]]
             .iter()
@@ -88,9 +119,7 @@ fn reciprocity_with_a_line_source() {
             })
             .sum()
     };
-    // Incident normal derivative on the panels; scattered field with −∂p_inc/∂n.
-    let dinc: Vec<C64> = rails
-        .panels
+    let dinc: Vec<C64> = full
         .iter()
         .map(|pan| {
             let mut s = C64::new(0.0, 0.0);
@@ -106,14 +135,68 @@ fn reciprocity_with_a_line_source() {
     let neg: Vec<C64> = dinc.iter().map(|v| -v).collect();
     let ps = prob.solve(&neg);
     let mut integral = C64::new(0.0, 0.0);
-    for (i, pan) in rails.panels.iter().enumerate() {
-        let pb = g(pan.mid) + ps[i];
-        integral += pb * dpdn[i] * pan.len;
+    for (i, pan) in full.iter().enumerate() {
+        integral += (g(pan.mid) + ps[i]) * dudn[i] * pan.len;
     }
-    let pb_rec = -integral;
-    let e = (pb_rec - pa).norm() / pa.norm();
-    println!("reciprocity: {pa:.4e} vs {pb_rec:.4e} ({e:.1e})");
+    let ub = -integral;
+    let e = (ub - ua).norm() / ua.norm();
+    let e_sym = (ua_full - ua).norm() / ua.norm();
+    println!("reciprocity: {ua:.4e} vs {ub:.4e} ({e:.1e}); half vs full field {e_sym:.1e}");
     assert!(e < 2e-3, "{e}");
+    assert!(e_sym < 1e-10, "{e_sym}");
+}
+
+/// The even/odd reduction on one rail's panels gives the same surface solution as the explicit
+/// two-rail problem, radiating and evanescent, with and without the ground.
+#[test]
+fn symmetry_reduction_equals_the_two_rail_problem() {
+    for ground in [true, false] {
+        let rails = RailPair::new(&chn60_outline(0.006), 0.75, 0.1, ground);
+        let full = rails.full_panels();
+        let ch: Vec<[f64; 2]> = rails
+            .chief
+            .iter()
+            .flat_map(|c| [*c, [-c[0], c[1]]])
+            .collect();
+        for k in [kappa(0.0, 20.0), kappa(12.0, 20.0), kappa(25.0, 20.0)] {
+            let prob = Problem {
+                panels: &full,
+                kappa: k,
+                ground_z: ground.then_some(0.0),
+                mirror_y: None,
+                chief: &ch,
+            };
+            let b = rails.boundary(k);
+            for rail in 0..2 {
+                let n = rails.panels.len();
+                let q: Vec<C64> = full
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| {
+                        C64::new(
+                            if (i < n) == (rail == 0) {
+                                p.normal[1]
+                            } else {
+                                0.0
+                            },
+                            0.0,
+                        )
+                    })
+                    .collect();
+                let direct = prob.solve(&q);
+                let reduced = rails.full_surface(&b, rail);
+                let scale = direct.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                let worst = direct
+                    .iter()
+                    .zip(&reduced)
+                    .map(|(a, b)| (a - b).norm())
+                    .fold(0.0, f64::max)
+                    / scale;
+                println!("ground {ground}, κ = {k:.2}, rail {rail}: {worst:.1e}");
+                assert!(worst < 1e-6, "{worst}");
+            }
+        }
+    }
 }
 
 /// Convergence with element size: the pressure at a receiver 7.5 m away changes by less than
@@ -122,9 +205,9 @@ fn reciprocity_with_a_line_source() {
 fn convergence_with_element_size() {
     let x = [7.5, 3.5 + 0.276];
     let p = |h: f64| {
-        let rails = RailPair::new(&chn60_outline(h), [0.75, -0.75], 0.1);
-        let (s, d) = rails.solve(0, 2000.0, 5.0, C0, RHO0);
-        rails.problem(2000.0, 5.0, C0).field(x, &s, &d)
+        let rails = RailPair::new(&chn60_outline(h), 0.75, 0.1, true);
+        let k = kappa(5.0, 2.0 * PI * 2000.0 / C0);
+        rails.field(k, &rails.boundary(k), x)[0]
     };
     let (a, b) = (p(0.004), p(0.002));
     let db = 20.0 * (a.norm() / b.norm()).log10();
