@@ -167,12 +167,17 @@ pub enum Command {
         /// track.receptance: transfer receptance at x' metres ahead of the load.
         #[arg(long)]
         x_prime: Option<f64>,
-        /// wheelset.surface_velocity: the frequency in Hz.
+        /// wheelset.surface_velocity: the frequency in Hz; track.rstf, track.sstf: only this
+        /// frequency, on a finer beta grid (default: the 1/3-octave centres).
         #[arg(long)]
         frequency_hz: Option<f64>,
-        /// wheelset.surface_velocity: only this circumferential order (default: all).
+        /// wheelset.surface_velocity: only this circumferential order (default: all);
+        /// track.sstf: the lateral function Phi_j (default 0, the uniform one).
         #[arg(long, allow_hyphen_values = true)]
         order: Option<i32>,
+        /// track.rstf: the vibrating rail, right (the near one, default) or left.
+        #[arg(long)]
+        rail: Option<String>,
         /// forces: the group of wheelsets: single, group (two adjacent bogies), lead, block
         /// (wheelsets 3-6), train (all, the paper's strategy) or extraN.
         #[arg(long)]
@@ -416,6 +421,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             frequency_hz,
             order,
             group,
+            rail,
             array,
         } => {
             let (s, g) = load(&cli)?;
@@ -446,6 +452,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 frequency_hz: *frequency_hz,
                 order: *order,
                 group: group.clone(),
+                rail: rail.clone(),
             };
             let t = export::table(&s, &g, &store, name, &opts).map_err(|e| match e {
                 export::ExportError::Usage(u) => CliError::Input(u.to_string()),

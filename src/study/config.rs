@@ -26,6 +26,8 @@ pub struct StudyConfig {
     pub forces: ForcesConfig,
     /// Air.
     pub air: AirConfig,
+    /// Track radiation (stage 5).
+    pub radiation: RadiationConfig,
 }
 
 /// `[study]`.
@@ -246,6 +248,26 @@ pub struct ContactConfig {
     /// The constant C of Eq. 9 (m N^-2/3), if given; otherwise from Hertz theory and the radii.
     #[serde(default)]
     pub hertz_constant_m_per_n23: Option<f64>,
+}
+
+/// `[radiation]`: the rail and slab sound transfer functions (stage 5, Section II.E).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadiationConfig {
+    /// `"default"` (60 kg/m rail) or a CSV file `y_m,z_m` of the right rail's outline.
+    pub rail_outline: String,
+    /// Largest boundary element (m).
+    pub panel_size_m: f64,
+    /// `"rigid"` (slab surface as a rigid plane, image sources) or `"none"` (free field).
+    pub ground: String,
+    /// Step in γ and κ of the stored boundary solutions (rad/m).
+    pub boundary_step_per_m: f64,
+    /// Step of the receiver tables (rad/m).
+    pub receiver_step_per_m: f64,
+    /// Evanescent waves with κ above this carry no sound to the receivers (rad/m).
+    pub evanescent_kappa_max_per_m: f64,
+    /// Points per axis of the |RSTF| and |SSTF| maps.
+    pub map_points: usize,
 }
 
 /// `[air]`.
@@ -610,6 +632,78 @@ pub fn validate(
     }
     v.positive("air.density_kg_per_m3", c.air.density_kg_per_m3);
     v.positive("air.sound_speed_m_per_s", c.air.sound_speed_m_per_s);
+    let r = &c.radiation;
+    v.check(
+        ["rigid", "none"].contains(&r.ground.as_str()),
+        "radiation.ground",
+        format!("\"{}\"", r.ground),
+        "must be \"rigid\" (the slab surface as a rigid plane) or \"none\" (free field)",
+    );
+    v.check(
+        r.panel_size_m.is_finite() && r.panel_size_m >= 5e-4 && r.panel_size_m <= 0.02,
+        "radiation.panel_size_m",
+        r.panel_size_m,
+        "must lie in [0.0005, 0.02] m (4 mm gives 0.06 dB at 2 kHz; keep below a tenth of the shortest wavelength)",
+    );
+    if c.air.sound_speed_m_per_s > 0.0 && r.panel_size_m > 0.0 {
+        let lambda = c.air.sound_speed_m_per_s / (s.frequency_max_hz * 2f64.powf(1.0 / 6.0));
+        v.check(
+            r.panel_size_m <= lambda / 6.0,
+            "radiation.panel_size_m",
+            r.panel_size_m,
+            &format!("is too coarse for study.frequency_max_hz: the shortest wavelength is {lambda:.4} m, panels must be at most a sixth of it"),
+        );
+    }
+    v.check(
+        r.boundary_step_per_m.is_finite()
+            && r.boundary_step_per_m > 0.0
+            && r.boundary_step_per_m <= 1.0,
+        "radiation.boundary_step_per_m",
+        r.boundary_step_per_m,
+        "must lie in (0, 1] rad/m (the boundary solutions vary on a scale of 1/(rail spacing))",
+    );
+    v.check(
+        r.receiver_step_per_m.is_finite()
+            && r.receiver_step_per_m > 0.0
+            && r.receiver_step_per_m <= r.boundary_step_per_m,
+        "radiation.receiver_step_per_m",
+        r.receiver_step_per_m,
+        "must be positive and at most radiation.boundary_step_per_m",
+    );
+    let nearest = c
+        .receivers
+        .iter()
+        .map(|x| {
+            (x.distance_m - 0.5 * t.rail_centre_distance_m)
+                .hypot(x.height_above_rail_m + RAIL_HEIGHT_M)
+        })
+        .fold(f64::MAX, f64::min);
+    let far_receiver = c
+        .receivers
+        .iter()
+        .map(|x| x.distance_m.hypot(x.height_above_rail_m))
+        .fold(0.0, f64::max);
+    if far_receiver > 0.0 && r.receiver_step_per_m > 0.0 {
+        v.check(
+            r.receiver_step_per_m * far_receiver <= 2.5,
+            "radiation.receiver_step_per_m",
+            r.receiver_step_per_m,
+            &format!("must be at most 2.5/R for the farthest receiver (R = {far_receiver:.1} m: ≤ {:.3} rad/m)", 2.5 / far_receiver),
+        );
+    }
+    v.check(
+        r.evanescent_kappa_max_per_m.is_finite()
+            && r.evanescent_kappa_max_per_m * nearest >= 20.0,
+        "radiation.evanescent_kappa_max_per_m",
+        r.evanescent_kappa_max_per_m,
+        &format!("must be at least 20/r for the nearest receiver (r = {nearest:.2} m from the rail: ≥ {:.2} rad/m), so that the waves left out decay below e^-20", 20.0 / nearest),
+    );
+    v.check(
+        (8..=2000).contains(&r.map_points),
+        "radiation.map_points",
+        r.map_points,
+        "must be an integer in [8, 2000]",
+    );
     // Roughness must cover every wavelength V/f met in [f_min, f_max] at every speed.
     let (lmin, lmax) = roughness_range;
     for sp in &s.speeds_kmh {

@@ -9,6 +9,12 @@
 //!   `(σ + n/N) f_sp`, f ≥ 0; the negative frequencies are the conjugates), with `--speed-kmh`,
 //!   `--loading sym|anti` and `--group single|group|lead|block|train|extraN`; `wheelset` is the
 //!   position (m) at t = 0.
+//! - `track.rstf`, `track.sstf`: `frequency_hz,beta_per_m,receiver,re,im` (Pa per m/s of the
+//!   travelling wave's vertical velocity amplitude, Eqs. 22 and 24), `receiver` the index in
+//!   `[[receivers]]`; the rail with `--rail right|left` (right: the near rail, the paper's), the
+//!   slab's lateral function Φ_j with `--order j` (default 0). On the 1/3-octave centres and
+//!   β from 0 to √(k₀² + κ_max²) in 0.25 rad/m steps, or with `--frequency-hz` one frequency on
+//!   the receiver tables' β step. Both are even in β.
 //! - `wheelset.receptance`: `frequency_hz,a11_re,a11_im,a21_re,a21_im,sym_re,sym_im,anti_re,
 //!   anti_im` (m/N; right-wheel force, vertical at the contacts; sym = a11 + a21, anti = a11 −
 //!   a21), with `--speed-kmh` (0 = not rotating).
@@ -55,6 +61,8 @@ pub struct ExportOptions {
     pub order: Option<i32>,
     /// Force group.
     pub group: Option<String>,
+    /// Vibrating rail (`right`, `left`).
+    pub rail: Option<String>,
 }
 
 /// Why an export failed.
@@ -88,8 +96,10 @@ fn st(e: impl std::fmt::Display) -> ExportError {
 }
 
 /// Names of the public tables.
-pub const PUBLIC: [&str; 7] = [
+pub const PUBLIC: [&str; 9] = [
     "forces",
+    "track.rstf",
+    "track.sstf",
     "track.receptance",
     "track.decay",
     "track.slab_modes",
@@ -125,6 +135,7 @@ pub fn table(
         "track.receptance" => receptance_table(study, graph, store, opts),
         "wheelset.receptance" => wheelset_receptance_table(study, graph, store, opts),
         "forces" => forces_table(study, graph, store, opts),
+        "track.rstf" | "track.sstf" => transfer_table(study, graph, store, name, opts),
         "wheelset.modes" => wheelset_modes_table(study, graph, store, opts),
         "wheelset.surface_velocity" => surface_velocity_table(study, graph, store, opts),
         other => Err(ExportError::Usage(usage_error("NODE", other, &format!("no public table of that name; public tables: {}; any node's raw arrays: --array NAME", PUBLIC.join(", "))))),
@@ -565,6 +576,103 @@ fn forces_table(
             .iter()
             .map(|s| s.to_string())
             .collect(),
+        rows,
+    })
+}
+
+fn transfer_table(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    name: &str,
+    opts: &ExportOptions,
+) -> Result<Table, ExportError> {
+    use super::radiation_stages::{Tables, RSTF};
+    let c = &study.config;
+    let function = if name == RSTF {
+        if opts.order.is_some() {
+            return Err(ExportError::Usage(usage_error("--order", &format!("{:?}", opts.order), "track.rstf has one shape function per rail: choose the rail with --rail right|left")));
+        }
+        match opts.rail.as_deref().unwrap_or("right") {
+            "right" => 0,
+            "left" => 1,
+            other => {
+                return Err(ExportError::Usage(usage_error(
+                    "--rail",
+                    other,
+                    "must be right (the rail nearer the receivers) or left",
+                )))
+            }
+        }
+    } else {
+        if opts.rail.is_some() {
+            return Err(ExportError::Usage(usage_error(
+                "--rail",
+                opts.rail.as_deref().unwrap_or(""),
+                "only for track.rstf",
+            )));
+        }
+        let n = c.track.numerics.ritz_across as i32;
+        match opts.order.unwrap_or(0) {
+            j if (0..n).contains(&j) => j as usize,
+            j => {
+                return Err(ExportError::Usage(usage_error(
+                    "--order",
+                    &j.to_string(),
+                    &format!(
+                        "the slab's lateral functions are 0..{} (track.numerics.ritz_across = {n})",
+                        n - 1
+                    ),
+                )))
+            }
+        }
+    };
+    let a = artifact(graph, store, name)?;
+    let t = Tables::read(&a).map_err(st)?;
+    let (rho0, c0) = (c.air.density_kg_per_m3, c.air.sound_speed_m_per_s);
+    let (freqs, dbeta): (Vec<f64>, f64) = match opts.frequency_hz {
+        Some(f) => {
+            let top = super::k0_max(c) * c0 / (2.0 * std::f64::consts::PI);
+            if !(f > 0.0 && f <= top) {
+                return Err(ExportError::Usage(usage_error(
+                    "--frequency-hz",
+                    &f.to_string(),
+                    &format!("must lie in (0, {top:.0}] Hz (the tables' range)"),
+                )));
+            }
+            (vec![f], c.radiation.receiver_step_per_m)
+        }
+        None => (
+            rnpipe_numerics::bands::bands_between(
+                c.study.frequency_min_hz,
+                c.study.frequency_max_hz,
+            )
+            .iter()
+            .map(|b| b.nominal_hz)
+            .collect(),
+            0.25,
+        ),
+    };
+    let kmax = c.radiation.evanescent_kappa_max_per_m;
+    let mut rows = vec![];
+    for f in &freqs {
+        let k0 = 2.0 * std::f64::consts::PI * f / c0;
+        let bmax = (k0 * k0 + kmax * kmax).sqrt();
+        let nb = (bmax / dbeta).floor() as usize;
+        for i in 0..=nb {
+            let beta = i as f64 * dbeta;
+            for (r, tables) in t.tables.iter().enumerate() {
+                let p = tables[function]
+                    .pressure(*f, beta, c0, rho0)
+                    .map_err(|e| st(format!("{e:?}")))?;
+                rows.push(vec![*f, beta, r as f64, p.re, p.im]);
+            }
+        }
+    }
+    Ok(Table {
+        columns: ["frequency_hz", "beta_per_m", "receiver", "re", "im"]
+            .map(String::from)
+            .to_vec(),
         rows,
     })
 }

@@ -3,7 +3,9 @@
 pub mod config;
 pub mod export;
 pub mod force_stages;
+pub mod outline;
 pub mod plots;
+pub mod radiation_stages;
 pub mod roughness;
 pub mod track_stages;
 pub mod wheelset_stages;
@@ -36,6 +38,8 @@ pub struct LoadedStudy {
     pub roughness: rnpipe_interaction::roughness::RoughnessSource,
     /// The contact filter table of `[roughness] contact_filter` (None: Eq. 32).
     pub filter_table: Option<Vec<(f64, f64)>>,
+    /// The right rail's outline of `[radiation] rail_outline`, subdivided into panels.
+    pub rail_outline: Vec<[f64; 2]>,
 }
 
 /// Load a study from a file (or the embedded default), with a profile and overrides.
@@ -142,12 +146,23 @@ pub fn load(
     let filter_table = roughness::filter_table(&config.roughness.contact_filter, &dir).map_err(
         file_error("roughness.contact_filter", &config.roughness.contact_filter),
     )?;
+    let rail_outline = outline::rail_outline(
+        &config.radiation.rail_outline,
+        &dir,
+        config.radiation.panel_size_m,
+        0.5 * config.track.rail_centre_distance_m,
+    )
+    .map_err(file_error(
+        "radiation.rail_outline",
+        &config.radiation.rail_outline,
+    ))?;
     Ok(LoadedStudy {
         config,
         source: name,
         wheelset_mesh,
         roughness,
         filter_table,
+        rail_outline,
     })
 }
 
@@ -471,7 +486,77 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             inputs: vec![track_id, wheelset_stages::MODEL.into()],
         });
     }
+    radiation_nodes(study, &mut nodes);
     Graph::new(nodes)
+}
+
+/// The receivers in the track cross-section (y towards the right rail, z above the slab).
+pub fn receiver_points(study: &LoadedStudy) -> Vec<radiation_stages::ReceiverPoint> {
+    let c = &study.config;
+    let top = c.track.rail_height_above_slab_m + outline::height(&study.rail_outline);
+    c.receivers
+        .iter()
+        .map(|r| radiation_stages::ReceiverPoint {
+            name: r.name.clone(),
+            y_m: r.distance_m,
+            z_m: top + r.height_above_rail_m,
+        })
+        .collect()
+}
+
+/// Highest acoustic wavenumber the tables cover: the upper edge of the top 1/3-octave band.
+pub fn k0_max(c: &StudyConfig) -> f64 {
+    2.0 * std::f64::consts::PI * c.study.frequency_max_hz * 2f64.powf(1.0 / 6.0)
+        / c.air.sound_speed_m_per_s
+}
+
+fn radiation_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
+    use radiation_stages::*;
+    let c = &study.config;
+    let r = &c.radiation;
+    let grid = rnpipe_radiation::transfer::KappaGrid::new(
+        r.boundary_step_per_m,
+        k0_max(c) + 2.0 * r.receiver_step_per_m,
+        r.evanescent_kappa_max_per_m,
+    );
+    let bp = RailBoundaryParams {
+        outline: study.rail_outline.clone(),
+        rail_y_m: 0.5 * c.track.rail_centre_distance_m,
+        foot_height_m: c.track.rail_height_above_slab_m,
+        ground: r.ground == "rigid",
+        grid,
+    };
+    nodes.push(Node {
+        id: RAIL_BOUNDARY.into(),
+        stage: Arc::new(RailBoundaryStage),
+        params: json(&bp),
+        inputs: vec![],
+    });
+    let receivers = receiver_points(study);
+    nodes.push(Node {
+        id: RSTF.into(),
+        stage: Arc::new(RstfStage),
+        params: json(&RstfParams {
+            receivers: receivers.clone(),
+            step_per_m: r.receiver_step_per_m,
+        }),
+        inputs: vec![RAIL_BOUNDARY.into()],
+    });
+    nodes.push(Node {
+        id: SSTF.into(),
+        stage: Arc::new(SstfStage),
+        params: json(&SstfParams {
+            receivers,
+            slab_width_m: c.track.slab_width_m,
+            functions: c.track.numerics.ritz_across,
+            grid: rnpipe_radiation::transfer::KappaGrid::new(
+                r.receiver_step_per_m,
+                k0_max(c),
+                r.evanescent_kappa_max_per_m,
+            ),
+        }),
+        inputs: vec![],
+    });
 }
 
 /// An error in the user's request (not the configuration): exit code 2 at the CLI.

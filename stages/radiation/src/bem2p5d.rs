@@ -25,7 +25,7 @@ use num_complex::Complex64 as C64;
 use std::f64::consts::PI;
 
 /// A straight panel of the boundary.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Panel {
     /// Start (y, z).
     pub a: [f64; 2],
@@ -331,6 +331,19 @@ impl Problem<'_> {
             let x = a.qr().solve_lstsq(&rhs);
             (0..n).map(|i| x[(i, 0)]).collect()
         })
+    }
+
+    /// With the mirror plane y = 0: the field of the even and of the odd solution at x, from one
+    /// set of kernel evaluations.
+    pub fn field_parities(&self, x: [f64; 2], p: [&[C64]; 2], dpdn: &[C64]) -> [C64; 2] {
+        let mut out = [C64::new(0.0, 0.0); 2];
+        for (j, pan) in self.panels.iter().enumerate() {
+            let [(g0, h0), (g1, h1)] = self.panel_integral_groups(x, pan, false);
+            for (k, s) in [1.0, -1.0].into_iter().enumerate() {
+                out[k] += (h0 + s * h1) * p[k][j] - (g0 + s * g1) * dpdn[j];
+            }
+        }
+        out
     }
 
     /// Pressure at a point of the air from the surface solution.

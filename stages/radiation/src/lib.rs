@@ -5,7 +5,8 @@
 //!   sources and CHIEF points against irregular frequencies;
 //! - [`rayleigh`]: the slab sound transfer functions, Eq. 22;
 //! - [`rail_section`]: the default 60 kg/m rail outline;
-//! - [`rail`]: rail sound transfer functions of the two rails over the rigid slab.
+//! - [`rail`]: rail sound transfer functions of the two rails over the rigid slab;
+//! - [`transfer`]: transfer functions tabulated over κ, the one parameter they depend on.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -13,3 +14,4 @@ pub mod bem2p5d;
 pub mod rail;
 pub mod rail_section;
 pub mod rayleigh;
+pub mod transfer;

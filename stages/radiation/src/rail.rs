@@ -24,7 +24,7 @@ use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 
 /// The two rails over the slab (or in free field), described by rail 0's panels.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RailPair {
     /// Panels of rail 0 (the right rail, y > 0).
     pub panels: Vec<Panel>,
@@ -184,9 +184,9 @@ impl RailPair {
     /// `U(x)` for rail 0 alone and rail 1 alone moving with `∂u/∂n = n_z` (the other rail still,
     /// present as a scatterer): `RSTF_k = −iωρ₀ U_k`.
     pub fn field(&self, kappa: C64, b: &RailBoundary, x: [f64; 2]) -> [C64; 2] {
-        let q = self.datum();
-        let ue = self.problem(kappa, 1.0).field(x, &b.even, &q);
-        let uo = self.problem(kappa, -1.0).field(x, &b.odd, &q);
+        let [ue, uo] = self
+            .problem(kappa, 1.0)
+            .field_parities(x, [&b.even, &b.odd], &self.datum());
         [0.5 * (ue + uo), 0.5 * (ue - uo)]
     }
 

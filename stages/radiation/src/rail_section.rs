@@ -36,6 +36,11 @@ pub fn chn60_outline(max_len: f64) -> Vec<[f64; 2]> {
     for p in half.iter().rev().skip(1).take(half.len() - 2) {
         corners.push([-p[0], p[1]]);
     }
+    subdivide(&corners, max_len)
+}
+
+/// A closed polygon with every segment split into equal parts no longer than `max_len`.
+pub fn subdivide(corners: &[[f64; 2]], max_len: f64) -> Vec<[f64; 2]> {
     let n = corners.len();
     let mut out = vec![];
     for i in 0..n {
@@ -48,6 +53,29 @@ pub fn chn60_outline(max_len: f64) -> Vec<[f64; 2]> {
         }
     }
     out
+}
+
+/// Whether two segments of a polygon (not neighbours) cross or touch.
+pub fn self_intersection(p: &[[f64; 2]]) -> Option<(usize, usize)> {
+    let n = p.len();
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    for i in 0..n {
+        let (a, b) = (p[i], p[(i + 1) % n]);
+        for j in i + 2..n {
+            if (j + 1) % n == i {
+                continue;
+            }
+            let (c, d) = (p[j], p[(j + 1) % n]);
+            let (d1, d2) = (cross(a, b, c), cross(a, b, d));
+            let (d3, d4) = (cross(c, d, a), cross(c, d, b));
+            if d1 * d2 <= 0.0 && d3 * d4 <= 0.0 {
+                return Some((i, j));
+            }
+        }
+    }
+    None
 }
 
 /// Area of a polygon (shoelace; positive for counter-clockwise).

@@ -17,7 +17,7 @@ use rnpipe_numerics::legendre::orthonormal_with_derivatives;
 use rnpipe_numerics::quadrature::{integrate_adaptive, AdaptiveOptions};
 
 /// `SSTF_j(f, β)` for j = 0..n at the receiver (y, z) (z ≥ 0 above the slab surface), for a
-/// given κ (Pa per m/s of slab velocity amplitude).
+/// given κ (Pa per m/s of slab velocity amplitude): `2ifρ₀ ∫ Φ_j K₀(κr) dy'`.
 pub fn sstf_kappa(
     f_hz: f64,
     kappa: C64,
@@ -26,6 +26,29 @@ pub fn sstf_kappa(
     n: usize,
     receiver: [f64; 2],
 ) -> Vec<C64> {
+    let c = C64::new(0.0, 2.0 * f_hz * rho0);
+    strip_integrals(kappa, width, n, receiver)
+        .into_iter()
+        .map(|x| c * x)
+        .collect()
+}
+
+/// The net source strengths `(1/π) ∫ Φ_j dy'` (m): `b/(π√2)` for the uniform function
+/// `Φ_0 = p̂_0 = 1/√2`, zero for the others (orthogonal to it).
+pub fn net_strengths(width: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|j| {
+            if j == 0 {
+                width / (std::f64::consts::PI * std::f64::consts::SQRT_2)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// `∫_{−b/2}^{b/2} Φ_j(y') K₀(κ r) dy'` for j = 0..n at the receiver (y, z).
+pub fn strip_integrals(kappa: C64, width: f64, n: usize, receiver: [f64; 2]) -> Vec<C64> {
     let (y, z) = (receiver[0], receiver[1].abs());
     let h = 0.5 * width;
     let mut bps = vec![-h, h];
@@ -49,6 +72,5 @@ pub fn sstf_kappa(
             max_panels: 20_000,
         },
     );
-    let c = C64::new(0.0, 2.0 * f_hz * rho0);
-    v.into_iter().map(|x| c * x).collect()
+    v
 }

@@ -1,0 +1,98 @@
+//! The rail outline of `[radiation] rail_outline`: the default 60 kg/m section or a user's CSV
+//! file `y_m,z_m`, checked like any file a user hands in.
+
+use rnpipe_radiation::rail_section::{chn60_outline, polygon_area, self_intersection, subdivide};
+use std::path::Path;
+
+/// The right rail's outline in its own frame, counter-clockwise, lowest point at z = 0,
+/// subdivided into panels of at most `panel_size` (m); or a message naming the file, line and
+/// problem. `half_gauge` (m) bounds how far the outline may reach towards the track centre.
+pub fn rail_outline(
+    value: &str,
+    config_dir: &Path,
+    panel_size: f64,
+    half_gauge: f64,
+) -> Result<Vec<[f64; 2]>, String> {
+    if value == "default" {
+        return Ok(chn60_outline(panel_size));
+    }
+    let path = config_dir.join(value);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("cannot read the rail outline {}: {e}", path.display()))?;
+    let mut pts: Vec<[f64; 2]> = vec![];
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty()
+            || line.starts_with('#')
+            || (i == 0 && line.chars().next().is_some_and(|c| c.is_alphabetic()))
+        {
+            continue;
+        }
+        let bad = |msg: &str| format!("{}:{}: {msg} (expected `y_m,z_m`)", path.display(), i + 1);
+        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cols.len() != 2 {
+            return Err(bad(&format!("{} columns", cols.len())));
+        }
+        let (Ok(y), Ok(z)) = (cols[0].parse::<f64>(), cols[1].parse::<f64>()) else {
+            return Err(bad(&format!("`{line}` is not two numbers")));
+        };
+        if !(y.is_finite() && z.is_finite()) {
+            return Err(bad("coordinates must be finite"));
+        }
+        pts.push([y, z]);
+    }
+    // A repeated first point closes the polygon explicitly.
+    if pts.len() > 1 && pts.first() == pts.last() {
+        pts.pop();
+    }
+    let file = path.display();
+    if pts.len() < 3 {
+        return Err(format!(
+            "{file}: the outline needs at least three corners, it has {}",
+            pts.len()
+        ));
+    }
+    for w in 0..pts.len() {
+        let (a, b) = (pts[w], pts[(w + 1) % pts.len()]);
+        if (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-6 {
+            return Err(format!(
+                "{file}: corners {} and {} coincide (closer than 1 µm)",
+                w + 1,
+                (w + 1) % pts.len() + 1
+            ));
+        }
+    }
+    if let Some((i, j)) = self_intersection(&pts) {
+        return Err(format!(
+            "{file}: the outline crosses itself (segments {} and {})",
+            i + 1,
+            j + 1
+        ));
+    }
+    let area = polygon_area(&pts);
+    if area < 0.0 {
+        pts.reverse();
+    }
+    let area = area.abs();
+    if !(1e-4..=0.05).contains(&area) {
+        return Err(format!(
+            "{file}: the outline encloses {area:.3e} m²; a rail section is between 1e-4 and 0.05 m² (are the coordinates in metres?)"
+        ));
+    }
+    let zmin = pts.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
+    for p in &mut pts {
+        p[1] -= zmin;
+    }
+    let inward = pts.iter().map(|p| -p[0]).fold(f64::MIN, f64::max);
+    if inward >= half_gauge {
+        return Err(format!(
+            "{file}: the outline reaches {inward:.3} m towards the track centre, more than half the rail spacing ({half_gauge} m): the two rails would overlap"
+        ));
+    }
+    Ok(subdivide(&pts, panel_size))
+}
+
+/// Height of an outline (m).
+pub fn height(outline: &[[f64; 2]]) -> f64 {
+    outline.iter().map(|p| p[1]).fold(0.0, f64::max)
+}

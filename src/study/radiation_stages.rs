@@ -1,0 +1,372 @@
+//! Stage 5 nodes: the physics of `rnpipe-radiation` bound to the runner. None depends on the
+//! train speed: they are the transfer-function library that every speed reuses.
+//!
+//! - `track.rail_boundary`: boundary solutions of the two rails over the slab on a κ grid
+//!   (the only parameter of the 2.5D problem, `κ² = β² − k₀²`), both parities, and the radiation
+//!   ratio of one rail at β = 0. The expensive part; independent of the receivers.
+//! - `track.rstf`: the rail sound transfer functions at the receivers, `RSTF = iωρ₀ Z(κ)`,
+//!   tabulated on a finer κ grid from the boundary solutions (field evaluation only): a new
+//!   receiver costs seconds.
+//! - `track.sstf`: the slab sound transfer functions of Eq. 22 at the receivers, per lateral
+//!   function `Φ_j`, on the same kind of table.
+
+use crate::runner::{Ctx, Stage, StageError};
+use crate::store::{Artifact, Payload};
+use num_complex::Complex64 as C64;
+use rayon::prelude::*;
+use rnpipe_radiation::rail::{RailBoundary, RailPair};
+use rnpipe_radiation::rayleigh::{net_strengths, strip_integrals};
+use rnpipe_radiation::transfer::{KappaGrid, KappaTable};
+use serde::{Deserialize, Serialize};
+
+/// Node id of the rail boundary solutions.
+pub const RAIL_BOUNDARY: &str = "track.rail_boundary";
+/// Node id of the rail sound transfer functions.
+pub const RSTF: &str = "track.rstf";
+/// Node id of the slab sound transfer functions.
+pub const SSTF: &str = "track.sstf";
+
+/// A receiver in the track cross-section: y from the track centre line (towards the right
+/// rail, rail 0), z above the slab surface.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ReceiverPoint {
+    /// Name.
+    pub name: String,
+    /// Lateral position (m).
+    pub y_m: f64,
+    /// Height above the slab surface (m).
+    pub z_m: f64,
+}
+
+impl ReceiverPoint {
+    /// Distance from the track centre on the slab surface (the tables' reference R).
+    pub fn r_ref(&self) -> f64 {
+        self.y_m.hypot(self.z_m)
+    }
+}
+
+/// Parameters of `track.rail_boundary`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RailBoundaryParams {
+    /// Right rail's outline in its own frame (counter-clockwise, foot bottom at z = 0), already
+    /// subdivided into panels.
+    pub outline: Vec<[f64; 2]>,
+    /// Lateral position of the right rail (m).
+    pub rail_y_m: f64,
+    /// Height of the foot above the slab surface (m).
+    pub foot_height_m: f64,
+    /// Rigid slab surface (image sources) or free field.
+    pub ground: bool,
+    /// κ grid.
+    pub grid: KappaGrid,
+}
+
+/// Parameters of `track.rstf`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RstfParams {
+    /// Receivers.
+    pub receivers: Vec<ReceiverPoint>,
+    /// Step of the receiver tables (rad/m).
+    pub step_per_m: f64,
+}
+
+/// Parameters of `track.sstf`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SstfParams {
+    /// Receivers.
+    pub receivers: Vec<ReceiverPoint>,
+    /// Slab width b_s (m).
+    pub slab_width_m: f64,
+    /// Number of lateral functions Φ_j (the slab's Ritz order across).
+    pub functions: usize,
+    /// Table grid.
+    pub grid: KappaGrid,
+}
+
+fn invalid(e: impl std::fmt::Display) -> StageError {
+    StageError::Invalid(e.to_string())
+}
+
+/// The rail-boundary node's content.
+pub struct RailLibrary {
+    /// The rails.
+    pub rails: RailPair,
+    /// The grid.
+    pub grid: KappaGrid,
+    /// Boundary solutions at the grid's κ.
+    pub boundaries: Vec<RailBoundary>,
+}
+
+impl RailLibrary {
+    /// Read from the artifact.
+    pub fn read(a: &Artifact) -> Result<RailLibrary, StageError> {
+        let rails: RailPair = a.payload.bincode("rails").map_err(invalid)?;
+        let grid: KappaGrid = a.payload.bincode("grid").map_err(invalid)?;
+        let (shape, even) = a.payload.c128s("even").map_err(invalid)?;
+        let (_, odd) = a.payload.c128s("odd").map_err(invalid)?;
+        let np = rails.panels.len();
+        if shape != [grid.len(), np] {
+            return Err(invalid(format!(
+                "boundary solutions of shape {shape:?}, expected [{}, {np}]",
+                grid.len()
+            )));
+        }
+        let boundaries = (0..grid.len())
+            .map(|i| RailBoundary {
+                even: even[i * np..(i + 1) * np].to_vec(),
+                odd: odd[i * np..(i + 1) * np].to_vec(),
+            })
+            .collect();
+        Ok(RailLibrary {
+            rails,
+            grid,
+            boundaries,
+        })
+    }
+
+    /// Boundary solution at any κ of the grid's range by cubic interpolation; `None` beyond κ_max.
+    pub fn boundary_at(&self, kappa: C64) -> Option<RailBoundary> {
+        let st = self.grid.stencil(kappa).ok()??;
+        let np = self.rails.panels.len();
+        let mut b = RailBoundary {
+            even: vec![C64::new(0.0, 0.0); np],
+            odd: vec![C64::new(0.0, 0.0); np],
+        };
+        for (i, w) in st {
+            let s = &self.boundaries[i];
+            for j in 0..np {
+                b.even[j] += s.even[j] * w;
+                b.odd[j] += s.odd[j] * w;
+            }
+        }
+        Some(b)
+    }
+}
+
+/// `track.rail_boundary`.
+pub struct RailBoundaryStage;
+
+impl Stage for RailBoundaryStage {
+    fn name(&self) -> &str {
+        RAIL_BOUNDARY
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        let p: RailBoundaryParams = ctx.params_as()?;
+        let rails = RailPair::new(&p.outline, p.rail_y_m, p.foot_height_m, p.ground);
+        let kappas = p.grid.kappas();
+        ctx.progress.set_total(kappas.len() as u64);
+        // One κ at a time (each solve is parallel inside), in grid order: deterministic.
+        let boundaries: Vec<RailBoundary> = kappas
+            .iter()
+            .map(|k| {
+                let b = rails.boundary(*k);
+                ctx.progress.inc(1);
+                b
+            })
+            .collect();
+        let np = rails.panels.len();
+        let flat = |f: fn(&RailBoundary) -> &Vec<C64>| -> Vec<C64> {
+            boundaries
+                .iter()
+                .flat_map(|b| f(b).iter().copied())
+                .collect()
+        };
+        let mut out = Payload::new();
+        out.push_bincode("rails", &rails);
+        out.push_bincode("grid", &p.grid);
+        out.push_c128("kappa_per_m", &["kappa"], &[kappas.len()], "rad/m", &kappas);
+        let axes = ["kappa", "panel"];
+        let shape = [kappas.len(), np];
+        out.push_c128("even", &axes, &shape, "m", &flat(|b| &b.even));
+        out.push_c128("odd", &axes, &shape, "m", &flat(|b| &b.odd));
+        // Radiation ratio of rail 0 at β = 0 (κ = ik₀) on the radiating branch.
+        let gammas: Vec<f64> = kappas[1..=p.grid.radiating].iter().map(|k| k.im).collect();
+        let sigma: Vec<f64> = gammas
+            .iter()
+            .zip(&boundaries[1..=p.grid.radiating])
+            .map(|(g, b)| rails.radiation_ratio(*g, b))
+            .collect();
+        out.push_f64("k0_per_m", &["k0"], &[gammas.len()], "rad/m", &gammas);
+        out.push_f64("radiation_ratio", &["k0"], &[sigma.len()], "1", &sigma);
+        Ok(out)
+    }
+}
+
+/// Tables of one node: `[receiver][function]` over one grid.
+pub struct Tables {
+    /// Receivers.
+    pub receivers: Vec<ReceiverPoint>,
+    /// `tables[r][j]`.
+    pub tables: Vec<Vec<KappaTable>>,
+}
+
+impl Tables {
+    /// Read `track.rstf` or `track.sstf`.
+    pub fn read(a: &Artifact) -> Result<Tables, StageError> {
+        let receivers: Vec<ReceiverPoint> = a.payload.bincode("receivers").map_err(invalid)?;
+        let grid: KappaGrid = a.payload.bincode("grid").map_err(invalid)?;
+        let (_, monopole) = a.payload.f64s("monopole").map_err(invalid)?;
+        let (shape, values) = a.payload.c128s("values").map_err(invalid)?;
+        if shape.len() != 3 || shape[0] != receivers.len() || shape[2] != grid.len() {
+            return Err(invalid(format!("tables of shape {shape:?}")));
+        }
+        let nf = shape[1];
+        let n = grid.len();
+        let tables = receivers
+            .iter()
+            .enumerate()
+            .map(|(r, rec)| {
+                (0..nf)
+                    .map(|j| KappaTable {
+                        grid,
+                        r_ref: rec.r_ref(),
+                        monopole: monopole[j],
+                        values: values[(r * nf + j) * n..(r * nf + j + 1) * n].to_vec(),
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(Tables { receivers, tables })
+    }
+
+    fn write(&self, grid: &KappaGrid, monopole: &[f64]) -> Result<Payload, StageError> {
+        let mut out = Payload::new();
+        out.push_bincode("receivers", &self.receivers);
+        out.push_bincode("grid", grid);
+        let nf = monopole.len();
+        out.push_f64("monopole", &["function"], &[nf], "m", monopole);
+        let values: Vec<C64> = self
+            .tables
+            .iter()
+            .flat_map(|r| r.iter().flat_map(|t| t.values.iter().copied()))
+            .collect();
+        out.push_c128(
+            "values",
+            &["receiver", "function", "kappa"],
+            &[self.receivers.len(), nf, grid.len()],
+            "m",
+            &values,
+        );
+        Ok(out)
+    }
+}
+
+/// The receiver grid inside the boundary grid's range.
+pub fn receiver_grid(boundary: &KappaGrid, step: f64) -> KappaGrid {
+    let mut g = KappaGrid::new(
+        step,
+        boundary.gamma_max() - 2.0 * step,
+        boundary.kappa_max(),
+    );
+    g.evanescent = (boundary.kappa_max() / step).floor() as usize;
+    g
+}
+
+/// `track.rstf`.
+pub struct RstfStage;
+
+impl Stage for RstfStage {
+    fn name(&self) -> &str {
+        RSTF
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        let p: RstfParams = ctx.params_as()?;
+        let lib = RailLibrary::read(ctx.input(RAIL_BOUNDARY)?)?;
+        let grid = receiver_grid(&lib.grid, p.step_per_m);
+        let kappas = grid.kappas();
+        ctx.progress.set_total(kappas.len() as u64);
+        // Z = −U per (κ, receiver, rail).
+        let z: Vec<Vec<[C64; 2]>> = kappas
+            .par_iter()
+            .map(|k| {
+                let b = lib
+                    .boundary_at(*k)
+                    .expect("receiver grid lies inside the boundary grid");
+                let row = p
+                    .receivers
+                    .iter()
+                    .map(|r| lib.rails.field(*k, &b, [r.y_m, r.z_m]).map(|u| -u))
+                    .collect();
+                ctx.progress.inc(1);
+                row
+            })
+            .collect();
+        let tables = p
+            .receivers
+            .iter()
+            .enumerate()
+            .map(|(ri, rec)| {
+                (0..2)
+                    .map(|rail| {
+                        let s: Vec<C64> = z.iter().map(|row| row[ri][rail]).collect();
+                        KappaTable::from_samples(grid, rec.r_ref(), 0.0, &s)
+                    })
+                    .collect()
+            })
+            .collect();
+        Tables {
+            receivers: p.receivers.clone(),
+            tables,
+        }
+        .write(&grid, &[0.0, 0.0])
+    }
+}
+
+/// `track.sstf`.
+pub struct SstfStage;
+
+impl Stage for SstfStage {
+    fn name(&self) -> &str {
+        SSTF
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        let p: SstfParams = ctx.params_as()?;
+        let kappas = p.grid.kappas();
+        ctx.progress.set_total(kappas.len() as u64);
+        let z: Vec<Vec<Vec<C64>>> = kappas
+            .par_iter()
+            .map(|k| {
+                let row = p
+                    .receivers
+                    .iter()
+                    .map(|r| {
+                        strip_integrals(*k, p.slab_width_m, p.functions, [r.y_m, r.z_m])
+                            .into_iter()
+                            .map(|v| v / std::f64::consts::PI)
+                            .collect()
+                    })
+                    .collect();
+                ctx.progress.inc(1);
+                row
+            })
+            .collect();
+        let monopole = net_strengths(p.slab_width_m, p.functions);
+        let tables = p
+            .receivers
+            .iter()
+            .enumerate()
+            .map(|(ri, rec)| {
+                (0..p.functions)
+                    .map(|j| {
+                        let s: Vec<C64> = z.iter().map(|row| row[ri][j]).collect();
+                        KappaTable::from_samples(p.grid, rec.r_ref(), monopole[j], &s)
+                    })
+                    .collect()
+            })
+            .collect();
+        Tables {
+            receivers: p.receivers.clone(),
+            tables,
+        }
+        .write(&p.grid, &monopole)
+    }
+}
