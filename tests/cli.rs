@@ -95,13 +95,21 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "no-op build took {:?}",
         t.elapsed()
     );
-    // 3a. Receivers are read by no node yet: nothing rebuilds. A wheelset loss factor rebuilds
-    // the wheelset nodes and the forces, and no track node.
+    // 3a. A receiver is read only by the radiation tables (not by the rail's boundary
+    // solutions). A wheelset loss factor rebuilds the wheelset nodes and the forces, and no
+    // track node.
     let r = report(
         &store,
         &["--set=receivers=[{name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]"],
     );
-    assert!(r.iter().all(|(_, a, _)| a == "reused"), "{r:?}");
+    for (n, a, _) in &r {
+        let want = if n == "track.rstf" || n == "track.sstf" {
+            "built"
+        } else {
+            "reused"
+        };
+        assert_eq!(a, want, "{n}");
+    }
     let r = report(&store, &["--set=wheelset.loss_factor_other=0.001"]);
     for (n, a, _) in &r {
         let want = if n.starts_with("wheelset.") || n.starts_with("forces@") {
@@ -171,7 +179,13 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
     // Determinism: the same configuration in a fresh store with one job gives the same payloads.
     let other = dir.path().join("other");
     ok(&tiny(&other, &["-j", "1"], &["build", "--no-plots"]));
-    for n in ["track.decay", "track.receptance@350kmh"] {
+    for n in [
+        "track.decay",
+        "track.receptance@350kmh",
+        "track.rail_boundary",
+        "track.rstf",
+        "track.sstf",
+    ] {
         let a: serde_json::Value =
             serde_json::from_str(&ok(&tiny(&store, &[], &["show", n]))).unwrap();
         let b: serde_json::Value =
@@ -407,6 +421,12 @@ fn exports_dag_and_figures() {
         "wheelset_receptance.png",
         "wheelset_campbell.svg",
         "wheelset_campbell.png",
+        "track_rail_radiation_ratio.svg",
+        "track_rail_radiation_ratio.png",
+        "track_rstf_map.svg",
+        "track_rstf_map.png",
+        "track_sstf_map.svg",
+        "track_sstf_map.png",
     ] {
         assert!(
             out.join(f)
@@ -714,4 +734,109 @@ fn forces_export_and_contact_errors() {
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("contact.rail_crown_radius_m"));
+}
+
+/// Stage 5 through the CLI: the library nodes, their exports, a new receiver reuses the rail's
+/// boundary solutions, the user's outline (the default's corners from a CSV gives the default's
+/// artifact), and bad outlines exit with code 2 naming the field.
+#[test]
+fn track_radiation_library_exports_and_outlines() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let only = [
+        "build",
+        "--no-plots",
+        "--only",
+        "track.rstf",
+        "--only",
+        "track.sstf",
+    ];
+    ok(&tiny(&store, &[], &only));
+    let csv = ok(&tiny(&store, &[], &["export", "track.rstf"]));
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("frequency_hz,beta_per_m,receiver,re,im")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // 1/3-octave centres 20..250 Hz, three receivers, finite values, nonzero below k0.
+    let freqs: std::collections::BTreeSet<u64> = rows.iter().map(|r| r[0] as u64).collect();
+    assert_eq!(freqs.len(), 12, "{freqs:?}");
+    assert!(rows.iter().all(|r| r[3].is_finite() && r[4].is_finite()));
+    assert!(rows
+        .iter()
+        .filter(|r| r[0] == 250.0 && r[1] == 0.0)
+        .all(|r| r[3].hypot(r[4]) > 1e-3));
+    // The right rail is nearer the receivers than the left one: louder at beta = 0, 250 Hz.
+    let left = ok(&tiny(&store, &[], &["export", "track.rstf", "--rail", "left"]));
+    let at = |t: &str| -> f64 {
+        t.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>())
+            .find(|r| r[0] == 250.0 && r[1] == 0.0 && r[2] == 0.0)
+            .map(|r| r[3].hypot(r[4]))
+            .unwrap()
+    };
+    assert!(at(&csv) > at(&left), "{} {}", at(&csv), at(&left));
+    let sstf = ok(&tiny(
+        &store,
+        &[],
+        &["export", "track.sstf", "--order", "1", "--frequency-hz", "200"],
+    ));
+    assert!(sstf.lines().count() > 10);
+    // A new receiver: the tables are rebuilt, the boundary solutions reused.
+    let moved = ["--set=receivers=[{name = \"r\", distance_m = 12.0, height_above_rail_m = 2.0}]"];
+    let mut args = only.to_vec();
+    args.extend(["--report", "json"]);
+    let rep: serde_json::Value = serde_json::from_str(&ok(&tiny(&store, &moved, &args))).unwrap();
+    let act = |n: &str| {
+        rep["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["node"] == n)
+            .unwrap()["action"]
+            .clone()
+    };
+    assert_eq!(act("track.rail_boundary"), "reused");
+    assert_eq!(act("track.rstf"), "built");
+    assert_eq!(act("track.sstf"), "built");
+    // The default outline's corners, as a user's CSV (clockwise, closed): the same boundary
+    // solutions, so the same artifact key.
+    let corners = rnpipe_radiation::rail_section::chn60_outline(10.0);
+    let mut text = String::from("y_m,z_m\n");
+    for p in corners.iter().rev() {
+        text += &format!("{},{}\n", p[0], p[1]);
+    }
+    text += &format!("{},{}\n", corners.last().unwrap()[0], corners.last().unwrap()[1]);
+    let cfg = dir.path().join("outline.csv");
+    std::fs::write(&cfg, text).unwrap();
+    let key = |sets: &[&str]| -> String {
+        let st = ok(&tiny(&store, sets, &["status"]));
+        st.lines()
+            .find(|l| l.contains("track.rail_boundary"))
+            .unwrap()
+            .to_string()
+    };
+    let user = format!("--set=radiation.rail_outline=\"{}\"", cfg.display());
+    assert_eq!(key(&[]), key(&[user.as_str()]));
+    // Bad outlines.
+    for (body, msg) in [
+        ("y_m,z_m\n0,0\n0.1,0.1\n0.1,0\n0,0.1\n", "crosses itself"),
+        ("y_m,z_m\n0,0\n0.07,0\n", "at least three"),
+        ("y_m,z_m\n0,0\n70,0\n70,170\n", "metres"),
+        ("y_m,z_m\n0,0\nx,1\n", "not two numbers"),
+    ] {
+        std::fs::write(&cfg, body).unwrap();
+        let o = tiny(&store, &[user.as_str()], &["status"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("radiation.rail_outline") && err.contains(msg), "{err}");
+    }
+    let o = tiny(&store, &["--set=radiation.evanescent_kappa_max_per_m=1.0"], &["status"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("radiation.evanescent_kappa_max_per_m"), "{err}");
 }

@@ -14,7 +14,7 @@ use crate::runner::{Ctx, Stage, StageError};
 use crate::store::{Artifact, Payload};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
-use rnpipe_radiation::rail::{RailBoundary, RailPair};
+use rnpipe_radiation::rail::{RailBoundary, RailLibrary, RailPair};
 use rnpipe_radiation::rayleigh::{net_strengths, strip_integrals};
 use rnpipe_radiation::transfer::{KappaGrid, KappaTable};
 use serde::{Deserialize, Serialize};
@@ -87,60 +87,30 @@ fn invalid(e: impl std::fmt::Display) -> StageError {
     StageError::Invalid(e.to_string())
 }
 
-/// The rail-boundary node's content.
-pub struct RailLibrary {
-    /// The rails.
-    pub rails: RailPair,
-    /// The grid.
-    pub grid: KappaGrid,
-    /// Boundary solutions at the grid's κ.
-    pub boundaries: Vec<RailBoundary>,
-}
-
-impl RailLibrary {
-    /// Read from the artifact.
-    pub fn read(a: &Artifact) -> Result<RailLibrary, StageError> {
-        let rails: RailPair = a.payload.bincode("rails").map_err(invalid)?;
-        let grid: KappaGrid = a.payload.bincode("grid").map_err(invalid)?;
-        let (shape, even) = a.payload.c128s("even").map_err(invalid)?;
-        let (_, odd) = a.payload.c128s("odd").map_err(invalid)?;
-        let np = rails.panels.len();
-        if shape != [grid.len(), np] {
-            return Err(invalid(format!(
-                "boundary solutions of shape {shape:?}, expected [{}, {np}]",
-                grid.len()
-            )));
-        }
-        let boundaries = (0..grid.len())
-            .map(|i| RailBoundary {
-                even: even[i * np..(i + 1) * np].to_vec(),
-                odd: odd[i * np..(i + 1) * np].to_vec(),
-            })
-            .collect();
-        Ok(RailLibrary {
-            rails,
-            grid,
-            boundaries,
+/// Read the rail library of a `track.rail_boundary` artifact.
+pub fn read_library(a: &Artifact) -> Result<RailLibrary, StageError> {
+    let rails: RailPair = a.payload.bincode("rails").map_err(invalid)?;
+    let grid: KappaGrid = a.payload.bincode("grid").map_err(invalid)?;
+    let (shape, even) = a.payload.c128s("even").map_err(invalid)?;
+    let (_, odd) = a.payload.c128s("odd").map_err(invalid)?;
+    let np = rails.panels.len();
+    if shape != [grid.len(), np] {
+        return Err(invalid(format!(
+            "boundary solutions of shape {shape:?}, expected [{}, {np}]",
+            grid.len()
+        )));
+    }
+    let boundaries = (0..grid.len())
+        .map(|i| RailBoundary {
+            even: even[i * np..(i + 1) * np].to_vec(),
+            odd: odd[i * np..(i + 1) * np].to_vec(),
         })
-    }
-
-    /// Boundary solution at any κ of the grid's range by cubic interpolation; `None` beyond κ_max.
-    pub fn boundary_at(&self, kappa: C64) -> Option<RailBoundary> {
-        let st = self.grid.stencil(kappa).ok()??;
-        let np = self.rails.panels.len();
-        let mut b = RailBoundary {
-            even: vec![C64::new(0.0, 0.0); np],
-            odd: vec![C64::new(0.0, 0.0); np],
-        };
-        for (i, w) in st {
-            let s = &self.boundaries[i];
-            for j in 0..np {
-                b.even[j] += s.even[j] * w;
-                b.odd[j] += s.odd[j] * w;
-            }
-        }
-        Some(b)
-    }
+        .collect();
+    Ok(RailLibrary {
+        rails,
+        grid,
+        boundaries,
+    })
 }
 
 /// `track.rail_boundary`.
@@ -159,14 +129,8 @@ impl Stage for RailBoundaryStage {
         let kappas = p.grid.kappas();
         ctx.progress.set_total(kappas.len() as u64);
         // One κ at a time (each solve is parallel inside), in grid order: deterministic.
-        let boundaries: Vec<RailBoundary> = kappas
-            .iter()
-            .map(|k| {
-                let b = rails.boundary(*k);
-                ctx.progress.inc(1);
-                b
-            })
-            .collect();
+        let lib = RailLibrary::solve(rails, p.grid, || ctx.progress.inc(1));
+        let (rails, boundaries) = (&lib.rails, &lib.boundaries);
         let np = rails.panels.len();
         let flat = |f: fn(&RailBoundary) -> &Vec<C64>| -> Vec<C64> {
             boundaries
@@ -175,7 +139,7 @@ impl Stage for RailBoundaryStage {
                 .collect()
         };
         let mut out = Payload::new();
-        out.push_bincode("rails", &rails);
+        out.push_bincode("rails", rails);
         out.push_bincode("grid", &p.grid);
         out.push_c128("kappa_per_m", &["kappa"], &[kappas.len()], "rad/m", &kappas);
         let axes = ["kappa", "panel"];
@@ -254,17 +218,6 @@ impl Tables {
     }
 }
 
-/// The receiver grid inside the boundary grid's range.
-pub fn receiver_grid(boundary: &KappaGrid, step: f64) -> KappaGrid {
-    let mut g = KappaGrid::new(
-        step,
-        boundary.gamma_max() - 2.0 * step,
-        boundary.kappa_max(),
-    );
-    g.evanescent = (boundary.kappa_max() / step).floor() as usize;
-    g
-}
-
 /// `track.rstf`.
 pub struct RstfStage;
 
@@ -277,38 +230,14 @@ impl Stage for RstfStage {
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: RstfParams = ctx.params_as()?;
-        let lib = RailLibrary::read(ctx.input(RAIL_BOUNDARY)?)?;
-        let grid = receiver_grid(&lib.grid, p.step_per_m);
-        let kappas = grid.kappas();
-        ctx.progress.set_total(kappas.len() as u64);
-        // Z = −U per (κ, receiver, rail).
-        let z: Vec<Vec<[C64; 2]>> = kappas
-            .par_iter()
-            .map(|k| {
-                let b = lib
-                    .boundary_at(*k)
-                    .expect("receiver grid lies inside the boundary grid");
-                let row = p
-                    .receivers
-                    .iter()
-                    .map(|r| lib.rails.field(*k, &b, [r.y_m, r.z_m]).map(|u| -u))
-                    .collect();
-                ctx.progress.inc(1);
-                row
-            })
-            .collect();
-        let tables = p
-            .receivers
-            .iter()
-            .enumerate()
-            .map(|(ri, rec)| {
-                (0..2)
-                    .map(|rail| {
-                        let s: Vec<C64> = z.iter().map(|row| row[ri][rail]).collect();
-                        KappaTable::from_samples(grid, rec.r_ref(), 0.0, &s)
-                    })
-                    .collect()
-            })
+        let lib = read_library(ctx.input(RAIL_BOUNDARY)?)?;
+        let grid = lib.receiver_grid(p.step_per_m);
+        ctx.progress.set_total(grid.len() as u64);
+        let points: Vec<[f64; 2]> = p.receivers.iter().map(|r| [r.y_m, r.z_m]).collect();
+        let tables = lib
+            .receiver_tables(&points, p.step_per_m, || ctx.progress.inc(1))
+            .into_iter()
+            .map(|t| t.to_vec())
             .collect();
         Tables {
             receivers: p.receivers.clone(),

@@ -20,6 +20,7 @@
 //! with the mirror image in the kernel ([`crate::bem2p5d::Problem::mirror_y`]).
 
 use crate::bem2p5d::{panels, Panel, Problem};
+use crate::transfer::{KappaGrid, KappaTable};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 
@@ -216,5 +217,100 @@ impl RailPair {
             den += p.normal[1].powi(2) * p.len;
         }
         k0 * num / den
+    }
+}
+
+/// The rail library: boundary solutions on a κ grid, from which any receiver's transfer
+/// functions follow by field evaluation alone.
+#[derive(Clone, Debug)]
+pub struct RailLibrary {
+    /// The rails.
+    pub rails: RailPair,
+    /// The grid.
+    pub grid: KappaGrid,
+    /// Boundary solutions at [`KappaGrid::kappas`].
+    pub boundaries: Vec<RailBoundary>,
+}
+
+impl RailLibrary {
+    /// Solve at every κ of the grid, in grid order, calling `tick` after each.
+    pub fn solve(rails: RailPair, grid: KappaGrid, tick: impl Fn()) -> RailLibrary {
+        let boundaries = grid
+            .kappas()
+            .iter()
+            .map(|k| {
+                let b = rails.boundary(*k);
+                tick();
+                b
+            })
+            .collect();
+        RailLibrary {
+            rails,
+            grid,
+            boundaries,
+        }
+    }
+
+    /// Boundary solution at any κ in the grid's range by cubic interpolation on its branch;
+    /// `None` beyond κ_max or above γ_max.
+    pub fn boundary_at(&self, kappa: C64) -> Option<RailBoundary> {
+        let st = self.grid.stencil(kappa).ok()??;
+        let np = self.rails.panels.len();
+        let mut b = RailBoundary {
+            even: vec![C64::new(0.0, 0.0); np],
+            odd: vec![C64::new(0.0, 0.0); np],
+        };
+        for (i, w) in st {
+            let s = &self.boundaries[i];
+            for j in 0..np {
+                b.even[j] += s.even[j] * w;
+                b.odd[j] += s.odd[j] * w;
+            }
+        }
+        Some(b)
+    }
+
+    /// The grid of receiver tables with step `step`, inside this library's range.
+    pub fn receiver_grid(&self, step: f64) -> KappaGrid {
+        let mut g = KappaGrid::new(step, self.grid.gamma_max() - 2.0 * step, 0.0);
+        g.evanescent = (self.grid.kappa_max() / step).floor().max(3.0) as usize;
+        g
+    }
+
+    /// `RSTF = iωρ₀ Z` tables (`Z = −U`) at each receiver (y, z), for rail 0 and rail 1
+    /// vibrating, on [`RailLibrary::receiver_grid`]; `tick` after each κ.
+    pub fn receiver_tables(
+        &self,
+        receivers: &[[f64; 2]],
+        step: f64,
+        tick: impl Fn() + Sync,
+    ) -> Vec<[KappaTable; 2]> {
+        let grid = self.receiver_grid(step);
+        let kappas = grid.kappas();
+        let z: Vec<Vec<[C64; 2]>> = kappas
+            .par_iter()
+            .map(|k| {
+                let b = self
+                    .boundary_at(*k)
+                    .expect("the receiver grid lies inside the boundary grid");
+                let row = receivers
+                    .iter()
+                    .map(|x| self.rails.field(*k, &b, *x).map(|u| -u))
+                    .collect();
+                tick();
+                row
+            })
+            .collect();
+        receivers
+            .iter()
+            .enumerate()
+            .map(|(ri, x)| {
+                let r_ref = x[0].hypot(x[1]);
+                [0, 1].map(|rail| {
+                    let s: Vec<C64> = z.iter().map(|row| row[ri][rail]).collect();
+                    KappaTable::from_samples(grid, r_ref, 0.0, &s)
+                })
+            })
+            .collect()
     }
 }
