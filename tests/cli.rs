@@ -754,10 +754,7 @@ fn track_radiation_library_exports_and_outlines() {
     ok(&tiny(&store, &[], &only));
     let csv = ok(&tiny(&store, &[], &["export", "track.rstf"]));
     let mut lines = csv.lines();
-    assert_eq!(
-        lines.next(),
-        Some("frequency_hz,beta_per_m,receiver,re,im")
-    );
+    assert_eq!(lines.next(), Some("frequency_hz,beta_per_m,receiver,re,im"));
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
@@ -770,11 +767,19 @@ fn track_radiation_library_exports_and_outlines() {
         .filter(|r| r[0] == 250.0 && r[1] == 0.0)
         .all(|r| r[3].hypot(r[4]) > 1e-3));
     // The right rail is nearer the receivers than the left one: louder at beta = 0, 250 Hz.
-    let left = ok(&tiny(&store, &[], &["export", "track.rstf", "--rail", "left"]));
+    let left = ok(&tiny(
+        &store,
+        &[],
+        &["export", "track.rstf", "--rail", "left"],
+    ));
     let at = |t: &str| -> f64 {
         t.lines()
             .skip(1)
-            .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>())
+            .map(|l| {
+                l.split(',')
+                    .map(|x| x.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
             .find(|r| r[0] == 250.0 && r[1] == 0.0 && r[2] == 0.0)
             .map(|r| r[3].hypot(r[4]))
             .unwrap()
@@ -783,7 +788,14 @@ fn track_radiation_library_exports_and_outlines() {
     let sstf = ok(&tiny(
         &store,
         &[],
-        &["export", "track.sstf", "--order", "1", "--frequency-hz", "200"],
+        &[
+            "export",
+            "track.sstf",
+            "--order",
+            "1",
+            "--frequency-hz",
+            "200",
+        ],
     ));
     assert!(sstf.lines().count() > 10);
     // A new receiver: the tables are rebuilt, the boundary solutions reused.
@@ -810,7 +822,11 @@ fn track_radiation_library_exports_and_outlines() {
     for p in corners.iter().rev() {
         text += &format!("{},{}\n", p[0], p[1]);
     }
-    text += &format!("{},{}\n", corners.last().unwrap()[0], corners.last().unwrap()[1]);
+    text += &format!(
+        "{},{}\n",
+        corners.last().unwrap()[0],
+        corners.last().unwrap()[1]
+    );
     let cfg = dir.path().join("outline.csv");
     std::fs::write(&cfg, text).unwrap();
     let key = |sets: &[&str]| -> String {
@@ -833,10 +849,20 @@ fn track_radiation_library_exports_and_outlines() {
         let o = tiny(&store, &[user.as_str()], &["status"]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
-        assert!(err.contains("radiation.rail_outline") && err.contains(msg), "{err}");
+        assert!(
+            err.contains("radiation.rail_outline") && err.contains(msg),
+            "{err}"
+        );
     }
-    let o = tiny(&store, &["--set=radiation.evanescent_kappa_max_per_m=1.0"], &["status"]);
+    let o = tiny(
+        &store,
+        &["--set=radiation.evanescent_kappa_max_per_m=1.0"],
+        &["status"],
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("radiation.evanescent_kappa_max_per_m"), "{err}");
+    assert!(
+        err.contains("radiation.evanescent_kappa_max_per_m"),
+        "{err}"
+    );
 }

@@ -205,8 +205,8 @@ mod tests {
 
     fn offset_line_source(h: f64) -> f64 {
         let grid = KappaGrid::new(h, 100.0, 4.0);
-        let (src, rec) = ([0.75, 0.2], [25.0, 3.7]);
-        let r = ((rec[0] - src[0]) as f64).hypot(rec[1] - src[1]);
+        let (src, rec): ([f64; 2], [f64; 2]) = ([0.75, 0.2], [25.0, 3.7]);
+        let r = (rec[0] - src[0]).hypot(rec[1] - src[1]);
         let r_ref = rec[0].hypot(rec[1]);
         let z: Vec<C64> = grid.kappas().iter().map(|k| k0_k1(k * r).0).collect();
         let t = KappaTable::from_samples(grid, r_ref, 1.0, &z);

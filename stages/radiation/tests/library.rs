@@ -77,7 +77,12 @@ fn slab_tables_match_eq22_between_grid_points() {
         let z: Vec<Vec<C64>> = grid
             .kappas()
             .iter()
-            .map(|k| strip_integrals(*k, b, n, x).into_iter().map(|v| v / PI).collect())
+            .map(|k| {
+                strip_integrals(*k, b, n, x)
+                    .into_iter()
+                    .map(|v| v / PI)
+                    .collect()
+            })
             .collect();
         let tables: Vec<KappaTable> = (0..n)
             .map(|j| {
@@ -89,14 +94,14 @@ fn slab_tables_match_eq22_between_grid_points() {
             .map(|i| C64::new(0.0, 1e-4 + 0.9987 * i as f64))
             .chain((0..8).map(|i| C64::new(0.0123 + 0.4871 * i as f64, 0.0)))
             .collect();
-        for j in 0..n {
+        for (j, table) in tables.iter().enumerate() {
             let scale = probes
                 .iter()
                 .map(|k| strip_integrals(*k, b, n, x)[j].norm() / PI)
                 .fold(0.0, f64::max);
             for k in &probes {
                 let d = strip_integrals(*k, b, n, x)[j] / PI;
-                let e = (tables[j].eval(*k).unwrap() - d).norm() / scale;
+                let e = (table.eval(*k).unwrap() - d).norm() / scale;
                 worst = worst.max(e);
             }
         }

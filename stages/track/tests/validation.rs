@@ -60,7 +60,7 @@ fn slab_seats(track: &Track, max_hz: f64) -> SeatModes {
     )
 }
 
-/// 1. `continuous` foundation vs the closed-form Timoshenko beam on an elastic foundation,
+/// Check 1: the `continuous` foundation vs the closed-form Timoshenko beam on an elastic foundation,
 /// stationary and moving loads, 20 Hz – 5 kHz.
 #[test]
 fn continuous_foundation_matches_closed_form() {
@@ -94,7 +94,7 @@ fn continuous_foundation_matches_closed_form() {
     }
 }
 
-/// 2. `rigid` foundation vs a long finite row of fasteners (superposition of free-beam Green's
+/// Check 2: the `rigid` foundation vs a long finite row of fasteners (superposition of free-beam Green's
 /// functions), load at mid-span and above a fastener, point and transfer receptances.
 #[test]
 fn rigid_foundation_matches_finite_row_of_fasteners() {
@@ -105,6 +105,7 @@ fn rigid_foundation_matches_finite_row_of_fasteners() {
             let probes = [(0.0, x_load), (3.0, x_load)];
             let r = receptance_at(&req(&track, None, 0.0, &[], 0, &probes), w);
             let row = finite_row_receptance(&track, w, x_load, &[x_load, x_load + 3.0], 30);
+            #[allow(clippy::needless_range_loop)]
             for k in 0..2 {
                 assert!(
                     db(r.probes[k], row[k]) < 0.02,
@@ -299,7 +300,7 @@ fn local_max(xs: &[f64], ys: &[f64], lo: f64, hi: f64) -> Vec<f64> {
         .collect()
 }
 
-/// 5. The default track: rail-on-pad resonance, pinned-pinned peak and its split under a moving
+/// Check 5: the default track: rail-on-pad resonance, pinned-pinned peak and its split under a moving
 /// load, second pinned-pinned dip.
 #[test]
 fn default_track_features() {
