@@ -838,6 +838,24 @@ fn track_radiation_library_exports_and_outlines() {
     };
     let user = format!("--set=radiation.rail_outline=\"{}\"", cfg.display());
     assert_eq!(key(&[]), key(&[user.as_str()]));
+    // The same corners as Gmsh line elements (x = lateral, y = height).
+    let n = corners.len();
+    let mut msh = format!("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 {n} 1 {n}\n1 1 0 {n}\n");
+    for k in 1..=n {
+        msh += &format!("{k}\n");
+    }
+    for p in &corners {
+        msh += &format!("{} {} 0\n", p[0], p[1]);
+    }
+    msh += &format!("$EndNodes\n$Elements\n1 {n} 1 {n}\n1 1 1 {n}\n");
+    for k in 1..=n {
+        msh += &format!("{k} {k} {}\n", k % n + 1);
+    }
+    msh += "$EndElements\n";
+    let msh_path = dir.path().join("outline.msh");
+    std::fs::write(&msh_path, msh).unwrap();
+    let user_msh = format!("--set=radiation.rail_outline=\"{}\"", msh_path.display());
+    assert_eq!(key(&[]), key(&[user_msh.as_str()]));
     // Bad outlines.
     for (body, msg) in [
         ("y_m,z_m\n0,0\n0.1,0.1\n0.1,0\n0,0.1\n", "crosses itself"),

@@ -1,5 +1,6 @@
-//! The rail outline of `[radiation] rail_outline`: the default 60 kg/m section or a user's CSV
-//! file `y_m,z_m`, checked like any file a user hands in.
+//! The rail outline of `[radiation] rail_outline`: the default 60 kg/m section, a user's CSV file
+//! `y_m,z_m` or a Gmsh `.msh` (x = y_m, y = z_m; line elements or a surface mesh, whose boundary
+//! is taken), checked like any file a user hands in.
 
 use rnpipe_radiation::rail_section::{chn60_outline, polygon_area, self_intersection, subdivide};
 use std::path::Path;
@@ -19,6 +20,16 @@ pub fn rail_outline(
     let path = config_dir.join(value);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("cannot read the rail outline {}: {e}", path.display()))?;
+    let pts = if value.ends_with(".msh") {
+        rnpipe_radiation::gmsh_outline::parse_outline(&text)
+            .map_err(|e| format!("{}: {e}", path.display()))?
+    } else {
+        csv_points(&text, &path)?
+    };
+    checked(pts, &path, panel_size, half_gauge)
+}
+
+fn csv_points(text: &str, path: &Path) -> Result<Vec<[f64; 2]>, String> {
     let mut pts: Vec<[f64; 2]> = vec![];
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -45,6 +56,15 @@ pub fn rail_outline(
     if pts.len() > 1 && pts.first() == pts.last() {
         pts.pop();
     }
+    Ok(pts)
+}
+
+fn checked(
+    mut pts: Vec<[f64; 2]>,
+    path: &Path,
+    panel_size: f64,
+    half_gauge: f64,
+) -> Result<Vec<[f64; 2]>, String> {
     let file = path.display();
     if pts.len() < 3 {
         return Err(format!(

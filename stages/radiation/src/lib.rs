@@ -4,13 +4,14 @@
 //!   x, with the kernel `K₀(κr)/2π`, `κ = √(β² − k₀²)`, an optional rigid plane by image
 //!   sources and CHIEF points against irregular frequencies;
 //! - [`rayleigh`]: the slab sound transfer functions, Eq. 22;
-//! - [`rail_section`]: the default 60 kg/m rail outline;
+//! - [`rail_section`]: the default 60 kg/m rail outline; [`gmsh_outline`]: a user's from Gmsh;
 //! - [`rail`]: rail sound transfer functions of the two rails over the rigid slab;
 //! - [`transfer`]: transfer functions tabulated over κ, the one parameter they depend on.
 
 #![allow(clippy::needless_range_loop)]
 
 pub mod bem2p5d;
+pub mod gmsh_outline;
 pub mod rail;
 pub mod rail_section;
 pub mod rayleigh;
