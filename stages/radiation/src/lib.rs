@@ -1,5 +1,7 @@
-//! Acoustic radiation kernels of rnpipe (stage 5, track radiation; in progress).
+//! Acoustic radiation kernels of rnpipe: track radiation (stage 5) and wheel radiation (stage 4).
 //!
+//! - [`bem_axisym`]: the BEM for bodies of revolution, one problem per circumferential order
+//!   (the wheelset);
 //! - [`bem2p5d`]: the 2.5D (wavenumber-domain) boundary element method for a body uniform along
 //!   x, with the kernel `K₀(κr)/2π`, `κ = √(β² − k₀²)`, an optional rigid plane by image
 //!   sources and CHIEF points against irregular frequencies;
@@ -11,6 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod bem2p5d;
+pub mod bem_axisym;
 pub mod gmsh_outline;
 pub mod rail;
 pub mod rail_section;
