@@ -2,6 +2,7 @@
 //!
 //! - [`bem_axisym`]: the BEM for bodies of revolution, one problem per circumferential order
 //!   (the wheelset);
+//! - [`moving_source`]: the wheel as a moving monopole over the ground (Eqs. 11–19);
 //! - [`bem2p5d`]: the 2.5D (wavenumber-domain) boundary element method for a body uniform along
 //!   x, with the kernel `K₀(κr)/2π`, `κ = √(β² − k₀²)`, an optional rigid plane by image
 //!   sources and CHIEF points against irregular frequencies;
@@ -15,6 +16,7 @@
 pub mod bem2p5d;
 pub mod bem_axisym;
 pub mod gmsh_outline;
+pub mod moving_source;
 pub mod rail;
 pub mod rail_section;
 pub mod rayleigh;
