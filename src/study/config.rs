@@ -28,6 +28,8 @@ pub struct StudyConfig {
     pub air: AirConfig,
     /// Track radiation (stage 5).
     pub radiation: RadiationConfig,
+    /// Wheel radiation (stage 4).
+    pub wheel_radiation: WheelRadiationConfig,
 }
 
 /// `[study]`.
@@ -268,6 +270,27 @@ pub struct RadiationConfig {
     pub evanescent_kappa_max_per_m: f64,
     /// Points per axis of the |RSTF| and |SSTF| maps.
     pub map_points: usize,
+}
+
+/// `[wheel_radiation]`: the sound power of the wheel (stage 4, Section II.D).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelRadiationConfig {
+    /// BEM frequencies per octave (log grid from frequency_min_hz to the top band's edge).
+    pub frequencies_per_octave: usize,
+    /// Acoustic panels per wavelength.
+    pub panels_per_wavelength: f64,
+    /// Longest acoustic panel (m).
+    pub max_panel_m: f64,
+    /// Close a hollow axle's bore for the acoustics.
+    pub close_bore: bool,
+    /// CHIEF rings inside the steel.
+    pub chief_points: usize,
+    /// `"none"` (free field, the paper's choice) or `"image"` (monopole-image correction of the
+    /// power for the rigid ground).
+    pub ground: String,
+    /// Speeds of the power figures (km/h; those among study.speeds_kmh).
+    pub plot_speeds_kmh: Vec<f64>,
 }
 
 /// `[air]`.
@@ -703,6 +726,37 @@ pub fn validate(
         "radiation.map_points",
         r.map_points,
         "must be an integer in [8, 2000]",
+    );
+    let w = &c.wheel_radiation;
+    v.check(
+        (1..=48).contains(&w.frequencies_per_octave),
+        "wheel_radiation.frequencies_per_octave",
+        w.frequencies_per_octave,
+        "must be an integer in [1, 48]",
+    );
+    v.check(
+        w.panels_per_wavelength.is_finite() && (4.0..=20.0).contains(&w.panels_per_wavelength),
+        "wheel_radiation.panels_per_wavelength",
+        w.panels_per_wavelength,
+        "must lie in [4, 20] (8 is 0.1 dB; below 4 the BEM cannot resolve the wave)",
+    );
+    v.check(
+        w.max_panel_m.is_finite() && w.max_panel_m > 0.0 && w.max_panel_m <= 0.2,
+        "wheel_radiation.max_panel_m",
+        w.max_panel_m,
+        "must lie in (0, 0.2] m",
+    );
+    v.check(
+        (1..=100).contains(&w.chief_points),
+        "wheel_radiation.chief_points",
+        w.chief_points,
+        "must be an integer in [1, 100]",
+    );
+    v.check(
+        ["none", "image"].contains(&w.ground.as_str()),
+        "wheel_radiation.ground",
+        format!("\"{}\"", w.ground),
+        "must be \"none\" (free field) or \"image\" (monopole image over the rigid ground)",
     );
     // Roughness must cover every wavelength V/f met in [f_min, f_max] at every speed.
     let (lmin, lmax) = roughness_range;

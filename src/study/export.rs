@@ -15,6 +15,10 @@
 //!   slab's lateral function Φ_j with `--order j` (default 0). On the 1/3-octave centres and
 //!   β from 0 to √(k₀² + κ_max²) in 0.25 rad/m steps, or with `--frequency-hz` one frequency on
 //!   the receiver tables' β step. Both are even in β.
+//! - `wheel.power`: `frequency_hz,power_w,radiation_efficiency` (W per N² of contact force: one
+//!   wheel, half the wheelset), with `--speed-kmh` (a study speed), `--loading sym|anti` and
+//!   `--order n` (signed; the contact-frame order n alone, whose efficiency column is then the
+//!   total's).
 //! - `wheelset.receptance`: `frequency_hz,a11_re,a11_im,a21_re,a21_im,sym_re,sym_im,anti_re,
 //!   anti_im` (m/N; right-wheel force, vertical at the contacts; sym = a11 + a21, anti = a11 −
 //!   a21), with `--speed-kmh` (0 = not rotating).
@@ -96,8 +100,9 @@ fn st(e: impl std::fmt::Display) -> ExportError {
 }
 
 /// Names of the public tables.
-pub const PUBLIC: [&str; 9] = [
+pub const PUBLIC: [&str; 10] = [
     "forces",
+    "wheel.power",
     "track.rstf",
     "track.sstf",
     "track.receptance",
@@ -136,6 +141,7 @@ pub fn table(
         "wheelset.receptance" => wheelset_receptance_table(study, graph, store, opts),
         "forces" => forces_table(study, graph, store, opts),
         "track.rstf" | "track.sstf" => transfer_table(study, graph, store, name, opts),
+        "wheel.power" => wheel_power_table(study, graph, store, opts),
         "wheelset.modes" => wheelset_modes_table(study, graph, store, opts),
         "wheelset.surface_velocity" => surface_velocity_table(study, graph, store, opts),
         other => Err(ExportError::Usage(usage_error("NODE", other, &format!("no public table of that name; public tables: {}; any node's raw arrays: --array NAME", PUBLIC.join(", "))))),
@@ -674,5 +680,65 @@ fn transfer_table(
             .map(String::from)
             .to_vec(),
         rows,
+    })
+}
+
+fn wheel_power_table(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    opts: &ExportOptions,
+) -> Result<Table, ExportError> {
+    let c = &study.config;
+    let speed = opts.speed_kmh.unwrap_or_else(|| c.study.speeds_kmh[0]);
+    if !c.study.speeds_kmh.iter().any(|v| (v - speed).abs() < 1e-9) {
+        return Err(ExportError::Usage(usage_error(
+            "--speed-kmh",
+            &speed.to_string(),
+            &format!(
+                "the wheel power is computed at the study speeds: {:?}",
+                c.study.speeds_kmh
+            ),
+        )));
+    }
+    let li = match opts.loading.as_deref().unwrap_or("sym") {
+        "sym" => 0,
+        "anti" => 1,
+        other => {
+            return Err(ExportError::Usage(usage_error(
+                "--loading",
+                other,
+                "must be sym or anti",
+            )))
+        }
+    };
+    let a = artifact(graph, store, &format!("wheel.power@{}", speed_label(speed)))?;
+    let (_, f) = a.payload.f64s("frequency_hz").map_err(st)?;
+    let nf = f.len();
+    let (_, sigma) = a.payload.f64s("radiation_efficiency").map_err(st)?;
+    let power: Vec<f64> = match opts.order {
+        None => a.payload.f64s("power_w").map_err(st)?.1[li * nf..(li + 1) * nf].to_vec(),
+        Some(n) => {
+            let (shape, per) = a.payload.f64s("power_order_w").map_err(st)?;
+            let nord = shape[1];
+            let nmax = (nord / 2) as i32;
+            if n.abs() > nmax {
+                return Err(ExportError::Usage(usage_error(
+                    "--order",
+                    &n.to_string(),
+                    &format!("the wheelset model has orders -{nmax}..{nmax}"),
+                )));
+            }
+            let k = (n + nmax) as usize;
+            per[(li * nord + k) * nf..(li * nord + k + 1) * nf].to_vec()
+        }
+    };
+    Ok(Table {
+        columns: ["frequency_hz", "power_w", "radiation_efficiency"]
+            .map(String::from)
+            .to_vec(),
+        rows: (0..nf)
+            .map(|i| vec![f[i], power[i], sigma[li * nf + i]])
+            .collect(),
     })
 }

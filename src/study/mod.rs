@@ -8,6 +8,7 @@ pub mod plots;
 pub mod radiation_stages;
 pub mod roughness;
 pub mod track_stages;
+pub mod wheel_stages;
 pub mod wheelset_stages;
 
 use crate::config::{ConfigError, ConfigErrors, Layered};
@@ -487,7 +488,53 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
         });
     }
     radiation_nodes(study, &mut nodes);
+    wheel_nodes(study, &mut nodes);
     Graph::new(nodes)
+}
+
+fn wheel_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
+    use wheel_stages::*;
+    let c = &study.config;
+    let w = &c.wheel_radiation;
+    let f0 = c.study.frequency_min_hz;
+    let f1 = c.study.frequency_max_hz * 2f64.powf(1.0 / 6.0);
+    let n = ((f1 / f0).log2() * w.frequencies_per_octave as f64).ceil() as usize + 1;
+    let p = RadiationParams {
+        frequencies_hz: wheelset_stages::log_grid(f0, f1, n),
+        panels_per_wavelength: w.panels_per_wavelength,
+        max_panel_m: w.max_panel_m,
+        close_bore: w.close_bore,
+        chief_points: w.chief_points,
+        rho0: c.air.density_kg_per_m3,
+        c0: c.air.sound_speed_m_per_s,
+    };
+    nodes.push(Node {
+        id: RADIATION.into(),
+        stage: Arc::new(RadiationStage),
+        params: json(&p),
+        inputs: vec![wheelset_stages::MODEL.into()],
+    });
+    let height = c.wheelset.running_radius_m
+        + c.track.rail_height_above_slab_m
+        + outline::height(&study.rail_outline);
+    for v in &c.study.speeds_kmh {
+        let pp = PowerParams {
+            speed_m_per_s: v / 3.6,
+            running_radius_m: c.wheelset.running_radius_m,
+            f_min_hz: c.study.frequency_min_hz,
+            f_max_hz: c.study.frequency_max_hz,
+            points: c.wheelset.receptance_points,
+            ground_height_m: (w.ground == "image").then_some(height),
+            rho0: c.air.density_kg_per_m3,
+            c0: c.air.sound_speed_m_per_s,
+        };
+        nodes.push(Node {
+            id: format!("wheel.power@{}", speed_label(*v)),
+            stage: Arc::new(PowerStage),
+            params: json(&pp),
+            inputs: vec![RADIATION.into(), wheelset_stages::MODEL.into()],
+        });
+    }
 }
 
 /// The receivers in the track cross-section (y towards the right rail, z above the slab).

@@ -266,10 +266,10 @@ impl AxisymProblem<'_> {
         (g, h)
     }
 
-    /// Surface pressure per order for the normal derivatives `dpdn[n][panel]` (n = 0..=N;
-    /// `∂p_n/∂n = −iωρ₀ v_n`), with `rhs_count` right-hand sides per order: `dpdn[n]` holds
-    /// `rhs_count` columns of length `panels` one after the other. Returns the same layout.
-    pub fn solve(&self, dpdn: &[Vec<C64>], rhs_count: usize) -> Vec<Vec<C64>> {
+    /// Surface pressure per order for the normal derivatives `dpdn[n]` (n = 0..=N;
+    /// `∂p_n/∂n = −iωρ₀ v_n`): `dpdn[n]` holds any number of right-hand sides of length
+    /// `panels`, one after the other (none: the order is skipped). Returns the same layout.
+    pub fn solve(&self, dpdn: &[Vec<C64>]) -> Vec<Vec<C64>> {
         let np = self.panels.len();
         let no = self.max_order + 1;
         let points: Vec<([f64; 2], Option<usize>)> = self
@@ -298,6 +298,10 @@ impl AxisymProblem<'_> {
         (0..no)
             .into_par_iter()
             .map(|n| {
+                let rhs_count = dpdn[n].len() / np;
+                if rhs_count == 0 {
+                    return vec![];
+                }
                 let m = points.len();
                 let mut a = faer::Mat::<C64>::zeros(m, np);
                 let mut rhs = faer::Mat::<C64>::zeros(m, rhs_count);
@@ -400,7 +404,7 @@ impl AxisymProblem<'_> {
     /// Sound power per order (W, order n field `Σ_n p_n e^{inθ}`) from the far field:
     /// `W_n = (1/2ρ₀c₀) ∫_0^π |F_n(θ)|² 2π sin θ dθ`, positive by construction and accurate for
     /// inefficient radiators, where the surface form `½ Re ∫ p v*` loses its digits to the
-    /// reactive part. `p[n]`, `dpdn[n]` per panel.
+    /// reactive part. `p[n]`, `dpdn[n]` per panel (one right-hand side).
     pub fn far_field_power(
         &self,
         p: &[Vec<C64>],
@@ -408,23 +412,65 @@ impl AxisymProblem<'_> {
         rho0: f64,
         c0: f64,
     ) -> Vec<f64> {
+        self.far_field_gram(p, dpdn, rho0, c0)
+            .iter()
+            .map(|g| g.first().map(|v| v.re).unwrap_or(0.0))
+            .collect()
+    }
+
+    /// The power matrices of several right-hand sides per order: `W_n[a][b] = (1/2ρ₀c₀) ∫
+    /// F_a* F_b 2π sin θ dθ` (Hermitian, positive semi-definite; the power of the combination
+    /// `Σ_a c_a (p_a, q_a)` is `c^H W c`), row-major `m × m` per order, m = right-hand sides.
+    pub fn far_field_gram(
+        &self,
+        p: &[Vec<C64>],
+        dpdn: &[Vec<C64>],
+        rho0: f64,
+        c0: f64,
+    ) -> Vec<Vec<C64>> {
         let no = self.max_order + 1;
+        let np = self.panels.len();
+        let counts: Vec<usize> = (0..no).map(|n| dpdn[n].len() / np).collect();
         let angles = self.far_angles();
-        let per: Vec<Vec<f64>> = angles
+        let per: Vec<Vec<Vec<C64>>> = angles
             .par_iter()
             .map(|(theta, w)| {
                 let (g, h) = self.far_kernels(*theta);
+                let scale = 2.0 * PI * theta.sin() * w / (2.0 * rho0 * c0);
                 (0..no)
                     .map(|n| {
-                        let f: C64 = (0..self.panels.len())
-                            .map(|j| h[n][j] * p[n][j] - g[n][j] * dpdn[n][j])
-                            .sum();
-                        f.norm_sqr() * 2.0 * PI * theta.sin() * w / (2.0 * rho0 * c0)
+                        let m = counts[n];
+                        let f: Vec<C64> = (0..m)
+                            .map(|c| {
+                                (0..np)
+                                    .map(|j| {
+                                        h[n][j] * p[n][c * np + j] - g[n][j] * dpdn[n][c * np + j]
+                                    })
+                                    .sum()
+                            })
+                            .collect();
+                        let mut out = vec![C64::new(0.0, 0.0); m * m];
+                        for a in 0..m {
+                            for b in 0..m {
+                                out[a * m + b] = f[a].conj() * f[b] * scale;
+                            }
+                        }
+                        out
                     })
                     .collect()
             })
             .collect();
-        (0..no).map(|n| per.iter().map(|v| v[n]).sum()).collect()
+        (0..no)
+            .map(|n| {
+                let mut acc = vec![C64::new(0.0, 0.0); counts[n] * counts[n]];
+                for v in &per {
+                    for (a, x) in acc.iter_mut().zip(&v[n]) {
+                        *a += x;
+                    }
+                }
+                acc
+            })
+            .collect()
     }
 }
 

@@ -2,6 +2,7 @@
 //!
 //! - [`bem_axisym`]: the BEM for bodies of revolution, one problem per circumferential order
 //!   (the wheelset);
+//! - [`wheel`]: the wheelset's acoustic surface and modal radiation matrices per order;
 //! - [`moving_source`]: the wheel as a moving monopole over the ground (Eqs. 11–19);
 //! - [`bem2p5d`]: the 2.5D (wavenumber-domain) boundary element method for a body uniform along
 //!   x, with the kernel `K₀(κr)/2π`, `κ = √(β² − k₀²)`, an optional rigid plane by image
@@ -21,3 +22,4 @@ pub mod rail;
 pub mod rail_section;
 pub mod rayleigh;
 pub mod transfer;
+pub mod wheel;

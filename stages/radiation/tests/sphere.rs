@@ -95,7 +95,7 @@ fn case(ka: f64, n_panels: usize, chief: bool, which: &str) -> (f64, f64) {
     };
     let mut dpdn = vec![vec![C64::new(0.0, 0.0); pans.len()]; order + 1];
     dpdn[order] = v.iter().map(|v| C64::new(0.0, -omega * RHO0) * v).collect();
-    let sol = prob.solve(&dpdn, 1);
+    let sol = prob.solve(&dpdn);
     let zl = z(l, ka);
     let mut worst: f64 = 0.0;
     for (i, p) in pans.iter().enumerate() {
@@ -175,7 +175,7 @@ fn sectoral_harmonics_up_to_order_8() {
                 .collect();
             let mut dpdn = vec![vec![C64::new(0.0, 0.0); pans.len()]; n + 1];
             dpdn[n] = v.iter().map(|v| C64::new(0.0, -omega * RHO0) * v).collect();
-            let sol = prob.solve(&dpdn, 1);
+            let sol = prob.solve(&dpdn);
             let zn = z(n, ka);
             let mut worst: f64 = 0.0;
             for (i, vi) in v.iter().enumerate() {

@@ -1,0 +1,380 @@
+//! Stage 4 nodes: wheel radiation (Section II.D) bound to the runner.
+//!
+//! - `wheel.radiation` (speed-independent, input `wheelset.model`): the modal radiation matrices
+//!   `R_n(f)` of every circumferential order on a log frequency grid, by the axisymmetric BEM on
+//!   the wheelset's surface (bore closed), and the modal velocity Gram matrices `S_n` for the
+//!   radiation efficiency. The expensive part.
+//! - `wheel.power@<v>kmh` (inputs `wheel.radiation`, `wheelset.model`): the sound power of one
+//!   wheel per unit contact force, symmetric and antisymmetric, order by order and in total, on
+//!   the receptance grid: `W = ½ Σ_n ν_n^H R_|n| ν_n`, ν_n = iω q_n(ω − nΩ) the modal
+//!   velocities of order n in the contact-fixed frame (half the wheelset's power: the two wheels
+//!   radiate equally by symmetry for both loading cases), with the radiation efficiency.
+
+use super::wheelset_stages::{input_model, log_grid, MODEL};
+use crate::runner::{Ctx, Stage, StageError};
+use crate::store::Payload;
+use num_complex::Complex64 as C64;
+use rayon::prelude::*;
+use rnpipe_radiation::wheel::{modal_radiation, surface, velocity_gram, WheelSurface};
+use rnpipe_wheelset::mesh::Mesh;
+use rnpipe_wheelset::model::WheelsetModel;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Node id of the radiation matrices.
+pub const RADIATION: &str = "wheel.radiation";
+
+/// Parameters of `wheel.radiation`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RadiationParams {
+    /// BEM frequencies (Hz).
+    pub frequencies_hz: Vec<f64>,
+    /// Panels per acoustic wavelength.
+    pub panels_per_wavelength: f64,
+    /// Longest panel (m).
+    pub max_panel_m: f64,
+    /// Close a hollow axle's bore.
+    pub close_bore: bool,
+    /// CHIEF rings inside the steel.
+    pub chief_points: usize,
+    /// Air density (kg/m³).
+    pub rho0: f64,
+    /// Sound speed (m/s).
+    pub c0: f64,
+}
+
+/// Parameters of `wheel.power@v`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PowerParams {
+    /// Train speed (m/s).
+    pub speed_m_per_s: f64,
+    /// Running radius (m).
+    pub running_radius_m: f64,
+    /// Frequency range (Hz).
+    pub f_min_hz: f64,
+    /// Upper frequency (Hz).
+    pub f_max_hz: f64,
+    /// Log-spaced points.
+    pub points: usize,
+    /// Height of the wheel centre above the rigid ground for the monopole-image correction
+    /// `1 + sin(2kh)/2kh`, or none (free field, the paper's choice above 150 Hz).
+    pub ground_height_m: Option<f64>,
+    /// Air density (kg/m³).
+    pub rho0: f64,
+    /// Sound speed (m/s).
+    pub c0: f64,
+}
+
+fn invalid(e: impl std::fmt::Display) -> StageError {
+    StageError::Invalid(e.to_string())
+}
+
+/// Boundary rows (model order), their (r, y), and the mesh's boundary edges in rows.
+fn boundary(model: &WheelsetModel, mesh: &Mesh) -> (Vec<[f64; 2]>, Vec<[usize; 3]>) {
+    let row: std::collections::HashMap<usize, usize> = model
+        .boundary
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (b.node, i))
+        .collect();
+    let pts = model.boundary.iter().map(|b| [b.r, b.y]).collect();
+    let edges = mesh
+        .boundary_edges()
+        .iter()
+        .filter_map(|e| Some([*row.get(&e[0])?, *row.get(&e[1])?, *row.get(&e[2])?]))
+        .collect();
+    (pts, edges)
+}
+
+/// Modal normal displacements at the boundary rows per order, row-major rows × M_n.
+fn modes(model: &WheelsetModel) -> Vec<(usize, Vec<f64>)> {
+    model
+        .orders
+        .iter()
+        .map(|o| {
+            let b = &o.boundary_normal;
+            let (rows, m) = (b.nrows(), b.ncols());
+            let mut v = vec![0.0; rows * m];
+            for r in 0..rows {
+                for j in 0..m {
+                    v[r * m + j] = b[(r, j)];
+                }
+            }
+            (m, v)
+        })
+        .collect()
+}
+
+/// CHIEF rings: centroids of `n` elements spread through the section (inside the steel).
+fn chief(mesh: &Mesh, n: usize) -> Vec<[f64; 2]> {
+    let ne = mesh.elements.len();
+    (0..n.min(ne))
+        .map(|i| {
+            let el = &mesh.elements[(i * ne) / n.max(1) + ne / (2 * n.max(1))];
+            let c = el.kind.corners();
+            let mut p = [0.0, 0.0];
+            for &k in &el.nodes[..c] {
+                p[0] += mesh.nodes[k][0] / c as f64;
+                p[1] += mesh.nodes[k][1] / c as f64;
+            }
+            p
+        })
+        .filter(|p| p[0] > 1e-6)
+        .collect()
+}
+
+/// The acoustic surface at frequency f.
+pub fn surface_at(
+    model: &WheelsetModel,
+    mesh: &Mesh,
+    p: &RadiationParams,
+    f: f64,
+) -> Result<WheelSurface, StageError> {
+    let (pts, edges) = boundary(model, mesh);
+    let target = (p.c0 / (f * p.panels_per_wavelength)).min(p.max_panel_m);
+    surface(&pts, &edges, target, p.close_bore).map_err(invalid)
+}
+
+/// `wheel.radiation`.
+pub struct RadiationStage;
+
+impl Stage for RadiationStage {
+    fn name(&self) -> &str {
+        RADIATION
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        let p: RadiationParams = ctx.params_as()?;
+        let input = ctx.input(MODEL)?;
+        let model = input_model(ctx)?;
+        let mesh: Mesh = input.payload.bincode("mesh").map_err(invalid)?;
+        let md = modes(&model);
+        let ch = chief(&mesh, p.chief_points);
+        let nf = p.frequencies_hz.len();
+        ctx.progress.set_total(nf as u64);
+        let mut r: Vec<Vec<Vec<C64>>> = vec![vec![]; md.len()];
+        let mut panel_counts = vec![];
+        for f in &p.frequencies_hz {
+            let s = surface_at(&model, &mesh, &p, *f)?;
+            panel_counts.push(s.panels.len() as f64);
+            let k = 2.0 * PI * f / p.c0;
+            let rf = modal_radiation(&s, &md, k, p.rho0, p.c0, &ch);
+            for (n, m) in rf.into_iter().enumerate() {
+                r[n].push(m);
+            }
+            ctx.progress.inc(1);
+        }
+        let top = p.frequencies_hz.iter().copied().fold(0.0, f64::max);
+        let s_top = surface_at(&model, &mesh, &p, top)?;
+        let gram = velocity_gram(&s_top, &md);
+        let mut out = Payload::new();
+        out.push_f64(
+            "frequency_hz",
+            &["frequency"],
+            &[nf],
+            "Hz",
+            &p.frequencies_hz,
+        );
+        out.push_f64("panels", &["frequency"], &[nf], "1", &panel_counts);
+        for (n, (m, _)) in md.iter().enumerate() {
+            let flat: Vec<C64> = r[n].iter().flatten().copied().collect();
+            out.push_c128(
+                &format!("r{n}"),
+                &["frequency", "mode", "mode"],
+                &[nf, *m, *m],
+                "W s2/m2",
+                &flat,
+            );
+            out.push_f64(
+                &format!("s{n}"),
+                &["mode", "mode"],
+                &[*m, *m],
+                "m2",
+                &gram[n],
+            );
+        }
+        out.push_bincode("surface_top", &s_top);
+        Ok(out)
+    }
+}
+
+/// The radiation matrices read back.
+pub struct Radiation {
+    /// Frequencies (Hz), ascending.
+    pub f: Vec<f64>,
+    /// `r[n][i]` row-major M_n × M_n at f_i.
+    pub r: Vec<Vec<Vec<C64>>>,
+    /// Velocity Gram matrices per order.
+    pub s: Vec<Vec<f64>>,
+}
+
+impl Radiation {
+    /// Read from `wheel.radiation`.
+    pub fn read(a: &crate::store::Artifact, orders: usize) -> Result<Radiation, StageError> {
+        let (_, f) = a.payload.f64s("frequency_hz").map_err(invalid)?;
+        let mut r = vec![];
+        let mut s = vec![];
+        for n in 0..orders {
+            let (shape, v) = a.payload.c128s(&format!("r{n}")).map_err(invalid)?;
+            let mm = shape[1] * shape[2];
+            r.push(
+                (0..shape[0])
+                    .map(|i| v[i * mm..(i + 1) * mm].to_vec())
+                    .collect(),
+            );
+            s.push(a.payload.f64s(&format!("s{n}")).map_err(invalid)?.1);
+        }
+        Ok(Radiation { f, r, s })
+    }
+
+    /// `R_n(f)` by linear interpolation in log f (a convex combination: Hermitian and positive
+    /// semi-definite like the samples); constant beyond the grid.
+    pub fn at(&self, n: usize, f: f64) -> Vec<C64> {
+        let fs = &self.f;
+        if f <= fs[0] {
+            return self.r[n][0].clone();
+        }
+        let last = fs.len() - 1;
+        if f >= fs[last] {
+            return self.r[n][last].clone();
+        }
+        let i = fs.partition_point(|x| *x <= f) - 1;
+        let t = (f / fs[i]).ln() / (fs[i + 1] / fs[i]).ln();
+        self.r[n][i]
+            .iter()
+            .zip(&self.r[n][i + 1])
+            .map(|(a, b)| a * (1.0 - t) + b * t)
+            .collect()
+    }
+}
+
+/// One wheel's power per unit force at each frequency: `(total, per signed order, ∫½|v|²dS)`
+/// for contact force weights `w` ([1, 1] symmetric, [1, −1] antisymmetric).
+pub fn wheel_power(
+    model: &WheelsetModel,
+    rad: &Radiation,
+    f: f64,
+    spin: f64,
+    w: &[f64],
+) -> (f64, Vec<f64>, f64) {
+    let omega = 2.0 * PI * f;
+    let nmax = model.max_order() as i32;
+    let mut per = vec![];
+    let mut v2 = 0.0;
+    for n in -nmax..=nmax {
+        let o = n.unsigned_abs() as usize;
+        let resp = model.order_response(n, omega - n as f64 * spin, spin, w);
+        let nu: Vec<C64> = resp.q.iter().map(|q| C64::new(0.0, omega) * q).collect();
+        let m = nu.len();
+        let r = rad.at(o, f);
+        let mut pw = C64::new(0.0, 0.0);
+        let mut e = 0.0;
+        for a in 0..m {
+            for b in 0..m {
+                pw += nu[a].conj() * r[a * m + b] * nu[b];
+                e += (nu[a].conj() * nu[b]).re * rad.s[o][a * m + b];
+            }
+        }
+        // Half the wheelset: one wheel.
+        per.push(0.5 * pw.re);
+        v2 += 0.25 * e;
+    }
+    (per.iter().sum(), per, v2)
+}
+
+/// `wheel.power@v`.
+pub struct PowerStage;
+
+impl Stage for PowerStage {
+    fn name(&self) -> &str {
+        "wheel.power"
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        let p: PowerParams = ctx.params_as()?;
+        let model = input_model(ctx)?;
+        let no = model.orders.len();
+        let rad = Radiation::read(ctx.input(RADIATION)?, no)?;
+        let freqs = log_grid(p.f_min_hz, p.f_max_hz, p.points);
+        let spin = p.speed_m_per_s / p.running_radius_m;
+        let weights: [&[f64]; 2] = if model.contacts.len() > 1 {
+            [&[1.0, 1.0], &[1.0, -1.0]]
+        } else {
+            [&[1.0], &[1.0]]
+        };
+        ctx.progress.set_total(freqs.len() as u64);
+        let rows: Vec<[(f64, Vec<f64>, f64); 2]> = freqs
+            .par_iter()
+            .map(|f| {
+                let g = match p.ground_height_m {
+                    Some(h) => {
+                        let x = 2.0 * (2.0 * PI * f / p.c0) * h;
+                        1.0 + x.sin() / x
+                    }
+                    None => 1.0,
+                };
+                let out = weights.map(|w| {
+                    let (t, per, v2) = wheel_power(&model, &rad, *f, spin, w);
+                    (g * t, per.into_iter().map(|x| g * x).collect(), v2)
+                });
+                ctx.progress.inc(1);
+                out
+            })
+            .collect();
+        let nf = freqs.len();
+        let nord = 2 * model.max_order() as usize + 1;
+        let mut total = vec![0.0; 2 * nf];
+        let mut per = vec![0.0; 2 * nord * nf];
+        let mut sigma = vec![0.0; 2 * nf];
+        let mut v2 = vec![0.0; 2 * nf];
+        for (i, r) in rows.iter().enumerate() {
+            for c in 0..2 {
+                total[c * nf + i] = r[c].0;
+                for (k, x) in r[c].1.iter().enumerate() {
+                    per[(c * nord + k) * nf + i] = *x;
+                }
+                v2[c * nf + i] = r[c].2;
+                sigma[c * nf + i] = if r[c].2 > 0.0 {
+                    r[c].0 / (p.rho0 * p.c0 * r[c].2)
+                } else {
+                    0.0
+                };
+            }
+        }
+        let mut out = Payload::new();
+        out.push_f64("frequency_hz", &["frequency"], &[nf], "Hz", &freqs);
+        out.push_f64(
+            "power_w",
+            &["loading", "frequency"],
+            &[2, nf],
+            "W/N2",
+            &total,
+        );
+        out.push_f64(
+            "power_order_w",
+            &["loading", "order", "frequency"],
+            &[2, nord, nf],
+            "W/N2",
+            &per,
+        );
+        out.push_f64(
+            "radiation_efficiency",
+            &["loading", "frequency"],
+            &[2, nf],
+            "1",
+            &sigma,
+        );
+        out.push_f64(
+            "velocity_integral",
+            &["loading", "frequency"],
+            &[2, nf],
+            "m4/s2/N2",
+            &v2,
+        );
+        Ok(out)
+    }
+}

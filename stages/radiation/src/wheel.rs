@@ -1,0 +1,375 @@
+//! Wheel radiation (Section II.D): the acoustic surface of the wheelset from its FE
+//! cross-section, and the modal radiation matrices of every circumferential order.
+//!
+//! **Surface.** The boundary of the stage-1 cross-section (quadratic edges, counter-clockwise)
+//! is chained into a polyline and regrouped into acoustic panels no longer than a target length
+//! (a fraction of the wavelength), never across a corner sharper than 10°; a panel's normal
+//! velocity is the length-weighted mean of its nodes' values. A hollow axle's bore is closed for
+//! the acoustics: the bore line is dropped and the axle end faces are continued to the axis with
+//! zero velocity (a 40 mm bore open at both ends would add organ-pipe resonances of a 2 m duct
+//! that carry no power to the far field worth the cost; its end caps are 0.1 % of the surface).
+//!
+//! **Modal radiation.** With the surface velocity of order n written in the order's modes,
+//! `v_n = V_n ν_n` (ν = iω q, the modal velocities of stage 1), the power radiated by the order is
+//! `W_n = ν_n^H R_n(ω) ν_n` with the Hermitian, positive semi-definite matrix
+//! `R_n = (1/2ρ₀c₀) ∫ F^H F dΩ`, F the far-field amplitudes of the modes' unit velocities from the
+//! BEM of [`crate::bem_axisym`]. R_n depends on the frequency only, not on the speed: the BEM
+//! runs once, and every speed and loading case is a product of small matrices.
+
+use crate::bem_axisym::{ring_panels, AxisymProblem, RingPanel};
+use num_complex::Complex64 as C64;
+use std::collections::HashMap;
+
+/// The acoustic surface.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct WheelSurface {
+    /// Panels of the generating curve.
+    pub panels: Vec<RingPanel>,
+    /// Per panel: `(boundary row, weight)`; the panel's normal velocity is `Σ w v_row`.
+    pub weights: Vec<Vec<(usize, f64)>>,
+}
+
+/// A piece of the boundary polyline with the weights of its end values.
+#[derive(Clone, Debug)]
+struct Piece {
+    a: [f64; 2],
+    b: [f64; 2],
+    wa: Vec<(usize, f64)>,
+    wb: Vec<(usize, f64)>,
+}
+
+impl Piece {
+    fn len(&self) -> f64 {
+        (self.b[0] - self.a[0]).hypot(self.b[1] - self.a[1])
+    }
+    fn dir(&self) -> [f64; 2] {
+        let l = self.len();
+        [(self.b[0] - self.a[0]) / l, (self.b[1] - self.a[1]) / l]
+    }
+}
+
+/// Why a surface cannot be built.
+#[derive(Debug, thiserror::Error)]
+#[error("wheelset boundary: {0}")]
+pub struct SurfaceError(pub String);
+
+/// Build the surface from the boundary: `points[row]` = (r, y) of each boundary row, `edges` as
+/// `[a, m, b]` rows in the FE orientation (counter-clockwise), panels at most `target` long.
+pub fn surface(
+    points: &[[f64; 2]],
+    edges: &[[usize; 3]],
+    target: f64,
+    close_bore: bool,
+) -> Result<WheelSurface, SurfaceError> {
+    if edges.is_empty() {
+        return Err(SurfaceError("no boundary edges".into()));
+    }
+    // Chain the edges into loops (a node where the section touches itself starts two edges:
+    // either continuation is a valid walk, and every edge is used once).
+    let mut out_edges: HashMap<usize, Vec<usize>> = HashMap::new();
+    let mut ends: HashMap<usize, usize> = HashMap::new();
+    for (i, e) in edges.iter().enumerate() {
+        out_edges.entry(e[0]).or_default().push(i);
+        *ends.entry(e[2]).or_default() += 1;
+    }
+    let mut used = vec![false; edges.len()];
+    let mut chains: Vec<(Vec<usize>, bool)> = vec![];
+    loop {
+        // Open chains (ending on the axis) first: they start where no edge ends.
+        let start = (0..edges.len())
+            .filter(|&i| !used[i])
+            .min_by_key(|&i| (ends.contains_key(&edges[i][0]), i));
+        let Some(start) = start else { break };
+        let mut chain = vec![start];
+        used[start] = true;
+        let mut cur = edges[start][2];
+        loop {
+            let next = out_edges
+                .get(&cur)
+                .and_then(|v| v.iter().copied().find(|&i| !used[i]));
+            match next {
+                Some(i) => {
+                    used[i] = true;
+                    chain.push(i);
+                    cur = edges[i][2];
+                }
+                None => break,
+            }
+        }
+        let closed = cur == edges[start][0];
+        chains.push((chain, closed));
+    }
+    let one = |r: usize| vec![(r, 1.0)];
+    let mut all_pieces: Vec<Vec<Piece>> = vec![];
+    let rmin = points.iter().map(|p| p[0]).fold(f64::MAX, f64::min);
+    let rmax = points.iter().map(|p| p[0]).fold(0.0, f64::max);
+    for (order, closed) in &chains {
+        let mut pieces: Vec<Piece> = order
+            .iter()
+            .flat_map(|&i| {
+                let [a, m, b] = edges[i];
+                [
+                    Piece {
+                        a: points[a],
+                        b: points[m],
+                        wa: one(a),
+                        wb: one(m),
+                    },
+                    Piece {
+                        a: points[m],
+                        b: points[b],
+                        wa: one(m),
+                        wb: one(b),
+                    },
+                ]
+            })
+            .collect();
+        let tol = 1e-6 * rmax;
+        if close_bore && *closed && rmin > tol {
+            let on = |p: &Piece| (p.a[0] - rmin).abs() < tol && (p.b[0] - rmin).abs() < tol;
+            // The longest circular run of pieces on r = r_min is the bore.
+            let n = pieces.len();
+            let mut best = (0, 0);
+            for s in 0..n {
+                if on(&pieces[s]) && !on(&pieces[(s + n - 1) % n]) {
+                    let mut l = 0;
+                    while l < n && on(&pieces[(s + l) % n]) {
+                        l += 1;
+                    }
+                    if l > best.1 {
+                        best = (s, l);
+                    }
+                }
+            }
+            if best.1 > 0 {
+                // Rotate so the chain starts after the bore and ends before it.
+                let (s, l) = best;
+                let mut rest: Vec<Piece> = (0..n - l)
+                    .map(|k| pieces[(s + l + k) % n].clone())
+                    .collect();
+                let first = rest[0].a;
+                let last = rest[n - l - 1].b;
+                rest.insert(
+                    0,
+                    Piece {
+                        a: [0.0, first[1]],
+                        b: first,
+                        wa: vec![],
+                        wb: vec![],
+                    },
+                );
+                rest.push(Piece {
+                    a: last,
+                    b: [0.0, last[1]],
+                    wa: vec![],
+                    wb: vec![],
+                });
+                pieces = rest;
+            }
+        }
+        all_pieces.push(pieces);
+    }
+    let mut panels = vec![];
+    let mut weights = vec![];
+    for pieces in all_pieces {
+        let (p, w) = group_pieces(pieces, target);
+        panels.extend(p);
+        weights.extend(w);
+    }
+    Ok(WheelSurface { panels, weights })
+}
+
+/// Split pieces longer than `target` and group consecutive, nearly collinear ones into panels.
+fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<Vec<(usize, f64)>>) {
+    // Split long pieces.
+    let mut fine: Vec<Piece> = vec![];
+    for p in pieces {
+        let m = (p.len() / target).ceil().max(1.0) as usize;
+        for k in 0..m {
+            let (t0, t1) = (k as f64 / m as f64, (k + 1) as f64 / m as f64);
+            let at = |t: f64| {
+                [
+                    p.a[0] + t * (p.b[0] - p.a[0]),
+                    p.a[1] + t * (p.b[1] - p.a[1]),
+                ]
+            };
+            let mix = |t: f64| -> Vec<(usize, f64)> {
+                p.wa.iter()
+                    .map(|(r, w)| (*r, w * (1.0 - t)))
+                    .chain(p.wb.iter().map(|(r, w)| (*r, w * t)))
+                    .collect()
+            };
+            fine.push(Piece {
+                a: at(t0),
+                b: at(t1),
+                wa: mix(t0),
+                wb: mix(t1),
+            });
+        }
+    }
+    // Group consecutive, nearly collinear pieces into panels.
+    let cos_corner = 10f64.to_radians().cos();
+    let mut panel_pts = vec![fine[0].a];
+    let mut weights: Vec<Vec<(usize, f64)>> = vec![];
+    let mut group: Vec<&Piece> = vec![];
+    let flush =
+        |group: &mut Vec<&Piece>, pts: &mut Vec<[f64; 2]>, weights: &mut Vec<Vec<(usize, f64)>>| {
+            if group.is_empty() {
+                return;
+            }
+            let total: f64 = group.iter().map(|p| p.len()).sum();
+            let mut w: HashMap<usize, f64> = HashMap::new();
+            for p in group.iter() {
+                let f = 0.5 * p.len() / total;
+                for (r, x) in p.wa.iter().chain(&p.wb) {
+                    *w.entry(*r).or_default() += f * x;
+                }
+            }
+            let mut w: Vec<(usize, f64)> = w.into_iter().collect();
+            w.sort_by_key(|x| x.0);
+            weights.push(w);
+            pts.push(group.last().unwrap().b);
+            group.clear();
+        };
+    for p in &fine {
+        if let Some(first) = group.first() {
+            let (d0, d1) = (first.dir(), p.dir());
+            let len: f64 = group.iter().map(|q| q.len()).sum::<f64>() + p.len();
+            let cap_change = first.wa.is_empty() != p.wa.is_empty();
+            if d0[0] * d1[0] + d0[1] * d1[1] < cos_corner
+                || len > target * (1.0 + 1e-9)
+                || cap_change
+            {
+                flush(&mut group, &mut panel_pts, &mut weights);
+            }
+        }
+        group.push(p);
+    }
+    flush(&mut group, &mut panel_pts, &mut weights);
+    let is_closed = (panel_pts[0][0] - panel_pts.last().unwrap()[0]).abs() < 1e-12
+        && (panel_pts[0][1] - panel_pts.last().unwrap()[1]).abs() < 1e-12;
+    if is_closed {
+        panel_pts.pop();
+    }
+    (ring_panels(&panel_pts, is_closed), weights)
+}
+
+/// Modal radiation matrices `R_n` (row-major `M_n × M_n`, W per (m/s)² of modal velocity) at
+/// wavenumber k for each order's modal normal displacements at the boundary rows
+/// (`modes[n]`: rows × M_n, row-major), by the BEM with CHIEF rings at `chief`.
+pub fn modal_radiation(
+    s: &WheelSurface,
+    modes: &[(usize, Vec<f64>)],
+    k: f64,
+    rho0: f64,
+    c0: f64,
+    chief: &[[f64; 2]],
+) -> Vec<Vec<C64>> {
+    let np = s.panels.len();
+    let omega = k * c0;
+    let prob = AxisymProblem {
+        panels: &s.panels,
+        k,
+        max_order: modes.len().saturating_sub(1),
+        chief,
+    };
+    // Unit modal velocity of mode j: v = V[:, j]; ∂p/∂n = −iωρ₀ v.
+    let vel: Vec<Vec<C64>> = modes
+        .iter()
+        .map(|(m, phi)| {
+            let mut out = vec![C64::new(0.0, 0.0); m * np];
+            for j in 0..*m {
+                for (i, w) in s.weights.iter().enumerate() {
+                    let v: f64 = w.iter().map(|(r, x)| x * phi[r * m + j]).sum();
+                    out[j * np + i] = C64::new(0.0, -omega * rho0) * v;
+                }
+            }
+            out
+        })
+        .collect();
+    let p = prob.solve(&vel);
+    prob.far_field_gram(&p, &vel, rho0, c0)
+}
+
+/// `∫ |v|² dS` of unit modal velocities: the matrix `S_n = V_n^T diag(2πr ds) V_n` (row-major),
+/// for the radiation efficiency `σ = W / (ρ₀c₀ ½ ν^H S ν)`.
+pub fn velocity_gram(s: &WheelSurface, modes: &[(usize, Vec<f64>)]) -> Vec<Vec<f64>> {
+    modes
+        .iter()
+        .map(|(m, phi)| {
+            let v: Vec<Vec<f64>> = s
+                .weights
+                .iter()
+                .map(|w| {
+                    (0..*m)
+                        .map(|j| w.iter().map(|(r, x)| x * phi[r * m + j]).sum())
+                        .collect()
+                })
+                .collect();
+            let mut g = vec![0.0; m * m];
+            for (i, p) in s.panels.iter().enumerate() {
+                let ds = 2.0 * std::f64::consts::PI * p.mid[0] * p.len;
+                for a in 0..*m {
+                    for b in 0..*m {
+                        g[a * m + b] += v[i][a] * v[i][b] * ds;
+                    }
+                }
+            }
+            g
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hollow cylinder section (annulus r ∈ [0.02, 0.1], y ∈ [−0.5, 0.5]) as one closed
+    /// chain of quadratic edges: the bore is closed, the end faces reach the axis, panels obey
+    /// the target length and corners.
+    #[test]
+    fn hollow_section_gives_an_open_curve_from_axis_to_axis() {
+        // Corners counter-clockwise in (r, y): (0.02,−0.5) → (0.1,−0.5) → (0.1,0.5) → (0.02,0.5).
+        let c = [[0.02, -0.5], [0.1, -0.5], [0.1, 0.5], [0.02, 0.5]];
+        let mut pts = vec![];
+        let mut edges = vec![];
+        for i in 0..4 {
+            let (a, b) = (c[i], c[(i + 1) % 4]);
+            let n = 4;
+            for k in 0..n {
+                let t0 = k as f64 / n as f64;
+                let t1 = (k as f64 + 0.5) / n as f64;
+                pts.push([a[0] + t0 * (b[0] - a[0]), a[1] + t0 * (b[1] - a[1])]);
+                pts.push([a[0] + t1 * (b[0] - a[0]), a[1] + t1 * (b[1] - a[1])]);
+            }
+        }
+        let n = pts.len();
+        for i in (0..n).step_by(2) {
+            edges.push([i, i + 1, (i + 2) % n]);
+        }
+        let s = surface(&pts, &edges, 0.05, true).unwrap();
+        let first = s.panels.first().unwrap();
+        let last = s.panels.last().unwrap();
+        assert_eq!(first.a, [0.0, -0.5]);
+        assert_eq!(last.b, [0.0, 0.5]);
+        assert!(s.panels.iter().all(|p| p.len <= 0.05 + 1e-12));
+        // Outward normals: bottom face −y, outer face +r, top face +y.
+        assert!((first.normal[1] + 1.0).abs() < 1e-12);
+        assert!(s.panels.iter().any(|p| (p.normal[0] - 1.0).abs() < 1e-12));
+        assert!((last.normal[1] - 1.0).abs() < 1e-12);
+        // No panel on the bore; weights sum to 1 except on the caps.
+        assert!(s
+            .panels
+            .iter()
+            .all(|p| p.mid[0] > 0.019 || p.mid[1].abs() > 0.49));
+        for (p, w) in s.panels.iter().zip(&s.weights) {
+            let sum: f64 = w.iter().map(|x| x.1).sum();
+            if p.mid[0] > 0.02 {
+                assert!((sum - 1.0).abs() < 1e-12, "{sum}");
+            }
+        }
+        // Without closing: a closed loop including the bore.
+        let open = surface(&pts, &edges, 0.05, false).unwrap();
+        assert!(open.panels.iter().any(|p| (p.mid[0] - 0.02).abs() < 1e-12));
+    }
+}

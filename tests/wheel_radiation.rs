@@ -1,0 +1,140 @@
+//! Wheel radiation on the smoke-profile wheelset (20 mm elements, orders to the smoke f_max):
+//! convergence of the sound power with the acoustic mesh density, and the sum over the
+//! circumferential orders converged (the highest order carries a negligible share).
+
+use rnpipe::study::wheel_stages::{surface_at, wheel_power, Radiation, RadiationParams};
+use rnpipe::study::wheelset_stages::body;
+use rnpipe_radiation::wheel::{modal_radiation, velocity_gram};
+use std::f64::consts::PI;
+
+fn setup() -> (
+    rnpipe_wheelset::model::WheelsetModel,
+    rnpipe_wheelset::mesh::Mesh,
+) {
+    let study = rnpipe::study::load(None, Some("smoke"), &[]).expect("embedded study loads");
+    let p = rnpipe::study::wheelset_model_params(&study);
+    let b = body(&p.section, p.material).unwrap();
+    let model = rnpipe_wheelset::model::build(&b, &p.reduction).unwrap();
+    (model, b.mesh)
+}
+
+fn modes(model: &rnpipe_wheelset::model::WheelsetModel) -> Vec<(usize, Vec<f64>)> {
+    model
+        .orders
+        .iter()
+        .map(|o| {
+            let b = &o.boundary_normal;
+            let m = b.ncols();
+            let mut v = vec![0.0; b.nrows() * m];
+            for r in 0..b.nrows() {
+                for j in 0..m {
+                    v[r * m + j] = b[(r, j)];
+                }
+            }
+            (m, v)
+        })
+        .collect()
+}
+
+fn radiation(
+    model: &rnpipe_wheelset::model::WheelsetModel,
+    mesh: &rnpipe_wheelset::mesh::Mesh,
+    freqs: &[f64],
+    max_panel: f64,
+) -> Radiation {
+    let p = RadiationParams {
+        frequencies_hz: freqs.to_vec(),
+        panels_per_wavelength: 20.0,
+        max_panel_m: max_panel,
+        close_bore: true,
+        chief_points: 12,
+        rho0: 1.21,
+        c0: 343.0,
+    };
+    let md = modes(model);
+    let ne = mesh.elements.len();
+    let chief: Vec<[f64; 2]> = (0..12)
+        .map(|i| {
+            let el = &mesh.elements[i * ne / 12 + ne / 24];
+            let c = el.kind.corners();
+            let mut q = [0.0, 0.0];
+            for &k in &el.nodes[..c] {
+                q[0] += mesh.nodes[k][0] / c as f64;
+                q[1] += mesh.nodes[k][1] / c as f64;
+            }
+            q
+        })
+        .collect();
+    let mut r = vec![vec![]; md.len()];
+    for f in freqs {
+        let s = surface_at(model, mesh, &p, *f).unwrap();
+        for (n, m) in modal_radiation(&s, &md, 2.0 * PI * f / 343.0, 1.21, 343.0, &chief)
+            .into_iter()
+            .enumerate()
+        {
+            r[n].push(m);
+        }
+    }
+    let s = surface_at(model, mesh, &p, *freqs.last().unwrap()).unwrap();
+    Radiation {
+        f: freqs.to_vec(),
+        r,
+        s: velocity_gram(&s, &md),
+    }
+}
+
+/// Panels of 40, 20 and 10 mm (the wavelength criterion relaxed so that the size governs): the
+/// power levels converge, 20 vs 10 mm within 0.2 dB. Orders: the power of the highest order that
+/// has modes below the cut-off is a small share of the total.
+#[test]
+fn power_converges_with_the_acoustic_mesh_and_over_orders() {
+    let (model, mesh) = setup();
+    let freqs = [150.0, 400.0, 900.0];
+    let spin = 350.0 / 3.6 / 0.43;
+    let sizes = [0.04, 0.02, 0.01];
+    let levels: Vec<Vec<f64>> = sizes
+        .iter()
+        .map(|h| {
+            let rad = radiation(&model, &mesh, &freqs, *h);
+            freqs
+                .iter()
+                .map(|f| 10.0 * wheel_power(&model, &rad, *f, spin, &[1.0, 1.0]).0.log10())
+                .collect()
+        })
+        .collect();
+    for (i, f) in freqs.iter().enumerate() {
+        println!(
+            "{f} Hz: L_W with 40/20/10 mm panels: {:.4} / {:.4} / {:.4} dB",
+            levels[0][i], levels[1][i], levels[2][i]
+        );
+        let (d1, d2) = (
+            (levels[0][i] - levels[2][i]).abs(),
+            (levels[1][i] - levels[2][i]).abs(),
+        );
+        assert!(d2 < 0.2, "{f} Hz: 20 vs 10 mm {d2} dB");
+        assert!(d2 <= d1 + 1e-3, "{f} Hz: not converging ({d1}, {d2})");
+    }
+    let rad = radiation(&model, &mesh, &freqs, 0.02);
+    let nmax = model.max_order() as usize;
+    let top = (0..=nmax)
+        .rev()
+        .find(|n| !model.orders[*n].lambda.is_empty())
+        .unwrap();
+    for f in freqs {
+        let (total, per, _) = wheel_power(&model, &rad, f, spin, &[1.0, 1.0]);
+        let share: Vec<f64> = (0..=nmax)
+            .map(|n| (per[nmax + n] + if n > 0 { per[nmax - n] } else { 0.0 }) / total)
+            .collect();
+        let txt: Vec<String> = share.iter().map(|x| format!("{x:.2e}")).collect();
+        println!(
+            "{f} Hz: share of the power per order |n| = 0..{nmax}: {}",
+            txt.join(" ")
+        );
+        assert!(
+            share[top] < 0.02,
+            "{f} Hz: order {top} carries {}",
+            share[top]
+        );
+        assert!((share.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+    }
+}
