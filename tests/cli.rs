@@ -96,8 +96,8 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         t.elapsed()
     );
     // 3a. A receiver is read only by the radiation tables (not by the rail's boundary
-    // solutions). A wheelset loss factor rebuilds the wheelset nodes and the forces, and no
-    // track node.
+    // solutions). A wheelset loss factor rebuilds the wheelset nodes, the wheel radiation and the
+    // forces, and no track node.
     let r = report(
         &store,
         &["--set=receivers=[{name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]"],
@@ -112,11 +112,12 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
     }
     let r = report(&store, &["--set=wheelset.loss_factor_other=0.001"]);
     for (n, a, _) in &r {
-        let want = if n.starts_with("wheelset.") || n.starts_with("forces@") {
-            "built"
-        } else {
-            "reused"
-        };
+        let want =
+            if n.starts_with("wheelset.") || n.starts_with("forces@") || n.starts_with("wheel.") {
+                "built"
+            } else {
+                "reused"
+            };
         assert_eq!(a, want, "{n}");
     }
     // 3b. Adding a speed reuses every speed-independent library and the other speed.
@@ -139,9 +140,15 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "wheelset.model",
         "wheelset.receptance@350kmh",
         "wheelset.receptance@0kmh",
+        "wheel.radiation",
+        "wheel.power@350kmh",
+        "track.rail_boundary",
+        "track.rstf",
+        "track.sstf",
     ] {
         assert_eq!(r[n], "reused", "{n}");
     }
+    assert_eq!(r["wheel.power@300kmh"], "built");
     // 3c. The pad stiffness rebuilds the receptance nodes but not the slab modes.
     let r = actions(&report(
         &store,
@@ -427,6 +434,10 @@ fn exports_dag_and_figures() {
         "track_rstf_map.png",
         "track_sstf_map.svg",
         "track_sstf_map.png",
+        "wheel_power.svg",
+        "wheel_power.png",
+        "wheel_power_models.svg",
+        "wheel_radiation_efficiency.png",
     ] {
         assert!(
             out.join(f)
@@ -883,4 +894,86 @@ fn track_radiation_library_exports_and_outlines() {
         err.contains("radiation.evanescent_kappa_max_per_m"),
         "{err}"
     );
+}
+
+/// Stage 4 through the CLI: wheel.power exports (total, per order, both loadings), the
+/// efficiency model needs no BEM node, a new speed reuses the radiation matrices.
+#[test]
+fn wheel_power_exports_and_models() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let only = ["build", "--no-plots", "--only", "wheel.power@350kmh"];
+    ok(&tiny(&store, &[], &only));
+    let csv = ok(&tiny(&store, &[], &["export", "wheel.power"]));
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("frequency_hz,power_w,radiation_efficiency")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() > 100);
+    assert!(rows
+        .iter()
+        .all(|r| r[1] > 0.0 && r[1].is_finite() && r[2] >= 0.0));
+    // The orders add up to the total.
+    let total: f64 = rows.iter().map(|r| r[1]).sum();
+    let mut by_order = 0.0;
+    for n in -8..=8 {
+        let o = tiny(
+            &store,
+            &[],
+            &["export", "wheel.power", "--order", &n.to_string()],
+        );
+        if o.status.success() {
+            by_order += String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap())
+                .sum::<f64>();
+        } else {
+            assert_eq!(o.status.code(), Some(2));
+        }
+    }
+    assert!(
+        (by_order / total - 1.0).abs() < 1e-9,
+        "{by_order} vs {total}"
+    );
+    let anti = ok(&tiny(
+        &store,
+        &[],
+        &["export", "wheel.power", "--loading", "anti"],
+    ));
+    assert_ne!(anti, csv);
+    let o = tiny(&store, &[], &["export", "wheel.power", "--loading", "both"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = tiny(
+        &store,
+        &[],
+        &["export", "wheel.power", "--speed-kmh", "123"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    // The efficiency model: no wheel.radiation node.
+    let dag = ok(&tiny(
+        &store,
+        &["--set=wheel_radiation.model=\"efficiency\""],
+        &["dag"],
+    ));
+    assert!(
+        !dag.contains("wheel.radiation") && dag.contains("wheel.power@350kmh"),
+        "{dag}"
+    );
+    ok(&tiny(
+        &store,
+        &["--set=wheel_radiation.model=\"efficiency\""],
+        &only,
+    ));
+    let o = tiny(
+        &store,
+        &["--set=wheel_radiation.model=\"fast\""],
+        &["status"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("wheel_radiation.model"));
 }

@@ -276,6 +276,8 @@ pub struct RadiationConfig {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WheelRadiationConfig {
+    /// `"bem"` (axisymmetric BEM) or `"efficiency"` (the per-mode efficiency model, no BEM).
+    pub model: String,
     /// BEM frequencies per octave (log grid from frequency_min_hz to the top band's edge).
     pub frequencies_per_octave: usize,
     /// Acoustic panels per wavelength.
@@ -728,6 +730,12 @@ pub fn validate(
         "must be an integer in [8, 2000]",
     );
     let w = &c.wheel_radiation;
+    v.check(
+        ["bem", "efficiency"].contains(&w.model.as_str()),
+        "wheel_radiation.model",
+        format!("\"{}\"", w.model),
+        "must be \"bem\" (axisymmetric BEM per order) or \"efficiency\" (per-mode radiation efficiency, fast)",
+    );
     v.check(
         (1..=48).contains(&w.frequencies_per_octave),
         "wheel_radiation.frequencies_per_octave",

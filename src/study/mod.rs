@@ -508,12 +508,15 @@ fn wheel_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
         rho0: c.air.density_kg_per_m3,
         c0: c.air.sound_speed_m_per_s,
     };
-    nodes.push(Node {
-        id: RADIATION.into(),
-        stage: Arc::new(RadiationStage),
-        params: json(&p),
-        inputs: vec![wheelset_stages::MODEL.into()],
-    });
+    let bem = w.model == "bem";
+    if bem {
+        nodes.push(Node {
+            id: RADIATION.into(),
+            stage: Arc::new(RadiationStage),
+            params: json(&p),
+            inputs: vec![wheelset_stages::MODEL.into()],
+        });
+    }
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m
         + outline::height(&study.rail_outline);
@@ -527,12 +530,18 @@ fn wheel_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
             ground_height_m: (w.ground == "image").then_some(height),
             rho0: c.air.density_kg_per_m3,
             c0: c.air.sound_speed_m_per_s,
+            model: w.model.clone(),
+            surface: p.clone(),
         };
+        let mut inputs = vec![wheelset_stages::MODEL.to_string()];
+        if bem {
+            inputs.insert(0, RADIATION.into());
+        }
         nodes.push(Node {
             id: format!("wheel.power@{}", speed_label(*v)),
             stage: Arc::new(PowerStage),
             params: json(&pp),
-            inputs: vec![RADIATION.into(), wheelset_stages::MODEL.into()],
+            inputs,
         });
     }
 }

@@ -261,6 +261,7 @@ fn wheel_figures(
     let c = &study.config;
     let read = |id: &str| graph.key(id).ok().and_then(|k| store.read(k).ok());
     let (mut lw, mut rec, mut sig) = (vec![], vec![], vec![]);
+    let mut cmp: Vec<Curve> = vec![];
     for v in &c.wheel_radiation.plot_speeds_kmh {
         let Some(a) = read(&format!("wheel.power@{}", speed_label(*v))) else {
             continue;
@@ -273,6 +274,25 @@ fn wheel_figures(
             continue;
         };
         let nf = f.len();
+        if cmp.is_empty() {
+            if let Ok((_, e)) = a.payload.f64s("power_efficiency_model_w") {
+                for (li, name) in [(0, "sym"), (1, "anti")] {
+                    let lv = |x: &[f64]| -> Line {
+                        (0..nf)
+                            .filter(|i| x[li * nf + i] > 0.0)
+                            .map(|i| (f[i], 10.0 * (x[li * nf + i] / 1e-12).log10()))
+                            .collect()
+                    };
+                    let label = if c.wheel_radiation.model == "bem" {
+                        "BEM"
+                    } else {
+                        "model"
+                    };
+                    cmp.push((format!("{v} km/h, {name}, {label}"), lv(&w)));
+                    cmp.push((format!("{v} km/h, {name}, efficiency model"), lv(&e)));
+                }
+            }
+        }
         lw.push((
             format!("{v} km/h"),
             (0..nf)
@@ -318,6 +338,15 @@ fn wheel_figures(
             &panels,
             (900, 900),
         )?);
+        if !cmp.is_empty() {
+            files.extend(both(
+                out,
+                "wheel_power_models",
+                "Sound power of one wheel per unit force: axisymmetric BEM vs the per-mode efficiency model",
+                &[("sound power level (dB re 1e-12 W, 1 N)", false, cmp)],
+                (900, 600),
+            )?);
+        }
         files.extend(both(
             out,
             "wheel_radiation_efficiency",

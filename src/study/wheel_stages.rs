@@ -8,7 +8,9 @@
 //!   wheel per unit contact force, symmetric and antisymmetric, order by order and in total, on
 //!   the receptance grid: `W = ½ Σ_n ν_n^H R_|n| ν_n`, ν_n = iω q_n(ω − nΩ) the modal
 //!   velocities of order n in the contact-fixed frame (half the wheelset's power: the two wheels
-//!   radiate equally by symmetry for both loading cases), with the radiation efficiency.
+//!   radiate equally by symmetry for both loading cases), with the radiation efficiency; and
+//!   the same power by the per-mode efficiency model ([`efficiency_model`]), for comparison or,
+//!   with `wheel_radiation.model = "efficiency"`, instead of the BEM.
 
 use super::wheelset_stages::{input_model, log_grid, MODEL};
 use crate::runner::{Ctx, Stage, StageError};
@@ -63,6 +65,25 @@ pub struct PowerParams {
     pub rho0: f64,
     /// Sound speed (m/s).
     pub c0: f64,
+    /// `"bem"` (the modal radiation matrices of `wheel.radiation`) or `"efficiency"` (the
+    /// per-mode radiation-efficiency model alone; no BEM).
+    pub model: String,
+    /// The acoustic surface's parameters (for the velocity integrals of the efficiency model).
+    pub surface: RadiationParams,
+}
+
+/// Radiation efficiency of one mode in the efficiency model (the kind TWINS uses): a mode of
+/// order n radiates like a multipole whose low-frequency power rises as `(kR)^p` and tends to 1
+/// above the corner `k_c R = n + 1`, R the wheel radius: `σ = 1/(1 + (k_c/k)^p)` with
+/// `p = 2n + 4` for axial-type modes (the wheel as an unbaffled disc: a dipole for n = 0) and
+/// `p = 2n + 2` for radial and circumferential types (the rim: a monopole-like breathing for
+/// n = 0). The type is the larger kinetic-energy fraction. Cross-modal coupling is neglected.
+/// This is a fast approximation for sweeps; `wheel_radiation` plots it against the BEM.
+pub fn efficiency_model(n: usize, fractions: [f64; 3], k: f64, radius: f64) -> f64 {
+    let axial = fractions[1] >= fractions[0] && fractions[1] >= fractions[2];
+    let p = if axial { 2 * n + 4 } else { 2 * n + 2 } as i32;
+    let kc = (n as f64 + 1.0) / radius;
+    1.0 / (1.0 + (kc / k).powi(p))
 }
 
 fn invalid(e: impl std::fmt::Display) -> StageError {
@@ -259,29 +280,78 @@ pub fn wheel_power(
     spin: f64,
     w: &[f64],
 ) -> (f64, Vec<f64>, f64) {
+    let p = powers(model, Some(rad), &rad.s, f, spin, w, None);
+    (p.bem.iter().sum(), p.bem, p.v2)
+}
+
+/// Powers of one wheel at one frequency.
+pub struct Powers {
+    /// BEM power per signed order (empty without `rad`).
+    pub bem: Vec<f64>,
+    /// Efficiency-model power per signed order.
+    pub model: Vec<f64>,
+    /// `∫ ½|v|² dS` of one wheel.
+    pub v2: f64,
+}
+
+/// Powers by the BEM matrices (if given) and by the efficiency model (if `air` = (ρ₀, c₀,
+/// wheel radius) is given).
+pub fn powers(
+    model: &WheelsetModel,
+    rad: Option<&Radiation>,
+    gram: &[Vec<f64>],
+    f: f64,
+    spin: f64,
+    w: &[f64],
+    air: Option<(f64, f64, f64)>,
+) -> Powers {
     let omega = 2.0 * PI * f;
     let nmax = model.max_order() as i32;
-    let mut per = vec![];
-    let mut v2 = 0.0;
+    let mut out = Powers {
+        bem: vec![],
+        model: vec![],
+        v2: 0.0,
+    };
     for n in -nmax..=nmax {
         let o = n.unsigned_abs() as usize;
         let resp = model.order_response(n, omega - n as f64 * spin, spin, w);
         let nu: Vec<C64> = resp.q.iter().map(|q| C64::new(0.0, omega) * q).collect();
         let m = nu.len();
-        let r = rad.at(o, f);
-        let mut pw = C64::new(0.0, 0.0);
         let mut e = 0.0;
         for a in 0..m {
             for b in 0..m {
-                pw += nu[a].conj() * r[a * m + b] * nu[b];
-                e += (nu[a].conj() * nu[b]).re * rad.s[o][a * m + b];
+                e += (nu[a].conj() * nu[b]).re * gram[o][a * m + b];
             }
         }
         // Half the wheelset: one wheel.
-        per.push(0.5 * pw.re);
-        v2 += 0.25 * e;
+        out.v2 += 0.25 * e;
+        if let Some(rad) = rad {
+            let r = rad.at(o, f);
+            let mut pw = C64::new(0.0, 0.0);
+            for a in 0..m {
+                for b in 0..m {
+                    pw += nu[a].conj() * r[a * m + b] * nu[b];
+                }
+            }
+            out.bem.push(0.5 * pw.re);
+        }
+        if let Some((rho0, c0, radius)) = air {
+            let k = omega / c0;
+            let fr = &model.orders[o].energy_fractions;
+            let pm: f64 = (0..m)
+                .map(|a| {
+                    efficiency_model(o, fr[a], k, radius)
+                        * rho0
+                        * c0
+                        * 0.25
+                        * nu[a].norm_sqr()
+                        * gram[o][a * m + a]
+                })
+                .sum();
+            out.model.push(pm);
+        }
     }
-    (per.iter().sum(), per, v2)
+    out
 }
 
 /// `wheel.power@v`.
@@ -298,7 +368,20 @@ impl Stage for PowerStage {
         let p: PowerParams = ctx.params_as()?;
         let model = input_model(ctx)?;
         let no = model.orders.len();
-        let rad = Radiation::read(ctx.input(RADIATION)?, no)?;
+        let rad = if p.model == "bem" {
+            Some(Radiation::read(ctx.input(RADIATION)?, no)?)
+        } else {
+            None
+        };
+        let gram = match &rad {
+            Some(r) => r.s.clone(),
+            None => {
+                let mesh: Mesh = ctx.input(MODEL)?.payload.bincode("mesh").map_err(invalid)?;
+                let top = p.surface.frequencies_hz.iter().copied().fold(0.0, f64::max);
+                let s = surface_at(&model, &mesh, &p.surface, top)?;
+                velocity_gram(&s, &modes(&model))
+            }
+        };
         let freqs = log_grid(p.f_min_hz, p.f_max_hz, p.points);
         let spin = p.speed_m_per_s / p.running_radius_m;
         let weights: [&[f64]; 2] = if model.contacts.len() > 1 {
@@ -307,7 +390,9 @@ impl Stage for PowerStage {
             [&[1.0], &[1.0]]
         };
         ctx.progress.set_total(freqs.len() as u64);
-        let rows: Vec<[(f64, Vec<f64>, f64); 2]> = freqs
+        let air = Some((p.rho0, p.c0, p.running_radius_m));
+        // Per frequency and loading: (total, per order, ∫½|v|², efficiency-model total).
+        let rows: Vec<[(f64, Vec<f64>, f64, f64); 2]> = freqs
             .par_iter()
             .map(|f| {
                 let g = match p.ground_height_m {
@@ -318,8 +403,11 @@ impl Stage for PowerStage {
                     None => 1.0,
                 };
                 let out = weights.map(|w| {
-                    let (t, per, v2) = wheel_power(&model, &rad, *f, spin, w);
-                    (g * t, per.into_iter().map(|x| g * x).collect(), v2)
+                    let pw = powers(&model, rad.as_ref(), &gram, *f, spin, w, air);
+                    let per = if rad.is_some() { &pw.bem } else { &pw.model };
+                    let per: Vec<f64> = per.iter().map(|x| g * x).collect();
+                    let mt = g * pw.model.iter().sum::<f64>();
+                    (per.iter().sum(), per, pw.v2, mt)
                 });
                 ctx.progress.inc(1);
                 out
@@ -331,9 +419,11 @@ impl Stage for PowerStage {
         let mut per = vec![0.0; 2 * nord * nf];
         let mut sigma = vec![0.0; 2 * nf];
         let mut v2 = vec![0.0; 2 * nf];
+        let mut eff = vec![0.0; 2 * nf];
         for (i, r) in rows.iter().enumerate() {
             for c in 0..2 {
                 total[c * nf + i] = r[c].0;
+                eff[c * nf + i] = r[c].3;
                 for (k, x) in r[c].1.iter().enumerate() {
                     per[(c * nord + k) * nf + i] = *x;
                 }
@@ -367,6 +457,13 @@ impl Stage for PowerStage {
             &[2, nf],
             "1",
             &sigma,
+        );
+        out.push_f64(
+            "power_efficiency_model_w",
+            &["loading", "frequency"],
+            &[2, nf],
+            "W/N2",
+            &eff,
         );
         out.push_f64(
             "velocity_integral",
