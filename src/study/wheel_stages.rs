@@ -354,6 +354,9 @@ pub fn powers(
     out
 }
 
+/// One frequency and loading: total, per signed order, `∫½|v|²dS`, efficiency-model total.
+type Row = (f64, Vec<f64>, f64, f64);
+
 /// `wheel.power@v`.
 pub struct PowerStage;
 
@@ -392,7 +395,7 @@ impl Stage for PowerStage {
         ctx.progress.set_total(freqs.len() as u64);
         let air = Some((p.rho0, p.c0, p.running_radius_m));
         // Per frequency and loading: (total, per order, ∫½|v|², efficiency-model total).
-        let rows: Vec<[(f64, Vec<f64>, f64, f64); 2]> = freqs
+        let rows: Vec<[Row; 2]> = freqs
             .par_iter()
             .map(|f| {
                 let g = match p.ground_height_m {

@@ -100,6 +100,9 @@ fn rules() -> &'static Rules {
     })
 }
 
+/// Kernel rows of one collocation point, `[order][panel]`.
+type OrderRows = Vec<Vec<C64>>;
+
 /// Accumulates `w·G cos nφ` and `w·∂G/∂n' cos nφ` for all orders.
 struct Acc<'a> {
     g: &'a mut [C64],
@@ -280,7 +283,7 @@ impl AxisymProblem<'_> {
             .chain(self.chief.iter().map(|&c| (c, None)))
             .collect();
         // rows[point] = (G[n][j], H[n][j]).
-        let rows: Vec<(Vec<Vec<C64>>, Vec<Vec<C64>>)> = points
+        let rows: Vec<(OrderRows, OrderRows)> = points
             .par_iter()
             .map(|(x, own)| {
                 let mut gr = vec![vec![C64::new(0.0, 0.0); np]; no];

@@ -5,6 +5,9 @@
 
 use std::collections::HashMap;
 
+/// A 2D element edge (sorted corner tags) → (how many elements share it, its pieces).
+type EdgeMap = HashMap<(u64, u64), (usize, Vec<[u64; 2]>)>;
+
 fn numbers<T: std::str::FromStr>(line: &str, n: usize, at: usize) -> Result<Vec<T>, String> {
     let v: Vec<T> = line
         .split_whitespace()
@@ -25,7 +28,7 @@ pub fn parse_outline(text: &str) -> Result<Vec<[f64; 2]>, String> {
     let mut i = 0;
     let mut nodes: HashMap<u64, [f64; 2]> = HashMap::new();
     let mut segs_1d: Vec<[u64; 2]> = vec![];
-    let mut edges_2d: HashMap<(u64, u64), (usize, Vec<[u64; 2]>)> = HashMap::new();
+    let mut edges_2d: EdgeMap = HashMap::new();
     let mut format = false;
     let next = |i: &mut usize| -> Result<(usize, &str), String> {
         let l = lines
@@ -133,7 +136,7 @@ pub fn parse_outline(text: &str) -> Result<Vec<[f64; 2]>, String> {
     let segs: Vec<[u64; 2]> = if !segs_1d.is_empty() {
         segs_1d
     } else {
-        let mut v: Vec<((u64, u64), Vec<[u64; 2]>)> = edges_2d
+        let mut v: Vec<_> = edges_2d
             .into_iter()
             .filter(|(_, (c, _))| *c == 1)
             .map(|(k, (_, p))| (k, p))

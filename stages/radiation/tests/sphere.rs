@@ -98,7 +98,7 @@ fn case(ka: f64, n_panels: usize, chief: bool, which: &str) -> (f64, f64) {
     let sol = prob.solve(&dpdn);
     let zl = z(l, ka);
     let mut worst: f64 = 0.0;
-    for (i, p) in pans.iter().enumerate() {
+    for i in 0..pans.len() {
         let exact = zl * v[i];
         if exact.norm() > 0.2 * zl.norm() {
             worst = worst.max((20.0 * (sol[order][i].norm() / exact.norm()).log10()).abs());
