@@ -80,8 +80,11 @@ pub struct PowerParams {
 /// n = 0). The type is the larger kinetic-energy fraction. Cross-modal coupling is neglected.
 /// This is a fast approximation for sweeps; `wheel_radiation` plots it against the BEM.
 pub fn efficiency_model(n: usize, fractions: [f64; 3], k: f64, radius: f64) -> f64 {
-    let axial = fractions[1] >= fractions[0] && fractions[1] >= fractions[2];
-    let p = if axial { 2 * n + 4 } else { 2 * n + 2 } as i32;
+    let p = if is_axial(fractions) {
+        2 * n + 4
+    } else {
+        2 * n + 2
+    } as i32;
     let kc = (n as f64 + 1.0) / radius;
     1.0 / (1.0 + (kc / k).powi(p))
 }
@@ -292,6 +295,14 @@ pub struct Powers {
     pub model: Vec<f64>,
     /// `∫ ½|v|² dS` of one wheel.
     pub v2: f64,
+    /// The total split by mode type (axial, radial and circumferential), for the monopole +
+    /// dipole option of stage 6: each type's own block `ν_T^H R_TT ν_T`, scaled so that the two
+    /// parts add up to the total (the cross terms are shared in proportion).
+    pub by_type: [f64; 2],
+}
+
+fn is_axial(fr: [f64; 3]) -> bool {
+    fr[1] >= fr[0] && fr[1] >= fr[2]
 }
 
 /// Powers by the BEM matrices (if given) and by the efficiency model (if `air` = (ρ₀, c₀,
@@ -311,7 +322,9 @@ pub fn powers(
         bem: vec![],
         model: vec![],
         v2: 0.0,
+        by_type: [0.0; 2],
     };
+    let mut raw = [0.0f64; 2];
     for n in -nmax..=nmax {
         let o = n.unsigned_abs() as usize;
         let resp = model.order_response(n, omega - n as f64 * spin, spin, w);
@@ -325,37 +338,60 @@ pub fn powers(
         }
         // Half the wheelset: one wheel.
         out.v2 += 0.25 * e;
+        let fr = &model.orders[o].energy_fractions;
         if let Some(rad) = rad {
             let r = rad.at(o, f);
             let mut pw = C64::new(0.0, 0.0);
+            let mut part = [C64::new(0.0, 0.0); 2];
             for a in 0..m {
                 for b in 0..m {
-                    pw += nu[a].conj() * r[a * m + b] * nu[b];
+                    let x = nu[a].conj() * r[a * m + b] * nu[b];
+                    pw += x;
+                    let (ta, tb) = (is_axial(fr[a]), is_axial(fr[b]));
+                    if ta == tb {
+                        part[usize::from(!ta)] += x;
+                    }
                 }
             }
             out.bem.push(0.5 * pw.re);
+            raw[0] += 0.5 * part[0].re;
+            raw[1] += 0.5 * part[1].re;
         }
         if let Some((rho0, c0, radius)) = air {
             let k = omega / c0;
-            let fr = &model.orders[o].energy_fractions;
-            let pm: f64 = (0..m)
-                .map(|a| {
-                    efficiency_model(o, fr[a], k, radius)
-                        * rho0
-                        * c0
-                        * 0.25
-                        * nu[a].norm_sqr()
-                        * gram[o][a * m + a]
-                })
-                .sum();
-            out.model.push(pm);
+            let mode = |a: usize| {
+                efficiency_model(o, fr[a], k, radius)
+                    * rho0
+                    * c0
+                    * 0.25
+                    * nu[a].norm_sqr()
+                    * gram[o][a * m + a]
+            };
+            out.model.push((0..m).map(mode).sum());
+            if rad.is_none() {
+                for a in 0..m {
+                    raw[usize::from(!is_axial(fr[a]))] += mode(a);
+                }
+            }
         }
     }
+    let total: f64 = if rad.is_some() {
+        out.bem.iter().sum()
+    } else {
+        out.model.iter().sum()
+    };
+    let sum = raw[0] + raw[1];
+    out.by_type = if sum > 0.0 {
+        [total * raw[0] / sum, total * raw[1] / sum]
+    } else {
+        [0.0, total]
+    };
     out
 }
 
-/// One frequency and loading: total, per signed order, `∫½|v|²dS`, efficiency-model total.
-type Row = (f64, Vec<f64>, f64, f64);
+/// One frequency and loading: total, per signed order, `∫½|v|²dS`, efficiency-model total,
+/// (axial, radial) split.
+type Row = (f64, Vec<f64>, f64, f64, [f64; 2]);
 
 /// `wheel.power@v`.
 pub struct PowerStage;
@@ -365,7 +401,7 @@ impl Stage for PowerStage {
         "wheel.power"
     }
     fn version(&self) -> u32 {
-        1
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: PowerParams = ctx.params_as()?;
@@ -400,8 +436,7 @@ impl Stage for PowerStage {
             .map(|f| {
                 let g = match p.ground_height_m {
                     Some(h) => {
-                        let x = 2.0 * (2.0 * PI * f / p.c0) * h;
-                        1.0 + x.sin() / x
+                        rnpipe_radiation::moving_source::image_power_factor(2.0 * PI * f / p.c0, h)
                     }
                     None => 1.0,
                 };
@@ -410,7 +445,8 @@ impl Stage for PowerStage {
                     let per = if rad.is_some() { &pw.bem } else { &pw.model };
                     let per: Vec<f64> = per.iter().map(|x| g * x).collect();
                     let mt = g * pw.model.iter().sum::<f64>();
-                    (per.iter().sum(), per, pw.v2, mt)
+                    let split = [g * pw.by_type[0], g * pw.by_type[1]];
+                    (per.iter().sum(), per, pw.v2, mt, split)
                 });
                 ctx.progress.inc(1);
                 out
@@ -423,10 +459,13 @@ impl Stage for PowerStage {
         let mut sigma = vec![0.0; 2 * nf];
         let mut v2 = vec![0.0; 2 * nf];
         let mut eff = vec![0.0; 2 * nf];
+        let mut split = vec![0.0; 4 * nf];
         for (i, r) in rows.iter().enumerate() {
             for c in 0..2 {
                 total[c * nf + i] = r[c].0;
                 eff[c * nf + i] = r[c].3;
+                split[(c * 2) * nf + i] = r[c].4[0];
+                split[(c * 2 + 1) * nf + i] = r[c].4[1];
                 for (k, x) in r[c].1.iter().enumerate() {
                     per[(c * nord + k) * nf + i] = *x;
                 }
@@ -467,6 +506,13 @@ impl Stage for PowerStage {
             &[2, nf],
             "W/N2",
             &eff,
+        );
+        out.push_f64(
+            "power_by_type_w",
+            &["loading", "type", "frequency"],
+            &[2, 2, nf],
+            "W/N2",
+            &split,
         );
         out.push_f64(
             "velocity_integral",

@@ -24,6 +24,31 @@ pub fn monopole_power(q: f64, omega: f64, rho0: f64, c0: f64) -> f64 {
     rho0 * omega * omega * q * q / (8.0 * PI * c0)
 }
 
+/// Power of a monopole at height h above a rigid plane relative to the free field:
+/// `1 + sin(2kh)/2kh` (the source and its image; the optional ground correction of the wheel's
+/// power, a monopole approximation of the wheel).
+pub fn image_power_factor(k: f64, h: f64) -> f64 {
+    let x = 2.0 * k * h;
+    if x.abs() < 1e-8 {
+        2.0
+    } else {
+        1.0 + x.sin() / x
+    }
+}
+
+/// Free-field power (W) of a stationary point dipole of moment `D` (m⁴/s: the limit of
+/// monopoles ±Q a distance d apart, D = Q d) at Ω: `W = ρ₀Ω²k²D²/24πc₀`, k = Ω/c₀.
+pub fn dipole_power(d: f64, omega: f64, rho0: f64, c0: f64) -> f64 {
+    let k = omega / c0;
+    rho0 * omega * omega * k * k * d * d / (24.0 * PI * c0)
+}
+
+/// `|D|` of the dipole radiating power W at Ω (inverse of [`dipole_power`]).
+pub fn dipole_moment(power: f64, omega: f64, rho0: f64, c0: f64) -> f64 {
+    let k = omega / c0;
+    (24.0 * PI * c0 * power.max(0.0) / (rho0 * omega * omega * k * k)).sqrt()
+}
+
 /// A moving source and a receiver.
 #[derive(Clone, Copy, Debug)]
 pub struct MovingSource {
@@ -43,16 +68,40 @@ impl MovingSource {
     /// `ĝ(f)` (Pa·s) at `receiver` for unit volume velocity at Ω (rad/s): Eqs. 13 and 19 with
     /// `Q = 1`. Multiply by |Q| (Eq. 11) for a wheel of given power.
     pub fn spectrum(&self, f: f64, omega_src: f64, receiver: [f64; 3]) -> C64 {
+        self.eq19(f, omega_src, receiver, |k, r, _| {
+            k0_k1(k * r).0 / (2.0 * PI)
+        })
+    }
+
+    /// `ĝ(f)` of a unit dipole moment along y (the axle direction), the TWINS option for the
+    /// wheel's axial modes: `−∂/∂y₀` of the monopole's Eq. 13/19 (monopoles +Q at y₀ + d/2 and −Q
+    /// at y₀ − d/2), `∂K₀(κr)/∂y₀ = κK₁(κr)(y − y₀)/r`; the ground image of a y-dipole is a
+    /// y-dipole of the same sign.
+    pub fn spectrum_dipole_y(&self, f: f64, omega_src: f64, receiver: [f64; 3]) -> C64 {
+        self.eq19(f, omega_src, receiver, |k, r, dy| {
+            -k * k0_k1(k * r).1 * dy / (2.0 * PI * r)
+        })
+    }
+
+    /// `(iρ₀2πf/c) [g(κ, r) + g(κ, r_image)] e^{iβ(x − x₀)}` for a 2D kernel `g(κ, r, y − y₀)`.
+    fn eq19(
+        &self,
+        f: f64,
+        omega_src: f64,
+        receiver: [f64; 3],
+        g: impl Fn(C64, f64, f64) -> C64,
+    ) -> C64 {
         let c = self.speed;
         let beta = (omega_src - 2.0 * PI * f) / c;
         let k = kappa(beta, 2.0 * PI * f / self.c0);
         let [x0, y0, z0] = self.start;
         let [x, y, z] = receiver;
-        let g = |zs: f64| -> C64 {
-            let r = (y - y0).hypot(z - zs).max(1e-12);
-            k0_k1(k * r).0 / (2.0 * PI)
+        let at = |zs: f64| g(k, (y - y0).hypot(z - zs).max(1e-12), y - y0);
+        let gt = if self.ground {
+            at(z0) + at(-z0)
+        } else {
+            at(z0)
         };
-        let gt = if self.ground { g(z0) + g(-z0) } else { g(z0) };
         let phase = C64::new(0.0, beta * (x - x0)).exp();
         C64::new(0.0, self.rho0 * 2.0 * PI * f / c) * gt * phase
     }

@@ -4,7 +4,9 @@
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_numerics::quadrature::{integrate_adaptive, AdaptiveOptions};
-use rnpipe_radiation::moving_source::{monopole_power, volume_velocity, MovingSource};
+use rnpipe_radiation::moving_source::{
+    dipole_moment, dipole_power, image_power_factor, monopole_power, volume_velocity, MovingSource,
+};
 use std::f64::consts::PI;
 
 const RHO0: f64 = 1.21;
@@ -150,4 +152,92 @@ fn slow_source_is_the_stationary_monopole() {
         .collect();
     assert!(err[0] < 0.05 && err[1] < 0.005, "{err:?}");
     assert!(err[1] < 0.02 * err[0], "{err:?}");
+}
+
+/// The dipole option: its power formula against the far field of two close monopoles, and its
+/// moving spectrum against the time signal of two monopoles ±1/d at y₀ ± d/2 (Mach 0.3, over the
+/// ground): Parseval within 1 %.
+#[test]
+fn moving_dipole_matches_two_monopoles() {
+    let (omega, d) = (2.0 * PI * 400.0, 1e-3);
+    let k = omega / C0;
+    // Stationary: |p| of the pair in the far field, integrated over a sphere.
+    let r = 50.0;
+    let (mut w, n) = (0.0, 400);
+    for i in 0..n {
+        let th = PI * (i as f64 + 0.5) / n as f64;
+        let at = [r * th.sin(), r * th.cos()];
+        let p = |y0: f64, q: f64| {
+            let rr = at[0].hypot(at[1] - y0);
+            C64::new(0.0, omega * RHO0 * q) * C64::new(0.0, -k * rr).exp() / (4.0 * PI * rr)
+        };
+        // The pair on the polar axis (the second coordinate): the pattern is axisymmetric.
+        let pt = p(0.5 * d, 1.0 / d) + p(-0.5 * d, -1.0 / d);
+        w += pt.norm_sqr() / (2.0 * RHO0 * C0) * 2.0 * PI * r * r * th.sin() * PI / n as f64;
+    }
+    println!(
+        "dipole power {w:.6e} vs formula {:.6e}",
+        dipole_power(1.0, omega, RHO0, C0)
+    );
+    assert!((w / dipole_power(1.0, omega, RHO0, C0) - 1.0).abs() < 1e-3);
+    assert!(
+        (dipole_moment(dipole_power(2.0, omega, RHO0, C0), omega, RHO0, C0) - 2.0).abs() < 1e-12
+    );
+    // Moving: spectrum energy vs the two-monopole time signal.
+    let f_src = 200.0;
+    let om = 2.0 * PI * f_src;
+    let mach = 0.3;
+    let src = |y0: f64| MovingSource {
+        speed: mach * C0,
+        start: [0.0, y0, 0.43],
+        ground: true,
+        rho0: RHO0,
+        c0: C0,
+    };
+    let rec = [0.0, 7.5, 1.2];
+    let h = 1e-3;
+    let (dt, t_max) = (1.0 / 2000.0, 30.0);
+    let n = (2.0 * t_max / dt) as usize;
+    let e_time: f64 = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let t = -t_max + (i as f64 + 0.5) * dt;
+            let p =
+                (src(0.5 * h).time_signal(t, om, rec) - src(-0.5 * h).time_signal(t, om, rec)) / h;
+            p.norm_sqr() * dt
+        })
+        .sum();
+    let s = src(0.0);
+    let (f_lo, f_hi) = (f_src / (1.0 + mach), f_src / (1.0 - mach));
+    let e_freq = adaptive(
+        |f| C64::new(s.spectrum_dipole_y(f, om, rec).norm_sqr(), 0.0),
+        &[1.0, f_lo, f_hi, 3.0 * f_hi],
+    )
+    .re;
+    let e = e_freq / e_time - 1.0;
+    println!("moving dipole energy: spectrum {e_freq:.6e}, two monopoles {e_time:.6e} ({e:+.2e})");
+    assert!(e.abs() < 0.01, "{e}");
+}
+
+/// The ground correction of a monopole's power: the far field of source and image integrated
+/// over the upper half space against `1 + sin(2kh)/2kh`, from 2 (kh → 0) towards 1.
+#[test]
+fn image_power_factor_matches_the_half_space_integral() {
+    for (k, h) in [(0.1, 0.5), (2.0, 0.7), (20.0, 0.8)] {
+        let n = 4000;
+        let mut s = 0.0;
+        for i in 0..n {
+            let u = (i as f64 + 0.5) / n as f64; // cos θ over the upper half
+            s += 4.0 * (k * h * u).cos().powi(2) / n as f64;
+        }
+        // Hemisphere integral relative to the free field's full sphere (4π): 2π s / 4π.
+        let numeric = 0.5 * s;
+        let e = (numeric / image_power_factor(k, h) - 1.0).abs();
+        println!(
+            "kh = {}: {numeric:.6} vs {:.6}",
+            k * h,
+            image_power_factor(k, h)
+        );
+        assert!(e < 1e-6, "{e}");
+    }
 }
