@@ -1,0 +1,106 @@
+//! Issue 7, must-show 1 and 2 at the level of the kernels: for a single harmonic source (the
+//! wheel as a monopole of Eq. 19 moving at Mach 0.3 over the rigid ground), the equivalent level
+//! over the passing time and the 1/3-octave band levels from the spectrum equal those of the
+//! time-domain pass-by pressure (retarded-time solution, real signal, band energies by a DFT);
+//! and a second identical, independent wheelset elsewhere in the train adds 3 dB.
+
+use num_complex::Complex64 as C64;
+use rayon::prelude::*;
+use rnpipe_noise::levels::{band_energy, leq_db, sum_db};
+use rnpipe_numerics::bands::bands_between;
+use rnpipe_radiation::moving_source::MovingSource;
+use std::f64::consts::PI;
+
+const C0: f64 = 343.0;
+
+#[test]
+fn leq_from_the_spectrum_equals_the_time_domain_passby() {
+    let f_src = 200.0;
+    let omega = 2.0 * PI * f_src;
+    let mach = 0.3;
+    let s = MovingSource {
+        speed: mach * C0,
+        start: [0.0, 0.0, 0.43],
+        ground: true,
+        rho0: 1.21,
+        c0: C0,
+    };
+    let rec = [0.0, 7.5, 3.78];
+    let t_pass = 209.0 / s.speed;
+    // Time domain: p(t) = Re(e^{iΩt} source response), sampled over ±30 s.
+    let (dt, t_max) = (1.0 / 2000.0, 30.0);
+    let n = (2.0 * t_max / dt) as usize;
+    let ts: Vec<f64> = (0..n).map(|i| -t_max + (i as f64 + 0.5) * dt).collect();
+    let p: Vec<f64> = ts
+        .par_iter()
+        .map(|t| s.time_signal(*t, omega, rec).re)
+        .collect();
+    let e_time: f64 = p.iter().map(|v| v * v).sum::<f64>() * dt;
+    // Spectrum of the real signal for f > 0: ½ ĝ(f).
+    let spec = |f: f64| 0.25 * s.spectrum(f, omega, rec).norm_sqr();
+    let edges = [f_src / (1.0 + mach), f_src / (1.0 - mach)];
+    let bands = bands_between(20.0, 5000.0);
+    let e_bands: Vec<f64> = bands
+        .iter()
+        .map(|b| band_energy(spec, b.lower_hz, b.upper_hz, &edges))
+        .collect();
+    let e_spec: f64 = e_bands.iter().sum();
+    let (l_time, l_spec) = (leq_db(e_time, t_pass), leq_db(e_spec, t_pass));
+    println!("L_eq,Tp: spectrum {l_spec:.3} dB, time domain {l_time:.3} dB");
+    assert!((l_time - l_spec).abs() < 0.2);
+    // Band by band (bands holding at least 1 % of the energy), the DFT's band energies.
+    let dft = |f: f64| -> C64 {
+        p.iter()
+            .zip(&ts)
+            .map(|(v, t)| v * C64::new(0.0, -2.0 * PI * f * t).exp())
+            .sum::<C64>()
+            * dt
+    };
+    for (b, e) in bands.iter().zip(&e_bands) {
+        if *e < 0.01 * e_spec {
+            continue;
+        }
+        let m = ((b.upper_hz - b.lower_hz) / 0.05).ceil() as usize;
+        let df = (b.upper_hz - b.lower_hz) / m as f64;
+        let e_dft: f64 = (0..m)
+            .into_par_iter()
+            .map(|i| 2.0 * dft(b.lower_hz + (i as f64 + 0.5) * df).norm_sqr() * df)
+            .sum();
+        let d = 10.0 * (e / e_dft).log10();
+        println!(
+            "{} Hz band: spectrum vs time domain {d:+.3} dB",
+            b.nominal_hz
+        );
+        assert!(d.abs() < 0.2, "{} Hz: {d}", b.nominal_hz);
+    }
+}
+
+/// Eq. 31: a wheelset's position x₀ enters its spectrum as the phase `e^{−iβx₀}` only, so a
+/// second identical wheelset 17.5 m behind has the same |p̂|² and the incoherent sum is +3.01 dB.
+#[test]
+fn a_second_identical_wheelset_adds_3_db() {
+    let omega = 2.0 * PI * 500.0;
+    let at = |x0: f64| MovingSource {
+        speed: 97.2,
+        start: [x0, 0.0, 0.43],
+        ground: true,
+        rho0: 1.21,
+        c0: C0,
+    };
+    let rec = [0.0, 25.0, 4.7];
+    let edges = [500.0 / (1.0 + 97.2 / C0), 500.0 / (1.0 - 97.2 / C0)];
+    let e = |x0: f64| {
+        band_energy(
+            |f| at(x0).spectrum(f, omega, rec).norm_sqr(),
+            300.0,
+            800.0,
+            &edges,
+        )
+    };
+    let (e1, e2) = (e(0.0), e(-17.5));
+    assert!((e1 / e2 - 1.0).abs() < 1e-9, "{e1} {e2}");
+    let one = leq_db(e1, 2.0);
+    let two = leq_db(e1 + e2, 2.0);
+    assert!((two - one - 10.0 * 2f64.log10()).abs() < 1e-9);
+    assert!((sum_db(&[one, one]) - two).abs() < 1e-9);
+}
