@@ -2,7 +2,9 @@
 //! convergence of the sound power with the acoustic mesh density, and the sum over the
 //! circumferential orders converged (the highest order carries a negligible share).
 
-use rnpipe::study::wheel_stages::{surface_at, wheel_power, Radiation, RadiationParams};
+use rnpipe::study::wheel_stages::{
+    chief, modes, surface_at, wheel_power, Radiation, RadiationParams,
+};
 use rnpipe::study::wheelset_stages::body;
 use rnpipe_radiation::wheel::{modal_radiation, velocity_gram};
 use std::f64::consts::PI;
@@ -16,24 +18,6 @@ fn setup() -> (
     let b = body(&p.section, p.material).unwrap();
     let model = rnpipe_wheelset::model::build(&b, &p.reduction).unwrap();
     (model, b.mesh)
-}
-
-fn modes(model: &rnpipe_wheelset::model::WheelsetModel) -> Vec<(usize, Vec<f64>)> {
-    model
-        .orders
-        .iter()
-        .map(|o| {
-            let b = &o.boundary_normal;
-            let m = b.ncols();
-            let mut v = vec![0.0; b.nrows() * m];
-            for r in 0..b.nrows() {
-                for j in 0..m {
-                    v[r * m + j] = b[(r, j)];
-                }
-            }
-            (m, v)
-        })
-        .collect()
 }
 
 fn radiation(
@@ -52,19 +36,7 @@ fn radiation(
         c0: 343.0,
     };
     let md = modes(model);
-    let ne = mesh.elements.len();
-    let chief: Vec<[f64; 2]> = (0..12)
-        .map(|i| {
-            let el = &mesh.elements[i * ne / 12 + ne / 24];
-            let c = el.kind.corners();
-            let mut q = [0.0, 0.0];
-            for &k in &el.nodes[..c] {
-                q[0] += mesh.nodes[k][0] / c as f64;
-                q[1] += mesh.nodes[k][1] / c as f64;
-            }
-            q
-        })
-        .collect();
+    let chief = chief(mesh, 12);
     let mut r = vec![vec![]; md.len()];
     for f in freqs {
         let s = surface_at(model, mesh, &p, *f).unwrap();

@@ -111,7 +111,7 @@ fn boundary(model: &WheelsetModel, mesh: &Mesh) -> (Vec<[f64; 2]>, Vec<[usize; 3
 }
 
 /// Modal normal displacements at the boundary rows per order, row-major rows × M_n.
-fn modes(model: &WheelsetModel) -> Vec<(usize, Vec<f64>)> {
+pub fn modes(model: &WheelsetModel) -> Vec<(usize, Vec<f64>)> {
     model
         .orders
         .iter()
@@ -130,7 +130,7 @@ fn modes(model: &WheelsetModel) -> Vec<(usize, Vec<f64>)> {
 }
 
 /// CHIEF rings: centroids of `n` elements spread through the section (inside the steel).
-fn chief(mesh: &Mesh, n: usize) -> Vec<[f64; 2]> {
+pub fn chief(mesh: &Mesh, n: usize) -> Vec<[f64; 2]> {
     let ne = mesh.elements.len();
     (0..n.min(ne))
         .map(|i| {
