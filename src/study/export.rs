@@ -533,28 +533,8 @@ fn forces_table(
     opts: &ExportOptions,
 ) -> Result<Table, ExportError> {
     let c = &study.config;
-    let speed = opts.speed_kmh.unwrap_or_else(|| c.study.speeds_kmh[0]);
-    if !c.study.speeds_kmh.iter().any(|v| (v - speed).abs() < 1e-9) {
-        return Err(ExportError::Usage(usage_error(
-            "--speed-kmh",
-            &speed.to_string(),
-            &format!(
-                "forces are computed at the study speeds: {:?}",
-                c.study.speeds_kmh
-            ),
-        )));
-    }
-    let li = match opts.loading.as_deref().unwrap_or("sym") {
-        "sym" => 0,
-        "anti" => 1,
-        other => {
-            return Err(ExportError::Usage(usage_error(
-                "--loading",
-                other,
-                "must be sym or anti",
-            )))
-        }
-    };
+    let speed = study_speed(study, opts, "forces are")?;
+    let li = loading_index(opts)?;
     let g = opts.group.clone().unwrap_or_else(|| "single".into());
     let n_groups = super::force_groups(c).len();
     let known = g == "train" || (0..n_groups).any(|i| super::force_stages::group_name(i) == g);
@@ -689,29 +669,8 @@ fn wheel_power_table(
     store: &Store,
     opts: &ExportOptions,
 ) -> Result<Table, ExportError> {
-    let c = &study.config;
-    let speed = opts.speed_kmh.unwrap_or_else(|| c.study.speeds_kmh[0]);
-    if !c.study.speeds_kmh.iter().any(|v| (v - speed).abs() < 1e-9) {
-        return Err(ExportError::Usage(usage_error(
-            "--speed-kmh",
-            &speed.to_string(),
-            &format!(
-                "the wheel power is computed at the study speeds: {:?}",
-                c.study.speeds_kmh
-            ),
-        )));
-    }
-    let li = match opts.loading.as_deref().unwrap_or("sym") {
-        "sym" => 0,
-        "anti" => 1,
-        other => {
-            return Err(ExportError::Usage(usage_error(
-                "--loading",
-                other,
-                "must be sym or anti",
-            )))
-        }
-    };
+    let speed = study_speed(study, opts, "the wheel power is")?;
+    let li = loading_index(opts)?;
     let a = artifact(graph, store, &format!("wheel.power@{}", speed_label(speed)))?;
     let (_, f) = a.payload.f64s("frequency_hz").map_err(st)?;
     let nf = f.len();
@@ -741,4 +700,32 @@ fn wheel_power_table(
             .map(|i| vec![f[i], power[i], sigma[li * nf + i]])
             .collect(),
     })
+}
+
+/// `--speed-kmh` (default: the first study speed), which must be a study speed.
+fn study_speed(study: &LoadedStudy, opts: &ExportOptions, what: &str) -> Result<f64, ExportError> {
+    let speeds = &study.config.study.speeds_kmh;
+    let speed = opts.speed_kmh.unwrap_or(speeds[0]);
+    if speeds.iter().any(|v| (v - speed).abs() < 1e-9) {
+        Ok(speed)
+    } else {
+        Err(ExportError::Usage(usage_error(
+            "--speed-kmh",
+            &speed.to_string(),
+            &format!("{what} computed at the study speeds: {speeds:?}"),
+        )))
+    }
+}
+
+/// `--loading sym|anti` (default sym) as 0 or 1.
+fn loading_index(opts: &ExportOptions) -> Result<usize, ExportError> {
+    match opts.loading.as_deref().unwrap_or("sym") {
+        "sym" => Ok(0),
+        "anti" => Ok(1),
+        other => Err(ExportError::Usage(usage_error(
+            "--loading",
+            other,
+            "must be sym or anti",
+        ))),
+    }
 }

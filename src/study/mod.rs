@@ -1,6 +1,7 @@
 //! The railway study: `pipeline.toml`, its validation, the DAG of stage nodes, exports and plots.
 
 pub mod config;
+pub mod csv;
 pub mod export;
 pub mod force_stages;
 pub mod outline;

@@ -18,40 +18,22 @@ pub fn rail_outline(
         return Ok(chn60_outline(panel_size));
     }
     let path = config_dir.join(value);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read the rail outline {}: {e}", path.display()))?;
     let pts = if value.ends_with(".msh") {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("cannot read the rail outline {}: {e}", path.display()))?;
         rnpipe_radiation::gmsh_outline::parse_outline(&text)
             .map_err(|e| format!("{}: {e}", path.display()))?
     } else {
-        csv_points(&text, &path)?
+        csv_points(&path)?
     };
     checked(pts, &path, panel_size, half_gauge)
 }
 
-fn csv_points(text: &str, path: &Path) -> Result<Vec<[f64; 2]>, String> {
-    let mut pts: Vec<[f64; 2]> = vec![];
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty()
-            || line.starts_with('#')
-            || (i == 0 && line.chars().next().is_some_and(|c| c.is_alphabetic()))
-        {
-            continue;
-        }
-        let bad = |msg: &str| format!("{}:{}: {msg} (expected `y_m,z_m`)", path.display(), i + 1);
-        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cols.len() != 2 {
-            return Err(bad(&format!("{} columns", cols.len())));
-        }
-        let (Ok(y), Ok(z)) = (cols[0].parse::<f64>(), cols[1].parse::<f64>()) else {
-            return Err(bad(&format!("`{line}` is not two numbers")));
-        };
-        if !(y.is_finite() && z.is_finite()) {
-            return Err(bad("coordinates must be finite"));
-        }
-        pts.push([y, z]);
-    }
+fn csv_points(path: &Path) -> Result<Vec<[f64; 2]>, String> {
+    let mut pts: Vec<[f64; 2]> = super::csv::rows(path, 2, "y_m,z_m", "the rail outline")?
+        .into_iter()
+        .map(|(_, v)| [v[0], v[1]])
+        .collect();
     // A repeated first point closes the polygon explicitly.
     if pts.len() > 1 && pts.first() == pts.last() {
         pts.pop();

@@ -67,47 +67,29 @@ type Spectra = (
     rnpipe_interaction::roughness::BandSpectrum,
 );
 
-/// Rows of `width` numbers of a CSV file (a header line and `#` comments skipped); errors name
-/// the file, the line and the expected columns.
+/// Rows of `width` numbers of a roughness or filter CSV file: at least two, the first column a
+/// positive wavelength.
 fn read_rows(
     path: &Path,
     width: usize,
     columns: &str,
     what: &str,
 ) -> Result<Vec<Vec<f64>>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {what} {}: {e}", path.display()))?;
-    let mut rows = vec![];
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty()
-            || line.starts_with('#')
-            || (i == 0 && line.chars().next().is_some_and(|c| c.is_alphabetic()))
-        {
-            continue;
+    let rows = super::csv::rows(path, width, columns, what)?;
+    for (line, nums) in &rows {
+        if nums[0] <= 0.0 {
+            return Err(super::csv::error(
+                path,
+                *line,
+                columns,
+                &format!("wavelength {} must be > 0", nums[0]),
+            ));
         }
-        let bad = |msg: &str| format!("{}:{}: {msg} (expected `{columns}`)", path.display(), i + 1);
-        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cols.len() != width {
-            return Err(bad(&format!("{} columns", cols.len())));
-        }
-        let nums: Vec<f64> = cols
-            .iter()
-            .map(|c| c.parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| bad(&format!("`{line}` is not {width} numbers")))?;
-        if !(nums[0].is_finite() && nums[0] > 0.0) {
-            return Err(bad(&format!("wavelength {} must be > 0", nums[0])));
-        }
-        if nums.iter().any(|v| !v.is_finite()) {
-            return Err(bad("levels must be finite"));
-        }
-        rows.push(nums);
     }
     if rows.len() < 2 {
         return Err(format!("{}: needs at least two rows", path.display()));
     }
-    Ok(rows)
+    Ok(rows.into_iter().map(|r| r.1).collect())
 }
 
 fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
