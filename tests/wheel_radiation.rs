@@ -110,3 +110,63 @@ fn power_converges_with_the_acoustic_mesh_and_over_orders() {
         assert!((share.iter().sum::<f64>() - 1.0).abs() < 1e-9);
     }
 }
+
+/// Stage 1 stores each boundary node's normal displacement along the node-averaged normal, so
+/// at the section's corners the acoustic panels see a blend of the two faces' motions. For the
+/// rigid translations of the wheelset (axial: order 0, `v_n = n_y`; lateral: order 1,
+/// `v_n = n_r cos φ`) the exact panel velocity is known: the power through the node values
+/// differs from it by at most 0.26 dB from 100 Hz to 2 kHz (20 mm smoke mesh; asserted < 0.5).
+#[test]
+fn node_averaged_normals_cost_little_power() {
+    use num_complex::Complex64 as C64;
+    use rnpipe_radiation::bem_axisym::AxisymProblem;
+    let (model, mesh) = setup();
+    let p = RadiationParams {
+        frequencies_hz: vec![1000.0],
+        panels_per_wavelength: 8.0,
+        max_panel_m: 0.02,
+        close_bore: true,
+        chief_points: 12,
+        rho0: 1.21,
+        c0: 343.0,
+    };
+    let ch = chief(&mesh, 12);
+    let md: Vec<(usize, Vec<f64>)> = vec![
+        (1, model.boundary.iter().map(|b| b.ny).collect()),
+        (1, model.boundary.iter().map(|b| b.nr).collect()),
+    ];
+    for f in [100.0, 400.0, 1000.0, 2000.0] {
+        let s = surface_at(&model, &mesh, &p, f).unwrap();
+        let k = 2.0 * PI * f / 343.0;
+        let via_nodes = modal_radiation(&s, &md, k, 1.21, 343.0, &ch);
+        let prob = AxisymProblem {
+            panels: &s.panels,
+            k,
+            max_order: 1,
+            chief: &ch,
+        };
+        let q = C64::new(0.0, -2.0 * PI * f * 1.21);
+        let exact: Vec<Vec<C64>> = (0..2)
+            .map(|n| {
+                s.panels
+                    .iter()
+                    .zip(&s.weights)
+                    .map(|(pan, w)| {
+                        if w.is_empty() {
+                            C64::new(0.0, 0.0)
+                        } else {
+                            q * pan.normal[1 - n]
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let sol = prob.solve(&exact);
+        let w_exact = prob.far_field_power(&sol, &exact, 1.21, 343.0);
+        for n in 0..2 {
+            let d = 10.0 * (via_nodes[n][0].re / w_exact[n]).log10();
+            println!("{f} Hz, order {n}: node-averaged normals vs exact panel normals {d:+.3} dB");
+            assert!(d.abs() < 0.5, "{f} Hz order {n}: {d}");
+        }
+    }
+}
