@@ -111,13 +111,13 @@ fn power_converges_with_the_acoustic_mesh_and_over_orders() {
     }
 }
 
-/// Stage 1 stores each boundary node's normal displacement along the node-averaged normal, so
-/// at the section's corners the acoustic panels see a blend of the two faces' motions. For the
+/// The acoustic panels take the nodes' displacement components on their own normals, so the
 /// rigid translations of the wheelset (axial: order 0, `v_n = n_y`; lateral: order 1,
-/// `v_n = n_r cos φ`) the exact panel velocity is known: the power through the node values
-/// differs from it by at most 0.26 dB from 100 Hz to 2 kHz (20 mm smoke mesh; asserted < 0.5).
+/// `v_n = n_r cos φ`) radiate as with the exact panel velocity. Through the node-averaged normal
+/// components instead (what stage 1 stored before) the power differed by up to 0.26 dB at the
+/// section's corners.
 #[test]
-fn node_averaged_normals_cost_little_power() {
+fn rigid_translations_radiate_with_the_exact_panel_velocity() {
     use num_complex::Complex64 as C64;
     use rnpipe_radiation::bem_axisym::AxisymProblem;
     let (model, mesh) = setup();
@@ -132,8 +132,8 @@ fn node_averaged_normals_cost_little_power() {
     };
     let ch = chief(&mesh, 12);
     let md: Vec<(usize, Vec<f64>)> = vec![
-        (1, model.boundary.iter().map(|b| b.ny).collect()),
-        (1, model.boundary.iter().map(|b| b.nr).collect()),
+        (1, model.boundary.iter().flat_map(|_| [0.0, 1.0]).collect()),
+        (1, model.boundary.iter().flat_map(|_| [1.0, 0.0]).collect()),
     ];
     for f in [100.0, 400.0, 1000.0, 2000.0] {
         let s = surface_at(&model, &mesh, &p, f).unwrap();
@@ -165,8 +165,8 @@ fn node_averaged_normals_cost_little_power() {
         let w_exact = prob.far_field_power(&sol, &exact, 1.21, 343.0);
         for n in 0..2 {
             let d = 10.0 * (via_nodes[n][0].re / w_exact[n]).log10();
-            println!("{f} Hz, order {n}: node-averaged normals vs exact panel normals {d:+.3} dB");
-            assert!(d.abs() < 0.5, "{f} Hz order {n}: {d}");
+            println!("{f} Hz, order {n}: through the nodes vs exact panel normals {d:+.4} dB");
+            assert!(d.abs() < 0.02, "{f} Hz order {n}: {d}");
         }
     }
 }

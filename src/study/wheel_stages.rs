@@ -110,13 +110,14 @@ fn boundary(model: &WheelsetModel, mesh: &Mesh) -> (Vec<[f64; 2]>, Vec<[usize; 3
     (pts, edges)
 }
 
-/// Modal normal displacements at the boundary rows per order, row-major rows × M_n.
+/// Modal displacement components (u_r, u_y) at the boundary rows per order, row-major
+/// `2·rows × M_n`.
 pub fn modes(model: &WheelsetModel) -> Vec<(usize, Vec<f64>)> {
     model
         .orders
         .iter()
         .map(|o| {
-            let b = &o.boundary_normal;
+            let b = &o.boundary_disp;
             let (rows, m) = (b.nrows(), b.ncols());
             let mut v = vec![0.0; rows * m];
             for r in 0..rows {

@@ -97,7 +97,7 @@ impl Stage for ModelStage {
         MODEL
     }
     fn version(&self) -> u32 {
-        1
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: ModelParams = ctx.params_as()?;

@@ -4,7 +4,9 @@
 //! **Surface.** The boundary of the stage-1 cross-section (quadratic edges, counter-clockwise)
 //! is chained into a polyline and regrouped into acoustic panels no longer than a target length
 //! (a fraction of the wavelength), never across a corner sharper than 10°; a panel's normal
-//! velocity is the length-weighted mean of its nodes' values. A hollow axle's bore is closed for
+//! velocity is the length-weighted mean over its pieces of the nodes' displacement (u_r, u_y)
+//! projected on each piece's own normal (exact on both faces at a corner, unlike the
+//! node-averaged normal). A hollow axle's bore is closed for
 //! the acoustics: the bore line is dropped and the axle end faces are continued to the axis with
 //! zero velocity (a 40 mm bore open at both ends would add organ-pipe resonances of a 2 m duct
 //! that carry no power to the far field worth the cost; its end caps are 0.1 % of the surface).
@@ -25,8 +27,9 @@ use std::collections::HashMap;
 pub struct WheelSurface {
     /// Panels of the generating curve.
     pub panels: Vec<RingPanel>,
-    /// Per panel: `(boundary row, weight)`; the panel's normal velocity is `Σ w v_row`.
-    pub weights: Vec<Vec<(usize, f64)>>,
+    /// Per panel: `(boundary row, w_r, w_y)`; the panel's normal velocity is
+    /// `Σ (w_r u_r + w_y u_y)` of the rows' motion.
+    pub weights: Vec<Vec<(usize, f64, f64)>>,
 }
 
 /// A piece of the boundary polyline with the weights of its end values.
@@ -180,7 +183,7 @@ pub fn surface(
 }
 
 /// Split pieces longer than `target` and group consecutive, nearly collinear ones into panels.
-fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<Vec<(usize, f64)>>) {
+fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<Vec<(usize, f64, f64)>>) {
     // Split long pieces.
     let mut fine: Vec<Piece> = vec![];
     for p in pieces {
@@ -210,27 +213,32 @@ fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<Vec<(us
     // Group consecutive, nearly collinear pieces into panels.
     let cos_corner = 10f64.to_radians().cos();
     let mut panel_pts = vec![fine[0].a];
-    let mut weights: Vec<Vec<(usize, f64)>> = vec![];
+    let mut weights: Vec<Vec<(usize, f64, f64)>> = vec![];
     let mut group: Vec<&Piece> = vec![];
-    let flush =
-        |group: &mut Vec<&Piece>, pts: &mut Vec<[f64; 2]>, weights: &mut Vec<Vec<(usize, f64)>>| {
-            if group.is_empty() {
-                return;
+    type Weights = Vec<Vec<(usize, f64, f64)>>;
+    let flush = |group: &mut Vec<&Piece>, pts: &mut Vec<[f64; 2]>, weights: &mut Weights| {
+        if group.is_empty() {
+            return;
+        }
+        let total: f64 = group.iter().map(|p| p.len()).sum();
+        let mut w: HashMap<usize, [f64; 2]> = HashMap::new();
+        for p in group.iter() {
+            let f = 0.5 * p.len() / total;
+            // The piece's own outward normal (dy, −dr).
+            let d = p.dir();
+            let n = [d[1], -d[0]];
+            for (r, x) in p.wa.iter().chain(&p.wb) {
+                let e = w.entry(*r).or_default();
+                e[0] += f * x * n[0];
+                e[1] += f * x * n[1];
             }
-            let total: f64 = group.iter().map(|p| p.len()).sum();
-            let mut w: HashMap<usize, f64> = HashMap::new();
-            for p in group.iter() {
-                let f = 0.5 * p.len() / total;
-                for (r, x) in p.wa.iter().chain(&p.wb) {
-                    *w.entry(*r).or_default() += f * x;
-                }
-            }
-            let mut w: Vec<(usize, f64)> = w.into_iter().collect();
-            w.sort_by_key(|x| x.0);
-            weights.push(w);
-            pts.push(group.last().unwrap().b);
-            group.clear();
-        };
+        }
+        let mut w: Vec<(usize, f64, f64)> = w.into_iter().map(|(r, v)| (r, v[0], v[1])).collect();
+        w.sort_by_key(|x| x.0);
+        weights.push(w);
+        pts.push(group.last().unwrap().b);
+        group.clear();
+    };
     for p in &fine {
         if let Some(first) = group.first() {
             let (d0, d1) = (first.dir(), p.dir());
@@ -255,8 +263,9 @@ fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<Vec<(us
 }
 
 /// Modal radiation matrices `R_n` (row-major `M_n × M_n`, W per (m/s)² of modal velocity) at
-/// wavenumber k for each order's modal normal displacements at the boundary rows
-/// (`modes[n]`: rows × M_n, row-major), by the BEM with CHIEF rings at `chief`.
+/// wavenumber k for each order's modal displacements at the boundary rows (`modes[n]`:
+/// `(M_n, 2·rows × M_n)` row-major, rows 2i and 2i + 1 the components u_r and u_y), by the BEM
+/// with CHIEF rings at `chief`.
 pub fn modal_radiation(
     s: &WheelSurface,
     modes: &[(usize, Vec<f64>)],
@@ -280,7 +289,7 @@ pub fn modal_radiation(
             let mut out = vec![C64::new(0.0, 0.0); m * np];
             for j in 0..*m {
                 for (i, w) in s.weights.iter().enumerate() {
-                    let v: f64 = w.iter().map(|(r, x)| x * phi[r * m + j]).sum();
+                    let v = panel_velocity(w, phi, *m, j);
                     out[j * np + i] = C64::new(0.0, -omega * rho0) * v;
                 }
             }
@@ -289,6 +298,13 @@ pub fn modal_radiation(
         .collect();
     let p = prob.solve(&vel);
     prob.far_field_gram(&p, &vel, rho0, c0)
+}
+
+/// The normal displacement of a panel in mode j from the rows' components.
+fn panel_velocity(w: &[(usize, f64, f64)], phi: &[f64], m: usize, j: usize) -> f64 {
+    w.iter()
+        .map(|(r, wr, wy)| wr * phi[2 * r * m + j] + wy * phi[(2 * r + 1) * m + j])
+        .sum()
 }
 
 /// `∫ |v|² dS` of unit modal velocities: the matrix `S_n = V_n^T diag(2πr ds) V_n` (row-major),
@@ -300,11 +316,7 @@ pub fn velocity_gram(s: &WheelSurface, modes: &[(usize, Vec<f64>)]) -> Vec<Vec<f
             let v: Vec<Vec<f64>> = s
                 .weights
                 .iter()
-                .map(|w| {
-                    (0..*m)
-                        .map(|j| w.iter().map(|(r, x)| x * phi[r * m + j]).sum())
-                        .collect()
-                })
+                .map(|w| (0..*m).map(|j| panel_velocity(w, phi, *m, j)).collect())
                 .collect();
             let mut g = vec![0.0; m * m];
             for (i, p) in s.panels.iter().enumerate() {
@@ -357,15 +369,19 @@ mod tests {
         assert!((first.normal[1] + 1.0).abs() < 1e-12);
         assert!(s.panels.iter().any(|p| (p.normal[0] - 1.0).abs() < 1e-12));
         assert!((last.normal[1] - 1.0).abs() < 1e-12);
-        // No panel on the bore; weights sum to 1 except on the caps.
+        // No panel on the bore; a rigid motion (u_r, u_y) = (a, b) gives every panel off the
+        // caps exactly its own normal component a n_r + b n_y, corners included.
         assert!(s
             .panels
             .iter()
             .all(|p| p.mid[0] > 0.019 || p.mid[1].abs() > 0.49));
+        let (a, b) = (0.3, -0.7);
+        let phi: Vec<f64> = (0..pts.len()).flat_map(|_| [a, b]).collect();
         for (p, w) in s.panels.iter().zip(&s.weights) {
-            let sum: f64 = w.iter().map(|x| x.1).sum();
-            if p.mid[0] > 0.02 {
-                assert!((sum - 1.0).abs() < 1e-12, "{sum}");
+            if !w.is_empty() {
+                let v = panel_velocity(w, &phi, 1, 0);
+                let want = a * p.normal[0] + b * p.normal[1];
+                assert!((v - want).abs() < 1e-12, "{v} vs {want}");
             }
         }
         // Without closing: a closed loop including the bore.

@@ -144,6 +144,10 @@ pub struct OrderModel {
     pub shift: f64,
     /// Outward normal modal displacement at the boundary nodes: `boundary × m`.
     pub boundary_normal: DMatrix<f64>,
+    /// Modal displacement components (u_r, u_y) at the boundary nodes: `2·boundary × m`, rows
+    /// `2i` and `2i + 1` (for surfaces whose own normal differs from the node-averaged one, at
+    /// corners).
+    pub boundary_disp: DMatrix<f64>,
     /// Kinetic-energy fractions of each mode in (r, y, θ).
     pub energy_fractions: Vec<[f64; 3]>,
 }
@@ -415,9 +419,13 @@ fn build_order(
     residual = 0.5 * (&residual + residual.transpose());
     residual_mass = 0.5 * (&residual_mass + residual_mass.transpose());
     let mut boundary_normal = DMatrix::zeros(boundary.len(), mm);
+    let mut boundary_disp = DMatrix::zeros(2 * boundary.len(), mm);
     for (i, bn) in boundary.iter().enumerate() {
         for j in 0..mm {
-            boundary_normal[(i, j)] = bn.nr * nodal(j, bn.node, 0) + bn.ny * nodal(j, bn.node, 1);
+            let (ur, uy) = (nodal(j, bn.node, 0), nodal(j, bn.node, 1));
+            boundary_normal[(i, j)] = bn.nr * ur + bn.ny * uy;
+            boundary_disp[(2 * i, j)] = ur;
+            boundary_disp[(2 * i + 1, j)] = uy;
         }
     }
     Ok(OrderModel {
@@ -433,6 +441,7 @@ fn build_order(
         residual_mass,
         shift: sigma,
         boundary_normal,
+        boundary_disp,
         energy_fractions: energy,
     })
 }
