@@ -22,6 +22,9 @@ use crate::bem_axisym::{ring_panels, AxisymProblem, RingPanel};
 use num_complex::Complex64 as C64;
 use std::collections::HashMap;
 
+/// A panel's weights on the boundary rows' displacement components: `(row, w_r, w_y)`.
+pub type PanelWeights = Vec<(usize, f64, f64)>;
+
 /// The acoustic surface.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct WheelSurface {
@@ -29,7 +32,7 @@ pub struct WheelSurface {
     pub panels: Vec<RingPanel>,
     /// Per panel: `(boundary row, w_r, w_y)`; the panel's normal velocity is
     /// `Σ (w_r u_r + w_y u_y)` of the rows' motion.
-    pub weights: Vec<Vec<(usize, f64, f64)>>,
+    pub weights: Vec<PanelWeights>,
 }
 
 /// A piece of the boundary polyline with the weights of its end values.
@@ -183,7 +186,7 @@ pub fn surface(
 }
 
 /// Split pieces longer than `target` and group consecutive, nearly collinear ones into panels.
-fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<Vec<(usize, f64, f64)>>) {
+fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<PanelWeights>) {
     // Split long pieces.
     let mut fine: Vec<Piece> = vec![];
     for p in pieces {
@@ -213,10 +216,11 @@ fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<Vec<(us
     // Group consecutive, nearly collinear pieces into panels.
     let cos_corner = 10f64.to_radians().cos();
     let mut panel_pts = vec![fine[0].a];
-    let mut weights: Vec<Vec<(usize, f64, f64)>> = vec![];
+    let mut weights: Vec<PanelWeights> = vec![];
     let mut group: Vec<&Piece> = vec![];
-    type Weights = Vec<Vec<(usize, f64, f64)>>;
-    let flush = |group: &mut Vec<&Piece>, pts: &mut Vec<[f64; 2]>, weights: &mut Weights| {
+    let flush = |group: &mut Vec<&Piece>,
+                 pts: &mut Vec<[f64; 2]>,
+                 weights: &mut Vec<PanelWeights>| {
         if group.is_empty() {
             return;
         }
