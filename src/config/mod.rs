@@ -409,6 +409,16 @@ impl<'a> Validator<'a> {
         }
     }
 
+    /// A string field that must be one of `allowed` (the value is shown quoted).
+    pub fn one_of(&mut self, field: &str, value: &str, allowed: &[&str], message: &str) {
+        self.check(
+            allowed.contains(&value),
+            field,
+            format!("\"{value}\""),
+            message,
+        );
+    }
+
     /// `v` must be finite and > 0.
     pub fn positive(&mut self, field: &str, v: f64) {
         self.check(

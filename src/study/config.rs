@@ -363,10 +363,10 @@ pub fn validate(
         );
     }
     let t = &c.track;
-    v.check(
-        ["slab", "rigid", "continuous"].contains(&t.foundation.as_str()),
+    v.one_of(
         "track.foundation",
-        format!("\"{}\"", t.foundation),
+        &t.foundation,
+        &["slab", "rigid", "continuous"],
         "must be \"slab\", \"rigid\" or \"continuous\"",
     );
     for (f, x) in [
@@ -658,10 +658,10 @@ pub fn validate(
     v.positive("air.density_kg_per_m3", c.air.density_kg_per_m3);
     v.positive("air.sound_speed_m_per_s", c.air.sound_speed_m_per_s);
     let r = &c.radiation;
-    v.check(
-        ["rigid", "none"].contains(&r.ground.as_str()),
+    v.one_of(
         "radiation.ground",
-        format!("\"{}\"", r.ground),
+        &r.ground,
+        &["rigid", "none"],
         "must be \"rigid\" (the slab surface as a rigid plane) or \"none\" (free field)",
     );
     v.check(
@@ -730,10 +730,10 @@ pub fn validate(
         "must be an integer in [8, 2000]",
     );
     let w = &c.wheel_radiation;
-    v.check(
-        ["bem", "efficiency"].contains(&w.model.as_str()),
+    v.one_of(
         "wheel_radiation.model",
-        format!("\"{}\"", w.model),
+        &w.model,
+        &["bem", "efficiency"],
         "must be \"bem\" (axisymmetric BEM per order) or \"efficiency\" (per-mode radiation efficiency, fast)",
     );
     v.check(
@@ -760,10 +760,10 @@ pub fn validate(
         w.chief_points,
         "must be an integer in [1, 100]",
     );
-    v.check(
-        ["none", "image"].contains(&w.ground.as_str()),
+    v.one_of(
         "wheel_radiation.ground",
-        format!("\"{}\"", w.ground),
+        &w.ground,
+        &["none", "image"],
         "must be \"none\" (free field) or \"image\" (monopole image over the rigid ground)",
     );
     // Roughness must cover every wavelength V/f met in [f_min, f_max] at every speed.

@@ -69,17 +69,22 @@ fn radiation_ratio_limits() {
 /// swapped, the pressure that a unit line source at x (with its ground image) produces on the
 /// rigid rails, weighted by the rail's normal derivative: `p_a(x) = −∫ p_b ∂p_a/∂n ds` (both rails
 /// and the ground present in both problems).
+/// CHIEF points of both rails (rail 0's and their mirror images), for the unreduced problem.
+fn both_chief(rails: &RailPair) -> Vec<[f64; 2]> {
+    rails
+        .chief
+        .iter()
+        .flat_map(|c| [*c, [-c[0], c[1]]])
+        .collect()
+}
+
 #[test]
 fn reciprocity_with_a_line_source() {
     let rails = RailPair::new(&chn60_outline(0.004), 0.75, 0.1, true);
     let (f, beta) = (800.0, 3.0);
     let k = kappa(beta, 2.0 * PI * f / C0);
     let full = rails.full_panels();
-    let ch: Vec<[f64; 2]> = rails
-        .chief
-        .iter()
-        .flat_map(|c| [*c, [-c[0], c[1]]])
-        .collect();
+    let ch = both_chief(&rails);
     let prob = Problem {
         panels: &full,
         kappa: k,
@@ -153,11 +158,7 @@ fn symmetry_reduction_equals_the_two_rail_problem() {
     for ground in [true, false] {
         let rails = RailPair::new(&chn60_outline(0.006), 0.75, 0.1, ground);
         let full = rails.full_panels();
-        let ch: Vec<[f64; 2]> = rails
-            .chief
-            .iter()
-            .flat_map(|c| [*c, [-c[0], c[1]]])
-            .collect();
+        let ch = both_chief(&rails);
         for k in [kappa(0.0, 20.0), kappa(12.0, 20.0), kappa(25.0, 20.0)] {
             let prob = Problem {
                 panels: &full,
