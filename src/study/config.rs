@@ -30,6 +30,8 @@ pub struct StudyConfig {
     pub radiation: RadiationConfig,
     /// Wheel radiation (stage 4).
     pub wheel_radiation: WheelRadiationConfig,
+    /// Rolling noise at the receivers (stage 6).
+    pub noise: NoiseConfig,
 }
 
 /// `[study]`.
@@ -292,6 +294,31 @@ pub struct WheelRadiationConfig {
     /// power for the rigid ground).
     pub ground: String,
     /// Speeds of the power figures (km/h; those among study.speeds_kmh).
+    pub plot_speeds_kmh: Vec<f64>,
+}
+
+/// `[noise]`: the pass-by levels (stage 6, Section II.F).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseConfig {
+    /// Levels over the passing time of `"train"` (train.length_m / V, Section III.E.1) or
+    /// `"group"` (the four wheelsets of train.group_positions_m, Section III.E.2): what
+    /// `noise.bands`, `noise.overall` and `noise.fit` report by default (both are computed).
+    pub passby: String,
+    /// `"right"`: the right (loaded, near) rail radiates, as the paper; `"both"`: the left rail
+    /// too (its velocity ± the right's).
+    pub rails: String,
+    /// Gauss–Legendre frequencies per 1/3-octave band of the track's transfer table.
+    pub frequencies_per_band: usize,
+    /// Step of the load wavenumber β* in the track's transfer table (rad/m): below the rail's
+    /// smallest decay rate (≈ 0.06 rad/m) the trapezoidal rule converges geometrically.
+    pub beta_step_per_m: f64,
+    /// The table covers |β*| ≤ max(beta_min_per_m, beta_bending_factor · k_b(f)), k_b the rail's
+    /// free bending wavenumber.
+    pub beta_min_per_m: f64,
+    /// See `beta_min_per_m`.
+    pub beta_bending_factor: f64,
+    /// Speeds of the per-speed figures (km/h; those among study.speeds_kmh).
     pub plot_speeds_kmh: Vec<f64>,
 }
 
@@ -765,6 +792,49 @@ pub fn validate(
         &w.ground,
         &["none", "image"],
         "must be \"none\" (free field) or \"image\" (monopole image over the rigid ground)",
+    );
+    let n = &c.noise;
+    v.one_of(
+        "noise.passby",
+        &n.passby,
+        &["train", "group"],
+        "must be \"train\" (the whole train, train.length_m / V) or \"group\" (the four wheelsets of train.group_positions_m)",
+    );
+    v.one_of(
+        "noise.rails",
+        &n.rails,
+        &["right", "both"],
+        "must be \"right\" (the near rail, as the paper) or \"both\"",
+    );
+    v.check(
+        (1..=64).contains(&n.frequencies_per_band),
+        "noise.frequencies_per_band",
+        n.frequencies_per_band,
+        "must be an integer in [1, 64]",
+    );
+    v.check(
+        n.beta_step_per_m.is_finite() && n.beta_step_per_m > 0.0 && n.beta_step_per_m <= 0.1,
+        "noise.beta_step_per_m",
+        n.beta_step_per_m,
+        "must lie in (0, 0.1] rad/m (the rail's resonances in beta are about 0.1 rad/m wide)",
+    );
+    v.check(
+        n.beta_min_per_m.is_finite() && n.beta_min_per_m >= 2.0 && n.beta_min_per_m <= 200.0,
+        "noise.beta_min_per_m",
+        n.beta_min_per_m,
+        "must lie in [2, 200] rad/m",
+    );
+    v.check(
+        n.beta_bending_factor.is_finite() && (1.0..=20.0).contains(&n.beta_bending_factor),
+        "noise.beta_bending_factor",
+        n.beta_bending_factor,
+        "must lie in [1, 20]",
+    );
+    v.check(
+        c.train.group_positions_m.len() >= 2,
+        "train.group_positions_m",
+        format!("{:?}", c.train.group_positions_m),
+        "needs at least two wheelsets (the group's extent sets its passing time)",
     );
     // Roughness must cover every wavelength V/f met in [f_min, f_max] at every speed.
     let (lmin, lmax) = roughness_range;

@@ -31,6 +31,13 @@
 //!   anti_im`: outward normal velocity (m/s per N) on the boundary of the cross-section, order by
 //!   order (`v(θ) = Σ_n v_n e^{in(θ − θ_c)}`), for unit symmetric or antisymmetric contact
 //!   forces, with `--speed-kmh`, `--frequency-hz` and optionally `--order`.
+//! - `noise.bands`: `receiver,speed_kmh,band_hz,total_dba,wheel_dba,rail_dba,slab_dba`: the
+//!   A-weighted 1/3-octave band levels L_Aeq,T at each receiver (index in `[[receivers]]`) and
+//!   study speed (or `--speed-kmh`), over the passing time of `--group train|group` (default
+//!   `noise.passby`); total = wheel + track (rail and slab coherently).
+//! - `noise.overall`: `receiver,speed_kmh,total_dba,wheel_dba,rail_dba,slab_dba`.
+//! - `noise.fit`: `receiver,source,a,b`: `L = a lg V + b` (V in km/h) over the study speeds by
+//!   least squares (Table 2); source 0 total, 1 wheel, 2 rail, 3 slab.
 
 use super::{speed_label, track_stages, usage_error, LoadedStudy};
 use crate::config::ConfigErrors;
@@ -100,7 +107,10 @@ fn st(e: impl std::fmt::Display) -> ExportError {
 }
 
 /// Names of the public tables.
-pub const PUBLIC: [&str; 10] = [
+pub const PUBLIC: [&str; 13] = [
+    "noise.bands",
+    "noise.overall",
+    "noise.fit",
     "forces",
     "wheel.power",
     "track.rstf",
@@ -142,6 +152,7 @@ pub fn table(
         "forces" => forces_table(study, graph, store, opts),
         "track.rstf" | "track.sstf" => transfer_table(study, graph, store, name, opts),
         "wheel.power" => wheel_power_table(study, graph, store, opts),
+        "noise.bands" | "noise.overall" | "noise.fit" => noise_table(study, graph, store, name, opts),
         "wheelset.modes" => wheelset_modes_table(study, graph, store, opts),
         "wheelset.surface_velocity" => surface_velocity_table(study, graph, store, opts),
         other => Err(ExportError::Usage(usage_error("NODE", other, &format!("no public table of that name; public tables: {}; any node's raw arrays: --array NAME", PUBLIC.join(", "))))),
@@ -727,5 +738,108 @@ fn loading_index(opts: &ExportOptions) -> Result<usize, ExportError> {
             other,
             "must be sym or anti",
         ))),
+    }
+}
+
+/// `--group train|group` of the noise tables (default `noise.passby`) as the set index.
+pub fn passby_set(study: &LoadedStudy, opts: &ExportOptions) -> Result<usize, ExportError> {
+    let g = opts
+        .group
+        .clone()
+        .unwrap_or_else(|| study.config.noise.passby.clone());
+    super::noise_stages::SETS
+        .iter()
+        .position(|s| *s == g)
+        .ok_or_else(|| {
+            ExportError::Usage(usage_error(
+                "--group",
+                &g,
+                "the noise tables' pass-by is train (the whole train, train.length_m / V) or group (the four wheelsets of train.group_positions_m)",
+            ))
+        })
+}
+
+/// Levels at every study speed (or `--speed-kmh`): `(speed_kmh, levels per receiver)`.
+pub fn noise_levels(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    opts: &ExportOptions,
+    set: usize,
+) -> Result<Vec<(f64, Vec<super::noise_stages::ReceiverLevels>)>, ExportError> {
+    let speeds = match opts.speed_kmh {
+        Some(_) => vec![study_speed(study, opts, "noise is")?],
+        None => study.config.study.speeds_kmh.clone(),
+    };
+    speeds
+        .iter()
+        .map(|v| {
+            let a = artifact(graph, store, &format!("noise@{}", speed_label(*v)))?;
+            Ok((*v, super::noise_stages::levels(&a, set).map_err(st)?))
+        })
+        .collect()
+}
+
+fn noise_table(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    name: &str,
+    opts: &ExportOptions,
+) -> Result<Table, ExportError> {
+    let set = passby_set(study, opts)?;
+    let all = noise_levels(study, graph, store, opts, set)?;
+    let cols = |c: &[&str]| c.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let mut rows = vec![];
+    match name {
+        "noise.bands" => {
+            for (v, recs) in &all {
+                for (r, l) in recs.iter().enumerate() {
+                    for (b, f) in l.bands_hz.iter().enumerate() {
+                        let mut row = vec![r as f64, *v, *f];
+                        row.extend(l.bands_dba.iter().map(|x| x[b]));
+                        rows.push(row);
+                    }
+                }
+            }
+            Ok(Table {
+                columns: cols(&["receiver", "speed_kmh", "band_hz", "total_dba", "wheel_dba", "rail_dba", "slab_dba"]),
+                rows,
+            })
+        }
+        "noise.overall" => {
+            for (v, recs) in &all {
+                for (r, l) in recs.iter().enumerate() {
+                    let mut row = vec![r as f64, *v];
+                    row.extend(l.overall_dba);
+                    rows.push(row);
+                }
+            }
+            Ok(Table {
+                columns: cols(&["receiver", "speed_kmh", "total_dba", "wheel_dba", "rail_dba", "slab_dba"]),
+                rows,
+            })
+        }
+        _ => {
+            if all.len() < 2 {
+                return Err(ExportError::Usage(usage_error(
+                    "study.speeds_kmh",
+                    &format!("{:?}", study.config.study.speeds_kmh),
+                    "noise.fit needs at least two speeds (and no --speed-kmh)",
+                )));
+            }
+            let speeds: Vec<f64> = all.iter().map(|x| x.0).collect();
+            for r in 0..all[0].1.len() {
+                for q in 0..4 {
+                    let l: Vec<f64> = all.iter().map(|x| x.1[r].overall_dba[q]).collect();
+                    let (a, b) = rnpipe_noise::levels::fit_log_speed(&speeds, &l);
+                    rows.push(vec![r as f64, q as f64, a, b]);
+                }
+            }
+            Ok(Table {
+                columns: cols(&["receiver", "source", "a", "b"]),
+                rows,
+            })
+        }
     }
 }

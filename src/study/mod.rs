@@ -4,6 +4,7 @@ pub mod config;
 pub mod csv;
 pub mod export;
 pub mod force_stages;
+pub mod noise_stages;
 pub mod outline;
 pub mod plots;
 pub mod radiation_stages;
@@ -490,7 +491,84 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
     }
     radiation_nodes(study, &mut nodes);
     wheel_nodes(study, &mut nodes);
+    noise_nodes(study, &model, &slab_inputs, &mut nodes);
     Graph::new(nodes)
+}
+
+/// Parameters of `track.noise_transfer`.
+pub fn noise_transfer_params(c: &StudyConfig, model: &TrackModel) -> noise_stages::TransferParams {
+    let n = &c.noise;
+    noise_stages::TransferParams {
+        model: model.clone(),
+        space_harmonics: c.track.numerics.space_harmonics,
+        f_min_hz: c.study.frequency_min_hz,
+        f_max_hz: c.study.frequency_max_hz,
+        frequencies_per_band: n.frequencies_per_band,
+        beta_step_per_m: n.beta_step_per_m,
+        beta_min_per_m: n.beta_min_per_m,
+        beta_bending_factor: n.beta_bending_factor,
+        rails: if n.rails == "both" {
+            rnpipe_noise::track_field::RailSide::Both
+        } else {
+            rnpipe_noise::track_field::RailSide::Right
+        },
+        air: rnpipe_noise::track_field::Air {
+            rho0: c.air.density_kg_per_m3,
+            c0: c.air.sound_speed_m_per_s,
+        },
+    }
+}
+
+/// The group's extent (m): its passing time is this over the speed (9.5 m in the paper).
+pub fn group_extent(c: &StudyConfig) -> f64 {
+    let g = &c.train.group_positions_m;
+    g.iter().copied().fold(f64::MIN, f64::max) - g.iter().copied().fold(f64::MAX, f64::min)
+}
+
+fn noise_nodes(
+    study: &LoadedStudy,
+    model: &TrackModel,
+    slab_inputs: &[String],
+    nodes: &mut Vec<Node>,
+) {
+    use noise_stages::*;
+    let c = &study.config;
+    let tp = noise_transfer_params(c, model);
+    let mut inputs: Vec<String> = slab_inputs.to_vec();
+    inputs.extend([radiation_stages::RSTF.into(), radiation_stages::SSTF.into()]);
+    nodes.push(Node {
+        id: NOISE_TRANSFER.into(),
+        stage: Arc::new(TransferStage),
+        params: json(&tp),
+        inputs: inputs.clone(),
+    });
+    let height = c.wheelset.running_radius_m
+        + c.track.rail_height_above_slab_m
+        + outline::height(&study.rail_outline);
+    for v in &c.study.speeds_kmh {
+        let label = speed_label(*v);
+        let p = NoiseParams {
+            transfer: tp.clone(),
+            speed_m_per_s: v / 3.6,
+            static_wheel_load_n: c.wheelset.static_wheel_load_n,
+            passby_lengths_m: [c.train.length_m, group_extent(c)],
+            wheel_source_m: [0.5 * c.track.rail_centre_distance_m, height],
+            ground: c.radiation.ground == "rigid",
+            static_rel_tol: 1e-3,
+        };
+        let mut ins = vec![
+            NOISE_TRANSFER.to_string(),
+            format!("forces@{label}"),
+            format!("wheel.power@{label}"),
+        ];
+        ins.extend(inputs.iter().cloned());
+        nodes.push(Node {
+            id: format!("noise@{label}"),
+            stage: Arc::new(NoiseStage),
+            params: json(&p),
+            inputs: ins,
+        });
+    }
 }
 
 fn wheel_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {

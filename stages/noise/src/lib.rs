@@ -1,9 +1,15 @@
-//! Rolling-noise levels (stage 6, Section II.F; in progress): the acoustics that turn pressure
-//! spectra at a receiver into the numbers the paper reports.
+//! Rolling noise at ground-fixed receivers (stage 6, Section II.F): the track's pressure per
+//! unit moving force, the pass-by spectrum from the force harmonics, and the numbers the paper
+//! reports.
 //!
+//! - [`track_field`]: `H(β*, ω)` of Eqs. 27–28, speed-independent (rail and slab parts);
+//! - [`passby`]: Eqs. 29–31 band by band: the force comb, its density limit for the track, the
+//!   exact comb of moving monopoles for the wheel, the static line;
 //! - [`weighting`]: the A frequency weighting of IEC 61672-1;
 //! - [`levels`]: band energies of a pressure spectrum, equivalent levels over the passing time
 //!   (Parseval), incoherent sums (Eqs. 30–31), and the speed fit `L = a log10 V + b` (Table 2).
 
 pub mod levels;
+pub mod passby;
+pub mod track_field;
 pub mod weighting;

@@ -58,6 +58,26 @@ pub struct SlabField<'a> {
     pub ca_loss_factor: f64,
     /// Slab concrete loss factor.
     pub slab_loss_factor: f64,
+    /// The mode shapes at the seats, if precomputed ([`SeatShapes::new`]; else computed per call).
+    pub seat_shapes: Option<&'a SeatShapes>,
+}
+
+/// The slab's mode shapes ψ_n at the seats of both rails, `[rail][s][n]`: they do not depend on
+/// (β, ω), so callers that evaluate many spectra compute them once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeatShapes(pub [Vec<Vec<f64>>; 2]);
+
+impl SeatShapes {
+    /// Shapes of `modes` at the track's fasteners on both rails.
+    pub fn new(track: &Track, modes: &SlabModes) -> SeatShapes {
+        SeatShapes([0, 1].map(|r| {
+            track
+                .fasteners
+                .iter()
+                .map(|&x| modes.shapes_at(x, track.rail_y[r]))
+                .collect()
+        }))
+    }
 }
 
 /// Modal amplitudes of the slab of bay 0 under seat forces `F_s` (rail 1) and `±F_s` (rail 2).
@@ -72,11 +92,18 @@ fn modal_amplitudes(
     let sg = sign(omega);
     let ca = slab.ca_stiffness / m.mass_per_area;
     let mut q = vec![C64::new(0.0, 0.0); m.len()];
-    for (s, &x) in track.fasteners.iter().enumerate() {
-        let a = m.shapes_at(x, track.rail_y[0]);
-        let b = m.shapes_at(x, track.rail_y[1]);
+    let computed;
+    let shapes = match slab.seat_shapes {
+        Some(sh) => sh,
+        None => {
+            computed = SeatShapes::new(track, m);
+            &computed
+        }
+    };
+    for (s, f) in forces.iter().enumerate() {
+        let (a, b) = (&shapes.0[0][s], &shapes.0[1][s]);
         for n in 0..m.len() {
-            q[n] += (a[n] + loading.sign() * b[n]) * forces[s];
+            q[n] += (a[n] + loading.sign() * b[n]) * f;
         }
     }
     for n in 0..m.len() {
@@ -89,18 +116,42 @@ fn modal_amplitudes(
     q
 }
 
+/// A Gauss–Legendre rule of n points with the orthonormal polynomials of degree < `order` at its
+/// nodes, cached per thread (the slab transforms need the same few rules again and again).
+type LegendreRule = std::rc::Rc<(Vec<f64>, Vec<f64>, Vec<Vec<f64>>)>;
+
+fn legendre_rule(n: usize, order: usize) -> LegendreRule {
+    thread_local! {
+        static RULES: std::cell::RefCell<std::collections::HashMap<(usize, usize), LegendreRule>> =
+            Default::default();
+    }
+    RULES.with(|r| {
+        r.borrow_mut()
+            .entry((n, order))
+            .or_insert_with(|| {
+                let (x, w) = gauss_legendre(n);
+                let p = x
+                    .iter()
+                    .map(|xi| orthonormal_with_derivatives(order, *xi).0)
+                    .collect();
+                std::rc::Rc::new((x, w, p))
+            })
+            .clone()
+    })
+}
+
 /// `∫_slab p̂_i(ξ(x)) e^{−iβx} dx` for every polynomial i (Gauss–Legendre, enough points for the
 /// oscillation).
 fn legendre_transforms(m: &SlabModes, beta: f64) -> Vec<C64> {
     let half = 0.5 * m.length;
     let a = beta * half;
-    let n = m.order.along + 8 + (1.5 * a.abs()) as usize;
-    let (x, w) = gauss_legendre(n);
+    // Rounded up to a multiple of 8 so that the cached rules are few.
+    let n = (m.order.along + 8 + (1.5 * a.abs()) as usize).div_ceil(8) * 8;
+    let rule = legendre_rule(n, m.order.along);
     let mut out = vec![C64::new(0.0, 0.0); m.order.along];
-    for (xi, wi) in x.iter().zip(&w) {
-        let (p, _, _) = orthonormal_with_derivatives(m.order.along, *xi);
+    for ((xi, wi), p) in rule.0.iter().zip(&rule.1).zip(&rule.2) {
         let e = (-C64::i() * a * xi).exp() * *wi;
-        for (o, pi) in out.iter_mut().zip(&p) {
+        for (o, pi) in out.iter_mut().zip(p) {
             *o += e * *pi;
         }
     }
@@ -116,6 +167,20 @@ pub fn velocity_harmonics(
     omega_load: f64,
     f: f64,
     j_max: usize,
+) -> VelocityHarmonics {
+    velocity_harmonics_where(sys, speed, omega_load, f, j_max, &|_| true)
+}
+
+/// [`velocity_harmonics`] with the slab coefficients λ_jm computed only for the space harmonics
+/// whose wavenumber β_j satisfies `keep` (the others are left empty): the slab's Legendre
+/// transforms are the costly part, and only waves that reach a receiver need them.
+pub fn velocity_harmonics_where(
+    sys: &TrackSystem<'_>,
+    speed: f64,
+    omega_load: f64,
+    f: f64,
+    j_max: usize,
+    keep: &dyn Fn(f64) -> bool,
 ) -> VelocityHarmonics {
     let omega = 2.0 * PI * f;
     let beta_star = (omega_load - omega) / speed;
@@ -142,6 +207,9 @@ pub fn velocity_harmonics(
             (0..=2 * j_max)
                 .map(|jj| {
                     let bj = beta_star - 2.0 * PI * (jj as f64 - j_max as f64) / track.bay_length;
+                    if !keep(bj) {
+                        return vec![];
+                    }
                     let t = legendre_transforms(m, bj);
                     (0..pc)
                         .map(|k| {
@@ -205,6 +273,7 @@ mod tests {
             ca_stiffness: s.ca_stiffness,
             ca_loss_factor: s.ca_loss_factor,
             slab_loss_factor: 0.0,
+            seat_shapes: None,
         };
         let (speed, omega_load, f) = (300.0 / 3.6, 2.0 * PI * 90.0, 70.0);
         let j_max = 300;

@@ -1,0 +1,588 @@
+//! Stage 6 nodes: rolling noise at the receivers (Section II.F).
+//!
+//! - `track.noise_transfer`: the track's pressure per unit moving force `H(β*, f)` (rail and
+//!   slab parts, Eqs. 27–28 without the 1/c) at Gauss–Legendre frequencies in every 1/3-octave
+//!   band and on a uniform β* grid, both loadings: speed-independent, so every speed reuses it.
+//! - `noise@<v>kmh`: the band energies `∫p² dt` at every receiver of the wheel (Eq. 29), the rail,
+//!   the slab and the track (rail + slab coherently, Eq. 30), per loading, for the whole train
+//!   and for the four-wheelset group (Eq. 31), from `forces@v`, `wheel.power@v` and the table
+//!   (see `rnpipe_noise::passby` for the integrals). Levels, A-weighting and fits are derived
+//!   from these energies by [`levels`].
+
+use super::radiation_stages::{ReceiverPoint, Tables, RSTF, SSTF};
+use super::track_stages::{TrackModel, SLAB_MODES};
+use crate::runner::{Ctx, Stage, StageError};
+use crate::store::{Artifact, Payload};
+use num_complex::Complex64 as C64;
+use rayon::prelude::*;
+use rnpipe_noise::levels::{leq_db, sum_db};
+use rnpipe_noise::passby::{
+    band_energies, dynamic_spectrum, static_breaks, wheel_band_integrals, BetaGrid, ForceComb,
+};
+use rnpipe_noise::track_field::{beta_cut, transfer, Air, RailSide, ReceiverTables};
+use rnpipe_noise::weighting::a_weighting_db;
+use rnpipe_numerics::bands::{bands_between, Band};
+use rnpipe_numerics::quadrature::gauss_legendre;
+use rnpipe_radiation::moving_source::MovingSource;
+use rnpipe_track::periodic::{Foundation, Loading, SeatModes};
+use rnpipe_track::slab_modes::SlabModes;
+use rnpipe_track::spectra::{SeatShapes, SlabField, TrackSystem};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Node id of the track's noise transfer table.
+pub const NOISE_TRANSFER: &str = "track.noise_transfer";
+/// Sources of the band energies, in array order: the wheel, the rail alone, the slab alone,
+/// the track (rail + slab, coherent: the track part of Eq. 30).
+pub const SOURCES: [&str; 4] = ["wheel", "rail", "slab", "track"];
+/// Pass-by sets, in array order.
+pub const SETS: [&str; 2] = ["train", "group"];
+const LOADINGS: [Loading; 2] = [Loading::Symmetric, Loading::Antisymmetric];
+
+fn invalid(e: impl std::fmt::Display) -> StageError {
+    StageError::Invalid(e.to_string())
+}
+
+/// Parameters of `track.noise_transfer`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TransferParams {
+    /// Track model (stage 2).
+    pub model: TrackModel,
+    /// Space harmonics J.
+    pub space_harmonics: usize,
+    /// Band range (Hz): the bands with nominal frequencies in it.
+    pub f_min_hz: f64,
+    /// Upper nominal band frequency (Hz).
+    pub f_max_hz: f64,
+    /// Gauss–Legendre frequencies per band.
+    pub frequencies_per_band: usize,
+    /// β* step (rad/m).
+    pub beta_step_per_m: f64,
+    /// `β_cut = max(beta_min, factor · k_b)`.
+    pub beta_min_per_m: f64,
+    /// See `beta_min_per_m`.
+    pub beta_bending_factor: f64,
+    /// Which rails radiate.
+    pub rails: RailSide,
+    /// Air.
+    pub air: Air,
+}
+
+impl TransferParams {
+    fn bands(&self) -> Vec<Band> {
+        bands_between(self.f_min_hz, self.f_max_hz)
+    }
+
+    /// The frequency nodes: (band index, f, Gauss weight in Hz).
+    pub fn nodes(&self) -> Vec<(usize, f64, f64)> {
+        let (x, w) = gauss_legendre(self.frequencies_per_band);
+        let mut out = vec![];
+        for (bi, b) in self.bands().iter().enumerate() {
+            let (m, h) = (
+                0.5 * (b.lower_hz + b.upper_hz),
+                0.5 * (b.upper_hz - b.lower_hz),
+            );
+            for (xi, wi) in x.iter().zip(&w) {
+                out.push((bi, m + h * xi, h * wi));
+            }
+        }
+        out
+    }
+
+    /// The β* grid at f.
+    pub fn grid(&self, f: f64) -> BetaGrid {
+        let r = &self.model.track.rail;
+        BetaGrid::symmetric(
+            beta_cut(
+                f,
+                r.density * r.area,
+                r.youngs_modulus * r.second_moment,
+                self.beta_min_per_m,
+                self.beta_bending_factor,
+            ),
+            self.beta_step_per_m,
+        )
+    }
+}
+
+/// The slab's seat modes and modal field (slab foundation).
+fn slab_parts(
+    ctx: &Ctx<'_>,
+    model: &TrackModel,
+) -> Result<Option<(SeatModes, SlabModes, SeatShapes)>, StageError> {
+    if model.track.foundation != Foundation::Slab {
+        return Ok(None);
+    }
+    let modes: SlabModes = ctx
+        .input(SLAB_MODES)?
+        .payload
+        .bincode("modes")
+        .map_err(invalid)?;
+    let seats = SeatModes::new(
+        &model.track,
+        &modes,
+        model.slab.ca_stiffness,
+        model.slab.ca_loss_factor,
+        model.slab.loss_factor,
+        model.slab_dynamic_max_hz,
+    );
+    let shapes = SeatShapes::new(&model.track, &modes);
+    Ok(Some((seats, modes, shapes)))
+}
+
+fn system<'a>(
+    model: &'a TrackModel,
+    parts: &'a Option<(SeatModes, SlabModes, SeatShapes)>,
+    loading: Loading,
+) -> TrackSystem<'a> {
+    TrackSystem {
+        track: &model.track,
+        seats: parts.as_ref().map(|p| &p.0),
+        slab: parts.as_ref().map(|p| SlabField {
+            modes: &p.1,
+            ca_stiffness: model.slab.ca_stiffness,
+            ca_loss_factor: model.slab.ca_loss_factor,
+            slab_loss_factor: model.slab.loss_factor,
+            seat_shapes: Some(&p.2),
+        }),
+        loading,
+    }
+}
+
+/// The rail and slab tables of each receiver.
+fn receiver_tables<'a>(rstf: &'a Tables, sstf: &'a Tables) -> Vec<ReceiverTables<'a>> {
+    rstf.tables
+        .iter()
+        .zip(&sstf.tables)
+        .map(|(r, s)| ReceiverTables {
+            rail: [&r[0], &r[1]],
+            slab: s,
+        })
+        .collect()
+}
+
+fn read_tables(ctx: &Ctx<'_>) -> Result<(Tables, Tables), StageError> {
+    let rstf = Tables::read(ctx.input(RSTF)?)?;
+    let sstf = Tables::read(ctx.input(SSTF)?)?;
+    if rstf.receivers != sstf.receivers {
+        return Err(invalid("track.rstf and track.sstf hold different receivers"));
+    }
+    Ok((rstf, sstf))
+}
+
+/// `track.noise_transfer`.
+pub struct TransferStage;
+
+impl Stage for TransferStage {
+    fn name(&self) -> &str {
+        NOISE_TRANSFER
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        let p: TransferParams = ctx.params_as()?;
+        let parts = slab_parts(ctx, &p.model)?;
+        let (rstf, sstf) = read_tables(ctx)?;
+        let recs = receiver_tables(&rstf, &sstf);
+        let nodes = p.nodes();
+        let nr = recs.len();
+        ctx.progress.set_total((2 * nodes.len()) as u64);
+        // rows[loading][node] = (H_R, H_S) as [receiver][β].
+        let mut h = [vec![], vec![]];
+        for (li, loading) in LOADINGS.iter().enumerate() {
+            let sys = system(&p.model, &parts, *loading);
+            h[li] = nodes
+                .par_iter()
+                .map(|(_, f, _)| {
+                    let g = p.grid(*f);
+                    let mut rows = vec![vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0)); g.len]; nr];
+                    for i in 0..g.len {
+                        let v = transfer(
+                            &sys,
+                            *f,
+                            g.beta(i),
+                            p.space_harmonics,
+                            &recs,
+                            p.rails,
+                            p.air,
+                        )
+                        .map_err(|e| invalid(format!("{e:?} at {f} Hz")))?;
+                        for (r, x) in rows.iter_mut().zip(v) {
+                            r[i] = x;
+                        }
+                    }
+                    ctx.progress.inc(1);
+                    Ok(rows)
+                })
+                .collect::<Result<Vec<_>, StageError>>()?;
+        }
+        let counts: Vec<f64> = nodes.iter().map(|(_, f, _)| p.grid(*f).len as f64).collect();
+        let total: usize = counts.iter().map(|c| *c as usize).sum();
+        let mut hr = Vec::with_capacity(2 * nr * total);
+        let mut hs = Vec::with_capacity(2 * nr * total);
+        for hl in &h {
+            for r in 0..nr {
+                for row in hl {
+                    hr.extend(row[r].iter().map(|x| x.0));
+                    hs.extend(row[r].iter().map(|x| x.1));
+                }
+            }
+        }
+        let mut out = Payload::new();
+        out.push_bincode("receivers", &rstf.receivers);
+        let n = nodes.len();
+        let col = |k: usize| -> Vec<f64> {
+            nodes
+                .iter()
+                .map(|x| [x.0 as f64, x.1, x.2][k])
+                .collect()
+        };
+        out.push_f64("band", &["node"], &[n], "", &col(0));
+        out.push_f64("frequency_hz", &["node"], &[n], "Hz", &col(1));
+        out.push_f64("weight_hz", &["node"], &[n], "Hz", &col(2));
+        out.push_f64("beta_count", &["node"], &[n], "", &counts);
+        for (name, v) in [("h_rail", &hr), ("h_slab", &hs)] {
+            out.push_c128(
+                name,
+                &["loading", "receiver", "node_beta"],
+                &[2, nr, total],
+                "Pa m/s per N",
+                v,
+            );
+        }
+        Ok(out)
+    }
+}
+
+/// Parameters of `noise@v`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct NoiseParams {
+    /// The transfer table's parameters (its β grid, bands, the track for the static line).
+    pub transfer: TransferParams,
+    /// Train speed c (m/s).
+    pub speed_m_per_s: f64,
+    /// Static wheel load P₀ (N): the k = 0 line of the symmetric case.
+    pub static_wheel_load_n: f64,
+    /// Passing times' lengths (m): the train's length and the group's extent.
+    pub passby_lengths_m: [f64; 2],
+    /// The wheel's source point (y, z) (m): the right wheel's centre.
+    pub wheel_source_m: [f64; 2],
+    /// Rigid ground under the wheel's monopole (Eq. 19) or free field.
+    pub ground: bool,
+    /// Relative tolerance of the static line's band integrals.
+    pub static_rel_tol: f64,
+}
+
+/// Force combs `[set][loading]`.
+type Combs = [[ForceComb; 2]; 2];
+
+/// The force comb of set s, loading l from a `forces@v` artifact, and the sets' wheelset counts.
+fn combs(forces: &Artifact) -> Result<(f64, Combs, [f64; 2]), StageError> {
+    let (_, fq) = forces.payload.f64s("frequency_hz").map_err(invalid)?;
+    let f0 = fq.get(1).copied().ok_or_else(|| invalid("forces: one frequency"))?;
+    let one = |name: &str, li: usize| -> Result<ForceComb, StageError> {
+        let (shape, v) = forces.payload.c128s(name).map_err(invalid)?;
+        let (nw, nq) = (shape[1], shape[2]);
+        let rows: Vec<Vec<C64>> = (0..nw)
+            .map(|l| v[(li * nw + l) * nq..(li * nw + l + 1) * nq].to_vec())
+            .collect();
+        Ok(ForceComb::from_forces(f0, &rows))
+    };
+    let count = |name: &str| -> Result<f64, StageError> {
+        Ok(forces.payload.c128s(name).map_err(invalid)?.0[1] as f64)
+    };
+    Ok((
+        f0,
+        [
+            [one("forces_train", 0)?, one("forces_train", 1)?],
+            [one("forces_group", 0)?, one("forces_group", 1)?],
+        ],
+        [count("forces_train")?, count("forces_group")?],
+    ))
+}
+
+/// Linear interpolation of the wheel power (W per N²) on its log grid, clamped at the ends.
+fn interp(fs: &[f64], v: &[f64], f: f64) -> f64 {
+    if f <= fs[0] {
+        return v[0];
+    }
+    let i = fs.partition_point(|x| *x < f);
+    if i >= fs.len() {
+        return v[fs.len() - 1];
+    }
+    let t = (f - fs[i - 1]) / (fs[i] - fs[i - 1]);
+    v[i - 1] * (1.0 - t) + v[i] * t
+}
+
+/// `noise@v`.
+pub struct NoiseStage;
+
+impl Stage for NoiseStage {
+    fn name(&self) -> &str {
+        "noise"
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        let p: NoiseParams = ctx.params_as()?;
+        let tp = &p.transfer;
+        let c = p.speed_m_per_s;
+        let bands = tp.bands();
+        let nb = bands.len();
+        let key = |prefix: &str| {
+            ctx.inputs
+                .keys()
+                .find(|k| k.starts_with(prefix))
+                .cloned()
+                .ok_or_else(|| invalid(format!("missing input {prefix}*")))
+        };
+        let (f0, comb, wheelsets) = combs(ctx.input(&key("forces@")?)?)?;
+        let wp = ctx.input(&key("wheel.power@")?)?;
+        let (_, wf) = wp.payload.f64s("frequency_hz").map_err(invalid)?;
+        let (_, wpow) = wp.payload.f64s("power_w").map_err(invalid)?;
+        let nwf = wf.len();
+        let table = ctx.input(NOISE_TRANSFER)?;
+        let receivers: Vec<ReceiverPoint> =
+            table.payload.bincode("receivers").map_err(invalid)?;
+        let nr = receivers.len();
+        let (_, fr) = table.payload.f64s("frequency_hz").map_err(invalid)?;
+        let (_, band_of) = table.payload.f64s("band").map_err(invalid)?;
+        let (_, weight) = table.payload.f64s("weight_hz").map_err(invalid)?;
+        let (_, counts) = table.payload.f64s("beta_count").map_err(invalid)?;
+        let (shape, hr) = table.payload.c128s("h_rail").map_err(invalid)?;
+        let (_, hs) = table.payload.c128s("h_slab").map_err(invalid)?;
+        let total = shape[2];
+        let mut offsets = vec![0usize];
+        for n in &counts {
+            offsets.push(offsets.last().unwrap() + *n as usize);
+        }
+        if *offsets.last().unwrap() != total || shape[1] != nr {
+            return Err(invalid("track.noise_transfer: inconsistent table"));
+        }
+        let nodes = fr.len();
+        ctx.progress.set_total((nodes + nb + 1) as u64);
+        // energy[set][loading][receiver][source][band].
+        let idx = |s: usize, l: usize, r: usize, q: usize, b: usize| {
+            (((s * 2 + l) * nr + r) * 4 + q) * nb + b
+        };
+        let mut energy = vec![0.0; 2 * 2 * nr * 4 * nb];
+        // 1. Dynamic harmonics through the track: density form at each table frequency.
+        let rows: Vec<Vec<f64>> = (0..nodes)
+            .into_par_iter()
+            .map(|i| {
+                let f = fr[i];
+                let grid = tp.grid(f);
+                let mut out = vec![0.0; 2 * 2 * nr * 3];
+                if grid.len != counts[i] as usize {
+                    return out;
+                }
+                for li in 0..2 {
+                    for r in 0..nr {
+                        let base = (li * nr + r) * total + offsets[i];
+                        let (a, b) = (&hr[base..base + grid.len], &hs[base..base + grid.len]);
+                        let h2: [Vec<f64>; 3] = [
+                            a.iter().map(|x| x.norm_sqr()).collect(),
+                            b.iter().map(|x| x.norm_sqr()).collect(),
+                            a.iter().zip(b).map(|(x, y)| (x + y).norm_sqr()).collect(),
+                        ];
+                        for s in 0..2 {
+                            for (q, h) in h2.iter().enumerate() {
+                                out[((s * 2 + li) * nr + r) * 3 + q] =
+                                    2.0 * weight[i] * dynamic_spectrum(&comb[s][li], c, f, grid, h);
+                            }
+                        }
+                    }
+                }
+                ctx.progress.inc(1);
+                out
+            })
+            .collect();
+        for (i, row) in rows.iter().enumerate() {
+            if tp.grid(fr[i]).len != counts[i] as usize {
+                return Err(invalid("track.noise_transfer: β grid differs from the parameters'"));
+            }
+            let b = band_of[i] as usize;
+            for s in 0..2 {
+                for li in 0..2 {
+                    for r in 0..nr {
+                        for q in 0..3 {
+                            energy[idx(s, li, r, q + 1, b)] += row[((s * 2 + li) * nr + r) * 3 + q];
+                        }
+                    }
+                }
+            }
+        }
+        // 2. The static line (k = 0, symmetric case): |p̂₀|² = S₀ |H(−ω/c, ω)|²/c², exact.
+        let parts = slab_parts(ctx, &tp.model)?;
+        let (rstf, sstf) = read_tables(ctx)?;
+        if rstf.receivers != receivers {
+            return Err(invalid("track.noise_transfer and track.rstf hold different receivers"));
+        }
+        let recs = receiver_tables(&rstf, &sstf);
+        let sys = system(&tp.model, &parts, Loading::Symmetric);
+        let breaks = static_breaks(
+            c,
+            tp.air.c0,
+            tp.model.track.bay_length,
+            bands.last().map(|b| b.upper_hz).unwrap_or(0.0),
+        );
+        let statics: Vec<Vec<f64>> = bands
+            .par_iter()
+            .map(|band| {
+                let e = band_energies(
+                    |f| {
+                        let omega = 2.0 * PI * f;
+                        let v = transfer(&sys, f, -omega / c, tp.space_harmonics, &recs, tp.rails, tp.air)
+                            .unwrap_or_default();
+                        v.iter()
+                            .flat_map(|(a, b)| [a.norm_sqr(), b.norm_sqr(), (a + b).norm_sqr()])
+                            .map(|x| x / (c * c))
+                            .collect()
+                    },
+                    3 * nr,
+                    band,
+                    &breaks,
+                    p.static_rel_tol,
+                );
+                ctx.progress.inc(1);
+                e
+            })
+            .collect();
+        let p0 = p.static_wheel_load_n * p.static_wheel_load_n;
+        for (b, e) in statics.iter().enumerate() {
+            for (s, n) in wheelsets.iter().enumerate() {
+                for r in 0..nr {
+                    for q in 0..3 {
+                        energy[idx(s, 0, r, q + 1, b)] += n * p0 * e[r * 3 + q];
+                    }
+                }
+            }
+        }
+        // 3. The wheel: each harmonic a moving monopole (Eqs. 11, 19), exact comb.
+        let air = tp.air;
+        let kmax = comb[0][0].power.len().max(comb[1][0].power.len());
+        let wheel: Vec<Vec<f64>> = (1..kmax)
+            .into_par_iter()
+            .map(|k| {
+                let omega = 2.0 * PI * k as f64 * f0;
+                let fk = k as f64 * f0;
+                let mut out = vec![0.0; 2 * 2 * nr * nb];
+                let w = [
+                    interp(&wf, &wpow[..nwf], fk),
+                    interp(&wf, &wpow[nwf..2 * nwf], fk),
+                ];
+                for (r, rec) in receivers.iter().enumerate() {
+                    let src = MovingSource {
+                        speed: c,
+                        start: [0.0, p.wheel_source_m[0], p.wheel_source_m[1]],
+                        ground: p.ground,
+                        rho0: air.rho0,
+                        c0: air.c0,
+                    };
+                    let dist = (rec.y_m - p.wheel_source_m[0]).hypot(rec.z_m - p.wheel_source_m[1]);
+                    for (b, e) in wheel_band_integrals(&src, [0.0, rec.y_m, rec.z_m], omega, &bands, 12.0 / dist) {
+                        for s in 0..2 {
+                            for li in 0..2 {
+                                let sk = comb[s][li].power.get(k).copied().unwrap_or(0.0);
+                                let q2 = sk * w[li] * 8.0 * PI * air.c0 / (air.rho0 * omega * omega);
+                                out[((s * 2 + li) * nr + r) * nb + b] += q2 * e;
+                            }
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        for row in &wheel {
+            for s in 0..2 {
+                for li in 0..2 {
+                    for r in 0..nr {
+                        for b in 0..nb {
+                            energy[idx(s, li, r, 0, b)] += row[((s * 2 + li) * nr + r) * nb + b];
+                        }
+                    }
+                }
+            }
+        }
+        ctx.progress.inc(1);
+        if energy.iter().any(|e| !e.is_finite()) {
+            return Err(invalid("a band energy is not finite"));
+        }
+        let mut out = Payload::new();
+        out.push_bincode("receivers", &receivers);
+        let nominal: Vec<f64> = bands.iter().map(|b| b.nominal_hz).collect();
+        let exact: Vec<f64> = bands.iter().map(|b| b.exact_hz).collect();
+        out.push_f64("band_hz", &["band"], &[nb], "Hz", &nominal);
+        out.push_f64("band_exact_hz", &["band"], &[nb], "Hz", &exact);
+        let times: Vec<f64> = p.passby_lengths_m.iter().map(|l| l / c).collect();
+        out.push_f64("passing_time_s", &["set"], &[2], "s", &times);
+        out.push_f64("speed_m_per_s", &["scalar"], &[1], "m/s", &[c]);
+        out.push_f64(
+            "energy_pa2s",
+            &["set", "loading", "receiver", "source", "band"],
+            &[2, 2, nr, 4, nb],
+            "Pa2 s",
+            &energy,
+        );
+        Ok(out)
+    }
+}
+
+/// Levels of one receiver at one speed, from a `noise@v` artifact.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReceiverLevels {
+    /// Receiver.
+    pub receiver: ReceiverPoint,
+    /// Nominal band centres (Hz).
+    pub bands_hz: Vec<f64>,
+    /// A-weighted band levels L_Aeq,T (dB(A)) `[source][band]` for total, wheel, rail, slab.
+    pub bands_dba: [Vec<f64>; 4],
+    /// Overall L_Aeq,T (dB(A)): total, wheel, rail, slab.
+    pub overall_dba: [f64; 4],
+}
+
+/// Names of [`ReceiverLevels`]' sources.
+pub const LEVEL_SOURCES: [&str; 4] = ["total", "wheel", "rail", "slab"];
+
+/// Levels of a `noise@v` artifact for pass-by set `set` (0 train, 1 group): both loadings added
+/// in energy; total = wheel + track (rail and slab coherently).
+pub fn levels(a: &Artifact, set: usize) -> Result<Vec<ReceiverLevels>, StageError> {
+    let receivers: Vec<ReceiverPoint> = a.payload.bincode("receivers").map_err(invalid)?;
+    let (_, bands) = a.payload.f64s("band_hz").map_err(invalid)?;
+    let (_, exact) = a.payload.f64s("band_exact_hz").map_err(invalid)?;
+    let (_, times) = a.payload.f64s("passing_time_s").map_err(invalid)?;
+    let (shape, e) = a.payload.f64s("energy_pa2s").map_err(invalid)?;
+    let (nr, nb) = (shape[2], shape[4]);
+    let t = times[set];
+    let at = |l: usize, r: usize, q: usize, b: usize| e[(((set * 2 + l) * nr + r) * 4 + q) * nb + b];
+    Ok(receivers
+        .iter()
+        .enumerate()
+        .map(|(r, rec)| {
+            let band = |q: usize| -> Vec<f64> {
+                (0..nb)
+                    .map(|b| {
+                        let en = at(0, r, q, b) + at(1, r, q, b);
+                        leq_db(en.max(1e-300), t) + a_weighting_db(exact[b])
+                    })
+                    .collect()
+            };
+            let (wheel, rail, slab, track) = (band(0), band(1), band(2), band(3));
+            let total: Vec<f64> = wheel
+                .iter()
+                .zip(&track)
+                .map(|(w, t)| sum_db(&[*w, *t]))
+                .collect();
+            let bands_dba = [total, wheel, rail, slab];
+            let overall_dba = [0, 1, 2, 3].map(|q| sum_db(&bands_dba[q]));
+            ReceiverLevels {
+                receiver: rec.clone(),
+                bands_hz: bands.clone(),
+                bands_dba,
+                overall_dba,
+            }
+        })
+        .collect())
+}
