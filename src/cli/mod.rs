@@ -101,7 +101,8 @@ pub enum ExportFormat {
 /// Commands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Build the study incrementally: compute stale or missing nodes, reuse the rest, write figures.
+    /// Build the study incrementally: compute stale or missing nodes, reuse the rest, write the
+    /// figures and the report (out/index.html).
     Build {
         /// Show what would be built without computing.
         #[arg(long)]
@@ -185,6 +186,13 @@ pub enum Command {
         /// Export this raw array of node NAME instead of a table (npy keeps its shape and dtype).
         #[arg(long, value_name = "ARRAY")]
         array: Option<String>,
+    },
+    /// Write the report (index.html, report.md, figures) from the artifacts in the store: the
+    /// paper's Figs. 7-13 and 15-18 and Table 2, with the configuration and artifact keys.
+    Report {
+        /// Output directory.
+        #[arg(long, default_value = "out", value_name = "DIR")]
+        out: PathBuf,
     },
     /// Write the figures from the artifacts in the store.
     Plot {
@@ -304,7 +312,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 )));
             }
             if !*dry_run && !*no_plots {
-                let files = study::plots::write_figures(&s, &g, &store, out).map_err(failed)?;
+                let files = study::report::write(&s, &g, &store, out).map_err(failed)?;
                 if !files.is_empty() {
                     eprintln!(
                         "figures: {}",
@@ -459,6 +467,16 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 other => failed(other),
             })?;
             output::write_table(&t, *format, output.as_deref()).map_err(failed)
+        }
+        Command::Report { out } => {
+            let (s, g) = load(&cli)?;
+            let store = open_store(&cli)?;
+            let files = study::report::write(&s, &g, &store, out).map_err(failed)?;
+            eprintln!("report: {}", out.join("index.html").display());
+            for f in files {
+                println!("{}", f.display());
+            }
+            Ok(())
         }
         Command::Plot { out } => {
             let (s, g) = load(&cli)?;

@@ -8,6 +8,7 @@ pub mod noise_stages;
 pub mod outline;
 pub mod plots;
 pub mod radiation_stages;
+pub mod report;
 pub mod roughness;
 pub mod track_stages;
 pub mod wheel_stages;

@@ -1,0 +1,358 @@
+//! `rnpipe report`: a self-contained folder (`index.html`, `report.md`, the figures as SVG and
+//! PNG) that regenerates the paper's Figs. 7–13 and 15–18 and Table 2 from the artifacts in the
+//! store, with the configuration and the artifact keys behind every figure and table.
+
+use super::export::{noise_levels, ExportOptions};
+use super::noise_stages::ReceiverLevels;
+use super::LoadedStudy;
+use crate::runner::Graph;
+use crate::store::Store;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Table 2 of the paper: (receiver distance m, height above rail m, [total, wheel, rail, slab]).
+pub const PAPER_TABLE2: [(f64, f64, [f64; 4]); 2] = [
+    (7.5, 3.5, [26.2, 32.2, 25.1, 13.6]),
+    (25.0, 3.5, [27.9, 32.4, 20.2, 14.1]),
+];
+
+/// The paper's Fig. 16 slope (whole train, 25 m, 1.2 m above the rail): prediction, measurement.
+pub const PAPER_FIG16: (f64, f64) = (27.9, 27.7);
+
+/// What a figure shows and which nodes it is drawn from (node-id prefixes).
+const FIGURES: [(&str, &str, &[&str]); 16] = [
+    ("roughness", "Fig. 7: combined roughness and the contact filter", &["forces@"]),
+    ("wheelset_mesh", "Fig. 6: the wheelset's cross-section mesh", &["wheelset.model"]),
+    ("wheelset_receptance", "Fig. 8: wheelset point receptance, not rotating, rotating, rigid", &["wheelset.receptance@"]),
+    ("wheelset_campbell", "Contact-frame resonances of the rotating wheelset over speed", &["wheelset.model"]),
+    ("track_point_receptance", "Fig. 9: rail receptance under stationary and moving loads", &["track.point_receptance@"]),
+    ("track_decay", "Track decay rate (EN 15461 method)", &["track.decay"]),
+    ("wheel_power", "Fig. 10: sound power of one wheel per unit force", &["wheel.power@", "wheel.radiation"]),
+    ("wheel_radiation_efficiency", "Radiation efficiency of the wheel", &["wheel.power@"]),
+    ("wheel_power_models", "Wheel power: BEM against the per-mode efficiency model", &["wheel.power@"]),
+    ("forces_single", "Fig. 11: wheel/rail force of a single wheelset", &["forces@"]),
+    ("forces_group", "Figs. 12-13: four wheelsets against one", &["forces@"]),
+    ("track_rail_radiation_ratio", "Radiation ratio of the rail at beta = 0", &["track.rail_boundary"]),
+    ("noise_train_bands", "Fig. 15: 1/3-octave L_Aeq over the train's passing time", &["noise@"]),
+    ("noise_train_overall", "Fig. 16: overall L_Aeq of the train against speed", &["noise@"]),
+    ("noise_group_overall", "Fig. 17 and Table 2: the group's overall levels by source", &["noise@"]),
+    ("noise_group_bands", "Fig. 18: the group's band spectra by source", &["noise@"]),
+];
+
+/// Levels per speed for one pass-by set: `(speed km/h, per receiver)`.
+type Sweep = Vec<(f64, Vec<ReceiverLevels>)>;
+
+/// Fitted slopes `[receiver][source]`.
+fn slopes(sweep: &Sweep) -> Vec<[f64; 4]> {
+    let speeds: Vec<f64> = sweep.iter().map(|s| s.0).collect();
+    let nr = sweep.first().map(|s| s.1.len()).unwrap_or(0);
+    (0..nr)
+        .map(|r| {
+            [0, 1, 2, 3].map(|q| {
+                let l: Vec<f64> = sweep.iter().map(|s| s.1[r].overall_dba[q]).collect();
+                rnpipe_noise::levels::fit_log_speed(&speeds, &l).0
+            })
+        })
+        .collect()
+}
+
+/// Findings of Section III.E.3 computed from the band levels of one receiver: where the slab
+/// matters, where the rail and the wheel dominate.
+pub fn findings(l: &ReceiverLevels) -> Vec<String> {
+    let nb = l.bands_hz.len();
+    let [_, w, r, s] = &l.bands_dba;
+    let mut out = vec![];
+    // The slab is "significant" where it is within 3 dB of the loudest source.
+    let slab_sig: Vec<f64> = (0..nb)
+        .filter(|&b| s[b] >= w[b].max(r[b]) - 3.0)
+        .map(|b| l.bands_hz[b])
+        .collect();
+    match slab_sig.last() {
+        Some(f) => out.push(format!(
+            "slab within 3 dB of the loudest source up to {f} Hz"
+        )),
+        None => out.push("slab never within 3 dB of the loudest source".into()),
+    }
+    let slab_over_rail = (0..nb).filter(|&b| s[b] > r[b]).map(|b| l.bands_hz[b]).last();
+    if let Some(f) = slab_over_rail {
+        out.push(format!("slab above the rail up to {f} Hz"));
+    }
+    let rail_top: Vec<f64> = (0..nb)
+        .filter(|&b| r[b] >= w[b] && r[b] >= s[b])
+        .map(|b| l.bands_hz[b])
+        .collect();
+    if let (Some(a), Some(b)) = (rail_top.first(), rail_top.last()) {
+        out.push(format!(
+            "rail the loudest in {} bands between {a} and {b} Hz",
+            rail_top.len()
+        ));
+    }
+    // Wheel from some band to the top.
+    let mut k = nb;
+    while k > 0 && w[k - 1] >= r[k - 1] && w[k - 1] >= s[k - 1] {
+        k -= 1;
+    }
+    if k < nb {
+        out.push(format!("wheel the loudest from {} Hz upwards", l.bands_hz[k]));
+    }
+    let o = &l.overall_dba;
+    let dom = if o[1] >= o[2] && o[1] >= o[3] {
+        "wheel"
+    } else if o[2] >= o[3] {
+        "rail"
+    } else {
+        "slab"
+    };
+    out.push(format!(
+        "overall: {dom} dominant (wheel {:.1}, rail {:.1}, slab {:.1} dB(A))",
+        o[1], o[2], o[3]
+    ));
+    out
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// Write the report into `dir`; returns the files written.
+pub fn write(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let mut files = super::plots::write_figures(study, graph, store, dir)?;
+    let c = &study.config;
+    let opts = ExportOptions::default();
+    let sweeps: Vec<Option<Sweep>> = (0..2)
+        .map(|set| noise_levels(study, graph, store, &opts, set).ok())
+        .collect();
+    let mut md = String::new();
+    let mut html = String::new();
+    let _ = writeln!(md, "# rnpipe report: {}\n", c.study.name);
+    let _ = writeln!(
+        md,
+        "Configuration: `{}`. Every number and figure below is read from the artifact store; the artifact keys are listed at the end.\n",
+        study.source
+    );
+    // Table 2.
+    let _ = writeln!(md, "## Table 2: a in L = a lg V + b (four-wheelset group, L_Aeq over 9.5 m / V)\n");
+    let mut t2 = String::new();
+    match &sweeps[1] {
+        Some(sw) if sw.len() >= 2 => {
+            let a = slopes(sw);
+            let _ = writeln!(t2, "| receiver | | total | wheel | rail | slab |");
+            let _ = writeln!(t2, "|---|---|---|---|---|---|");
+            for (r, rec) in c.receivers.iter().enumerate() {
+                let _ = writeln!(
+                    t2,
+                    "| {} | rnpipe | {:.1} | {:.1} | {:.1} | {:.1} |",
+                    rec.name, a[r][0], a[r][1], a[r][2], a[r][3]
+                );
+                if let Some(p) = PAPER_TABLE2.iter().find(|p| {
+                    (p.0 - rec.distance_m).abs() < 1e-6 && (p.1 - rec.height_above_rail_m).abs() < 1e-6
+                }) {
+                    let _ = writeln!(
+                        t2,
+                        "| {} | paper | {} | {} | {} | {} |",
+                        rec.name, p.2[0], p.2[1], p.2[2], p.2[3]
+                    );
+                }
+            }
+            let speeds: Vec<String> = sw.iter().map(|s| format!("{}", s.0)).collect();
+            let _ = writeln!(t2, "\nSpeeds (km/h): {}.", speeds.join(", "));
+        }
+        _ => {
+            let _ = writeln!(t2, "Not available: build `noise@<v>kmh` for at least two speeds.");
+        }
+    }
+    md.push_str(&t2);
+    // Overall levels.
+    for (set, name) in [(1usize, "four-wheelset group (9.5 m / V)"), (0, "whole train (train.length_m / V)")] {
+        let Some(sw) = &sweeps[set] else { continue };
+        let _ = writeln!(md, "\n## Overall L_Aeq, {name}, dB(A)\n");
+        let _ = writeln!(md, "| receiver | speed (km/h) | total | wheel | rail | slab |");
+        let _ = writeln!(md, "|---|---|---|---|---|---|");
+        for (v, recs) in sw {
+            for (r, l) in recs.iter().enumerate() {
+                let o = l.overall_dba;
+                let _ = writeln!(
+                    md,
+                    "| {} | {v} | {:.1} | {:.1} | {:.1} | {:.1} |",
+                    c.receivers[r].name, o[0], o[1], o[2], o[3]
+                );
+            }
+        }
+        if set == 0 && sw.len() >= 2 {
+            let a = slopes(sw);
+            for (r, rec) in c.receivers.iter().enumerate() {
+                let _ = writeln!(md, "\nFig. 16 slope at {}: a = {:.1} (paper, 25 m / 1.2 m: {} predicted, {} measured).", rec.name, a[r][0], PAPER_FIG16.0, PAPER_FIG16.1);
+            }
+        }
+    }
+    // Findings at the highest plot speed.
+    if let Some(sw) = &sweeps[1] {
+        let v = c
+            .noise
+            .plot_speeds_kmh
+            .iter()
+            .copied()
+            .filter(|v| sw.iter().any(|s| s.0 == *v))
+            .fold(f64::NAN, f64::max);
+        if let Some((_, recs)) = sw.iter().find(|s| s.0 == v) {
+            let _ = writeln!(md, "\n## Findings (Section III.E.3), group at {v} km/h\n");
+            for (r, l) in recs.iter().enumerate() {
+                let _ = writeln!(md, "- **{}**: {}", c.receivers[r].name, findings(l).join("; "));
+            }
+        }
+    }
+    // Figures.
+    let _ = writeln!(md, "\n## Figures\n");
+    let mut fig_html = String::new();
+    let mut stems: Vec<String> = files
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().to_string()))
+        .collect();
+    stems.sort_by_key(|s| FIGURES.iter().position(|f| s.starts_with(f.0)).unwrap_or(usize::MAX));
+    for stem in &stems {
+        let (caption, prefixes) = FIGURES
+            .iter()
+            .find(|f| stem.starts_with(f.0))
+            .map(|f| (f.1, f.2))
+            .unwrap_or(("", &[]));
+        let keys: Vec<String> = graph
+            .nodes()
+            .iter()
+            .filter(|n| prefixes.iter().any(|p| n.id.starts_with(p)))
+            .filter_map(|n| graph.key(&n.id).ok().map(|k| format!("{} {}", n.id, &k[..12.min(k.len())])))
+            .collect();
+        let _ = writeln!(md, "### {stem}\n\n{caption}\n\n![{stem}]({stem}.png)\n\nFrom: {}\n", keys.join(", "));
+        let _ = writeln!(
+            fig_html,
+            "<figure><img src=\"{stem}.svg\" alt=\"{stem}\"><figcaption><b>{}</b>: {}<br><small>From: {}</small></figcaption></figure>",
+            html_escape(stem),
+            html_escape(caption),
+            html_escape(&keys.join(", "))
+        );
+    }
+    // Artifacts and configuration.
+    let _ = writeln!(md, "\n## Artifacts\n\n| node | key | in store |\n|---|---|---|");
+    for n in graph.nodes() {
+        if let Ok(k) = graph.key(&n.id) {
+            let _ = writeln!(md, "| {} | {} | {} |", n.id, k, if store.exists(k) { "yes" } else { "no" });
+        }
+    }
+    let config = toml::to_string(&c).unwrap_or_default();
+    let _ = writeln!(md, "\n## Configuration\n\n```toml\n{config}```");
+    // HTML: the Markdown's tables re-rendered simply, figures inline.
+    let _ = write!(
+        html,
+        "<!doctype html><html><head><meta charset=\"utf-8\"><title>rnpipe report: {}</title><style>body{{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}}table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:2px 8px}}img{{max-width:100%}}figure{{margin:2em 0}}pre{{background:#f4f4f4;padding:1em;overflow:auto}}</style></head><body>",
+        html_escape(&c.study.name)
+    );
+    html.push_str(&markdown_to_html(&md_without_figures(&md)));
+    html.push_str("<h2>Figures</h2>");
+    html.push_str(&fig_html);
+    html.push_str("</body></html>\n");
+    let index = dir.join("index.html");
+    let summary = dir.join("report.md");
+    for (p, text) in [(&index, &html), (&summary, &md)] {
+        let tmp = p.with_extension("tmp");
+        std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+        std::fs::rename(&tmp, p).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+    }
+    files.push(index);
+    files.push(summary);
+    Ok(files)
+}
+
+/// The Markdown without its figure section (the HTML shows the figures itself).
+fn md_without_figures(md: &str) -> String {
+    match (md.find("\n## Figures"), md.find("\n## Artifacts")) {
+        (Some(a), Some(b)) => format!("{}{}", &md[..a], &md[b..]),
+        _ => md.to_string(),
+    }
+}
+
+/// The small Markdown subset the report writes: headings, pipe tables, lists, code fences and
+/// paragraphs.
+fn markdown_to_html(md: &str) -> String {
+    let mut out = String::new();
+    let mut in_table = false;
+    let mut in_code = false;
+    let mut in_list = false;
+    for line in md.lines() {
+        if line.starts_with("```") {
+            out.push_str(if in_code { "</pre>" } else { "<pre>" });
+            in_code = !in_code;
+            continue;
+        }
+        if in_code {
+            out.push_str(&html_escape(line));
+            out.push('\n');
+            continue;
+        }
+        let inline = |s: &str| {
+            let e = html_escape(s);
+            let mut o = String::new();
+            for (i, part) in e.split("**").enumerate() {
+                if i % 2 == 1 {
+                    let _ = write!(o, "<b>{part}</b>");
+                } else {
+                    o.push_str(part);
+                }
+            }
+            o.split('`')
+                .enumerate()
+                .map(|(i, p)| if i % 2 == 1 { format!("<code>{p}</code>") } else { p.to_string() })
+                .collect::<String>()
+        };
+        if line.starts_with('|') {
+            if line.starts_with("|---") {
+                continue;
+            }
+            if !in_table {
+                out.push_str("<table>");
+                in_table = true;
+            }
+            let cells: Vec<&str> = line.trim_matches('|').split('|').collect();
+            out.push_str("<tr>");
+            for c in cells {
+                let _ = write!(out, "<td>{}</td>", inline(c.trim()));
+            }
+            out.push_str("</tr>");
+            continue;
+        } else if in_table {
+            out.push_str("</table>");
+            in_table = false;
+        }
+        if let Some(item) = line.strip_prefix("- ") {
+            if !in_list {
+                out.push_str("<ul>");
+                in_list = true;
+            }
+            let _ = write!(out, "<li>{}</li>", inline(item));
+            continue;
+        } else if in_list {
+            out.push_str("</ul>");
+            in_list = false;
+        }
+        if let Some(h) = line.strip_prefix("### ") {
+            let _ = write!(out, "<h3>{}</h3>", inline(h));
+        } else if let Some(h) = line.strip_prefix("## ") {
+            let _ = write!(out, "<h2>{}</h2>", inline(h));
+        } else if let Some(h) = line.strip_prefix("# ") {
+            let _ = write!(out, "<h1>{}</h1>", inline(h));
+        } else if !line.trim().is_empty() {
+            let _ = write!(out, "<p>{}</p>", inline(line));
+        }
+    }
+    if in_table {
+        out.push_str("</table>");
+    }
+    if in_list {
+        out.push_str("</ul>");
+    }
+    out
+}
