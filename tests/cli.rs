@@ -977,3 +977,68 @@ fn wheel_power_exports_and_models() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("wheel_radiation.model"));
 }
+
+/// Issue 7: the pass-by levels through the CLI on the tiny grid. Receivers on a ray from the
+/// track (distance 25 → 200 m, height half the distance): in the far field the rail, the slab
+/// and the wheel each lose 3 dB per doubling of distance over the passing time (a line of
+/// incoherent sources, or a moving point source, over a fixed time); the exports carry the
+/// columns the issue names; the report is written.
+#[test]
+fn noise_far_field_exports_and_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let sets = [
+        "--set=receivers=[{name=\"d25\",distance_m=25.0,height_above_rail_m=12.5},{name=\"d50\",distance_m=50.0,height_above_rail_m=25.0},{name=\"d100\",distance_m=100.0,height_above_rail_m=50.0},{name=\"d200\",distance_m=200.0,height_above_rail_m=100.0}]",
+        "--set=radiation.receiver_step_per_m=0.01",
+    ];
+    let out = dir.path().join("out");
+    let o = tiny(
+        &store,
+        &sets,
+        &["build", "--only", "noise@350kmh", "--out", out.to_str().unwrap()],
+    );
+    ok(&o);
+    let csv = ok(&tiny(&store, &sets, &["export", "noise.overall", "--group", "group"]));
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("receiver,speed_kmh,total_dba,wheel_dba,rail_dba,slab_dba")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    for q in 3..6 {
+        let drops: Vec<f64> = rows.windows(2).map(|w| w[0][q] - w[1][q]).collect();
+        println!("source column {q}: drops per doubling {drops:?}");
+        // The last doubling (100 → 200 m) is far field for every source.
+        assert!((drops[2] - 3.01).abs() < 0.15, "column {q}: {drops:?}");
+        assert!(drops.iter().all(|d| (d - 3.01).abs() < 0.5), "column {q}: {drops:?}");
+    }
+    // The train's passing time is 209/9.5 times the group's: its Leq is lower by at least
+    // 10 lg 22 minus the 10 lg(32/4) of its eight times as many wheelsets, and within a few dB
+    // of that (its wheelsets carry different forces).
+    let train = ok(&tiny(&store, &sets, &["export", "noise.overall", "--group", "train"]));
+    let t0: Vec<f64> = train.lines().nth(1).unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let expect = 10.0 * (209.0f64 / 9.5).log10() - 10.0 * 8.0f64.log10();
+    let d = rows[0][2] - t0[2];
+    assert!((d - expect).abs() < 3.0, "group − train {d} dB, expected about {expect}");
+    let bands = ok(&tiny(&store, &sets, &["export", "noise.bands"]));
+    assert!(bands.starts_with("receiver,speed_kmh,band_hz,total_dba,wheel_dba,rail_dba,slab_dba\n"));
+    assert_eq!(bands.lines().count(), 1 + 4 * 12, "{bands}");
+    // Total = wheel ⊕ track ≥ the wheel in every band (rail and slab add coherently in the
+    // track, so the total may be below the rail alone where they interfere).
+    for l in bands.lines().skip(1) {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!(v[3] >= v[4] - 1e-9, "{l}");
+    }
+    // One speed: no fit.
+    let e = tiny(&store, &sets, &["export", "noise.fit"]);
+    assert_eq!(e.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&e.stderr).contains("at least two speeds"));
+    let e = tiny(&store, &sets, &["export", "noise.bands", "--group", "bogie"]);
+    assert_eq!(e.status.code(), Some(2));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Overall L_Aeq"), "{md}");
+    assert!(out.join("index.html").exists() && out.join("noise_group_overall.svg").exists());
+}

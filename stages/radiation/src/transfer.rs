@@ -136,6 +136,10 @@ pub enum OutOfRange {
     Radiating(f64),
 }
 
+/// Evanescent waves decaying by more than `e^{−MAX_DECAY}` over the reference distance are zero
+/// in the tables (a far receiver with the evanescent range of a near one would overflow `e^{κR}`).
+const MAX_DECAY: f64 = 600.0;
+
 /// The factor that takes the range dependence out of Z: `e^{κR}`.
 fn phase_factor(kappa: C64, r: f64) -> C64 {
     (kappa * r).exp()
@@ -148,7 +152,14 @@ impl KappaTable {
             .kappas()
             .iter()
             .zip(z)
-            .map(|(k, z)| (z - monopole * k0_k1(k * r_ref).0) * phase_factor(*k, r_ref))
+            .map(|(k, z)| {
+                if (k * r_ref).re > MAX_DECAY {
+                    // Below e^{-MAX_DECAY} of the near field: zero (and e^{κR} would overflow).
+                    C64::new(0.0, 0.0)
+                } else {
+                    (z - monopole * k0_k1(k * r_ref).0) * phase_factor(*k, r_ref)
+                }
+            })
             .collect();
         KappaTable {
             grid,
@@ -169,6 +180,9 @@ impl KappaTable {
         } else {
             kappa
         };
+        if (k * self.r_ref).re > MAX_DECAY {
+            return Ok(C64::new(0.0, 0.0));
+        }
         let far = if self.monopole != 0.0 {
             self.monopole * k0_k1(k * self.r_ref).0
         } else {
