@@ -995,10 +995,20 @@ fn noise_far_field_exports_and_report() {
     let o = tiny(
         &store,
         &sets,
-        &["build", "--only", "noise@350kmh", "--out", out.to_str().unwrap()],
+        &[
+            "build",
+            "--only",
+            "noise@350kmh",
+            "--out",
+            out.to_str().unwrap(),
+        ],
     );
     ok(&o);
-    let csv = ok(&tiny(&store, &sets, &["export", "noise.overall", "--group", "group"]));
+    let csv = ok(&tiny(
+        &store,
+        &sets,
+        &["export", "noise.overall", "--group", "group"],
+    ));
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
@@ -1013,16 +1023,32 @@ fn noise_far_field_exports_and_report() {
         println!("source column {q}: drops per doubling {drops:?}");
         // The last doubling (100 → 200 m) is far field for every source.
         assert!((drops[2] - 3.01).abs() < 0.15, "column {q}: {drops:?}");
-        assert!(drops.iter().all(|d| (d - 3.01).abs() < 0.5), "column {q}: {drops:?}");
+        assert!(
+            drops.iter().all(|d| (d - 3.01).abs() < 0.5),
+            "column {q}: {drops:?}"
+        );
     }
     // The train's passing time is 209/9.5 times the group's: its Leq is lower by at least
     // 10 lg 22 minus the 10 lg(32/4) of its eight times as many wheelsets, and within a few dB
     // of that (its wheelsets carry different forces).
-    let train = ok(&tiny(&store, &sets, &["export", "noise.overall", "--group", "train"]));
-    let t0: Vec<f64> = train.lines().nth(1).unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let train = ok(&tiny(
+        &store,
+        &sets,
+        &["export", "noise.overall", "--group", "train"],
+    ));
+    let t0: Vec<f64> = train
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
     let expect = 10.0 * (209.0f64 / 9.5).log10() - 10.0 * 8.0f64.log10();
     let d = rows[0][2] - t0[2];
-    assert!((d - expect).abs() < 3.0, "group − train {d} dB, expected about {expect}");
+    assert!(
+        (d - expect).abs() < 3.0,
+        "group − train {d} dB, expected about {expect}"
+    );
     let bands = ok(&tiny(&store, &sets, &["export", "noise.bands"]));
     assert!(bands.starts_with("receiver,speed_kmh,band_hz,total_dba,wheel_dba,rail_dba,slab_dba\n"));
     assert_eq!(bands.lines().count(), 1 + 4 * 12, "{bands}");
@@ -1036,7 +1062,11 @@ fn noise_far_field_exports_and_report() {
     let e = tiny(&store, &sets, &["export", "noise.fit"]);
     assert_eq!(e.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&e.stderr).contains("at least two speeds"));
-    let e = tiny(&store, &sets, &["export", "noise.bands", "--group", "bogie"]);
+    let e = tiny(
+        &store,
+        &sets,
+        &["export", "noise.bands", "--group", "bogie"],
+    );
     assert_eq!(e.status.code(), Some(2));
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Overall L_Aeq"), "{md}");

@@ -775,7 +775,10 @@ pub fn noise_levels(
         .iter()
         .map(|v| {
             let a = artifact(graph, store, &format!("noise@{}", speed_label(*v)))?;
-            Ok((*v, super::noise_stages::levels(&a, set).map_err(st)?))
+            Ok((
+                *v,
+                super::noise_stages::levels(&a.payload, set).map_err(st)?,
+            ))
         })
         .collect()
 }
@@ -803,7 +806,15 @@ fn noise_table(
                 }
             }
             Ok(Table {
-                columns: cols(&["receiver", "speed_kmh", "band_hz", "total_dba", "wheel_dba", "rail_dba", "slab_dba"]),
+                columns: cols(&[
+                    "receiver",
+                    "speed_kmh",
+                    "band_hz",
+                    "total_dba",
+                    "wheel_dba",
+                    "rail_dba",
+                    "slab_dba",
+                ]),
                 rows,
             })
         }
@@ -816,7 +827,14 @@ fn noise_table(
                 }
             }
             Ok(Table {
-                columns: cols(&["receiver", "speed_kmh", "total_dba", "wheel_dba", "rail_dba", "slab_dba"]),
+                columns: cols(&[
+                    "receiver",
+                    "speed_kmh",
+                    "total_dba",
+                    "wheel_dba",
+                    "rail_dba",
+                    "slab_dba",
+                ]),
                 rows,
             })
         }

@@ -165,7 +165,9 @@ fn read_tables(ctx: &Ctx<'_>) -> Result<(Tables, Tables), StageError> {
     let rstf = Tables::read(ctx.input(RSTF)?)?;
     let sstf = Tables::read(ctx.input(SSTF)?)?;
     if rstf.receivers != sstf.receivers {
-        return Err(invalid("track.rstf and track.sstf hold different receivers"));
+        return Err(invalid(
+            "track.rstf and track.sstf hold different receivers",
+        ));
     }
     Ok((rstf, sstf))
 }
@@ -217,7 +219,10 @@ impl Stage for TransferStage {
                 })
                 .collect::<Result<Vec<_>, StageError>>()?;
         }
-        let counts: Vec<f64> = nodes.iter().map(|(_, f, _)| p.grid(*f).len as f64).collect();
+        let counts: Vec<f64> = nodes
+            .iter()
+            .map(|(_, f, _)| p.grid(*f).len as f64)
+            .collect();
         let total: usize = counts.iter().map(|c| *c as usize).sum();
         let mut hr = Vec::with_capacity(2 * nr * total);
         let mut hs = Vec::with_capacity(2 * nr * total);
@@ -232,12 +237,8 @@ impl Stage for TransferStage {
         let mut out = Payload::new();
         out.push_bincode("receivers", &rstf.receivers);
         let n = nodes.len();
-        let col = |k: usize| -> Vec<f64> {
-            nodes
-                .iter()
-                .map(|x| [x.0 as f64, x.1, x.2][k])
-                .collect()
-        };
+        let col =
+            |k: usize| -> Vec<f64> { nodes.iter().map(|x| [x.0 as f64, x.1, x.2][k]).collect() };
         out.push_f64("band", &["node"], &[n], "", &col(0));
         out.push_f64("frequency_hz", &["node"], &[n], "Hz", &col(1));
         out.push_f64("weight_hz", &["node"], &[n], "Hz", &col(2));
@@ -280,7 +281,10 @@ type Combs = [[ForceComb; 2]; 2];
 /// The force comb of set s, loading l from a `forces@v` artifact, and the sets' wheelset counts.
 fn combs(forces: &Artifact) -> Result<(f64, Combs, [f64; 2]), StageError> {
     let (_, fq) = forces.payload.f64s("frequency_hz").map_err(invalid)?;
-    let f0 = fq.get(1).copied().ok_or_else(|| invalid("forces: one frequency"))?;
+    let f0 = fq
+        .get(1)
+        .copied()
+        .ok_or_else(|| invalid("forces: one frequency"))?;
     let one = |name: &str, li: usize| -> Result<ForceComb, StageError> {
         let (shape, v) = forces.payload.c128s(name).map_err(invalid)?;
         let (nw, nq) = (shape[1], shape[2]);
@@ -344,8 +348,7 @@ impl Stage for NoiseStage {
         let (_, wpow) = wp.payload.f64s("power_w").map_err(invalid)?;
         let nwf = wf.len();
         let table = ctx.input(NOISE_TRANSFER)?;
-        let receivers: Vec<ReceiverPoint> =
-            table.payload.bincode("receivers").map_err(invalid)?;
+        let receivers: Vec<ReceiverPoint> = table.payload.bincode("receivers").map_err(invalid)?;
         let nr = receivers.len();
         let (_, fr) = table.payload.f64s("frequency_hz").map_err(invalid)?;
         let (_, band_of) = table.payload.f64s("band").map_err(invalid)?;
@@ -401,7 +404,9 @@ impl Stage for NoiseStage {
             .collect();
         for (i, row) in rows.iter().enumerate() {
             if tp.grid(fr[i]).len != counts[i] as usize {
-                return Err(invalid("track.noise_transfer: β grid differs from the parameters'"));
+                return Err(invalid(
+                    "track.noise_transfer: β grid differs from the parameters'",
+                ));
             }
             let b = band_of[i] as usize;
             for s in 0..2 {
@@ -418,7 +423,9 @@ impl Stage for NoiseStage {
         let parts = slab_parts(ctx, &tp.model)?;
         let (rstf, sstf) = read_tables(ctx)?;
         if rstf.receivers != receivers {
-            return Err(invalid("track.noise_transfer and track.rstf hold different receivers"));
+            return Err(invalid(
+                "track.noise_transfer and track.rstf hold different receivers",
+            ));
         }
         let recs = receiver_tables(&rstf, &sstf);
         let sys = system(&tp.model, &parts, Loading::Symmetric);
@@ -434,8 +441,16 @@ impl Stage for NoiseStage {
                 let e = band_energies(
                     |f| {
                         let omega = 2.0 * PI * f;
-                        let v = transfer(&sys, f, -omega / c, tp.space_harmonics, &recs, tp.rails, tp.air)
-                            .unwrap_or_default();
+                        let v = transfer(
+                            &sys,
+                            f,
+                            -omega / c,
+                            tp.space_harmonics,
+                            &recs,
+                            tp.rails,
+                            tp.air,
+                        )
+                        .unwrap_or_default();
                         v.iter()
                             .flat_map(|(a, b)| [a.norm_sqr(), b.norm_sqr(), (a + b).norm_sqr()])
                             .map(|x| x / (c * c))
@@ -482,11 +497,18 @@ impl Stage for NoiseStage {
                         c0: air.c0,
                     };
                     let dist = (rec.y_m - p.wheel_source_m[0]).hypot(rec.z_m - p.wheel_source_m[1]);
-                    for (b, e) in wheel_band_integrals(&src, [0.0, rec.y_m, rec.z_m], omega, &bands, 12.0 / dist) {
+                    for (b, e) in wheel_band_integrals(
+                        &src,
+                        [0.0, rec.y_m, rec.z_m],
+                        omega,
+                        &bands,
+                        12.0 / dist,
+                    ) {
                         for s in 0..2 {
                             for li in 0..2 {
                                 let sk = comb[s][li].power.get(k).copied().unwrap_or(0.0);
-                                let q2 = sk * w[li] * 8.0 * PI * air.c0 / (air.rho0 * omega * omega);
+                                let q2 =
+                                    sk * w[li] * 8.0 * PI * air.c0 / (air.rho0 * omega * omega);
                                 out[((s * 2 + li) * nr + r) * nb + b] += q2 * e;
                             }
                         }
@@ -548,15 +570,16 @@ pub const LEVEL_SOURCES: [&str; 4] = ["total", "wheel", "rail", "slab"];
 
 /// Levels of a `noise@v` artifact for pass-by set `set` (0 train, 1 group): both loadings added
 /// in energy; total = wheel + track (rail and slab coherently).
-pub fn levels(a: &Artifact, set: usize) -> Result<Vec<ReceiverLevels>, StageError> {
-    let receivers: Vec<ReceiverPoint> = a.payload.bincode("receivers").map_err(invalid)?;
-    let (_, bands) = a.payload.f64s("band_hz").map_err(invalid)?;
-    let (_, exact) = a.payload.f64s("band_exact_hz").map_err(invalid)?;
-    let (_, times) = a.payload.f64s("passing_time_s").map_err(invalid)?;
-    let (shape, e) = a.payload.f64s("energy_pa2s").map_err(invalid)?;
+pub fn levels(a: &Payload, set: usize) -> Result<Vec<ReceiverLevels>, StageError> {
+    let receivers: Vec<ReceiverPoint> = a.bincode("receivers").map_err(invalid)?;
+    let (_, bands) = a.f64s("band_hz").map_err(invalid)?;
+    let (_, exact) = a.f64s("band_exact_hz").map_err(invalid)?;
+    let (_, times) = a.f64s("passing_time_s").map_err(invalid)?;
+    let (shape, e) = a.f64s("energy_pa2s").map_err(invalid)?;
     let (nr, nb) = (shape[2], shape[4]);
     let t = times[set];
-    let at = |l: usize, r: usize, q: usize, b: usize| e[(((set * 2 + l) * nr + r) * 4 + q) * nb + b];
+    let at =
+        |l: usize, r: usize, q: usize, b: usize| e[(((set * 2 + l) * nr + r) * 4 + q) * nb + b];
     Ok(receivers
         .iter()
         .enumerate()
@@ -585,4 +608,55 @@ pub fn levels(a: &Artifact, set: usize) -> Result<Vec<ReceiverLevels>, StageErro
             }
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Eqs. 30–31 as `levels` applies them: the loadings add in energy, the wheel adds to the
+    /// track (rail and slab coherently) in energy, A-weighting per band, L_eq over the set's time.
+    #[test]
+    fn loadings_and_sources_add_in_energy() {
+        let mut p = Payload::new();
+        let rec = vec![ReceiverPoint {
+            name: "r".into(),
+            y_m: 7.5,
+            z_m: 3.78,
+        }];
+        p.push_bincode("receivers", &rec);
+        p.push_f64("band_hz", &["band"], &[2], "Hz", &[1000.0, 100.0]);
+        p.push_f64("band_exact_hz", &["band"], &[2], "Hz", &[1000.0, 100.0]);
+        p.push_f64("passing_time_s", &["set"], &[2], "s", &[2.0, 0.1]);
+        // energy[set][loading][receiver][source][band]: wheel, rail, slab, track.
+        let mut e = vec![0.0; 2 * 2 * 4 * 2];
+        let at = |s: usize, l: usize, q: usize, b: usize| ((s * 2 + l) * 4 + q) * 2 + b;
+        for s in 0..2 {
+            e[at(s, 0, 0, 0)] = 4e-8; // wheel, sym, 1 kHz
+            e[at(s, 1, 0, 0)] = 4e-8; // wheel, anti: equal → +3 dB
+            e[at(s, 0, 1, 0)] = 8e-8; // rail
+            e[at(s, 0, 3, 0)] = 8e-8; // track = rail (no slab)
+            e[at(s, 0, 0, 1)] = 1e-9;
+            e[at(s, 0, 3, 1)] = 1e-9;
+        }
+        p.push_f64(
+            "energy_pa2s",
+            &["set", "loading", "receiver", "source", "band"],
+            &[2, 2, 1, 4, 2],
+            "Pa2 s",
+            &e,
+        );
+        let l = levels(&p, 1).unwrap();
+        let t: f64 = 0.1;
+        let wheel = 10.0 * (8e-8 / (t * 4e-10)).log10();
+        assert!((l[0].bands_dba[1][0] - wheel).abs() < 1e-9);
+        // Track 8e-8 and wheel 8e-8: the total is 3.01 dB above either.
+        assert!((l[0].bands_dba[0][0] - wheel - 10.0 * 2f64.log10()).abs() < 1e-9);
+        // 100 Hz band: A-weighting −19.1 dB (IEC 61672-1 Table 3).
+        let a100 = l[0].bands_dba[1][1] - 10.0 * (1e-9 / (t * 4e-10)).log10();
+        assert!((a100 + 19.1).abs() < 0.05, "{a100}");
+        // The train's set spreads the same energy over 2 s: 13.01 dB lower.
+        let lt = levels(&p, 0).unwrap();
+        assert!((l[0].overall_dba[0] - lt[0].overall_dba[0] - 10.0 * 20f64.log10()).abs() < 1e-9);
+    }
 }

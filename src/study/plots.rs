@@ -946,7 +946,7 @@ fn noise_figures(
     let c = &study.config;
     let read = |v: f64, set: usize| -> Option<Vec<ReceiverLevels>> {
         let key = graph.key(&format!("noise@{}", speed_label(v))).ok()?;
-        levels(&store.read(key).ok()?, set).ok()
+        levels(&store.read(key).ok()?.payload, set).ok()
     };
     let mut files = vec![];
     let speeds: Vec<(f64, [Option<Vec<ReceiverLevels>>; 2])> = c
@@ -964,7 +964,12 @@ fn noise_figures(
         return Ok(files);
     }
     let nr = c.receivers.len();
-    let at = |v: f64, set: usize| speeds.iter().find(|s| s.0 == v).and_then(|s| s.1[set].as_ref());
+    let at = |v: f64, set: usize| {
+        speeds
+            .iter()
+            .find(|s| s.0 == v)
+            .and_then(|s| s.1[set].as_ref())
+    };
     let plot_speeds: Vec<f64> = c
         .noise
         .plot_speeds_kmh

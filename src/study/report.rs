@@ -21,22 +21,86 @@ pub const PAPER_FIG16: (f64, f64) = (27.9, 27.7);
 
 /// What a figure shows and which nodes it is drawn from (node-id prefixes).
 const FIGURES: [(&str, &str, &[&str]); 16] = [
-    ("roughness", "Fig. 7: combined roughness and the contact filter", &["forces@"]),
-    ("wheelset_mesh", "Fig. 6: the wheelset's cross-section mesh", &["wheelset.model"]),
-    ("wheelset_receptance", "Fig. 8: wheelset point receptance, not rotating, rotating, rigid", &["wheelset.receptance@"]),
-    ("wheelset_campbell", "Contact-frame resonances of the rotating wheelset over speed", &["wheelset.model"]),
-    ("track_point_receptance", "Fig. 9: rail receptance under stationary and moving loads", &["track.point_receptance@"]),
-    ("track_decay", "Track decay rate (EN 15461 method)", &["track.decay"]),
-    ("wheel_power", "Fig. 10: sound power of one wheel per unit force", &["wheel.power@", "wheel.radiation"]),
-    ("wheel_radiation_efficiency", "Radiation efficiency of the wheel", &["wheel.power@"]),
-    ("wheel_power_models", "Wheel power: BEM against the per-mode efficiency model", &["wheel.power@"]),
-    ("forces_single", "Fig. 11: wheel/rail force of a single wheelset", &["forces@"]),
-    ("forces_group", "Figs. 12-13: four wheelsets against one", &["forces@"]),
-    ("track_rail_radiation_ratio", "Radiation ratio of the rail at beta = 0", &["track.rail_boundary"]),
-    ("noise_train_bands", "Fig. 15: 1/3-octave L_Aeq over the train's passing time", &["noise@"]),
-    ("noise_train_overall", "Fig. 16: overall L_Aeq of the train against speed", &["noise@"]),
-    ("noise_group_overall", "Fig. 17 and Table 2: the group's overall levels by source", &["noise@"]),
-    ("noise_group_bands", "Fig. 18: the group's band spectra by source", &["noise@"]),
+    (
+        "roughness",
+        "Fig. 7: combined roughness and the contact filter",
+        &["forces@"],
+    ),
+    (
+        "wheelset_mesh",
+        "Fig. 6: the wheelset's cross-section mesh",
+        &["wheelset.model"],
+    ),
+    (
+        "wheelset_receptance",
+        "Fig. 8: wheelset point receptance, not rotating, rotating, rigid",
+        &["wheelset.receptance@"],
+    ),
+    (
+        "wheelset_campbell",
+        "Contact-frame resonances of the rotating wheelset over speed",
+        &["wheelset.model"],
+    ),
+    (
+        "track_point_receptance",
+        "Fig. 9: rail receptance under stationary and moving loads",
+        &["track.point_receptance@"],
+    ),
+    (
+        "track_decay",
+        "Track decay rate (EN 15461 method)",
+        &["track.decay"],
+    ),
+    (
+        "wheel_power",
+        "Fig. 10: sound power of one wheel per unit force",
+        &["wheel.power@", "wheel.radiation"],
+    ),
+    (
+        "wheel_radiation_efficiency",
+        "Radiation efficiency of the wheel",
+        &["wheel.power@"],
+    ),
+    (
+        "wheel_power_models",
+        "Wheel power: BEM against the per-mode efficiency model",
+        &["wheel.power@"],
+    ),
+    (
+        "forces_single",
+        "Fig. 11: wheel/rail force of a single wheelset",
+        &["forces@"],
+    ),
+    (
+        "forces_group",
+        "Figs. 12-13: four wheelsets against one",
+        &["forces@"],
+    ),
+    (
+        "track_rail_radiation_ratio",
+        "Radiation ratio of the rail at beta = 0",
+        &["track.rail_boundary"],
+    ),
+    (
+        "noise_train_bands",
+        "Fig. 15: 1/3-octave L_Aeq over the train's passing time",
+        &["noise@"],
+    ),
+    (
+        "noise_train_overall",
+        "Fig. 16: overall L_Aeq of the train against speed",
+        &["noise@"],
+    ),
+    (
+        "noise_group_overall",
+        "Fig. 17 and Table 2: the group's overall levels by source",
+        &["noise@"],
+    ),
+    (
+        "noise_group_bands",
+        "Fig. 18: the group's band spectra by source",
+        &["noise@"],
+    ),
 ];
 
 /// Levels per speed for one pass-by set: `(speed km/h, per receiver)`.
@@ -73,7 +137,7 @@ pub fn findings(l: &ReceiverLevels) -> Vec<String> {
         )),
         None => out.push("slab never within 3 dB of the loudest source".into()),
     }
-    let slab_over_rail = (0..nb).filter(|&b| s[b] > r[b]).map(|b| l.bands_hz[b]).last();
+    let slab_over_rail = (0..nb).rev().find(|&b| s[b] > r[b]).map(|b| l.bands_hz[b]);
     if let Some(f) = slab_over_rail {
         out.push(format!("slab above the rail up to {f} Hz"));
     }
@@ -93,7 +157,10 @@ pub fn findings(l: &ReceiverLevels) -> Vec<String> {
         k -= 1;
     }
     if k < nb {
-        out.push(format!("wheel the loudest from {} Hz upwards", l.bands_hz[k]));
+        out.push(format!(
+            "wheel the loudest from {} Hz upwards",
+            l.bands_hz[k]
+        ));
     }
     let o = &l.overall_dba;
     let dom = if o[1] >= o[2] && o[1] >= o[3] {
@@ -111,7 +178,9 @@ pub fn findings(l: &ReceiverLevels) -> Vec<String> {
 }
 
 fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// Write the report into `dir`; returns the files written.
@@ -136,7 +205,10 @@ pub fn write(
         study.source
     );
     // Table 2.
-    let _ = writeln!(md, "## Table 2: a in L = a lg V + b (four-wheelset group, L_Aeq over 9.5 m / V)\n");
+    let _ = writeln!(
+        md,
+        "## Table 2: a in L = a lg V + b (four-wheelset group, L_Aeq over 9.5 m / V)\n"
+    );
     let mut t2 = String::new();
     match &sweeps[1] {
         Some(sw) if sw.len() >= 2 => {
@@ -150,7 +222,8 @@ pub fn write(
                     rec.name, a[r][0], a[r][1], a[r][2], a[r][3]
                 );
                 if let Some(p) = PAPER_TABLE2.iter().find(|p| {
-                    (p.0 - rec.distance_m).abs() < 1e-6 && (p.1 - rec.height_above_rail_m).abs() < 1e-6
+                    (p.0 - rec.distance_m).abs() < 1e-6
+                        && (p.1 - rec.height_above_rail_m).abs() < 1e-6
                 }) {
                     let _ = writeln!(
                         t2,
@@ -163,15 +236,24 @@ pub fn write(
             let _ = writeln!(t2, "\nSpeeds (km/h): {}.", speeds.join(", "));
         }
         _ => {
-            let _ = writeln!(t2, "Not available: build `noise@<v>kmh` for at least two speeds.");
+            let _ = writeln!(
+                t2,
+                "Not available: build `noise@<v>kmh` for at least two speeds."
+            );
         }
     }
     md.push_str(&t2);
     // Overall levels.
-    for (set, name) in [(1usize, "four-wheelset group (9.5 m / V)"), (0, "whole train (train.length_m / V)")] {
+    for (set, name) in [
+        (1usize, "four-wheelset group (9.5 m / V)"),
+        (0, "whole train (train.length_m / V)"),
+    ] {
         let Some(sw) = &sweeps[set] else { continue };
         let _ = writeln!(md, "\n## Overall L_Aeq, {name}, dB(A)\n");
-        let _ = writeln!(md, "| receiver | speed (km/h) | total | wheel | rail | slab |");
+        let _ = writeln!(
+            md,
+            "| receiver | speed (km/h) | total | wheel | rail | slab |"
+        );
         let _ = writeln!(md, "|---|---|---|---|---|---|");
         for (v, recs) in sw {
             for (r, l) in recs.iter().enumerate() {
@@ -202,7 +284,12 @@ pub fn write(
         if let Some((_, recs)) = sw.iter().find(|s| s.0 == v) {
             let _ = writeln!(md, "\n## Findings (Section III.E.3), group at {v} km/h\n");
             for (r, l) in recs.iter().enumerate() {
-                let _ = writeln!(md, "- **{}**: {}", c.receivers[r].name, findings(l).join("; "));
+                let _ = writeln!(
+                    md,
+                    "- **{}**: {}",
+                    c.receivers[r].name,
+                    findings(l).join("; ")
+                );
             }
         }
     }
@@ -214,7 +301,12 @@ pub fn write(
         .filter(|p| p.extension().is_some_and(|e| e == "svg"))
         .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().to_string()))
         .collect();
-    stems.sort_by_key(|s| FIGURES.iter().position(|f| s.starts_with(f.0)).unwrap_or(usize::MAX));
+    stems.sort_by_key(|s| {
+        FIGURES
+            .iter()
+            .position(|f| s.starts_with(f.0))
+            .unwrap_or(usize::MAX)
+    });
     for stem in &stems {
         let (caption, prefixes) = FIGURES
             .iter()
@@ -225,9 +317,18 @@ pub fn write(
             .nodes()
             .iter()
             .filter(|n| prefixes.iter().any(|p| n.id.starts_with(p)))
-            .filter_map(|n| graph.key(&n.id).ok().map(|k| format!("{} {}", n.id, &k[..12.min(k.len())])))
+            .filter_map(|n| {
+                graph
+                    .key(&n.id)
+                    .ok()
+                    .map(|k| format!("{} {}", n.id, &k[..12.min(k.len())]))
+            })
             .collect();
-        let _ = writeln!(md, "### {stem}\n\n{caption}\n\n![{stem}]({stem}.png)\n\nFrom: {}\n", keys.join(", "));
+        let _ = writeln!(
+            md,
+            "### {stem}\n\n{caption}\n\n![{stem}]({stem}.png)\n\nFrom: {}\n",
+            keys.join(", ")
+        );
         let _ = writeln!(
             fig_html,
             "<figure><img src=\"{stem}.svg\" alt=\"{stem}\"><figcaption><b>{}</b>: {}<br><small>From: {}</small></figcaption></figure>",
@@ -237,10 +338,19 @@ pub fn write(
         );
     }
     // Artifacts and configuration.
-    let _ = writeln!(md, "\n## Artifacts\n\n| node | key | in store |\n|---|---|---|");
+    let _ = writeln!(
+        md,
+        "\n## Artifacts\n\n| node | key | in store |\n|---|---|---|"
+    );
     for n in graph.nodes() {
         if let Ok(k) = graph.key(&n.id) {
-            let _ = writeln!(md, "| {} | {} | {} |", n.id, k, if store.exists(k) { "yes" } else { "no" });
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} |",
+                n.id,
+                k,
+                if store.exists(k) { "yes" } else { "no" }
+            );
         }
     }
     let config = toml::to_string(&c).unwrap_or_default();
@@ -305,7 +415,13 @@ fn markdown_to_html(md: &str) -> String {
             }
             o.split('`')
                 .enumerate()
-                .map(|(i, p)| if i % 2 == 1 { format!("<code>{p}</code>") } else { p.to_string() })
+                .map(|(i, p)| {
+                    if i % 2 == 1 {
+                        format!("<code>{p}</code>")
+                    } else {
+                        p.to_string()
+                    }
+                })
                 .collect::<String>()
         };
         if line.starts_with('|') {

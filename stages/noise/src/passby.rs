@@ -127,7 +127,11 @@ pub fn dynamic_spectrum(comb: &ForceComb, speed: f64, f: f64, grid: BetaGrid, h2
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            let w = if i == 0 || i + 1 == grid.len { 0.5 } else { 1.0 };
+            let w = if i == 0 || i + 1 == grid.len {
+                0.5
+            } else {
+                1.0
+            };
             w * v * comb.density((omega + speed * grid.beta(i)) / dk)
         })
         .sum();
@@ -220,7 +224,10 @@ pub fn wheel_band_integrals(
     let (c, m) = (source.speed, source.speed / source.c0);
     let f_lo = ((omega - c * kappa_c) / (2.0 * PI * (1.0 + m))).max(0.0);
     let f_hi = (omega + c * kappa_c) / (2.0 * PI * (1.0 - m));
-    let edges = [omega / (2.0 * PI * (1.0 + m)), omega / (2.0 * PI * (1.0 - m))];
+    let edges = [
+        omega / (2.0 * PI * (1.0 + m)),
+        omega / (2.0 * PI * (1.0 - m)),
+    ];
     bands
         .iter()
         .enumerate()
@@ -269,7 +276,9 @@ mod tests {
     #[test]
     fn dynamic_spectrum_of_a_smooth_transfer_is_the_comb_sum() {
         // With |H|² smooth in β on the harmonic spacing, the density form and the comb agree.
-        let power: Vec<f64> = (0..400).map(|k| 1.0 / (1.0 + (k as f64 / 50.0).powi(2))).collect();
+        let power: Vec<f64> = (0..400)
+            .map(|k| 1.0 / (1.0 + (k as f64 / 50.0).powi(2)))
+            .collect();
         let comb = ForceComb { f0: 1.8, power };
         let speed = 90.0;
         let h2 = |b: f64| 1.0 / (1.0 + b * b);

@@ -108,7 +108,13 @@ pub fn transfer(
 /// The largest load wavenumber |β*| kept at frequency f: `max(β_min, factor · k_b)`, k_b the
 /// free bending wavenumber `(m'ω²/EI)^{1/4}` of the rail. Beyond a few k_b the rail's response
 /// falls like `β^{−4}` (energy `β^{−8}`): `tests` check the levels do not move when it doubles.
-pub fn beta_cut(f: f64, mass_per_length: f64, bending_stiffness: f64, beta_min: f64, factor: f64) -> f64 {
+pub fn beta_cut(
+    f: f64,
+    mass_per_length: f64,
+    bending_stiffness: f64,
+    beta_min: f64,
+    factor: f64,
+) -> f64 {
     let omega = 2.0 * PI * f;
     let kb = (mass_per_length * omega * omega / bending_stiffness).powf(0.25);
     beta_min.max(factor * kb)

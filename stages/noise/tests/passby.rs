@@ -7,6 +7,7 @@
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_noise::levels::{band_energy, leq_db, sum_db};
+use rnpipe_noise::passby::{wheel_band_integrals, ForceComb};
 use rnpipe_numerics::bands::bands_between;
 use rnpipe_radiation::moving_source::MovingSource;
 use std::f64::consts::PI;
@@ -45,6 +46,15 @@ fn leq_from_the_spectrum_equals_the_time_domain_passby() {
         .map(|b| band_energy(spec, b.lower_hz, b.upper_hz, &edges))
         .collect();
     let e_spec: f64 = e_bands.iter().sum();
+    // The node's integrals (wheel_band_integrals: Doppler-edge splits, |β| ≤ k₀ + κ_c) give the
+    // same bands: ×¼ for the real source Re e^{iΩt} = ½(e^{iΩt} + e^{−iΩt}).
+    let dist = (rec[1] - s.start[1]).hypot(rec[2] - s.start[2]);
+    for (b, e) in wheel_band_integrals(&s, rec, omega, &bands, 12.0 / dist) {
+        if e_bands[b] > 1e-6 * e_spec {
+            let r = 0.25 * e / e_bands[b];
+            assert!((r - 1.0).abs() < 1e-4, "band {b}: {r}");
+        }
+    }
     let (l_time, l_spec) = (leq_db(e_time, t_pass), leq_db(e_spec, t_pass));
     println!("L_eq,Tp: spectrum {l_spec:.3} dB, time domain {l_time:.3} dB");
     assert!((l_time - l_spec).abs() < 0.2);
@@ -103,4 +113,37 @@ fn a_second_identical_wheelset_adds_3_db() {
     let two = leq_db(e1 + e2, 2.0);
     assert!((two - one - 10.0 * 2f64.log10()).abs() < 1e-9);
     assert!((sum_db(&[one, one]) - two).abs() < 1e-9);
+}
+
+/// Eq. 31 through the force comb the nodes build: the positions drop out, so duplicating every
+/// wheelset of a group doubles every S_k and adds 3.01 dB to the wheel and the track alike.
+#[test]
+fn doubling_identical_independent_wheelsets_adds_3_db() {
+    let f0 = 1.87;
+    let one: Vec<Vec<C64>> = (0..4)
+        .map(|l| {
+            (0..500)
+                .map(|k| {
+                    C64::from_polar(100.0 / (1.0 + k as f64 / 80.0), 0.7 * (k * (l + 1)) as f64)
+                })
+                .collect()
+        })
+        .collect();
+    let two: Vec<Vec<C64>> = one.iter().chain(one.iter()).cloned().collect();
+    let (a, b) = (
+        ForceComb::from_forces(f0, &one),
+        ForceComb::from_forces(f0, &two),
+    );
+    let grid = rnpipe_noise::passby::BetaGrid::symmetric(10.0, 0.04);
+    let h2: Vec<f64> = (0..grid.len)
+        .map(|i| 1.0 / (1.0 + (grid.beta(i) - 3.0).powi(2)))
+        .collect();
+    let (sa, sb) = (
+        rnpipe_noise::passby::dynamic_spectrum(&a, 97.2, 400.0, grid, &h2),
+        rnpipe_noise::passby::dynamic_spectrum(&b, 97.2, 400.0, grid, &h2),
+    );
+    assert!((10.0 * (sb / sa).log10() - 10.0 * 2f64.log10()).abs() < 1e-12);
+    for k in [1, 57, 499] {
+        assert!((b.power[k] / a.power[k] - 2.0).abs() < 1e-12);
+    }
 }

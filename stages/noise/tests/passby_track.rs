@@ -47,7 +47,8 @@ impl Case {
         let power: Vec<f64> = (0..1200)
             .map(|k| {
                 let f = k as f64 * f0;
-                1e4 / (1.0 + (f / 400.0).powi(2)) * (1.0 + 3.0 / (1.0 + ((f - 700.0) / 40.0).powi(2)))
+                1e4 / (1.0 + (f / 400.0).powi(2))
+                    * (1.0 + 3.0 / (1.0 + ((f - 700.0) / 40.0).powi(2)))
             })
             .collect();
         Case {
@@ -71,13 +72,22 @@ impl Case {
     fn density(&self, sys: &TrackSystem<'_>, x: i32, n: usize, step: f64, factor: f64) -> f64 {
         let b = band(x);
         let (gx, gw) = gauss_legendre(n);
-        let (m, h) = (0.5 * (b.lower_hz + b.upper_hz), 0.5 * (b.upper_hz - b.lower_hz));
+        let (m, h) = (
+            0.5 * (b.lower_hz + b.upper_hz),
+            0.5 * (b.upper_hz - b.lower_hz),
+        );
         let r = &sys.track.rail;
         gx.par_iter()
             .zip(&gw)
             .map(|(xi, wi)| {
                 let f = m + h * xi;
-                let cut = beta_cut(f, r.density * r.area, r.youngs_modulus * r.second_moment, 8.0, factor);
+                let cut = beta_cut(
+                    f,
+                    r.density * r.area,
+                    r.youngs_modulus * r.second_moment,
+                    8.0,
+                    factor,
+                );
                 let g = BetaGrid::symmetric(cut, step);
                 let v: Vec<f64> = (0..g.len).map(|i| self.h2(sys, f, g.beta(i))).collect();
                 2.0 * h * wi * dynamic_spectrum(&self.comb, self.speed, f, g, &v)
@@ -94,7 +104,10 @@ impl Case {
             .into_par_iter()
             .map(|i| {
                 let f = b.lower_hz + (i as f64 + 0.5) * d;
-                2.0 * d * comb_spectrum(&self.comb, self.speed, f, 30.0, |beta| self.h2(sys, f, beta))
+                2.0 * d
+                    * comb_spectrum(&self.comb, self.speed, f, 30.0, |beta| {
+                        self.h2(sys, f, beta)
+                    })
             })
             .sum()
     }
@@ -142,6 +155,9 @@ fn density_form_converges_in_its_grid() {
         let (a, b, c) = (db(base, fine), db(base, wide), db(base, more));
         println!("band {x}: step {a:+.4} dB, cut {b:+.4} dB, nodes {c:+.4} dB");
         // Measured: step and cut ≤ 0.002 dB; 8 → 16 nodes 0.065 dB in the 1 kHz band.
-        assert!(a.abs() < 0.02 && b.abs() < 0.02 && c.abs() < 0.1, "{a} {b} {c}");
+        assert!(
+            a.abs() < 0.02 && b.abs() < 0.02 && c.abs() < 0.1,
+            "{a} {b} {c}"
+        );
     }
 }
