@@ -103,7 +103,11 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         &["--set=receivers=[{name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]"],
     );
     for (n, a, _) in &r {
-        let want = if n == "track.rstf" || n == "track.sstf" {
+        let want = if n == "track.rstf"
+            || n == "track.sstf"
+            || n == "track.noise_transfer"
+            || n.starts_with("noise@")
+        {
             "built"
         } else {
             "reused"
@@ -112,12 +116,15 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
     }
     let r = report(&store, &["--set=wheelset.loss_factor_other=0.001"]);
     for (n, a, _) in &r {
-        let want =
-            if n.starts_with("wheelset.") || n.starts_with("forces@") || n.starts_with("wheel.") {
-                "built"
-            } else {
-                "reused"
-            };
+        let want = if n.starts_with("wheelset.")
+            || n.starts_with("forces@")
+            || n.starts_with("wheel.")
+            || n.starts_with("noise@")
+        {
+            "built"
+        } else {
+            "reused"
+        };
         assert_eq!(a, want, "{n}");
     }
     // 3b. Adding a speed reuses every speed-independent library and the other speed.
@@ -145,10 +152,13 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "track.rail_boundary",
         "track.rstf",
         "track.sstf",
+        "track.noise_transfer",
+        "noise@350kmh",
     ] {
         assert_eq!(r[n], "reused", "{n}");
     }
     assert_eq!(r["wheel.power@300kmh"], "built");
+    assert_eq!(r["noise@300kmh"], "built");
     // 3c. The pad stiffness rebuilds the receptance nodes but not the slab modes.
     let r = actions(&report(
         &store,
@@ -159,6 +169,8 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "track.decay",
         "track.point_receptance@0kmh",
         "track.receptance@350kmh",
+        "track.noise_transfer",
+        "noise@350kmh",
     ] {
         assert_eq!(r[n], "built", "{n}");
     }
@@ -192,6 +204,8 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "track.rail_boundary",
         "track.rstf",
         "track.sstf",
+        "track.noise_transfer",
+        "noise@350kmh",
     ] {
         let a: serde_json::Value =
             serde_json::from_str(&ok(&tiny(&store, &[], &["show", n]))).unwrap();

@@ -305,9 +305,10 @@ pub struct NoiseConfig {
     /// `"group"` (the four wheelsets of train.group_positions_m, Section III.E.2): what
     /// `noise.bands`, `noise.overall` and `noise.fit` report by default (both are computed).
     pub passby: String,
-    /// `"right"`: the right (loaded, near) rail radiates, as the paper; `"both"`: the left rail
-    /// too (its velocity ± the right's).
-    pub rails: String,
+    /// `"right"`: the right-hand (near) wheels and rail radiate, as the paper; `"both"`: the
+    /// left-hand ones too (the left rail coherently with the right, its velocity ± the right's;
+    /// the left wheels in energy). The whole slab radiates in either case.
+    pub sides: String,
     /// Gauss–Legendre frequencies per 1/3-octave band of the track's transfer table.
     pub frequencies_per_band: usize,
     /// Step of the load wavenumber β* in the track's transfer table (rad/m): below the rail's
@@ -801,10 +802,10 @@ pub fn validate(
         "must be \"train\" (the whole train, train.length_m / V) or \"group\" (the four wheelsets of train.group_positions_m)",
     );
     v.one_of(
-        "noise.rails",
-        &n.rails,
+        "noise.sides",
+        &n.sides,
         &["right", "both"],
-        "must be \"right\" (the near rail, as the paper) or \"both\"",
+        "must be \"right\" (the near wheels and rail, as the paper) or \"both\" (the left-hand ones too)",
     );
     v.check(
         (1..=64).contains(&n.frequencies_per_band),

@@ -508,7 +508,7 @@ pub fn noise_transfer_params(c: &StudyConfig, model: &TrackModel) -> noise_stage
         beta_step_per_m: n.beta_step_per_m,
         beta_min_per_m: n.beta_min_per_m,
         beta_bending_factor: n.beta_bending_factor,
-        rails: if n.rails == "both" {
+        rails: if n.sides == "both" {
             rnpipe_noise::track_field::RailSide::Both
         } else {
             rnpipe_noise::track_field::RailSide::Right
@@ -554,6 +554,7 @@ fn noise_nodes(
             static_wheel_load_n: c.wheelset.static_wheel_load_n,
             passby_lengths_m: [c.train.length_m, group_extent(c)],
             wheel_source_m: [0.5 * c.track.rail_centre_distance_m, height],
+            left_wheels: c.noise.sides == "both",
             ground: c.radiation.ground == "rigid",
             static_rel_tol: 1e-3,
         };

@@ -6,8 +6,9 @@
 //! - `noise@<v>kmh`: the band energies `∫p² dt` at every receiver of the wheel (Eq. 29), the rail,
 //!   the slab and the track (rail + slab coherently, Eq. 30), per loading, for the whole train
 //!   and for the four-wheelset group (Eq. 31), from `forces@v`, `wheel.power@v` and the table
-//!   (see `rnpipe_noise::passby` for the integrals). Levels, A-weighting and fits are derived
-//!   from these energies by [`levels`].
+//!   (see `rnpipe_noise::passby` for the integrals), and the static load's share of the track
+//!   sources (`static_line_pa2s`, symmetric case). Levels, A-weighting and fits are derived from
+//!   these energies by [`levels`].
 
 use super::radiation_stages::{ReceiverPoint, Tables, RSTF, SSTF};
 use super::track_stages::{TrackModel, SLAB_MODES};
@@ -269,6 +270,9 @@ pub struct NoiseParams {
     pub passby_lengths_m: [f64; 2],
     /// The wheel's source point (y, z) (m): the right wheel's centre.
     pub wheel_source_m: [f64; 2],
+    /// Add the left wheels (their monopoles mirrored to −y, in energy: the power is the same by
+    /// the wheelset's mirror symmetry for either loading).
+    pub left_wheels: bool,
     /// Rigid ground under the wheel's monopole (Eq. 19) or free field.
     pub ground: bool,
     /// Relative tolerance of the static line's band integrals.
@@ -327,7 +331,8 @@ impl Stage for NoiseStage {
         "noise"
     }
     fn version(&self) -> u32 {
-        1
+        // 2: the static line's share stored (`static_line_pa2s`), left wheels optional.
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: NoiseParams = ctx.params_as()?;
@@ -466,10 +471,12 @@ impl Stage for NoiseStage {
             })
             .collect();
         let p0 = p.static_wheel_load_n * p.static_wheel_load_n;
+        let mut static_part = vec![0.0; 2 * nr * 3 * nb];
         for (b, e) in statics.iter().enumerate() {
             for (s, n) in wheelsets.iter().enumerate() {
                 for r in 0..nr {
                     for q in 0..3 {
+                        static_part[((s * nr + r) * 3 + q) * nb + b] = n * p0 * e[r * 3 + q];
                         energy[idx(s, 0, r, q + 1, b)] += n * p0 * e[r * 3 + q];
                     }
                 }
@@ -488,28 +495,32 @@ impl Stage for NoiseStage {
                     interp(&wf, &wpow[..nwf], fk),
                     interp(&wf, &wpow[nwf..2 * nwf], fk),
                 ];
+                let sides: &[f64] = if p.left_wheels { &[1.0, -1.0] } else { &[1.0] };
                 for (r, rec) in receivers.iter().enumerate() {
-                    let src = MovingSource {
-                        speed: c,
-                        start: [0.0, p.wheel_source_m[0], p.wheel_source_m[1]],
-                        ground: p.ground,
-                        rho0: air.rho0,
-                        c0: air.c0,
-                    };
-                    let dist = (rec.y_m - p.wheel_source_m[0]).hypot(rec.z_m - p.wheel_source_m[1]);
-                    for (b, e) in wheel_band_integrals(
-                        &src,
-                        [0.0, rec.y_m, rec.z_m],
-                        omega,
-                        &bands,
-                        12.0 / dist,
-                    ) {
-                        for s in 0..2 {
-                            for li in 0..2 {
-                                let sk = comb[s][li].power.get(k).copied().unwrap_or(0.0);
-                                let q2 =
-                                    sk * w[li] * 8.0 * PI * air.c0 / (air.rho0 * omega * omega);
-                                out[((s * 2 + li) * nr + r) * nb + b] += q2 * e;
+                    for side in sides {
+                        let y0 = side * p.wheel_source_m[0];
+                        let src = MovingSource {
+                            speed: c,
+                            start: [0.0, y0, p.wheel_source_m[1]],
+                            ground: p.ground,
+                            rho0: air.rho0,
+                            c0: air.c0,
+                        };
+                        let dist = (rec.y_m - y0).hypot(rec.z_m - p.wheel_source_m[1]);
+                        for (b, e) in wheel_band_integrals(
+                            &src,
+                            [0.0, rec.y_m, rec.z_m],
+                            omega,
+                            &bands,
+                            12.0 / dist,
+                        ) {
+                            for s in 0..2 {
+                                for li in 0..2 {
+                                    let sk = comb[s][li].power.get(k).copied().unwrap_or(0.0);
+                                    let q2 =
+                                        sk * w[li] * 8.0 * PI * air.c0 / (air.rho0 * omega * omega);
+                                    out[((s * 2 + li) * nr + r) * nb + b] += q2 * e;
+                                }
                             }
                         }
                     }
@@ -547,6 +558,13 @@ impl Stage for NoiseStage {
             &[2, 2, nr, 4, nb],
             "Pa2 s",
             &energy,
+        );
+        out.push_f64(
+            "static_line_pa2s",
+            &["set", "receiver", "source", "band"],
+            &[2, nr, 3, nb],
+            "Pa2 s",
+            &static_part,
         );
         Ok(out)
     }
