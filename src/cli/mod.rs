@@ -51,6 +51,12 @@ pub struct Cli {
         value_name = "DIR"
     )]
     pub store: PathBuf,
+    /// A remote store behind the local one (a team's shared library): keys missing locally are
+    /// fetched from it and verified; `rnpipe store push` uploads. file:///shared/dir,
+    /// s3://bucket/prefix (credentials and endpoint from AWS_*), gs://, az://, https://.
+    /// Default: `[store] remote` of the configuration.
+    #[arg(long, global = true, env = "RNPIPE_REMOTE", value_name = "URL")]
+    pub remote: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long, short = 'j', global = true, default_value_t = 0)]
     pub jobs: usize,
@@ -215,11 +221,34 @@ pub enum Command {
         #[arg(long)]
         dry_run: bool,
     },
+    /// Share artifacts with the remote store (`--remote`, RNPIPE_REMOTE or `[store] remote`).
+    Store {
+        /// push or pull.
+        #[command(subcommand)]
+        action: StoreAction,
+    },
     /// Remove every artifact of the store.
     Clean {
         /// List what would be removed.
         #[arg(long)]
         dry_run: bool,
+    },
+}
+
+/// `rnpipe store` actions.
+#[derive(Subcommand, Debug)]
+pub enum StoreAction {
+    /// Upload the local artifacts of these nodes (default: every node of the study that is
+    /// built) unless the remote has them (put-if-absent: safe when teammates push at once).
+    Push {
+        /// Node ids (see `rnpipe dag`).
+        nodes: Vec<String>,
+    },
+    /// Download these nodes' artifacts (default: every node of the study), verified by hash
+    /// before they enter the local store; a corrupt download is reported and left out.
+    Pull {
+        /// Node ids.
+        nodes: Vec<String>,
     },
 }
 
@@ -253,7 +282,26 @@ fn load(cli: &Cli) -> Result<(LoadedStudy, Graph), CliError> {
 }
 
 fn open_store(cli: &Cli) -> Result<Store, CliError> {
-    Store::open(&cli.store).map_err(failed)
+    let store = Store::open(&cli.store).map_err(failed)?;
+    match &cli.remote {
+        Some(url) if !url.is_empty() => Ok(store.with_remote(
+            crate::store::remote::Remote::open(url).map_err(|e| input(format!("--remote: {e}")))?,
+        )),
+        _ => Ok(store),
+    }
+}
+
+/// The store with the configuration's `[store] remote` when neither `--remote` nor
+/// `RNPIPE_REMOTE` is given.
+fn open_store_for(cli: &Cli, s: &LoadedStudy) -> Result<Store, CliError> {
+    let store = open_store(cli)?;
+    let url = &s.config.store.remote;
+    if store.remote().is_some() || url.is_empty() {
+        return Ok(store);
+    }
+    Ok(store.with_remote(
+        crate::store::remote::Remote::open(url).map_err(|e| input(format!("store.remote: {e}")))?,
+    ))
 }
 
 /// Run a parsed command line.
@@ -271,7 +319,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             for n in only {
                 g.node(n).map_err(input)?;
             }
-            let store = open_store(&cli)?;
+            let store = open_store_for(&cli, &s)?;
             let opts = BuildOptions {
                 jobs: cli.jobs,
                 force: force.clone(),
@@ -294,8 +342,18 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 .iter()
                 .filter(|n| n.action == Action::Reused)
                 .count();
+            let pulled = rep
+                .nodes
+                .iter()
+                .filter(|n| n.action == Action::Pulled)
+                .count();
+            let pulled = if pulled > 0 {
+                format!(", {pulled} pulled from the remote")
+            } else {
+                String::new()
+            };
             eprintln!(
-                "{} nodes: {built} built, {reused} reused, {:.2} s",
+                "{} nodes: {built} built, {reused} reused{pulled}, {:.2} s",
                 rep.nodes.len(),
                 rep.seconds
             );
@@ -467,6 +525,68 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 other => failed(other),
             })?;
             output::write_table(&t, *format, output.as_deref()).map_err(failed)
+        }
+        Command::Store { action } => {
+            let (s, g) = load(&cli)?;
+            let store = open_store_for(&cli, &s)?;
+            let Some(remote) = store.remote() else {
+                return Err(input(
+                    "no remote store: give --remote URL, RNPIPE_REMOTE or [store] remote",
+                ));
+            };
+            let (nodes, push) = match action {
+                StoreAction::Push { nodes } => (nodes, true),
+                StoreAction::Pull { nodes } => (nodes, false),
+            };
+            for n in nodes.iter() {
+                g.node(n).map_err(input)?;
+            }
+            let ids: Vec<String> = if nodes.is_empty() {
+                g.nodes().iter().map(|n| n.id.clone()).collect()
+            } else {
+                nodes.clone()
+            };
+            let mut bad = 0;
+            for id in &ids {
+                let key = g.key(id).map_err(input)?;
+                let what = if push {
+                    if !store.exists(key) {
+                        "not built".to_string()
+                    } else {
+                        match store.push(key) {
+                            Ok(crate::store::remote::Upload::Written) => "pushed".into(),
+                            Ok(crate::store::remote::Upload::AlreadyThere) => {
+                                "already on the remote".into()
+                            }
+                            Err(e) => {
+                                bad += 1;
+                                format!("failed: {e}")
+                            }
+                        }
+                    }
+                } else if store.verify(key).is_ok() {
+                    "present".into()
+                } else {
+                    match store.pull(key) {
+                        Ok(true) => "pulled".into(),
+                        Ok(false) => "not on the remote".into(),
+                        Err(e) => {
+                            bad += 1;
+                            format!("failed: {e}")
+                        }
+                    }
+                };
+                println!(
+                    "{:<8} {id:<34} {}  {what}",
+                    if push { "push" } else { "pull" },
+                    &key[..12]
+                );
+            }
+            eprintln!("remote: {}", remote.url());
+            if bad > 0 {
+                return Err(CliError::Failed(format!("error: {bad} node(s) failed")));
+            }
+            Ok(())
         }
         Command::Report { out } => {
             let (s, g) = load(&cli)?;

@@ -67,6 +67,7 @@ impl Observer for TermObserver {
         let word = match r.action {
             Action::Built => "built",
             Action::Reused => "reused",
+            Action::Pulled => "pulled",
             Action::Failed => "FAILED",
             Action::Skipped => "skipped",
             Action::WouldBuild => "would build",

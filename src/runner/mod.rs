@@ -286,6 +286,8 @@ pub enum Action {
     Built,
     /// A valid artifact was already in the store.
     Reused,
+    /// A valid artifact was copied from the remote store (verified).
+    Pulled,
     /// The stage failed; nothing written.
     Failed,
     /// Not run because an input failed.
@@ -360,7 +362,7 @@ impl BuildReport {
         self.nodes.iter().all(|n| {
             matches!(
                 n.action,
-                Action::Built | Action::Reused | Action::WouldBuild
+                Action::Built | Action::Reused | Action::Pulled | Action::WouldBuild
             )
         })
     }
@@ -379,9 +381,47 @@ pub struct NodeStatus {
     pub reasons: Vec<String>,
 }
 
-/// Whether a verified artifact is present (whole-file checksum), quarantining it when corrupt.
-/// `Ok(false)` means rebuild.
+/// Where a valid artifact came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Found {
+    Local,
+    Pulled,
+    Absent,
+}
+
+/// Whether a verified artifact is present (whole-file checksum), quarantining it when corrupt,
+/// else copied from the remote store (verified; a download that fails verification or a remote
+/// that cannot be reached is reported and the node rebuilt). `Found::Absent` means rebuild.
 fn load_valid(
+    store: &Store,
+    key: &str,
+    node: &str,
+    obs: &dyn Observer,
+) -> Result<Found, StoreError> {
+    let local = load_local(store, key, node, obs)?;
+    if local || store.remote().is_none() {
+        return Ok(if local { Found::Local } else { Found::Absent });
+    }
+    match store.pull(key) {
+        Ok(true) => Ok(Found::Pulled),
+        Ok(false) => Ok(Found::Absent),
+        Err(StoreError::Corrupt { reason, .. }) => {
+            obs.warn(&format!(
+                "remote object for {node} ({}) failed verification: {reason}; rebuilding",
+                &key[..12]
+            ));
+            Ok(Found::Absent)
+        }
+        Err(e) => {
+            obs.warn(&format!(
+                "remote store unavailable for {node}: {e}; building locally"
+            ));
+            Ok(Found::Absent)
+        }
+    }
+}
+
+fn load_local(
     store: &Store,
     key: &str,
     node: &str,
@@ -511,11 +551,16 @@ fn run_node(
     };
     if !force {
         match load_valid(store, &key, &n.id, obs) {
-            Ok(true) => {
+            Ok(f @ (Found::Local | Found::Pulled)) => {
                 let _ = store.set_ref(&n.id, &key);
-                return mk(Action::Reused, None, &t);
+                let action = if f == Found::Pulled {
+                    Action::Pulled
+                } else {
+                    Action::Reused
+                };
+                return mk(action, None, &t);
             }
-            Ok(false) => {}
+            Ok(Found::Absent) => {}
             Err(e) => return mk(Action::Failed, Some(e.to_string()), &t),
         }
     }

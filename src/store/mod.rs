@@ -11,9 +11,13 @@
 //! build never leaves a partial artifact under a real name; two builds writing the same key at once
 //! both rename complete files of identical payload. Every read re-hashes the payload and compares
 //! with the hash recorded in the artifact's metadata.
+//!
+//! A store may have a [`remote::Remote`] behind it (a team's shared library): a key missing
+//! locally is looked up there, verified, and copied in ([`Store::pull`]); [`Store::push`] uploads.
 
 pub mod mcap_format;
 pub mod payload;
+pub mod remote;
 
 pub use payload::{Array, DType, Payload, PayloadError};
 
@@ -76,6 +80,9 @@ pub enum StoreError {
         /// What is wrong.
         reason: String,
     },
+    /// The remote store failed (network, permissions).
+    #[error("{0}")]
+    Remote(#[from] remote::RemoteError),
     /// File system error.
     #[error("store I/O at {path}: {source}")]
     Io {
@@ -97,6 +104,7 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
 #[derive(Clone, Debug)]
 pub struct Store {
     root: PathBuf,
+    remote: Option<std::sync::Arc<remote::Remote>>,
 }
 
 /// One object in the store, for gc and listings.
@@ -132,7 +140,61 @@ impl Store {
             let p = root.join(sub);
             fs::create_dir_all(&p).map_err(io(&p))?;
         }
-        Ok(Store { root })
+        Ok(Store { root, remote: None })
+    }
+
+    /// The same store with a remote behind it.
+    pub fn with_remote(mut self, r: remote::Remote) -> Self {
+        self.remote = Some(std::sync::Arc::new(r));
+        self
+    }
+
+    /// The remote behind the store, if any.
+    pub fn remote(&self) -> Option<&remote::Remote> {
+        self.remote.as_deref()
+    }
+
+    /// Copy `key` from the remote into the local store after verifying it ([`Store::import`]):
+    /// `Ok(false)` when there is no remote or it has no such object; `Err(Corrupt)` when the
+    /// download fails verification (nothing is written).
+    pub fn pull(&self, key: &str) -> Result<bool, StoreError> {
+        let Some(r) = self.remote() else {
+            return Ok(false);
+        };
+        match r.get(key)? {
+            None => Ok(false),
+            Some(bytes) => self.import(key, &bytes).map(|_| true),
+        }
+    }
+
+    /// Upload the local artifact of `key` (verified first) unless the remote has it.
+    pub fn push(&self, key: &str) -> Result<remote::Upload, StoreError> {
+        let Some(r) = self.remote() else {
+            return Err(StoreError::Missing("no remote store configured".into()));
+        };
+        self.read(key)?;
+        let bytes = self.checked_bytes(key)?;
+        Ok(r.put_if_absent(key, bytes)?)
+    }
+
+    /// Write the bytes of an artifact from elsewhere (a remote, a teammate's file) under `key`
+    /// after the checks of [`Store::read`]: it decodes, its metadata names `key` and its payload
+    /// hash matches. Nothing is written otherwise.
+    pub fn import(&self, key: &str, bytes: &[u8]) -> Result<PathBuf, StoreError> {
+        let corrupt = |reason: String| StoreError::Corrupt {
+            key: key.into(),
+            reason,
+        };
+        let (meta, payload) = mcap_format::decode(bytes).map_err(|e| corrupt(e.to_string()))?;
+        if meta.key != key {
+            return Err(corrupt(format!("metadata names key {}", meta.key)));
+        }
+        if payload.hash() != meta.payload_blake3 {
+            return Err(corrupt(
+                "payload hash does not match the recorded one".into(),
+            ));
+        }
+        self.write_bytes(key, bytes)
     }
 
     /// The store root.
@@ -168,19 +230,24 @@ impl Store {
             key: meta.key.clone(),
             reason: format!("encoding failed: {e}"),
         })?;
-        let path = self.object_path(&meta.key);
+        self.write_bytes(&meta.key, &bytes)
+    }
+
+    /// Write an encoded artifact atomically with its checksum sidecar, under the key's lock.
+    fn write_bytes(&self, key: &str, bytes: &[u8]) -> Result<PathBuf, StoreError> {
+        let path = self.object_path(key);
         let dir = path
             .parent()
             .expect("object path has a parent")
             .to_path_buf();
         fs::create_dir_all(&dir).map_err(io(&dir))?;
-        let _lock = KeyLock::acquire(&dir, &meta.key, true)?;
+        let _lock = KeyLock::acquire(&dir, key, true)?;
         atomic_write(
             &dir,
-            &self.checksum_path(&meta.key),
-            blake3::hash(&bytes).to_hex().as_bytes(),
+            &self.checksum_path(key),
+            blake3::hash(bytes).to_hex().as_bytes(),
         )?;
-        atomic_write(&dir, &path, &bytes)?;
+        atomic_write(&dir, &path, bytes)?;
         Ok(path)
     }
 

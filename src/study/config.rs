@@ -32,6 +32,19 @@ pub struct StudyConfig {
     pub wheel_radiation: WheelRadiationConfig,
     /// Rolling noise at the receivers (stage 6).
     pub noise: NoiseConfig,
+    /// Where artifacts are shared (not part of any node's key).
+    #[serde(default)]
+    pub store: StoreConfig,
+}
+
+/// `[store]`: the team's remote store.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StoreConfig {
+    /// URL of a remote store behind the local one (`file:///…`, `s3://bucket/prefix`, …); empty:
+    /// none. `--remote` and `RNPIPE_REMOTE` take precedence.
+    #[serde(default)]
+    pub remote: String,
 }
 
 /// `[study]`.

@@ -1,0 +1,181 @@
+//! A remote store: the same content-addressed objects in any `object_store` backend (S3 and
+//! S3-compatible servers, GCS, Azure, a local or shared folder, HTTP/WebDAV), for teams that
+//! share transfer-function libraries.
+//!
+//! Layout: `<prefix>/objects/<k[..2]>/<key>.mcap`, the same bytes as the local store's file.
+//! Uploads are put-if-absent (`PutMode::Create`; a conditional put on S3): the key names the
+//! inputs and the content is checked on every download, so a second upload of a key is
+//! redundant and concurrent pushes of the same key are safe whichever wins. Downloads are never
+//! trusted: [`crate::store::Store::import`] verifies the metadata's key, the payload hash and the
+//! decoding before the object enters the local store.
+//!
+//! The URL comes from `RNPIPE_REMOTE`, `--remote` or `[store] remote` in the configuration:
+//! `file:///shared/rnpipe`, `s3://bucket/prefix` (credentials and endpoint from the usual
+//! `AWS_*` variables: `AWS_ACCESS_KEY_ID`, `AWS_SECRET_ACCESS_KEY`, `AWS_REGION`,
+//! `AWS_ENDPOINT`, `AWS_ALLOW_HTTP=true` for a server on loopback), `gs://…`, `az://…`,
+//! `https://…`.
+
+use object_store::path::Path as ObjPath;
+use object_store::{ObjectStore, ObjectStoreExt, PutMode, PutOptions, PutPayload};
+use std::sync::Arc;
+
+/// Remote-store errors.
+#[derive(Debug, thiserror::Error)]
+pub enum RemoteError {
+    /// The URL cannot be used.
+    #[error("remote {url}: {message}")]
+    Url {
+        /// The URL.
+        url: String,
+        /// Why.
+        message: String,
+    },
+    /// The backend failed.
+    #[error("remote {url}: {source}")]
+    Backend {
+        /// The URL.
+        url: String,
+        /// The backend's error.
+        source: object_store::Error,
+    },
+}
+
+/// What an upload did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Upload {
+    /// The object was written.
+    Written,
+    /// An object of that key was already there (put-if-absent refused).
+    AlreadyThere,
+}
+
+/// A remote store.
+pub struct Remote {
+    url: String,
+    store: Arc<dyn ObjectStore>,
+    prefix: ObjPath,
+    rt: tokio::runtime::Runtime,
+}
+
+impl std::fmt::Debug for Remote {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Remote({})", self.url)
+    }
+}
+
+impl Remote {
+    /// Open the remote at `url`, with the backend's options from the environment (`AWS_*`,
+    /// `GOOGLE_*`, `AZURE_*`, lower-cased as `object_store` expects).
+    pub fn open(url: &str) -> Result<Remote, RemoteError> {
+        let err = |message: String| RemoteError::Url {
+            url: url.into(),
+            message,
+        };
+        let parsed = url::Url::parse(url).map_err(|e| {
+            err(format!(
+                "not a URL ({e}); use file:///path, s3://bucket/prefix, gs://, az:// or https://"
+            ))
+        })?;
+        if parsed.scheme() == "file" {
+            // The folder must exist: the local backend does not create its root.
+            let p = parsed
+                .to_file_path()
+                .map_err(|_| err("not a local path".into()))?;
+            std::fs::create_dir_all(&p)
+                .map_err(|e| err(format!("cannot create the folder: {e}")))?;
+        }
+        let options: Vec<(String, String)> = std::env::vars()
+            .filter(|(k, _)| {
+                ["AWS_", "GOOGLE_", "AZURE_"]
+                    .iter()
+                    .any(|p| k.starts_with(p))
+            })
+            .map(|(k, v)| (k.to_ascii_lowercase(), v))
+            .collect();
+        let (store, prefix) =
+            object_store::parse_url_opts(&parsed, options).map_err(|e| err(e.to_string()))?;
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()
+            .map_err(|e| err(format!("cannot start the I/O runtime: {e}")))?;
+        Ok(Remote {
+            url: url.into(),
+            store: Arc::from(store),
+            prefix,
+            rt,
+        })
+    }
+
+    /// The URL.
+    pub fn url(&self) -> &str {
+        &self.url
+    }
+
+    fn path(&self, key: &str) -> ObjPath {
+        let rel = format!("objects/{}/{key}.mcap", &key[..2.min(key.len())]);
+        let mut p = self.prefix.clone();
+        for part in rel.split('/') {
+            p = p.join(part);
+        }
+        p
+    }
+
+    fn backend(&self, source: object_store::Error) -> RemoteError {
+        RemoteError::Backend {
+            url: self.url.clone(),
+            source,
+        }
+    }
+
+    /// Upload `bytes` as the object of `key` unless one is there.
+    pub fn put_if_absent(&self, key: &str, bytes: Vec<u8>) -> Result<Upload, RemoteError> {
+        let path = self.path(key);
+        let opts = PutOptions {
+            mode: PutMode::Create,
+            ..Default::default()
+        };
+        let r = self
+            .rt
+            .block_on(self.store.put_opts(&path, PutPayload::from(bytes), opts));
+        match r {
+            Ok(_) => Ok(Upload::Written),
+            Err(object_store::Error::AlreadyExists { .. })
+            | Err(object_store::Error::Precondition { .. }) => Ok(Upload::AlreadyThere),
+            Err(e) => Err(self.backend(e)),
+        }
+    }
+
+    /// The object of `key`, or `None` when the remote has none.
+    pub fn get(&self, key: &str) -> Result<Option<Vec<u8>>, RemoteError> {
+        let path = self.path(key);
+        let r = self.rt.block_on(async {
+            let g = self.store.get(&path).await?;
+            g.bytes().await
+        });
+        match r {
+            Ok(b) => Ok(Some(b.to_vec())),
+            Err(object_store::Error::NotFound { .. }) => Ok(None),
+            Err(e) => Err(self.backend(e)),
+        }
+    }
+
+    /// Whether the remote holds `key`.
+    pub fn contains(&self, key: &str) -> Result<bool, RemoteError> {
+        let path = self.path(key);
+        match self.rt.block_on(self.store.head(&path)) {
+            Ok(_) => Ok(true),
+            Err(object_store::Error::NotFound { .. }) => Ok(false),
+            Err(e) => Err(self.backend(e)),
+        }
+    }
+
+    /// Overwrite the object of `key` (tests of corruption only: shared stores never overwrite).
+    pub fn overwrite_for_tests(&self, key: &str, bytes: Vec<u8>) -> Result<(), RemoteError> {
+        let path = self.path(key);
+        self.rt
+            .block_on(self.store.put(&path, PutPayload::from(bytes)))
+            .map(|_| ())
+            .map_err(|e| self.backend(e))
+    }
+}
