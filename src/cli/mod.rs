@@ -221,6 +221,19 @@ pub enum Command {
         #[arg(long)]
         dry_run: bool,
     },
+    /// Build a cartesian set of studies on one store: every `--set KEY=V1,V2,…` whose value is a
+    /// comma-separated list of TOML values is an axis (`--set track.pad_stiffness_n_per_m=5e7,8e7
+    /// --set study.speeds_kmh=[250.0],[350.0]`); nodes shared by several studies are computed
+    /// once. Writes OUT/sweep_results.csv: one row per study, its axis values and the overall
+    /// L_Aeq (total) at each receiver and speed.
+    Sweep {
+        /// Where the results table goes.
+        #[arg(long, default_value = "out", value_name = "DIR")]
+        out: PathBuf,
+        /// Print a machine-readable report (every study's build) on standard output.
+        #[arg(long, value_enum)]
+        report: Option<ReportFormat>,
+    },
     /// Share artifacts with the remote store (`--remote`, RNPIPE_REMOTE or `[store] remote`).
     Store {
         /// push or pull.
@@ -526,6 +539,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             })?;
             output::write_table(&t, *format, output.as_deref()).map_err(failed)
         }
+        Command::Sweep { out, report } => sweep(&cli, out, report.is_some()),
         Command::Store { action } => {
             let (s, g) = load(&cli)?;
             let store = open_store_for(&cli, &s)?;
@@ -692,4 +706,103 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
     }
+}
+
+/// `rnpipe sweep`.
+fn sweep(cli: &Cli, out: &std::path::Path, json: bool) -> Result<(), CliError> {
+    let (axes, fixed) = study::sweep::axes(&cli.sets)?;
+    if axes.is_empty() {
+        return Err(input(
+            "rnpipe sweep needs at least one axis: --set KEY=V1,V2,... (comma-separated TOML values)",
+        ));
+    }
+    let studies = study::sweep::studies(&axes);
+    let mut header: Vec<String> = vec!["study".into()];
+    header.extend(axes.iter().map(|a| a.key.clone()));
+    let mut rows: Vec<Vec<String>> = vec![];
+    let mut reports = vec![];
+    let mut built_keys: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut distinct: std::collections::BTreeSet<String> = Default::default();
+    for (i, (sets, _)) in studies.iter().enumerate() {
+        let mut all = fixed.clone();
+        all.extend(sets.iter().cloned());
+        let s = study::load(cli.config.as_deref(), cli.profile.as_deref(), &all)?;
+        let g = study::graph(&s).map_err(failed)?;
+        let store = open_store_for(cli, &s)?;
+        let opts = BuildOptions {
+            jobs: cli.jobs,
+            force: vec![],
+            only: vec![],
+            dry_run: false,
+        };
+        let obs = progress::TermObserver::new();
+        eprintln!("study {}/{}: {}", i + 1, studies.len(), sets.join(" "));
+        let rep = runner::build(&g, &store, &opts, &obs).map_err(failed)?;
+        obs.clear();
+        if !rep.ok() {
+            return Err(CliError::Failed(format!(
+                "error: study {} ({}) failed to build",
+                i + 1,
+                sets.join(" ")
+            )));
+        }
+        for n in &rep.nodes {
+            distinct.insert(n.key.clone());
+            if n.action == Action::Built {
+                *built_keys.entry(n.key.clone()).or_default() += 1;
+            }
+        }
+        let set = export::passby_set(&s, &export::ExportOptions::default()).map_err(failed)?;
+        let levels = export::noise_levels(&s, &g, &store, &export::ExportOptions::default(), set)
+            .map_err(failed)?;
+        let mut row = vec![i.to_string()];
+        row.extend(sets.iter().map(|x| {
+            let v = x.split_once('=').map(|p| p.1).unwrap_or("");
+            if v.contains(',') {
+                format!("\"{v}\"")
+            } else {
+                v.to_string()
+            }
+        }));
+        let mut cols = vec![];
+        for (v, recs) in &levels {
+            for l in recs {
+                cols.push(format!(
+                    "total_dba_{}_{}",
+                    l.receiver.name,
+                    study::speed_label(*v)
+                ));
+                row.push(format!("{:.3}", l.overall_dba[0]));
+            }
+        }
+        if i == 0 {
+            header.extend(cols);
+        }
+        rows.push(row);
+        reports.push(serde_json::json!({"study": i, "sets": sets, "build": rep}));
+    }
+    std::fs::create_dir_all(out).map_err(failed)?;
+    let path = out.join("sweep_results.csv");
+    let mut text = header.join(",") + "\n";
+    for r in &rows {
+        text += &(r.join(",") + "\n");
+    }
+    std::fs::write(&path, text).map_err(failed)?;
+    let twice = built_keys.values().filter(|c| **c > 1).count();
+    eprintln!(
+        "{} studies, {} distinct nodes, {} computed ({} more than once); results: {}",
+        studies.len(),
+        distinct.len(),
+        built_keys.len(),
+        twice,
+        path.display()
+    );
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({"studies": reports}))
+                .map_err(failed)?
+        );
+    }
+    Ok(())
 }
