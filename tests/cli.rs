@@ -4,16 +4,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-/// The smoke profile, shrunk further so that each cold build takes seconds.
-const TINY: [&str; 7] = [
-    "--profile=smoke",
-    "--set=study.frequency_max_hz=300.0",
-    "--set=study.speeds_kmh=[350.0]",
-    "--set=study.bays_per_roughness_period=[1]",
-    "--set=track.numerics.plot_speeds_kmh=[0.0]",
-    "--set=track.numerics.plot_points=6",
-    "--set=track.numerics.decay_points_per_band=1",
-];
+mod common;
+use common::TINY;
 
 fn rnpipe(store: &Path, extra: &[&str], args: &[&str]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_rnpipe"));

@@ -19,6 +19,9 @@ use object_store::path::Path as ObjPath;
 use object_store::{ObjectStore, ObjectStoreExt, PutMode, PutOptions, PutPayload};
 use std::sync::Arc;
 
+/// Retries of a failed transfer (after the backend's own retries).
+const RETRIES: u32 = 2;
+
 /// Remote-store errors.
 #[derive(Debug, thiserror::Error)]
 pub enum RemoteError {
@@ -128,35 +131,50 @@ impl Remote {
         }
     }
 
-    /// Upload `bytes` as the object of `key` unless one is there.
+    /// Upload `bytes` as the object of `key` unless one is there. A failure other than "already
+    /// there" is retried twice (a lost response to a put that did land comes back as "already
+    /// there", which is the same outcome).
     pub fn put_if_absent(&self, key: &str, bytes: Vec<u8>) -> Result<Upload, RemoteError> {
         let path = self.path(key);
-        let opts = PutOptions {
-            mode: PutMode::Create,
-            ..Default::default()
-        };
-        let r = self
-            .rt
-            .block_on(self.store.put_opts(&path, PutPayload::from(bytes), opts));
-        match r {
-            Ok(_) => Ok(Upload::Written),
-            Err(object_store::Error::AlreadyExists { .. })
-            | Err(object_store::Error::Precondition { .. }) => Ok(Upload::AlreadyThere),
-            Err(e) => Err(self.backend(e)),
+        let payload = PutPayload::from(bytes);
+        let mut attempt = 0;
+        loop {
+            let opts = PutOptions {
+                mode: PutMode::Create,
+                ..Default::default()
+            };
+            let r = self
+                .rt
+                .block_on(self.store.put_opts(&path, payload.clone(), opts));
+            match r {
+                Ok(_) => return Ok(Upload::Written),
+                Err(object_store::Error::AlreadyExists { .. })
+                | Err(object_store::Error::Precondition { .. }) => return Ok(Upload::AlreadyThere),
+                Err(_) if attempt < RETRIES => {}
+                Err(e) => return Err(self.backend(e)),
+            }
+            attempt += 1;
+            std::thread::sleep(std::time::Duration::from_millis(250 << attempt));
         }
     }
 
-    /// The object of `key`, or `None` when the remote has none.
+    /// The object of `key`, or `None` when the remote has none (other failures retried twice).
     pub fn get(&self, key: &str) -> Result<Option<Vec<u8>>, RemoteError> {
         let path = self.path(key);
-        let r = self.rt.block_on(async {
-            let g = self.store.get(&path).await?;
-            g.bytes().await
-        });
-        match r {
-            Ok(b) => Ok(Some(b.to_vec())),
-            Err(object_store::Error::NotFound { .. }) => Ok(None),
-            Err(e) => Err(self.backend(e)),
+        let mut attempt = 0;
+        loop {
+            let r = self.rt.block_on(async {
+                let g = self.store.get(&path).await?;
+                g.bytes().await
+            });
+            match r {
+                Ok(b) => return Ok(Some(b.to_vec())),
+                Err(object_store::Error::NotFound { .. }) => return Ok(None),
+                Err(_) if attempt < RETRIES => {}
+                Err(e) => return Err(self.backend(e)),
+            }
+            attempt += 1;
+            std::thread::sleep(std::time::Duration::from_millis(250 << attempt));
         }
     }
 
