@@ -932,6 +932,14 @@ fn force_figures(
     Ok(files)
 }
 
+/// Named panels with a linear y axis, in the form [`both`] takes.
+fn linear_panels(panels: &[(String, Vec<Curve>)]) -> Vec<(&str, bool, Vec<Curve>)> {
+    panels
+        .iter()
+        .map(|(n, cv)| (n.as_str(), false, cv.clone()))
+        .collect()
+}
+
 /// Stage 6: Figs. 15–18. A-weighted 1/3-octave levels over the train's passing time at the plot
 /// speeds (Fig. 15) and the overall level against speed with the fit (Fig. 16), per receiver;
 /// the four-wheelset group's overall levels of the total, wheel, rail and slab against speed
@@ -994,10 +1002,7 @@ fn noise_figures(
             (format!("{} dB(A)", c.receivers[r].name), curves)
         })
         .collect();
-    let refs: Vec<(&str, bool, Vec<Curve>)> = panels
-        .iter()
-        .map(|(n, cv)| (n.as_str(), false, cv.clone()))
-        .collect();
+    let refs = linear_panels(&panels);
     files.extend(both(
         out,
         "noise_train_bands",
@@ -1029,10 +1034,7 @@ fn noise_figures(
             )
         })
         .collect();
-    let refs: Vec<(&str, bool, Vec<Curve>)> = panels
-        .iter()
-        .map(|(n, cv)| (n.as_str(), false, cv.clone()))
-        .collect();
+    let refs = linear_panels(&panels);
     files.extend(both_x(
         out,
         "noise_train_overall",
@@ -1052,10 +1054,7 @@ fn noise_figures(
             (format!("{} dB(A)", c.receivers[r].name), curves)
         })
         .collect();
-    let refs: Vec<(&str, bool, Vec<Curve>)> = panels
-        .iter()
-        .map(|(n, cv)| (n.as_str(), false, cv.clone()))
-        .collect();
+    let refs = linear_panels(&panels);
     files.extend(both_x(
         out,
         "noise_group_overall",
@@ -1075,10 +1074,7 @@ fn noise_figures(
                 (format!("{} dB(A)", c.receivers[r].name), curves)
             })
             .collect();
-        let refs: Vec<(&str, bool, Vec<Curve>)> = panels
-            .iter()
-            .map(|(n, cv)| (n.as_str(), false, cv.clone()))
-            .collect();
+        let refs = linear_panels(&panels);
         files.extend(both(
             out,
             &format!("noise_group_bands_{}", speed_label(*v)),
