@@ -1,6 +1,7 @@
-//! Issue 8, sweeps (local part): a 2 × 3 sweep on reduced grids through the real CLI computes
-//! every distinct node once, writes one row per study, and each row equals the same study built
-//! alone in a fresh store.
+//! Issue 8, sweeps: a 2 × 3 sweep on reduced grids through the real CLI computes every distinct
+//! node once, writes one row per study, and each row equals the same study built alone in a
+//! fresh store; the same sweep through Slurm (when a Slurm cluster runs here) gives the same
+//! table with each node built by one task.
 
 use std::process::Command;
 
@@ -108,13 +109,139 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
         .skip(1)
         .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
         .collect();
+    let header: Vec<&str> = rows[0].split(',').collect();
     let row: Vec<f64> = rows[5]
         .split(',')
-        .skip(3)
-        .map(|x| x.parse().unwrap())
+        .zip(&header)
+        .filter(|(_, h)| h.starts_with("total_dba_"))
+        .map(|(x, _)| x.parse().unwrap())
         .collect();
     assert_eq!(row.len(), totals.len());
     for (a, b) in row.iter().zip(&totals) {
         assert!((a - b).abs() < 1e-3, "{row:?} vs {totals:?}");
     }
+}
+
+/// Issue 8, the Slurm path for real: the same 2 x 3 sweep emitted as Slurm jobs (one array per
+/// dependency layer, each task `rnpipe build --only NODE`), submitted to a one-node cluster on
+/// this machine, computes every distinct node once and collects a table identical to a local
+/// `rnpipe sweep`. Needs a running Slurm (`eval "$(scripts/slurm-localhost)"`, which .ci/run does
+/// when Slurm can be started there): it runs when `RNPIPE_TEST_SLURM=1`, and says it is skipped
+/// otherwise.
+#[test]
+fn a_sweep_on_slurm_equals_the_local_sweep() {
+    if std::env::var("RNPIPE_TEST_SLURM").as_deref() != Ok("1") {
+        eprintln!("skipped: no Slurm (RNPIPE_TEST_SLURM is not 1; see scripts/slurm-localhost)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let p = |s: &str| dir.path().join(s).to_str().unwrap().to_string();
+    let axes = [
+        "--set=track.pad_stiffness_n_per_m=5e7,8e7",
+        "--set=roughness.seed=1,2,3",
+    ];
+    let (local, slurm) = (p("local"), p("slurm"));
+    let (store_a, store_b) = (p("store-a"), p("store-b"));
+    let mut args = vec!["--store", &store_a];
+    args.extend(axes);
+    args.extend(["sweep", "--out", &local]);
+    let (_, err) = run(&args);
+    assert!(err.contains("0 more than once"), "{err}");
+    let mut args = vec!["--store", &store_b];
+    args.extend(axes);
+    args.extend([
+        "sweep",
+        "--emit",
+        "slurm",
+        "--cpus-per-task=1",
+        "--out",
+        &slurm,
+    ]);
+    let (_, err) = run(&args);
+    assert!(err.contains("6 studies"), "{err}");
+    let scripts = dir.path().join("slurm").join("slurm");
+    let o = Command::new("bash")
+        .arg(scripts.join("submit.sh"))
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        o.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let jobs: Vec<String> = std::fs::read_to_string(scripts.join("jobs.txt"))
+        .unwrap()
+        .lines()
+        .map(|l| l.split(' ').next().unwrap().to_string())
+        .collect();
+    assert!(jobs.len() >= 2, "{said}");
+    // Wait until Slurm has none of them queued or running (15 min at most).
+    let start = std::time::Instant::now();
+    loop {
+        let q = Command::new("squeue")
+            .args(["-h", "-o", "%i %T", "-j", &jobs.join(",")])
+            .output()
+            .unwrap();
+        let q = String::from_utf8_lossy(&q.stdout).to_string();
+        if q.trim().is_empty() {
+            break;
+        }
+        assert!(
+            start.elapsed().as_secs() < 900,
+            "the Slurm jobs did not finish in 15 min:\n{q}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(500));
+    }
+    // Every job completed (Slurm keeps finished jobs for MinJobAge = 300 s).
+    for j in &jobs {
+        let o = Command::new("scontrol")
+            .args(["show", "job", j])
+            .output()
+            .unwrap();
+        let s = String::from_utf8_lossy(&o.stdout).to_string();
+        assert!(
+            s.contains("JobState=COMPLETED"),
+            "job {j} did not complete:\n{s}"
+        );
+    }
+    // Each distinct node was built by exactly one task (the tasks' build reports).
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scripts.join("plan.json")).unwrap()).unwrap();
+    let planned: usize = plan["layers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_array().unwrap().len())
+        .sum();
+    let mut built = std::collections::BTreeMap::<String, usize>::new();
+    let mut reports = 0;
+    for e in std::fs::read_dir(scripts.join("logs")).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().and_then(|x| x.to_str()) != Some("json") {
+            continue;
+        }
+        reports += 1;
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        for n in v["nodes"].as_array().unwrap() {
+            if n["action"] == "built" {
+                *built
+                    .entry(n["key"].as_str().unwrap().to_string())
+                    .or_default() += 1;
+            }
+        }
+    }
+    assert_eq!(reports, planned);
+    assert_eq!(built.len(), planned, "{built:?}");
+    assert!(built.values().all(|c| *c == 1), "{built:?}");
+    let a = std::fs::read_to_string(dir.path().join("local").join("sweep_results.csv")).unwrap();
+    let b = std::fs::read_to_string(dir.path().join("slurm").join("sweep_results.csv")).unwrap();
+    assert_eq!(a.lines().count(), 7);
+    assert_eq!(a, b, "the Slurm sweep's table differs from the local one");
+    eprintln!(
+        "Slurm sweep: {} jobs, {planned} node tasks, table identical to the local sweep ({:.0} s)",
+        jobs.len(),
+        start.elapsed().as_secs_f64()
+    );
 }

@@ -221,15 +221,54 @@ pub enum Command {
         #[arg(long)]
         dry_run: bool,
     },
-    /// Build a cartesian set of studies on one store: every `--set KEY=V1,V2,…` whose value is a
-    /// comma-separated list of TOML values is an axis (`--set track.pad_stiffness_n_per_m=5e7,8e7
-    /// --set study.speeds_kmh=[250.0],[350.0]`); nodes shared by several studies are computed
-    /// once. Writes OUT/sweep_results.csv: one row per study, its axis values and the overall
-    /// L_Aeq (total) at each receiver and speed.
+    /// Build a set of studies on one store and tabulate their levels: `[sweep]` of the
+    /// configuration, or the command line's axes and listed studies (which replace it). Every
+    /// `--set KEY=V1,V2,…` whose value is a comma-separated list of TOML values is an axis; the
+    /// studies are the listed ones (`--study`, or the study itself) crossed with the axes'
+    /// cartesian product. Nodes shared by several studies are computed once. Writes
+    /// OUT/sweep_results.csv and .json (`sweep.results`: a row per study, its parameters and the
+    /// overall L_Aeq of total, wheel, rail and slab at each receiver and speed) and
+    /// OUT/sweep_results.svg/.png.
+    ///
+    /// On a cluster: `--emit slurm` writes OUT/slurm/submit.sh (one job array per dependency
+    /// layer of the nodes not yet in the store, each task `rnpipe build --only NODE`, then a
+    /// collect job); `--collect` writes the table from the store without building.
+    ///
+    /// Examples:
+    ///   rnpipe sweep                                         # the embedded [sweep]
+    ///   rnpipe --set track.pad_stiffness_n_per_m=5e7,8e7 --set roughness.seed=1,2,3 sweep
+    ///   rnpipe sweep --study 'track.pad_stiffness_n_per_m=2.7e7;track.pad_loss_factor=0.25'
+    ///   rnpipe --store /shared/rnpipe sweep --emit slurm --sbatch=--partition=short && bash out/slurm/submit.sh
+    ///   rnpipe --store /shared/rnpipe sweep --collect
+    #[command(verbatim_doc_comment)]
     Sweep {
-        /// Where the results table goes.
+        /// Where the results table (and, with --emit, the scripts in OUT/slurm) go.
         #[arg(long, default_value = "out", value_name = "DIR")]
         out: PathBuf,
+        /// A listed study: its overrides, `KEY=VALUE;KEY=VALUE` (repeatable).
+        #[arg(long = "study", value_name = "KEY=VALUE;...")]
+        studies: Vec<String>,
+        /// Write batch scripts for a cluster instead of building here.
+        #[arg(long, value_enum, value_name = "SCHEDULER", conflicts_with = "collect")]
+        emit: Option<Emit>,
+        /// Gather the results of a sweep built elsewhere (by the Slurm jobs) from the store,
+        /// without building.
+        #[arg(long)]
+        collect: bool,
+        /// --emit: one task per node (layers with dependencies, every node computed once) or per
+        /// study (one array, no dependencies; shared nodes may be computed by several tasks).
+        #[arg(long, value_enum, default_value = "node")]
+        per: Per,
+        /// --emit: CPUs per task (rnpipe's -j inside the task).
+        #[arg(long, default_value_t = 2, value_name = "N")]
+        cpus_per_task: usize,
+        /// --emit: a further sbatch argument for every job, e.g. --sbatch=--partition=short
+        /// --sbatch=--time=02:00:00 (repeatable).
+        #[arg(long = "sbatch", value_name = "ARG", allow_hyphen_values = true)]
+        sbatch: Vec<String>,
+        /// --emit: the rnpipe executable as the cluster's hosts see it (default: this one).
+        #[arg(long, value_name = "PATH")]
+        rnpipe: Option<PathBuf>,
         /// Print a machine-readable report (every study's build) on standard output.
         #[arg(long, value_enum)]
         report: Option<ReportFormat>,
@@ -246,6 +285,22 @@ pub enum Command {
         #[arg(long)]
         dry_run: bool,
     },
+}
+
+/// Schedulers `rnpipe sweep --emit` writes for.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum Emit {
+    /// Slurm: sbatch job arrays with afterok dependencies.
+    Slurm,
+}
+
+/// Granularity of a cluster task.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum Per {
+    /// One node per task.
+    Node,
+    /// One study per task.
+    Study,
 }
 
 /// `rnpipe store` actions.
@@ -539,7 +594,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             })?;
             output::write_table(&t, *format, output.as_deref()).map_err(failed)
         }
-        Command::Sweep { out, report } => sweep(&cli, out, report.is_some()),
+        Command::Sweep { .. } => sweep(&cli),
         Command::Store { action } => {
             let (s, g) = load(&cli)?;
             let store = open_store_for(&cli, &s)?;
@@ -708,96 +763,175 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     }
 }
 
-/// `rnpipe sweep`.
-fn sweep(cli: &Cli, out: &std::path::Path, json: bool) -> Result<(), CliError> {
-    let (axes, fixed) = study::sweep::axes(&cli.sets)?;
-    if axes.is_empty() {
+/// `rnpipe sweep`: define the studies, then build them here, emit cluster scripts, or collect.
+fn sweep(cli: &Cli) -> Result<(), CliError> {
+    let Command::Sweep {
+        out,
+        studies,
+        emit,
+        collect,
+        per,
+        cpus_per_task,
+        sbatch,
+        rnpipe,
+        report,
+    } = &cli.command
+    else {
+        unreachable!("sweep() runs the sweep command")
+    };
+    use study::sweep::{self as sw, Definition};
+    let (axes, fixed) = sw::axes(&cli.sets)?;
+    let from_args = !axes.is_empty() || !studies.is_empty();
+    let def = if from_args {
+        Definition::from_args(axes.clone(), studies)?
+    } else {
+        let base = study::load(cli.config.as_deref(), cli.profile.as_deref(), &fixed)?;
+        Definition::from_config(&base.config.sweep)?
+    };
+    if def.is_empty() {
         return Err(input(
-            "rnpipe sweep needs at least one axis: --set KEY=V1,V2,... (comma-separated TOML values)",
+            "the sweep has no studies: give axes or studies in [sweep] of the configuration, --set KEY=V1,V2,... axes or --study 'KEY=VALUE;...' lists",
         ));
     }
-    let studies = study::sweep::studies(&axes);
-    let mut header: Vec<String> = vec!["study".into()];
-    header.extend(axes.iter().map(|a| a.key.clone()));
-    let mut rows: Vec<Vec<String>> = vec![];
+    let points = def.points();
+    let members = sw::load_members(
+        cli.config.as_deref(),
+        cli.profile.as_deref(),
+        &fixed,
+        &points,
+    )?;
+    let store = open_store_for(cli, &members[0].study)?;
+    if let Some(Emit::Slurm) = emit {
+        if *cpus_per_task == 0 {
+            return Err(input("--cpus-per-task 0: must be at least 1"));
+        }
+        let abs = |p: &std::path::Path| std::path::absolute(p).map_err(failed);
+        let mut common = vec![format!("--store={}", abs(&cli.store)?.display())];
+        if let Some(c) = &cli.config {
+            common.push(format!("--config={}", abs(c)?.display()));
+        }
+        if let Some(p) = &cli.profile {
+            common.push(format!("--profile={p}"));
+        }
+        if let Some(r) = cli.remote.as_ref().filter(|r| !r.is_empty()) {
+            common.push(format!("--remote={r}"));
+        }
+        common.extend(fixed.iter().map(|s| format!("--set={s}")));
+        let mut sweep_args = vec![];
+        if from_args {
+            sweep_args.extend(
+                axes.iter()
+                    .map(|a| format!("--set={}={}", a.key, a.values.join(","))),
+            );
+            sweep_args.extend(studies.iter().map(|s| format!("--study={s}")));
+        }
+        let all = sw::layers(&members, |_| true);
+        let todo = sw::layers(&members, |k| !store.exists(k));
+        let exe = match rnpipe {
+            Some(p) => abs(p)?,
+            None => std::env::current_exe().map_err(failed)?,
+        };
+        let opts = study::slurm::SlurmOptions {
+            rnpipe: exe,
+            common,
+            sweep_args,
+            out: abs(out)?,
+            cpus_per_task: *cpus_per_task,
+            sbatch: sbatch.clone(),
+            per: match per {
+                Per::Node => study::slurm::Per::Node,
+                Per::Study => study::slurm::Per::Study,
+            },
+        };
+        let dir = out.join("slurm");
+        std::fs::create_dir_all(dir.join("logs")).map_err(failed)?;
+        for f in study::slurm::emit(&members, &todo, &opts) {
+            let path = dir.join(&f.name);
+            crate::store::write_atomic(&path, f.text.as_bytes()).map_err(failed)?;
+            if f.executable {
+                use std::os::unix::fs::PermissionsExt;
+                std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755))
+                    .map_err(failed)?;
+            }
+        }
+        let distinct: usize = all.iter().map(Vec::len).sum();
+        let left: usize = todo.iter().map(Vec::len).sum();
+        eprintln!(
+            "{} studies, {distinct} distinct nodes, {left} not in the store: {} in {} layer(s); submit with: bash {}",
+            members.len(),
+            match opts.per {
+                study::slurm::Per::Node => format!("{left} node tasks"),
+                study::slurm::Per::Study => format!("{} study tasks", members.len()),
+            },
+            match opts.per {
+                study::slurm::Per::Node => todo.len(),
+                study::slurm::Per::Study => 1,
+            },
+            dir.join("submit.sh").display()
+        );
+        return Ok(());
+    }
     let mut reports = vec![];
     let mut built_keys: std::collections::BTreeMap<String, usize> = Default::default();
     let mut distinct: std::collections::BTreeSet<String> = Default::default();
-    for (i, (sets, _)) in studies.iter().enumerate() {
-        let mut all = fixed.clone();
-        all.extend(sets.iter().cloned());
-        let s = study::load(cli.config.as_deref(), cli.profile.as_deref(), &all)?;
-        let g = study::graph(&s).map_err(failed)?;
-        let store = open_store_for(cli, &s)?;
-        let opts = BuildOptions {
-            jobs: cli.jobs,
-            force: vec![],
-            only: vec![],
-            dry_run: false,
-        };
-        let obs = progress::TermObserver::new();
-        eprintln!("study {}/{}: {}", i + 1, studies.len(), sets.join(" "));
-        let rep = runner::build(&g, &store, &opts, &obs).map_err(failed)?;
-        obs.clear();
-        if !rep.ok() {
-            return Err(CliError::Failed(format!(
-                "error: study {} ({}) failed to build",
-                i + 1,
-                sets.join(" ")
-            )));
-        }
-        for n in &rep.nodes {
-            distinct.insert(n.key.clone());
-            if n.action == Action::Built {
-                *built_keys.entry(n.key.clone()).or_default() += 1;
+    if !*collect {
+        for m in &members {
+            let opts = BuildOptions {
+                jobs: cli.jobs,
+                force: vec![],
+                only: vec![],
+                dry_run: false,
+            };
+            let obs = progress::TermObserver::new();
+            eprintln!(
+                "study {}/{}: {}",
+                m.point.index + 1,
+                members.len(),
+                m.point.label()
+            );
+            let rep = runner::build(&m.graph, &store, &opts, &obs).map_err(failed)?;
+            obs.clear();
+            if !rep.ok() {
+                return Err(CliError::Failed(format!(
+                    "error: study {} ({}) failed to build",
+                    m.point.index,
+                    m.point.label()
+                )));
             }
-        }
-        let set = export::passby_set(&s, &export::ExportOptions::default()).map_err(failed)?;
-        let levels = export::noise_levels(&s, &g, &store, &export::ExportOptions::default(), set)
-            .map_err(failed)?;
-        let mut row = vec![i.to_string()];
-        row.extend(sets.iter().map(|x| {
-            let v = x.split_once('=').map(|p| p.1).unwrap_or("");
-            if v.contains(',') {
-                format!("\"{v}\"")
-            } else {
-                v.to_string()
+            for n in &rep.nodes {
+                distinct.insert(n.key.clone());
+                if n.action == Action::Built {
+                    *built_keys.entry(n.key.clone()).or_default() += 1;
+                }
             }
-        }));
-        let mut cols = vec![];
-        for (v, recs) in &levels {
-            for l in recs {
-                cols.push(format!(
-                    "total_dba_{}_{}",
-                    l.receiver.name,
-                    study::speed_label(*v)
-                ));
-                row.push(format!("{:.3}", l.overall_dba[0]));
-            }
+            reports.push(
+                serde_json::json!({"study": m.point.index, "sets": m.point.sets(), "build": rep}),
+            );
         }
-        if i == 0 {
-            header.extend(cols);
-        }
-        rows.push(row);
-        reports.push(serde_json::json!({"study": i, "sets": sets, "build": rep}));
     }
-    std::fs::create_dir_all(out).map_err(failed)?;
-    let path = out.join("sweep_results.csv");
-    let mut text = header.join(",") + "\n";
-    for r in &rows {
-        text += &(r.join(",") + "\n");
+    let r = sw::results(&def, &members, &store).map_err(failed)?;
+    let files = sw::write_results(&r, out).map_err(failed)?;
+    if *collect {
+        eprintln!(
+            "{} studies collected; results: {}",
+            members.len(),
+            files[0].display()
+        );
+    } else {
+        let twice = built_keys.values().filter(|c| **c > 1).count();
+        eprintln!(
+            "{} studies, {} distinct nodes, {} computed ({} more than once); results: {}",
+            members.len(),
+            distinct.len(),
+            built_keys.len(),
+            twice,
+            files[0].display()
+        );
     }
-    std::fs::write(&path, text).map_err(failed)?;
-    let twice = built_keys.values().filter(|c| **c > 1).count();
-    eprintln!(
-        "{} studies, {} distinct nodes, {} computed ({} more than once); results: {}",
-        studies.len(),
-        distinct.len(),
-        built_keys.len(),
-        twice,
-        path.display()
-    );
-    if json {
+    for f in &files[1..] {
+        eprintln!("  {}", f.display());
+    }
+    if report.is_some() {
         println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({"studies": reports}))

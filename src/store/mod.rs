@@ -437,6 +437,16 @@ impl KeyLock {
     }
 }
 
+/// Write `bytes` to the file `path` atomically (a temporary file beside it, renamed): readers
+/// see the old file or the new one, never a part (for tables and scripts outside the store).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    atomic_write(&dir, path, bytes)
+}
+
 /// Write `bytes` to `path` through a unique temporary file in `dir`, fsync, rename, fsync dir.
 fn atomic_write(dir: &Path, path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     use std::sync::atomic::{AtomicU64, Ordering};

@@ -35,6 +35,33 @@ pub struct StudyConfig {
     /// Where artifacts are shared (not part of any node's key).
     #[serde(default)]
     pub store: StoreConfig,
+    /// The studies `rnpipe sweep` builds (not part of any node's key).
+    #[serde(default)]
+    pub sweep: SweepConfig,
+}
+
+/// `[sweep]`: a design sweep over this study, run by `rnpipe sweep` (command-line axes and
+/// `--study` lists replace it). The studies are the listed ones (or the study itself when none
+/// is listed), each crossed with the cartesian product of the axes.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepConfig {
+    /// Cartesian axes: `{ key = "track.pad_stiffness_n_per_m", values = [2.7e7, 5.44e7] }`.
+    #[serde(default)]
+    pub axes: Vec<SweepAxis>,
+    /// Listed studies, each a table of overrides: `{ "roughness.seed" = 2 }`.
+    #[serde(default)]
+    pub studies: Vec<toml::Table>,
+}
+
+/// One axis of `[sweep]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepAxis {
+    /// Dotted key of the value swept (`track.pad_stiffness_n_per_m`).
+    pub key: String,
+    /// Its values, each a TOML value of the key's type.
+    pub values: Vec<toml::Value>,
 }
 
 /// `[store]`: the team's remote store.

@@ -10,6 +10,7 @@ pub mod plots;
 pub mod radiation_stages;
 pub mod report;
 pub mod roughness;
+pub mod slurm;
 pub mod sweep;
 pub mod track_stages;
 pub mod wheel_stages;

@@ -38,7 +38,7 @@ type Line = Vec<(f64, f64)>;
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
-    xlabel: &str,
+    (xlabel, log_x): (&str, bool),
     panels: &[(&str, bool, Vec<Curve>)],
 ) -> Result<(), String>
 where
@@ -52,6 +52,18 @@ where
         let (x0, x1) = xs
             .clone()
             .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+        let (mut x0, mut x1) = (x0, x1);
+        if x1 <= x0 {
+            // One abscissa (a sweep of one study).
+            (x0, x1) = if log_x {
+                (x0 / 2.0, 2.0 * x0)
+            } else {
+                (x0 - 1.0, x0 + 1.0)
+            };
+        } else if !log_x {
+            let pad = 0.05 * (x1 - x0);
+            (x0, x1) = (x0 - pad, x1 + pad);
+        }
         let ys: Vec<f64> = curves
             .iter()
             .flat_map(|c| c.1.iter().map(|p| p.1))
@@ -87,7 +99,9 @@ where
                     .y_desc(*ylabel)
                     .x_labels(8)
                     .x_label_formatter(&|x| {
-                        if *x >= 1.0 {
+                        if x.abs() >= 1e5 {
+                            format!("{x:.3e}")
+                        } else if *x >= 1.0 {
                             format!("{x:.0}")
                         } else {
                             format!("{}", (x * 1000.0).round() / 1000.0)
@@ -104,6 +118,12 @@ where
                     .map_err(|e| e.to_string())?;
                 for (ci, (name, pts)) in curves.iter().enumerate() {
                     let col = colours[ci % colours.len()];
+                    if pts.len() <= 12 {
+                        // Few points (levels against speed or a swept parameter): mark them.
+                        chart
+                            .draw_series(pts.iter().map(|p| Circle::new(*p, 3, col.filled())))
+                            .map_err(|e| e.to_string())?;
+                    }
                     chart
                         .draw_series(LineSeries::new(pts.iter().copied(), col.stroke_width(2)))
                         .map_err(|e| e.to_string())?
@@ -121,14 +141,19 @@ where
                     .map_err(|e| e.to_string())?;
             }};
         }
-        if *log_y {
-            series!(b
+        match (log_x, *log_y) {
+            (true, true) => series!(b
                 .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                .map_err(|e| e.to_string())?);
-        } else {
-            series!(b
+                .map_err(|e| e.to_string())?),
+            (true, false) => series!(b
                 .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                .map_err(|e| e.to_string())?);
+                .map_err(|e| e.to_string())?),
+            (false, true) => series!(b
+                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                .map_err(|e| e.to_string())?),
+            (false, false) => series!(b
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| e.to_string())?),
         }
     }
     root.present().map_err(|e| e.to_string())
@@ -141,14 +166,14 @@ fn both(
     panels: &[(&str, bool, Vec<Curve>)],
     size: (u32, u32),
 ) -> Result<Vec<PathBuf>, String> {
-    both_x(out, stem, title, "frequency (Hz)", panels, size)
+    both_x(out, stem, title, ("frequency (Hz)", true), panels, size)
 }
 
 fn both_x(
     out: &Path,
     stem: &str,
     title: &str,
-    xlabel: &str,
+    xlabel: (&str, bool),
     panels: &[(&str, bool, Vec<Curve>)],
     size: (u32, u32),
 ) -> Result<Vec<PathBuf>, String> {
@@ -847,7 +872,7 @@ fn force_figures(
                 out,
                 "roughness",
                 "Combined wheel/rail roughness, 1/3-octave bands (Fig. 7)",
-                "wavelength (m)",
+                ("wavelength (m)", true),
                 &[(
                     "level (dB re 1 um)",
                     false,
@@ -1039,7 +1064,7 @@ fn noise_figures(
         out,
         "noise_train_overall",
         "Overall L_Aeq over the train's passing time against speed, L = a lg V + b (Fig. 16)",
-        "train speed (km/h)",
+        ("train speed (km/h)", true),
         &refs,
         (900, 300 * nr as u32 + 60),
     )?);
@@ -1059,7 +1084,7 @@ fn noise_figures(
         out,
         "noise_group_overall",
         "Overall L_Aeq over the four-wheelset group's passing time: total, wheel, rail, slab (Fig. 17, Table 2)",
-        "train speed (km/h)",
+        ("train speed (km/h)", true),
         &refs,
         (900, 320 * nr as u32 + 60),
     )?);
@@ -1084,4 +1109,22 @@ fn noise_figures(
         )?);
     }
     Ok(files)
+}
+
+/// The sweep's figure (`rnpipe sweep`): per receiver, the total overall L_Aeq of every study
+/// against the swept parameter ([`super::sweep::Results::curves`]).
+pub fn sweep_figure(
+    out: &Path,
+    xlabel: (&str, bool),
+    panels: &[(String, Vec<Curve>)],
+) -> Result<Vec<PathBuf>, String> {
+    let h = 80 + 260 * panels.len() as u32;
+    both_x(
+        out,
+        "sweep_results",
+        "Sweep: overall L_Aeq of the total, per receiver",
+        xlabel,
+        &linear_panels(panels),
+        (900, h),
+    )
 }

@@ -1,0 +1,268 @@
+//! `rnpipe sweep --emit slurm`: the sweep as Slurm batch jobs over a shared store.
+//!
+//! Slurm does the scheduling; this module only writes the scripts. Per node (the default) every
+//! distinct node of the sweep that is not yet in the store is one array task running
+//! `rnpipe build --only NODE --no-plots` in the study that has it; the tasks are grouped in the
+//! dependency layers of [`super::sweep::layers`], one job array per layer, each submitted with
+//! `--dependency=afterok:<previous layer>` so that a node starts only once all its inputs are in
+//! the store. Per study, one array of whole-study builds without dependencies (a node shared by
+//! studies may then be computed by several tasks at once: the store's atomic writes keep that
+//! safe, but the work is repeated). A last job runs `rnpipe sweep --collect`, which writes the
+//! results table and figure. The files:
+//!
+//! - `submit.sh`: submits the jobs with `sbatch` and records their ids in `jobs.txt`;
+//! - `task.sh`: one array task: line `SLURM_ARRAY_TASK_ID + 1` of its task list;
+//! - `layer-NN.tasks` (or `studies.tasks`): one line per task, the task's own arguments;
+//! - `collect.sh`: the final job;
+//! - `plan.json`: the studies, the layers and each task's study, node and key.
+
+use super::sweep::{Member, Task};
+use std::path::PathBuf;
+
+/// What one array task builds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Per {
+    /// One node (layers with dependencies; every node computed once).
+    Node,
+    /// One whole study (no dependencies).
+    Study,
+}
+
+/// Everything the scripts need to know besides the plan.
+#[derive(Clone, Debug)]
+pub struct SlurmOptions {
+    /// The `rnpipe` executable as the cluster's hosts see it.
+    pub rnpipe: PathBuf,
+    /// Global arguments of every task (`--store`, `--config`, `--profile`, the fixed `--set`s,
+    /// `--remote`).
+    pub common: Vec<String>,
+    /// The arguments that define the sweep (axes and listed studies), for the collect job.
+    pub sweep_args: Vec<String>,
+    /// Where the collect job writes the results.
+    pub out: PathBuf,
+    /// CPUs per task (`--cpus-per-task`; rnpipe's `-j`).
+    pub cpus_per_task: usize,
+    /// Further `sbatch` arguments for every job (`--partition=…`, `--time=…`, `--account=…`).
+    pub sbatch: Vec<String>,
+    /// Task granularity.
+    pub per: Per,
+}
+
+/// A file to write: name (inside the script directory), text, executable.
+#[derive(Clone, Debug)]
+pub struct ScriptFile {
+    /// File name.
+    pub name: String,
+    /// Contents.
+    pub text: String,
+    /// Mode 0755.
+    pub executable: bool,
+}
+
+/// Quote a word for the shell (POSIX single quotes unless it is plain).
+pub fn sh_quote(s: &str) -> String {
+    let plain = !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_./=:@%+-,".contains(c));
+    if plain {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}
+
+fn words(args: &[String]) -> String {
+    args.iter()
+        .map(|a| sh_quote(a))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn set_args(sets: &[String]) -> Vec<String> {
+    sets.iter().map(|s| format!("--set={s}")).collect()
+}
+
+/// The scripts for `layers` (from [`super::sweep::layers`], already filtered to the nodes not in
+/// the store) of the sweep's `members`.
+pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<ScriptFile> {
+    // Task lists: (job name, file name, lines).
+    let mut lists: Vec<(String, String, Vec<String>)> = vec![];
+    match o.per {
+        Per::Node => {
+            for (i, l) in layers.iter().enumerate() {
+                let lines = l
+                    .iter()
+                    .map(|t| {
+                        let mut a = set_args(&members[t.study].point.sets());
+                        a.extend(
+                            ["build", "--only", &t.node, "--no-plots", "--report", "json"]
+                                .map(String::from),
+                        );
+                        words(&a)
+                    })
+                    .collect();
+                lists.push((
+                    format!("L{:02}", i + 1),
+                    format!("layer-{:02}.tasks", i + 1),
+                    lines,
+                ));
+            }
+        }
+        Per::Study => {
+            let lines = members
+                .iter()
+                .map(|m| {
+                    let mut a = set_args(&m.point.sets());
+                    a.extend(["build", "--no-plots", "--report", "json"].map(String::from));
+                    words(&a)
+                })
+                .collect();
+            lists.push(("S".into(), "studies.tasks".into(), lines));
+        }
+    }
+    let ntasks: usize = lists.iter().map(|l| l.2.len()).sum();
+    let out = o.out.display().to_string();
+    let mut sub = String::new();
+    sub += "#!/usr/bin/env bash\n";
+    sub += &format!(
+        "# Written by `rnpipe sweep --emit slurm` (rnpipe {}): {} studies, {} tasks in {} job array(s), then the collect job.\n",
+        env!("CARGO_PKG_VERSION"),
+        members.len(),
+        ntasks,
+        lists.len()
+    );
+    sub += "# Run it on a host that can submit jobs: bash submit.sh. Every task works on the shared store\n";
+    sub += "# named in task.sh; an array starts when the one before it has succeeded (afterok), and a failed\n";
+    sub += "# task cancels what depends on it (--kill-on-invalid-dep). Logs: logs/<array>-<task>.json|.err.\n";
+    sub += "set -euo pipefail\n";
+    sub += "here=\"$(cd \"$(dirname \"${BASH_SOURCE[0]}\")\" && pwd)\"\n";
+    sub += "mkdir -p \"$here/logs\"\n";
+    let mut base = vec![
+        "--parsable".to_string(),
+        "--kill-on-invalid-dep=yes".to_string(),
+    ];
+    base.extend(o.sbatch.iter().cloned());
+    sub += &format!("common=({})\n", words(&base));
+    sub += "dep=()\n: > \"$here/jobs.txt\"\n";
+    sub += "submit() { # name what sbatch-args...\n";
+    sub += "    local name=$1 what=$2; shift 2\n";
+    sub += "    local id\n";
+    sub += "    id=$(sbatch \"${common[@]}\" \"${dep[@]}\" --job-name=\"rnpipe-$name\" \"$@\")\n";
+    sub += "    id=${id%%;*}\n";
+    sub += "    echo \"$id $name\" >> \"$here/jobs.txt\"\n";
+    sub += "    echo \"$name: job $id ($what)\"\n";
+    sub += "    if [ \"$name\" != collect ]; then dep=(--dependency=afterok:$id); fi\n";
+    sub += "}\n";
+    for (job, file, lines) in &lists {
+        sub += &format!(
+            "submit {job} '{n} task(s)' --array=0-{last} --cpus-per-task={cpus} --output=\"$here/logs/{job}-%a.json\" --error=\"$here/logs/{job}-%a.err\" \"$here/task.sh\" \"$here/{file}\"\n",
+            n = lines.len(),
+            last = lines.len() - 1,
+            cpus = o.cpus_per_task,
+        );
+    }
+    sub += &format!(
+        "submit collect 'results into {}' --cpus-per-task=1 --output=\"$here/logs/collect.out\" --error=\"$here/logs/collect.err\" \"$here/collect.sh\"\n",
+        out.replace('\'', "")
+    );
+    let mut task = String::new();
+    task += "#!/usr/bin/env bash\n";
+    task +=
+        "# One array task: runs rnpipe with line SLURM_ARRAY_TASK_ID + 1 of the task list $1.\n";
+    task += "set -euo pipefail\n";
+    task += &format!("rnpipe={}\n", sh_quote(&o.rnpipe.display().to_string()));
+    task += &format!("common=({})\n", words(&o.common));
+    task += "line=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" \"$1\")\n";
+    task += "[ -n \"$line\" ] || { echo \"no task $SLURM_ARRAY_TASK_ID in $1\" >&2; exit 1; }\n";
+    task += "eval \"args=($line)\"\n";
+    task += "echo \"task $SLURM_ARRAY_TASK_ID of $1 on $(hostname): ${args[*]}\" >&2\n";
+    task += "exec \"$rnpipe\" \"${common[@]}\" -j \"${SLURM_CPUS_PER_TASK:-1}\" \"${args[@]}\"\n";
+    let mut collect_args = o.common.clone();
+    collect_args.extend(o.sweep_args.iter().cloned());
+    collect_args.extend(["sweep".to_string(), "--collect".into(), "--out".into(), out]);
+    let collect = format!(
+        "#!/usr/bin/env bash\n# The last job: the sweep's results table and figure from the shared store.\nset -euo pipefail\nexec {} {}\n",
+        sh_quote(&o.rnpipe.display().to_string()),
+        words(&collect_args)
+    );
+    let plan = serde_json::json!({
+        "per": match o.per { Per::Node => "node", Per::Study => "study" },
+        "studies": members.iter().map(|m| serde_json::json!({
+            "study": m.point.index, "sets": m.point.sets(),
+        })).collect::<Vec<_>>(),
+        "layers": layers.iter().map(|l| l.iter().map(|t| serde_json::json!({
+            "study": t.study, "node": t.node, "key": t.key,
+        })).collect::<Vec<_>>()).collect::<Vec<_>>(),
+    });
+    let mut files = vec![
+        ScriptFile {
+            name: "submit.sh".into(),
+            text: sub,
+            executable: true,
+        },
+        ScriptFile {
+            name: "task.sh".into(),
+            text: task,
+            executable: true,
+        },
+        ScriptFile {
+            name: "collect.sh".into(),
+            text: collect,
+            executable: true,
+        },
+        ScriptFile {
+            name: "plan.json".into(),
+            text: serde_json::to_string_pretty(&plan).expect("plain JSON") + "\n",
+            executable: false,
+        },
+    ];
+    for (_, file, lines) in lists {
+        files.push(ScriptFile {
+            name: file,
+            text: lines.join("\n") + "\n",
+            executable: false,
+        });
+    }
+    files
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What bash makes of a quoted word list.
+    fn bash_words(line: &str) -> Vec<String> {
+        let o = std::process::Command::new("bash")
+            .arg("-c")
+            .arg("eval \"a=($LINE)\"; printf '%s\\0' \"${a[@]}\"")
+            .env("LINE", line)
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        String::from_utf8(o.stdout)
+            .unwrap()
+            .split('\0')
+            .filter(|s| !s.is_empty())
+            .map(String::from)
+            .collect()
+    }
+
+    #[test]
+    fn quoting_survives_the_shell() {
+        let args: Vec<String> = [
+            "--set=study.speeds_kmh=[250.0, 350.0]",
+            "--set=noise.passby=\"train\"",
+            "it's",
+            "plain-word_1.5e7",
+            "$HOME `x` \\ *",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        assert_eq!(bash_words(&words(&args)), args);
+        assert_eq!(
+            sh_quote("track.receptance@350kmh"),
+            "track.receptance@350kmh"
+        );
+    }
+}
