@@ -245,3 +245,75 @@ fn a_sweep_on_slurm_equals_the_local_sweep() {
         start.elapsed().as_secs_f64()
     );
 }
+
+fn fails(args: &[&str]) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_rnpipe"))
+        .env_remove("RNPIPE_REMOTE")
+        .args(TINY)
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).to_string(),
+    )
+}
+
+#[test]
+fn bad_sweeps_are_refused_with_the_field_and_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("s");
+    let store = store.to_str().unwrap();
+    // A listed study that is not KEY=VALUE.
+    let (code, err) = fails(&["--store", store, "sweep", "--study", "roughness.seed"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--study") && err.contains("KEY=VALUE"),
+        "{err}"
+    );
+    // A key both swept and listed.
+    let (code, err) = fails(&[
+        "--store",
+        store,
+        "--set=roughness.seed=1,2",
+        "sweep",
+        "--study",
+        "roughness.seed=3",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("also an axis"), "{err}");
+    // A value the study refuses: named with the study it belongs to.
+    let (code, err) = fails(&[
+        "--store",
+        store,
+        "--set=track.pad_stiffness_n_per_m=5e7,-1.0",
+        "sweep",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("track.pad_stiffness_n_per_m") && err.contains("sweep study 1"),
+        "{err}"
+    );
+    // An empty axis in [sweep].
+    let cfg = dir.path().join("p.toml");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipeline.toml"))
+        .unwrap()
+        .replace(
+            "axes = [{ key = \"roughness.seed\", values = [1, 2] }]",
+            "axes = [{ key = \"roughness.seed\", values = [] }]",
+        );
+    std::fs::write(&cfg, text).unwrap();
+    let (code, err) = fails(&["--config", cfg.to_str().unwrap(), "--store", store, "sweep"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("sweep.axes[0].values"), "{err}");
+    // Collecting what was never built: which studies and nodes are missing (exit 1).
+    let (code, err) = fails(&[
+        "--store",
+        store,
+        "--set=roughness.seed=1,2",
+        "sweep",
+        "--collect",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("not built: study 0 (noise@350kmh)"), "{err}");
+}

@@ -857,7 +857,7 @@ fn sweep(cli: &Cli) -> Result<(), CliError> {
         let distinct: usize = all.iter().map(Vec::len).sum();
         let left: usize = todo.iter().map(Vec::len).sum();
         eprintln!(
-            "{} studies, {distinct} distinct nodes, {left} not in the store: {} in {} layer(s); submit with: bash {}",
+            "{} studies, {distinct} distinct nodes, {left} not in the store: {} in {} job array(s); submit with: bash {}",
             members.len(),
             match opts.per {
                 study::slurm::Per::Node => format!("{left} node tasks"),

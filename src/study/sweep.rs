@@ -401,7 +401,7 @@ pub fn results(def: &Definition, members: &[Member], store: &Store) -> Result<Re
     for m in members {
         let set =
             super::export::passby_set(&m.study, &Default::default()).map_err(|e| e.to_string())?;
-        let mut lv = vec![];
+        let (mut lv, mut gone) = (vec![], vec![]);
         for v in &m.study.config.study.speeds_kmh {
             let id = format!("noise@{}", speed_label(*v));
             let key = m.graph.key(&id).map_err(|e| e.to_string())?;
@@ -413,15 +413,18 @@ pub fn results(def: &Definition, members: &[Member], store: &Store) -> Result<Re
                         lv.push((speed_label(*v), r.receiver.name.clone(), r.overall_dba));
                     }
                 }
-                Err(_) => missing.push(format!("study {} ({id})", m.point.index)),
+                Err(_) => gone.push(id),
             }
+        }
+        if !gone.is_empty() {
+            missing.push(format!("study {} ({})", m.point.index, gone.join(", ")));
         }
         per.push(lv);
     }
     if !missing.is_empty() {
         return Err(format!(
             "not built: {} (build them with `rnpipe sweep` or the Slurm jobs of `--emit slurm`)",
-            missing.join(", ")
+            missing.join("; ")
         ));
     }
     // Level columns: the union over studies, in order of appearance.
@@ -709,6 +712,55 @@ mod tests {
             p[5].label(),
             "track.pad_loss_factor=0.15 track.pad_stiffness_n_per_m=108800000.0 roughness.seed=2"
         );
+    }
+
+    #[test]
+    fn layers_put_every_input_in_an_earlier_layer_and_shared_nodes_once() {
+        let (ax, fixed) = axes(&[
+            "study.speeds_kmh=[250.0, 350.0]".to_string(),
+            "track.pad_stiffness_n_per_m=5e7,8e7".into(),
+            "roughness.seed=1,2".into(),
+        ])
+        .unwrap();
+        let d = Definition::from_args(ax, &[]).unwrap();
+        let members = load_members(None, Some("smoke"), &fixed, &d.points()).unwrap();
+        let all = layers(&members, |_| true);
+        let mut layer_of: HashMap<String, usize> = HashMap::new();
+        for (i, l) in all.iter().enumerate() {
+            for t in l {
+                assert!(
+                    layer_of.insert(t.key.clone(), i).is_none(),
+                    "{} twice",
+                    t.node
+                );
+            }
+        }
+        let mut distinct = std::collections::HashSet::new();
+        for m in &members {
+            for n in m.graph.nodes() {
+                let key = m.graph.key(&n.id).unwrap();
+                distinct.insert(key.to_string());
+                let l = layer_of[key];
+                for k in m.graph.input_keys(&n.id).unwrap().values() {
+                    assert!(
+                        layer_of[k] < l,
+                        "{}: an input is not in an earlier layer",
+                        n.id
+                    );
+                }
+            }
+        }
+        assert_eq!(layer_of.len(), distinct.len());
+        // The pad changes the track's receptances, not the rail's boundary solutions: those are
+        // one task for the four studies; the seed changes only the forces and what follows.
+        let count = |id: &str| all.iter().flatten().filter(|t| t.node == id).count();
+        assert_eq!(count("track.rail_boundary"), 1);
+        assert_eq!(count("track.receptance@350kmh"), 2);
+        assert_eq!(count("forces@350kmh"), 4);
+        // Filtering keeps the layering: a filtered task is in the layer it had.
+        let some = layers(&members, |k| layer_of[k] != 0);
+        assert_eq!(some.len(), all.len() - 1);
+        assert_eq!(some[0], all[1]);
     }
 
     #[test]
