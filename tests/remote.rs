@@ -83,8 +83,14 @@ fn share_and_corrupt(
         again.lines().all(|l| l.ends_with("already on the remote")),
         "{again}"
     );
-    // A fresh machine: every node comes from the remote, none is computed.
+    // A fresh machine: status says every node is on the remote; a build computes none.
     let b = dir.join("machine-b");
+    let st = ok(&cmd(&b, remote, env, &["status"]));
+    assert!(
+        st.lines()
+            .all(|l| l.ends_with("on the remote: a build pulls it")),
+        "{st}"
+    );
     let second = build(&b, remote, env);
     assert!(second.iter().all(|n| n.1 == "pulled"), "{second:?}");
     let keys = |r: &[(String, String, String)]| r.iter().map(|n| n.2.clone()).collect::<Vec<_>>();
@@ -183,6 +189,43 @@ fn concurrent_pushes_to_a_shared_folder() {
     let fresh = dir.path().join("fresh");
     let r = build(&fresh, &remote, &[]);
     assert!(r.iter().all(|n| n.1 == "pulled"), "{r:?}");
+}
+
+/// Two builds at once on one shared folder (the store itself, as two teammates or two Slurm
+/// tasks use it): both succeed, every artifact verifies (a third build reuses every node) and
+/// the payloads are those of a build alone.
+#[test]
+fn two_builds_at_once_on_one_shared_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let shared = dir.path().join("shared");
+    let spawn = || {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_rnpipe"));
+        c.arg("--store")
+            .arg(&shared)
+            .env_remove("RNPIPE_REMOTE")
+            .args(TINY)
+            .args(["-j", "1", "build", "--no-plots"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped());
+        c.spawn().unwrap()
+    };
+    let (pa, pb) = (spawn(), spawn());
+    for p in [pa, pb] {
+        let o = p.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let again = build(&shared, "", &[]);
+    assert!(again.iter().all(|n| n.1 == "reused"), "{again:?}");
+    let alone = dir.path().join("alone");
+    build(&alone, "", &[]);
+    let hash = |store: &Path, node: &str| -> String {
+        let v: serde_json::Value =
+            serde_json::from_str(&ok(&cmd(store, "", &[], &["show", node]))).unwrap();
+        v["payload_blake3"].as_str().unwrap().to_string()
+    };
+    for (node, _, _) in &again {
+        assert_eq!(hash(&shared, node), hash(&alone, node), "{node}");
+    }
 }
 
 /// An S3-compatible server (s3s-fs) on loopback with authentication, in this process.

@@ -453,9 +453,19 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Command::Status { format } => {
-            let (_, g) = load(&cli)?;
-            let store = open_store(&cli)?;
-            let st = runner::status(&g, &store);
+            let (s, g) = load(&cli)?;
+            let store = open_store_for(&cli, &s)?;
+            let mut st = runner::status(&g, &store);
+            if let Some(remote) = store.remote() {
+                // What a build would pull instead of computing.
+                for n in st.iter_mut().filter(|n| n.state != "fresh") {
+                    n.reasons.push(match remote.contains(&n.key) {
+                        Ok(true) => "on the remote: a build pulls it".into(),
+                        Ok(false) => "not on the remote".into(),
+                        Err(e) => format!("remote unreachable: {e}"),
+                    });
+                }
+            }
             match format {
                 StatusFormat::Json => {
                     println!("{}", serde_json::to_string_pretty(&st).map_err(failed)?)

@@ -82,11 +82,31 @@ fn set_args(sets: &[String]) -> Vec<String> {
     sets.iter().map(|s| format!("--set={s}")).collect()
 }
 
+/// Slurm's default `MaxArraySize` is 1001: array indices 0..=1000. Larger task lists are split.
+pub const MAX_ARRAY_TASKS: usize = 1000;
+
+/// A task list split into arrays of at most [`MAX_ARRAY_TASKS`]: (job name, file, lines).
+fn chunks(job: String, file: String, lines: Vec<String>) -> Vec<(String, String, Vec<String>)> {
+    let n = lines.len().div_ceil(MAX_ARRAY_TASKS);
+    lines
+        .chunks(MAX_ARRAY_TASKS)
+        .enumerate()
+        .map(|(i, c)| {
+            let (j, f) = if n == 1 {
+                (job.clone(), format!("{file}.tasks"))
+            } else {
+                (format!("{job}.{}", i + 1), format!("{file}.{}.tasks", i + 1))
+            };
+            (j, f, c.to_vec())
+        })
+        .collect()
+}
+
 /// The scripts for `layers` (from [`super::sweep::layers`], already filtered to the nodes not in
 /// the store) of the sweep's `members`.
 pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<ScriptFile> {
-    // Task lists: (job name, file name, lines).
-    let mut lists: Vec<(String, String, Vec<String>)> = vec![];
+    // Task lists per layer: (job name, file name, lines).
+    let mut lists: Vec<Vec<(String, String, Vec<String>)>> = vec![];
     match o.per {
         Per::Node => {
             for (i, l) in layers.iter().enumerate() {
@@ -101,11 +121,7 @@ pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<S
                         words(&a)
                     })
                     .collect();
-                lists.push((
-                    format!("L{:02}", i + 1),
-                    format!("layer-{:02}.tasks", i + 1),
-                    lines,
-                ));
+                lists.push(chunks(format!("L{:02}", i + 1), format!("layer-{:02}", i + 1), lines));
             }
         }
         Per::Study => {
@@ -117,10 +133,11 @@ pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<S
                     words(&a)
                 })
                 .collect();
-            lists.push(("S".into(), "studies.tasks".into(), lines));
+            lists.push(chunks("S".into(), "studies".into(), lines));
         }
     }
-    let ntasks: usize = lists.iter().map(|l| l.2.len()).sum();
+    let ntasks: usize = lists.iter().flatten().map(|l| l.2.len()).sum();
+    let narrays: usize = lists.iter().map(Vec::len).sum();
     let out = o.out.display().to_string();
     let mut sub = String::new();
     sub += "#!/usr/bin/env bash\n";
@@ -129,7 +146,7 @@ pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<S
         env!("CARGO_PKG_VERSION"),
         members.len(),
         ntasks,
-        lists.len()
+        narrays
     );
     sub += "# Run it on a host that can submit jobs: bash submit.sh. Every task works on the shared store\n";
     sub += "# named in task.sh; an array starts when the one before it has succeeded (afterok), and a failed\n";
@@ -144,22 +161,25 @@ pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<S
     base.extend(o.sbatch.iter().cloned());
     sub += &format!("common=({})\n", words(&base));
     sub += "dep=()\n: > \"$here/jobs.txt\"\n";
-    sub += "submit() { # name what sbatch-args...\n";
+    sub += "submit() { # name what sbatch-args... (sets id)\n";
     sub += "    local name=$1 what=$2; shift 2\n";
-    sub += "    local id\n";
     sub += "    id=$(sbatch \"${common[@]}\" \"${dep[@]}\" --job-name=\"rnpipe-$name\" \"$@\")\n";
     sub += "    id=${id%%;*}\n";
     sub += "    echo \"$id $name\" >> \"$here/jobs.txt\"\n";
     sub += "    echo \"$name: job $id ($what)\"\n";
-    sub += "    if [ \"$name\" != collect ]; then dep=(--dependency=afterok:$id); fi\n";
     sub += "}\n";
-    for (job, file, lines) in &lists {
-        sub += &format!(
-            "submit {job} '{n} task(s)' --array=0-{last} --cpus-per-task={cpus} --output=\"$here/logs/{job}-%a.json\" --error=\"$here/logs/{job}-%a.err\" \"$here/task.sh\" \"$here/{file}\"\n",
-            n = lines.len(),
-            last = lines.len() - 1,
-            cpus = o.cpus_per_task,
-        );
+    for layer in &lists {
+        sub += "ids=()\n";
+        for (job, file, lines) in layer {
+            sub += &format!(
+                "submit {job} '{n} task(s)' --array=0-{last} --cpus-per-task={cpus} --output=\"$here/logs/{job}-%a.json\" --error=\"$here/logs/{job}-%a.err\" \"$here/task.sh\" \"$here/{file}\"; ids+=(\"$id\")\n",
+                n = lines.len(),
+                last = lines.len() - 1,
+                cpus = o.cpus_per_task,
+            );
+        }
+        // The next layer (or the collect job) waits for every array of this one.
+        sub += "dep=(--dependency=afterok:$(IFS=:; echo \"${ids[*]}\"))\n";
     }
     sub += &format!(
         "submit collect 'results into {}' --cpus-per-task=1 --output=\"$here/logs/collect.out\" --error=\"$here/logs/collect.err\" \"$here/collect.sh\"\n",
@@ -216,7 +236,7 @@ pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<S
             executable: false,
         },
     ];
-    for (_, file, lines) in lists {
+    for (_, file, lines) in lists.into_iter().flatten() {
         files.push(ScriptFile {
             name: file,
             text: lines.join("\n") + "\n",
@@ -245,6 +265,78 @@ mod tests {
             .filter(|s| !s.is_empty())
             .map(String::from)
             .collect()
+    }
+
+    /// The submit script run against a stand-in `sbatch` that records its arguments: a layer of
+    /// 2500 tasks is three arrays (1000, 1000, 500), the next layer waits for all three, the
+    /// collect job for the last layer.
+    #[test]
+    fn large_layers_are_split_and_every_array_is_waited_for() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = super::super::sweep::Definition::default();
+        let members =
+            super::super::sweep::load_members(None, Some("smoke"), &[], &d.points()).unwrap();
+        let task = |i: usize| Task {
+            study: 0,
+            node: format!("n{i}"),
+            key: format!("k{i}"),
+        };
+        let layers = vec![(0..2500).map(task).collect::<Vec<_>>(), vec![task(2500)]];
+        let o = SlurmOptions {
+            rnpipe: "/opt/rnpipe".into(),
+            common: vec!["--store=/shared/s".into()],
+            sweep_args: vec![],
+            out: dir.path().to_path_buf(),
+            cpus_per_task: 4,
+            sbatch: vec!["--partition=short".into()],
+            per: Per::Node,
+        };
+        for f in emit(&members, &layers, &o) {
+            std::fs::write(dir.path().join(&f.name), f.text).unwrap();
+        }
+        let lines = |f: &str| {
+            std::fs::read_to_string(dir.path().join(f))
+                .unwrap()
+                .lines()
+                .count()
+        };
+        assert_eq!(
+            [lines("layer-01.1.tasks"), lines("layer-01.2.tasks"), lines("layer-01.3.tasks")],
+            [1000, 1000, 500]
+        );
+        assert_eq!(lines("layer-02.tasks"), 1);
+        let bin = dir.path().join("bin");
+        std::fs::create_dir(&bin).unwrap();
+        std::fs::write(
+            bin.join("sbatch"),
+            "#!/bin/sh\nn=$(($(wc -l < \"$CALLS\") + 1))\necho \"$*\" >> \"$CALLS\"\necho \"$n;cluster\"\n",
+        )
+        .unwrap();
+        let calls = dir.path().join("calls");
+        std::fs::write(&calls, "").unwrap();
+        let out = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "chmod +x {0}/sbatch && PATH={0}:$PATH bash {1}/submit.sh",
+                bin.display(),
+                dir.path().display()
+            ))
+            .env("CALLS", &calls)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let calls = std::fs::read_to_string(&calls).unwrap();
+        let calls: Vec<&str> = calls.lines().collect();
+        assert_eq!(calls.len(), 5, "{calls:?}");
+        for c in &calls[..3] {
+            assert!(!c.contains("--dependency"), "{c}");
+            assert!(c.contains("--partition=short") && c.contains("--cpus-per-task=4"), "{c}");
+        }
+        assert!(calls[0].contains("--array=0-999") && calls[2].contains("--array=0-499"));
+        assert!(calls[3].contains("--dependency=afterok:1:2:3"), "{}", calls[3]);
+        assert!(calls[4].contains("--dependency=afterok:4") && calls[4].contains("collect.sh"));
+        let jobs = std::fs::read_to_string(dir.path().join("jobs.txt")).unwrap();
+        assert_eq!(jobs, "1 L01.1\n2 L01.2\n3 L01.3\n4 L02\n5 collect\n");
     }
 
     #[test]
