@@ -95,7 +95,10 @@ fn chunks(job: String, file: String, lines: Vec<String>) -> Vec<(String, String,
             let (j, f) = if n == 1 {
                 (job.clone(), format!("{file}.tasks"))
             } else {
-                (format!("{job}.{}", i + 1), format!("{file}.{}.tasks", i + 1))
+                (
+                    format!("{job}.{}", i + 1),
+                    format!("{file}.{}.tasks", i + 1),
+                )
             };
             (j, f, c.to_vec())
         })
@@ -121,7 +124,11 @@ pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<S
                         words(&a)
                     })
                     .collect();
-                lists.push(chunks(format!("L{:02}", i + 1), format!("layer-{:02}", i + 1), lines));
+                lists.push(chunks(
+                    format!("L{:02}", i + 1),
+                    format!("layer-{:02}", i + 1),
+                    lines,
+                ));
             }
         }
         Per::Study => {
@@ -301,7 +308,11 @@ mod tests {
                 .count()
         };
         assert_eq!(
-            [lines("layer-01.1.tasks"), lines("layer-01.2.tasks"), lines("layer-01.3.tasks")],
+            [
+                lines("layer-01.1.tasks"),
+                lines("layer-01.2.tasks"),
+                lines("layer-01.3.tasks")
+            ],
             [1000, 1000, 500]
         );
         assert_eq!(lines("layer-02.tasks"), 1);
@@ -324,16 +335,27 @@ mod tests {
             .env("CALLS", &calls)
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let calls = std::fs::read_to_string(&calls).unwrap();
         let calls: Vec<&str> = calls.lines().collect();
         assert_eq!(calls.len(), 5, "{calls:?}");
         for c in &calls[..3] {
             assert!(!c.contains("--dependency"), "{c}");
-            assert!(c.contains("--partition=short") && c.contains("--cpus-per-task=4"), "{c}");
+            assert!(
+                c.contains("--partition=short") && c.contains("--cpus-per-task=4"),
+                "{c}"
+            );
         }
         assert!(calls[0].contains("--array=0-999") && calls[2].contains("--array=0-499"));
-        assert!(calls[3].contains("--dependency=afterok:1:2:3"), "{}", calls[3]);
+        assert!(
+            calls[3].contains("--dependency=afterok:1:2:3"),
+            "{}",
+            calls[3]
+        );
         assert!(calls[4].contains("--dependency=afterok:4") && calls[4].contains("collect.sh"));
         let jobs = std::fs::read_to_string(dir.path().join("jobs.txt")).unwrap();
         assert_eq!(jobs, "1 L01.1\n2 L01.2\n3 L01.3\n4 L02\n5 collect\n");
