@@ -40,6 +40,24 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
         "json",
     ]);
     assert!(err.contains("6 studies"), "{err}");
+    // A dry run afterwards: the six studies, every node in the store.
+    let (dry, _) = run(&[
+        "--store",
+        store.to_str().unwrap(),
+        "--set=track.pad_stiffness_n_per_m=5e7,8e7",
+        "--set=wheelset.loss_factor_other=0.0008,0.001,0.002",
+        "sweep",
+        "--dry-run",
+    ]);
+    assert!(
+        dry.contains("6 studies, 39 distinct nodes, 0 not in the store"),
+        "{dry}"
+    );
+    assert_eq!(
+        dry.lines().filter(|l| l.contains(" 0/")).count(),
+        6,
+        "{dry}"
+    );
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let studies = v["studies"].as_array().unwrap();
     assert_eq!(studies.len(), 6);

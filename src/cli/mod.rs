@@ -30,6 +30,9 @@ use std::path::PathBuf;
 ///   rnpipe export wheelset.modes --speed-kmh 350 --format json
 ///   rnpipe export wheelset.mesh --format msh -o wheel.msh   # edit, then --set wheelset.mesh='"wheel.msh"'
 ///   rnpipe export forces --speed-kmh 250 --group group --loading sym -o f.csv
+///   rnpipe --remote s3://team-bucket/rnpipe store push      # share the library (AWS_* creds)
+///   rnpipe --set roughness.seed=1,2,3 sweep                 # a sweep: three studies, one store
+///   rnpipe sweep --emit slurm                               # the embedded [sweep] on Slurm
 #[derive(Parser, Debug)]
 #[command(name = "rnpipe", version, verbatim_doc_comment)]
 pub struct Cli {
@@ -238,8 +241,9 @@ pub enum Command {
     ///   rnpipe sweep                                         # the embedded [sweep]
     ///   rnpipe --set track.pad_stiffness_n_per_m=5e7,8e7 --set roughness.seed=1,2,3 sweep
     ///   rnpipe sweep --study 'track.pad_stiffness_n_per_m=2.7e7;track.pad_loss_factor=0.25'
-    ///   rnpipe --store /shared/rnpipe sweep --emit slurm --sbatch=--partition=short && bash out/slurm/submit.sh
-    ///   rnpipe --store /shared/rnpipe sweep --collect
+    ///   rnpipe --store /shared/rnpipe sweep --emit slurm --sbatch=--partition=short
+    ///   bash out/slurm/submit.sh                              # the jobs end with --collect
+    ///   rnpipe --store /shared/rnpipe sweep --collect         # the table, by hand
     #[command(verbatim_doc_comment)]
     Sweep {
         /// Where the results table (and, with --emit, the scripts in OUT/slurm) go.
@@ -269,6 +273,9 @@ pub enum Command {
         /// --emit: the rnpipe executable as the cluster's hosts see it (default: this one).
         #[arg(long, value_name = "PATH")]
         rnpipe: Option<PathBuf>,
+        /// List the studies and how many of their nodes are not in the store; build nothing.
+        #[arg(long, conflicts_with_all = ["emit", "collect"])]
+        dry_run: bool,
         /// Print a machine-readable report (every study's build) on standard output.
         #[arg(long, value_enum)]
         report: Option<ReportFormat>,
@@ -784,6 +791,7 @@ fn sweep(cli: &Cli) -> Result<(), CliError> {
         cpus_per_task,
         sbatch,
         rnpipe,
+        dry_run,
         report,
     } = &cli.command
     else {
@@ -811,6 +819,32 @@ fn sweep(cli: &Cli) -> Result<(), CliError> {
         &points,
     )?;
     let store = open_store_for(cli, &members[0].study)?;
+    if *dry_run {
+        let all: usize = sw::layers(&members, |_| true).iter().map(Vec::len).sum();
+        let todo: usize = sw::layers(&members, |k| !store.exists(k))
+            .iter()
+            .map(Vec::len)
+            .sum();
+        for m in &members {
+            let n = m.graph.nodes().len();
+            let missing = m
+                .graph
+                .nodes()
+                .iter()
+                .filter(|x| !store.exists(m.graph.key(&x.id).expect("node of the graph")))
+                .count();
+            println!(
+                "study {:<3} {missing:>3}/{n:<3} nodes to build  {}",
+                m.point.index,
+                m.point.label()
+            );
+        }
+        println!(
+            "{} studies, {all} distinct nodes, {todo} not in the store",
+            members.len()
+        );
+        return Ok(());
+    }
     if let Some(Emit::Slurm) = emit {
         if *cpus_per_task == 0 {
             return Err(input("--cpus-per-task 0: must be at least 1"));
