@@ -237,6 +237,11 @@ impl Definition {
         cols
     }
 
+    /// How many of [`Definition::columns`] (the first) are set by the listed studies.
+    pub fn listed_columns(&self) -> usize {
+        self.columns().len() - self.axes.len()
+    }
+
     /// The studies: each listed study (or the study itself) crossed with the axes' product, the
     /// last axis varying fastest.
     pub fn points(&self) -> Vec<Point> {
@@ -389,6 +394,8 @@ pub struct Results {
     pub rows: Vec<Vec<Cell>>,
     /// Number of parameter columns (after `study`).
     pub params: usize,
+    /// How many of them (the first) come from the listed studies.
+    pub listed: usize,
 }
 
 /// The overall levels of every study (pass-by set of each study's `noise.passby`), read from the
@@ -465,6 +472,7 @@ pub fn results(def: &Definition, members: &[Member], store: &Store) -> Result<Re
         columns,
         rows,
         params: param_cols.len(),
+        listed: def.listed_columns(),
     })
 }
 
@@ -530,10 +538,11 @@ impl Results {
         }
     }
 
-    /// Curves for the figure: per receiver, the total overall level against the first parameter
-    /// whose values are all numbers and not all equal (else the study number), one curve per
-    /// speed and combination of the other parameters. Also the x label and whether the x axis
-    /// is logarithmic (positive values spanning more than a factor of 5).
+    /// Curves for the figure: per receiver, the total overall level against the swept number
+    /// with the most distinct values (ties: the widest relative range; none: the study number),
+    /// one curve per speed and combination of the other parameters, except that the parameters
+    /// of a listed study move together with x when x is one of them. Also the x label and
+    /// whether the x axis is logarithmic (positive values spanning more than a factor of 5).
     #[allow(clippy::type_complexity)]
     pub fn curves(
         &self,
@@ -548,8 +557,33 @@ impl Results {
                 .collect::<std::collections::BTreeSet<_>>()
                 .len()
         };
+        // The swept number with the most distinct values, then the widest relative range.
+        let spread = |c: usize| {
+            let v: Vec<f64> = (0..n).filter_map(|r| self.number(r, c)).collect();
+            let (lo, hi) = v.iter().fold((f64::MAX, f64::MIN), |(a, b), x| {
+                (a.min(x.abs()), b.max(x.abs()))
+            });
+            if lo > 0.0 {
+                hi / lo
+            } else {
+                hi - lo
+            }
+        };
         let x_col = (1..=self.params)
-            .find(|&c| (0..n).all(|r| self.number(r, c).is_some()) && distinct(c) > 1);
+            .filter(|&c| (0..n).all(|r| self.number(r, c).is_some()) && distinct(c) > 1)
+            .max_by(|&a, &b| {
+                (distinct(a), spread(a))
+                    .partial_cmp(&(distinct(b), spread(b)))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+                    .then(b.cmp(&a))
+            });
+        // A listed study's parameters vary together: with x one of them, the others do not make
+        // curves of their own.
+        let listed = |c: usize| c <= self.listed;
+        let splits = |pc: usize| match x_col {
+            Some(x) => pc != x && !(listed(x) && listed(pc)),
+            None => false,
+        };
         let xs: Vec<f64> = (0..n)
             .map(|r| match x_col {
                 Some(c) => self.number(r, c).unwrap_or(f64::NAN),
@@ -580,17 +614,15 @@ impl Results {
                 let Some(y) = self.number(r, c) else { continue };
                 let mut label = vec![speed.to_string()];
                 if x_col.is_some() {
-                    label.extend(
-                        (1..=self.params)
-                            .filter(|&pc| Some(pc) != x_col)
-                            .filter_map(|pc| match &self.rows[r][pc] {
-                                Cell::Param(s) if !s.is_empty() => {
-                                    let short = self.columns[pc].rsplit('.').next().unwrap_or("");
-                                    Some(format!("{short}={s}"))
-                                }
-                                _ => None,
-                            }),
-                    );
+                    label.extend((1..=self.params).filter(|&pc| splits(pc)).filter_map(|pc| {
+                        match &self.rows[r][pc] {
+                            Cell::Param(s) if !s.is_empty() => {
+                                let short = self.columns[pc].rsplit('.').next().unwrap_or("");
+                                Some(format!("{short}={s}"))
+                            }
+                            _ => None,
+                        }
+                    }));
                 }
                 let label = label.join(" ");
                 let curves = &mut panels[pi].1;
@@ -764,6 +796,50 @@ mod tests {
     }
 
     #[test]
+    fn the_figure_puts_the_widest_listed_number_on_x_and_the_axes_in_curves() {
+        // The embedded sweep's shape: three listed pads (loss factor, stiffness) x two seeds.
+        let mut rows = vec![];
+        for (i, (eta, k)) in [("0.25", "2.72e7"), ("0.2", "5.44e7"), ("0.15", "1.088e8")]
+            .iter()
+            .enumerate()
+        {
+            for seed in ["1", "2"] {
+                rows.push(vec![
+                    Cell::Number(rows.len() as f64),
+                    Cell::Param(eta.to_string()),
+                    Cell::Param(k.to_string()),
+                    Cell::Param(seed.to_string()),
+                    Cell::Number(90.0 + i as f64),
+                ]);
+            }
+        }
+        let r = Results {
+            columns: [
+                "study",
+                "track.pad_loss_factor",
+                "track.pad_stiffness_n_per_m",
+                "roughness.seed",
+                "total_dba_7.5m_350kmh",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows,
+            params: 3,
+            listed: 2,
+        };
+        let ((xlabel, log_x), panels) = r.curves();
+        assert_eq!(xlabel, "track.pad_stiffness_n_per_m");
+        assert!(!log_x);
+        assert_eq!(panels.len(), 1);
+        let labels: Vec<&str> = panels[0].1.iter().map(|c| c.0.as_str()).collect();
+        assert_eq!(labels, vec!["350kmh seed=1", "350kmh seed=2"]);
+        assert_eq!(
+            panels[0].1[0].1,
+            vec![(2.72e7, 90.0), (5.44e7, 91.0), (1.088e8, 92.0)]
+        );
+    }
+
+    #[test]
     fn results_table_formats() {
         let r = Results {
             columns: vec![
@@ -784,6 +860,7 @@ mod tests {
                 ],
             ],
             params: 1,
+            listed: 0,
         };
         assert_eq!(
             r.to_csv(),
