@@ -5,7 +5,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::TINY;
+use common::{ok, report_nodes, TINY};
 
 fn rnpipe(store: &Path, extra: &[&str], args: &[&str]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_rnpipe"));
@@ -35,36 +35,13 @@ fn assert_all_fresh(store: &Path) {
     assert!(st.lines().all(|l| l.starts_with("fresh")), "{st}");
 }
 
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
 fn report(store: &Path, sets: &[&str]) -> Vec<(String, String, String)> {
     let out = ok(&tiny(
         store,
         sets,
         &["build", "--report", "json", "--no-plots"],
     ));
-    let v: serde_json::Value = serde_json::from_str(&out).expect("json report");
-    v["nodes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|n| {
-            (
-                n["node"].as_str().unwrap().to_string(),
-                n["action"].as_str().unwrap().to_string(),
-                n["key"].as_str().unwrap().to_string(),
-            )
-        })
-        .collect()
+    report_nodes(&out)
 }
 
 fn actions(r: &[(String, String, String)]) -> std::collections::BTreeMap<String, String> {

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::TINY;
+use common::{ok, report_nodes, TINY};
 
 const AK: &str = "rnpipe-test";
 const SK: &str = "rnpipe-test-secret";
@@ -26,17 +26,6 @@ fn cmd(store: &Path, remote: &str, env: &[(String, String)], args: &[&str]) -> O
     c.output().expect("rnpipe runs")
 }
 
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
 /// `(node, action)` of a build.
 fn build(store: &Path, remote: &str, env: &[(String, String)]) -> Vec<(String, String, String)> {
     let out = ok(&cmd(
@@ -45,19 +34,7 @@ fn build(store: &Path, remote: &str, env: &[(String, String)]) -> Vec<(String, S
         env,
         &["build", "--no-plots", "--report", "json"],
     ));
-    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    v["nodes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|n| {
-            (
-                n["node"].as_str().unwrap().to_string(),
-                n["action"].as_str().unwrap().to_string(),
-                n["key"].as_str().unwrap().to_string(),
-            )
-        })
-        .collect()
+    report_nodes(&out)
 }
 
 /// Build on a first machine, push; a fresh machine pulls everything; a corrupted remote object

@@ -10,3 +10,31 @@ pub const TINY: [&str; 7] = [
     "--set=track.numerics.plot_points=6",
     "--set=track.numerics.decay_points_per_band=1",
 ];
+
+/// The standard output of a command that must have succeeded (else a panic with both streams).
+#[allow(dead_code)]
+pub fn ok(o: &std::process::Output) -> String {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// `(node, action, key)` of every node of a `build --report json` report.
+#[allow(dead_code)]
+pub fn report_nodes(json: &str) -> Vec<(String, String, String)> {
+    let v: serde_json::Value = serde_json::from_str(json).expect("json report");
+    v["nodes"]
+        .as_array()
+        .expect("nodes")
+        .iter()
+        .map(|n| {
+            let s = |k: &str| n[k].as_str().expect("string field").to_string();
+            (s("node"), s("action"), s("key"))
+        })
+        .collect()
+}
