@@ -35,8 +35,7 @@ pub struct Axis {
 /// A sweep: listed studies crossed with cartesian axes.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Definition {
-    /// Listed studies, each a list of `(key, TOML value)` overrides (from `[sweep]`: in the
-    /// keys' alphabetical order, as TOML tables are read).
+    /// Listed studies, each a list of `(key, TOML value)` overrides, in the order written.
     pub listed: Vec<Vec<(String, String)>>,
     /// Cartesian axes.
     pub axes: Vec<Axis>,
@@ -742,7 +741,7 @@ mod tests {
         assert_eq!(p.len(), 6);
         assert_eq!(
             p[5].label(),
-            "track.pad_loss_factor=0.15 track.pad_stiffness_n_per_m=108800000.0 roughness.seed=2"
+            "track.pad_stiffness_n_per_m=108800000.0 track.pad_loss_factor=0.15 roughness.seed=2"
         );
     }
 
