@@ -820,11 +820,12 @@ fn sweep(cli: &Cli) -> Result<(), CliError> {
     )?;
     let store = open_store_for(cli, &members[0].study)?;
     if *dry_run {
-        let all: usize = sw::layers(&members, |_| true).iter().map(Vec::len).sum();
-        let todo: usize = sw::layers(&members, |k| !store.exists(k))
+        let all = sw::layers(&members);
+        let todo: usize = sw::pending(&all, |k| !store.exists(k))
             .iter()
             .map(Vec::len)
             .sum();
+        let all: usize = all.iter().map(Vec::len).sum();
         for m in &members {
             let n = m.graph.nodes().len();
             let missing = m
@@ -869,8 +870,8 @@ fn sweep(cli: &Cli) -> Result<(), CliError> {
             );
             sweep_args.extend(studies.iter().map(|s| format!("--study={s}")));
         }
-        let all = sw::layers(&members, |_| true);
-        let todo = sw::layers(&members, |k| !store.exists(k));
+        let all = sw::layers(&members);
+        let todo = sw::pending(&all, |k| !store.exists(k));
         let exe = match rnpipe {
             Some(p) => abs(p)?,
             None => std::env::current_exe().map_err(failed)?,

@@ -105,7 +105,7 @@ fn chunks(job: String, file: String, lines: Vec<String>) -> Vec<(String, String,
         .collect()
 }
 
-/// The scripts for `layers` (from [`super::sweep::layers`], already filtered to the nodes not in
+/// The scripts for `layers` (from [`super::sweep::layers`] through [`super::sweep::pending`]: the nodes not in
 /// the store) of the sweep's `members`.
 pub fn emit(members: &[Member], layers: &[Vec<Task>], o: &SlurmOptions) -> Vec<ScriptFile> {
     // Task lists per layer: (job name, file name, lines).

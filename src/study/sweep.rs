@@ -335,9 +335,8 @@ pub struct Task {
 /// The distinct nodes of all studies (by key), in layers: a node's layer is one more than the
 /// deepest of its inputs', so that every node of a layer can run at once once the layers before
 /// it are done. A key shared by several studies is one task, taken from the first study that
-/// has it. `keep(key)` filters the tasks (e.g. those not yet in the store); the layering itself
-/// is over every node.
-pub fn layers(members: &[Member], keep: impl Fn(&str) -> bool) -> Vec<Vec<Task>> {
+/// has it. [`pending`] keeps those a build still needs.
+pub fn layers(members: &[Member]) -> Vec<Vec<Task>> {
     let mut depth: HashMap<String, usize> = HashMap::new();
     let mut first: Vec<Task> = vec![];
     for (m, member) in members.iter().enumerate() {
@@ -366,12 +365,24 @@ pub fn layers(members: &[Member], keep: impl Fn(&str) -> bool) -> Vec<Vec<Task>>
     let n = depth.values().max().map_or(0, |d| d + 1);
     let mut out: Vec<Vec<Task>> = vec![vec![]; n];
     for t in first {
-        if keep(&t.key) {
-            out[depth[&t.key]].push(t);
-        }
+        out[depth[&t.key]].push(t);
     }
-    out.retain(|l| !l.is_empty());
     out
+}
+
+/// The tasks of `layers` for which `keep(key)` holds (e.g. those not yet in the store), each in
+/// the layer it had; layers left empty are dropped.
+pub fn pending(layers: &[Vec<Task>], keep: impl Fn(&str) -> bool) -> Vec<Vec<Task>> {
+    layers
+        .iter()
+        .map(|l| {
+            l.iter()
+                .filter(|t| keep(&t.key))
+                .cloned()
+                .collect::<Vec<_>>()
+        })
+        .filter(|l| !l.is_empty())
+        .collect()
 }
 
 /// A cell of the results table.
@@ -755,7 +766,7 @@ mod tests {
         .unwrap();
         let d = Definition::from_args(ax, &[]).unwrap();
         let members = load_members(None, Some("smoke"), &fixed, &d.points()).unwrap();
-        let all = layers(&members, |_| true);
+        let all = layers(&members);
         let mut layer_of: HashMap<String, usize> = HashMap::new();
         for (i, l) in all.iter().enumerate() {
             for t in l {
@@ -789,7 +800,7 @@ mod tests {
         assert_eq!(count("track.receptance@350kmh"), 2);
         assert_eq!(count("forces@350kmh"), 4);
         // Filtering keeps the layering: a filtered task is in the layer it had.
-        let some = layers(&members, |k| layer_of[k] != 0);
+        let some = pending(&all, |k| layer_of[k] != 0);
         assert_eq!(some.len(), all.len() - 1);
         assert_eq!(some[0], all[1]);
     }
