@@ -4,8 +4,9 @@
 //! to the parameters it reads (a JSON tree, exactly the configuration the stage uses and nothing
 //! else) and to the ids of its input nodes. The node's cache key ([`node_key`]) is computed from
 //! the stage name, its code version, the parameters and the input keys — before anything runs —
-//! so the runner knows which nodes are fresh without executing them. Independent nodes run in
-//! parallel on a rayon pool; a failing node stops only its dependants.
+//! so the runner knows which nodes are fresh without executing them. Nodes run on a rayon pool as
+//! soon as their inputs are resolved (no layers), their own parallel loops sharing the same
+//! workers; a failing node stops only its dependants.
 //!
 //! Nothing in this module knows what the stages compute.
 
@@ -464,61 +465,43 @@ pub fn build(
     };
     let forced = |n: &Node| opts.force.iter().any(|f| f == &n.id || f == n.stage.name());
     let reports: Mutex<BTreeMap<usize, NodeReport>> = Mutex::new(BTreeMap::new());
-    // Nodes whose artifact is (or will be) available, and those that failed.
-    let mut ok: HashSet<usize> = HashSet::new();
-    let mut bad: HashSet<usize> = HashSet::new();
-    let mut pending: Vec<usize> = (0..graph.nodes.len())
+    let wanted_idx: Vec<usize> = (0..graph.nodes.len())
         .filter(|&i| wanted.contains(&graph.nodes[i].id))
         .collect();
-
+    let sched = Scheduler::new(graph, &wanted_idx);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs)
         .build()
         .map_err(|e| GraphError::Pool(e.to_string()))?;
-    while !pending.is_empty() {
-        // Ready: all inputs resolved.
-        let (ready, rest): (Vec<usize>, Vec<usize>) = pending.iter().partition(|&&i| {
-            graph.nodes[i]
-                .inputs
-                .iter()
-                .all(|inp| ok.contains(&graph.index[inp]) || bad.contains(&graph.index[inp]))
-        });
-        pending = rest;
-        let results: Vec<(usize, bool)> = pool.install(|| {
-            use rayon::prelude::*;
-            ready
-                .par_iter()
-                .map(|&i| {
-                    let n = &graph.nodes[i];
-                    let key = graph.keys[i].clone();
-                    let failed_input = n.inputs.iter().find(|inp| bad.contains(&graph.index[*inp]));
-                    let report = if let Some(inp) = failed_input {
-                        NodeReport {
-                            node: n.id.clone(),
-                            stage: n.stage.name().into(),
-                            action: Action::Skipped,
-                            key,
-                            seconds: 0.0,
-                            message: Some(format!("input {inp} failed")),
-                        }
-                    } else {
-                        run_node(graph, store, i, forced(n), opts.dry_run, obs)
-                    };
-                    obs.finished(&report);
-                    let good = !matches!(report.action, Action::Failed | Action::Skipped);
-                    reports.lock().expect("report lock").insert(i, report);
-                    (i, good)
-                })
-                .collect()
-        });
-        for (i, good) in results {
-            if good {
-                ok.insert(i);
-            } else {
-                bad.insert(i);
+    // Dynamic scheduling: a node is spawned as soon as its last input is resolved (no layer
+    // barrier); inside a node, rayon's work stealing gives its parallel loops every idle worker.
+    let visit = |i: usize| -> bool {
+        let n = &graph.nodes[i];
+        let failed_input = sched.failed_input(graph, i);
+        let report = if let Some(inp) = failed_input {
+            NodeReport {
+                node: n.id.clone(),
+                stage: n.stage.name().into(),
+                action: Action::Skipped,
+                key: graph.keys[i].clone(),
+                seconds: 0.0,
+                message: Some(format!("input {inp} failed")),
             }
-        }
-    }
+        } else {
+            run_node(graph, store, i, forced(n), opts.dry_run, obs)
+        };
+        obs.finished(&report);
+        let good = !matches!(report.action, Action::Failed | Action::Skipped);
+        reports.lock().expect("report lock").insert(i, report);
+        good
+    };
+    pool.install(|| {
+        rayon::scope(|scope| {
+            for i in sched.initially_ready() {
+                spawn_node(scope, &sched, &visit, i);
+            }
+        })
+    });
     let nodes = reports
         .into_inner()
         .expect("report lock")
@@ -528,6 +511,86 @@ pub fn build(
         nodes,
         seconds: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// Dependency counting for [`build`]: how many inputs of each wanted node are unresolved, and
+/// which nodes failed.
+struct Scheduler {
+    /// Unresolved inputs per node (wanted nodes only; others never run).
+    waiting: Vec<std::sync::atomic::AtomicUsize>,
+    /// Wanted dependants of each node.
+    dependants: Vec<Vec<usize>>,
+    wanted: Vec<bool>,
+    failed: Mutex<HashSet<usize>>,
+}
+
+impl Scheduler {
+    fn new(graph: &Graph, wanted: &[usize]) -> Self {
+        let n = graph.nodes.len();
+        let mut is_wanted = vec![false; n];
+        for &i in wanted {
+            is_wanted[i] = true;
+        }
+        let mut dependants = vec![vec![]; n];
+        let waiting = (0..n)
+            .map(|i| {
+                let mut count = 0;
+                if is_wanted[i] {
+                    for inp in &graph.nodes[i].inputs {
+                        dependants[graph.index[inp]].push(i);
+                        count += 1;
+                    }
+                }
+                std::sync::atomic::AtomicUsize::new(count)
+            })
+            .collect();
+        Scheduler {
+            waiting,
+            dependants,
+            wanted: is_wanted,
+            failed: Mutex::new(HashSet::new()),
+        }
+    }
+
+    fn initially_ready(&self) -> Vec<usize> {
+        (0..self.waiting.len())
+            .filter(|&i| {
+                self.wanted[i] && self.waiting[i].load(std::sync::atomic::Ordering::SeqCst) == 0
+            })
+            .collect()
+    }
+
+    fn failed_input<'g>(&self, graph: &'g Graph, i: usize) -> Option<&'g String> {
+        let failed = self.failed.lock().expect("failed lock");
+        graph.nodes[i]
+            .inputs
+            .iter()
+            .find(|inp| failed.contains(&graph.index[*inp]))
+    }
+
+    /// Record that `i` resolved (`good` or not) and return the dependants it made ready.
+    fn resolve(&self, i: usize, good: bool) -> Vec<usize> {
+        if !good {
+            self.failed.lock().expect("failed lock").insert(i);
+        }
+        self.dependants[i]
+            .iter()
+            .copied()
+            .filter(|&d| self.waiting[d].fetch_sub(1, std::sync::atomic::Ordering::SeqCst) == 1)
+            .collect()
+    }
+}
+
+fn spawn_node<'s, F>(scope: &rayon::Scope<'s>, sched: &'s Scheduler, visit: &'s F, i: usize)
+where
+    F: Fn(usize) -> bool + Sync,
+{
+    scope.spawn(move |scope| {
+        let good = visit(i);
+        for d in sched.resolve(i, good) {
+            spawn_node(scope, sched, visit, d);
+        }
+    });
 }
 
 fn run_node(

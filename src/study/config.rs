@@ -160,6 +160,10 @@ pub struct TrackNumerics {
     pub space_harmonics: usize,
     /// Relative tolerance of the β quadrature.
     pub beta_rel_tol: f64,
+    /// How `track.receptance` integrates over β: "folded" (onto the first Brillouin zone,
+    /// shared between load frequencies) or "line" (one integral per load frequency).
+    #[serde(default = "default_moving_load_integral")]
+    pub moving_load_integral: String,
     /// Panel width of the β quadrature in the core (rad/m).
     pub beta_core_panel_per_m: f64,
     /// Truncation of the β integral (rad/m).
@@ -170,6 +174,10 @@ pub struct TrackNumerics {
     pub plot_points: usize,
     /// Frequencies per 1/3-octave band for the decay rate.
     pub decay_points_per_band: usize,
+}
+
+fn default_moving_load_integral() -> String {
+    "folded".into()
 }
 
 /// `[wheelset]` (Section III.A).
@@ -530,6 +538,12 @@ pub fn validate(
         "track.numerics.beta_rel_tol",
         n.beta_rel_tol,
         "must lie in (0, 0.1)",
+    );
+    v.one_of(
+        "track.numerics.moving_load_integral",
+        &n.moving_load_integral,
+        &["folded", "line"],
+        "must be \"folded\" or \"line\"",
     );
     v.positive(
         "track.numerics.beta_core_panel_per_m",

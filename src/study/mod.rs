@@ -20,6 +20,7 @@ use crate::config::{ConfigError, ConfigErrors, Layered};
 use crate::runner::{Graph, GraphError, Node};
 use config::StudyConfig;
 use rnpipe_track::decay::en15461_positions;
+use rnpipe_track::folded::MovingLoadIntegral;
 use rnpipe_track::moving::BetaQuadrature;
 use rnpipe_track::periodic::{Foundation, Track};
 use rnpipe_track::slab_modes::{RitzOrder, Slab};
@@ -456,6 +457,10 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             f_max_hz: c.study.frequency_max_hz,
             x_primes_m: seps.clone(),
             space_harmonics: n.space_harmonics,
+            integral: match n.moving_load_integral.as_str() {
+                "line" => MovingLoadIntegral::Line,
+                _ => MovingLoadIntegral::Folded,
+            },
         };
         let track_id = format!("track.receptance@{}", speed_label(*v));
         nodes.push(Node {

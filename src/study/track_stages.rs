@@ -6,7 +6,9 @@
 //! - `track.decay` (speed-independent): EN 15461 decay rates from stationary transfer receptances.
 //! - `track.receptance@<v>kmh`: the Fourier coefficients `Q̃_j(x', Ω_q)` (Eqs. 2–3) at the load
 //!   frequencies `Ω_q = 2π q f_sp / N` of the Fourier-series method, for the wheelset separations
-//!   x' of the train, both loading cases: what stage 3 consumes. Negative load frequencies follow
+//!   x' of the train, both loading cases: what stage 3 consumes. The β integrals of the whole grid
+//!   are folded onto the first Brillouin zone ([`rnpipe_track::folded`]; "line" integrates each
+//!   load frequency on its own, the reference). Negative load frequencies follow
 //!   from `Q̃_j(x', −Ω) = conj(Q̃_{−j}(x', Ω))` (a real structure; tested in stage 2).
 
 use crate::runner::{Ctx, Stage, StageError};
@@ -15,7 +17,8 @@ use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_numerics::bands::bands_between;
 use rnpipe_track::decay::decay_rate;
-use rnpipe_track::moving::{receptance_at, BetaQuadrature, ReceptanceRequest};
+use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid, MovingLoadIntegral};
+use rnpipe_track::moving::{receptance_at, BetaQuadrature, ReceptanceAt, ReceptanceRequest};
 use rnpipe_track::periodic::{Foundation, Loading, SeatModes, Track};
 use rnpipe_track::slab_modes::{free_plate_modes, RitzOrder, Slab, SlabModes};
 use serde::{Deserialize, Serialize};
@@ -99,6 +102,8 @@ pub struct ReceptanceParams {
     pub x_primes_m: Vec<f64>,
     /// Highest space harmonic J.
     pub space_harmonics: usize,
+    /// How the β integrals are done.
+    pub integral: MovingLoadIntegral,
 }
 
 fn seat_modes(ctx: &Ctx<'_>, model: &TrackModel) -> Result<Option<SeatModes>, StageError> {
@@ -322,7 +327,7 @@ impl Stage for ReceptanceStage {
         "track.receptance"
     }
     fn version(&self) -> u32 {
-        1
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: ReceptanceParams = ctx.params_as()?;
@@ -331,13 +336,15 @@ impl Stage for ReceptanceStage {
         let df = f_sp / p.bays_per_period as f64;
         let q_max = (p.f_max_hz / df).ceil() as usize;
         let freqs: Vec<f64> = (0..=q_max).map(|q| q as f64 * df).collect();
+        let grid = LoadFrequencyGrid {
+            bays_per_period: p.bays_per_period,
+            count: freqs.len(),
+        };
         let nj = 2 * p.space_harmonics + 1;
         let nx = p.x_primes_m.len();
-        ctx.progress.set_total((2 * freqs.len()) as u64);
-        let mut data = vec![C64::new(0.0, 0.0); 2 * freqs.len() * nx * nj];
-        let mut evals = vec![0.0; 2 * freqs.len()];
-        for (li, loading) in LOADINGS.iter().enumerate() {
-            let req = ReceptanceRequest {
+        let requests: Vec<ReceptanceRequest> = LOADINGS
+            .iter()
+            .map(|loading| ReceptanceRequest {
                 track: &p.model.track,
                 seats: seats.as_ref(),
                 speed: p.speed_m_per_s,
@@ -346,20 +353,54 @@ impl Stage for ReceptanceStage {
                 j_max: p.space_harmonics,
                 probes: &[],
                 quadrature: p.model.quadrature,
-            };
-            let rows: Vec<_> = freqs
-                .par_iter()
-                .map(|f| {
-                    let r = receptance_at(&req, 2.0 * PI * f);
-                    ctx.progress.inc(1);
-                    r
+            })
+            .collect();
+        let folded = p.integral == MovingLoadIntegral::Folded
+            && p.speed_m_per_s > 0.0
+            && p.model.track.foundation != Foundation::Continuous;
+        let mut data = vec![C64::new(0.0, 0.0); 2 * freqs.len() * nx * nj];
+        let mut evals = vec![0.0; 2 * freqs.len()];
+        let rows: Vec<Vec<ReceptanceAt>> = if folded {
+            let plans: Vec<FoldedGrid> =
+                requests.iter().map(|r| FoldedGrid::new(r, grid)).collect();
+            ctx.progress.set_total(plans.iter().map(|g| g.work()).sum());
+            plans
+                .iter()
+                .map(|g| g.run(&|| ctx.progress.inc(1)))
+                .collect::<Result<_, _>>()
+                .map_err(|e| StageError::Failed(e.to_string()))?
+        } else {
+            ctx.progress.set_total((2 * freqs.len()) as u64);
+            requests
+                .iter()
+                .map(|req| {
+                    freqs
+                        .par_iter()
+                        .map(|f| {
+                            let r = receptance_at(req, 2.0 * PI * f);
+                            ctx.progress.inc(1);
+                            r
+                        })
+                        .collect()
                 })
-                .collect();
-            for (qi, r) in rows.iter().enumerate() {
+                .collect()
+        };
+        for (li, per_loading) in rows.iter().enumerate() {
+            for (qi, r) in per_loading.iter().enumerate() {
                 evals[li * freqs.len() + qi] = r.stats.evaluations as f64;
                 for k in 0..nx {
                     for j in 0..nj {
-                        data[((li * freqs.len() + qi) * nx + k) * nj + j] = r.q_tilde[k][j];
+                        let v = r.q_tilde[k][j];
+                        if !v.is_finite() {
+                            return Err(StageError::Failed(format!(
+                                "Q~_{}(x' = {} m) at {} Hz ({}) is not finite",
+                                j as i64 - p.space_harmonics as i64,
+                                p.x_primes_m[k],
+                                freqs[qi],
+                                LOADINGS[li].name()
+                            )));
+                        }
+                        data[((li * freqs.len() + qi) * nx + k) * nj + j] = v;
                     }
                 }
             }

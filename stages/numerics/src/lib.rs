@@ -6,6 +6,8 @@
 //!   complex vector-valued integrands over finite panels.
 //! - [`legendre`]: orthonormal Legendre polynomials with first and second derivatives, the Ritz
 //!   basis of the slab plate model.
+//! - [`oscillatory`]: `∫ f(β) e^{iβx} dβ` for many x by a Filon-type rule on the Kronrod nodes,
+//!   adaptive on f alone (spherical-Bessel moments of the Legendre basis).
 //! - [`polyroots`]: roots of complex polynomials (Aberth–Ehrlich iteration with Newton polishing).
 //! - [`bands`]: IEC 61260-1 one-third-octave bands.
 
@@ -14,6 +16,7 @@
 
 pub mod bands;
 pub mod legendre;
+pub mod oscillatory;
 pub mod polyroots;
 pub mod quadrature;
 

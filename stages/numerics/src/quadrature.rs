@@ -76,6 +76,19 @@ const WG: [f64; 4] = [
     0.417_959_183_673_469_4,
 ];
 
+/// The 15-point Gauss–Kronrod rule on `[−1, 1]`, nodes ascending: `(x, Kronrod weight, weight of
+/// the embedded 7-point Gauss rule)`, the Gauss weight 0 at the 8 Kronrod-only nodes. For callers
+/// that run their own adaptive loop on the same rule as [`integrate_adaptive`].
+pub fn gauss_kronrod_15() -> [(f64, f64, f64); 15] {
+    let mut rule = [(0.0, 0.0, 0.0); 15];
+    for (i, (&x, &wk)) in XGK.iter().zip(&WGK).enumerate() {
+        let wg = if i % 2 == 1 { WG[i / 2] } else { 0.0 };
+        rule[i] = (-x, wk, wg);
+        rule[14 - i] = (x, wk, wg);
+    }
+    rule
+}
+
 /// Tolerances and limits for [`integrate_adaptive`].
 #[derive(Clone, Copy, Debug)]
 pub struct AdaptiveOptions {
@@ -246,6 +259,26 @@ mod tests {
                 assert!((q - exact).abs() < 1e-13, "n={n} deg={deg}: {q} vs {exact}");
             }
         }
+    }
+
+    #[test]
+    fn gauss_kronrod_15_matches_the_adaptive_rule_on_one_panel() {
+        let rule = gauss_kronrod_15();
+        assert!(rule.windows(2).all(|w| w[0].0 < w[1].0));
+        for deg in 0..=22 {
+            let exact = if deg % 2 == 1 {
+                0.0
+            } else {
+                2.0 / (deg as f64 + 1.0)
+            };
+            let k: f64 = rule.iter().map(|(x, wk, _)| wk * x.powi(deg)).sum();
+            assert!((k - exact).abs() < 1e-14, "Kronrod degree {deg}");
+            if deg <= 13 {
+                let g: f64 = rule.iter().map(|(x, _, wg)| wg * x.powi(deg)).sum();
+                assert!((g - exact).abs() < 1e-14, "Gauss degree {deg}");
+            }
+        }
+        assert_eq!(rule.iter().filter(|r| r.2 != 0.0).count(), 7);
     }
 
     #[test]

@@ -17,6 +17,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod decay;
+pub mod folded;
 pub mod moving;
 pub mod periodic;
 pub mod slab_modes;

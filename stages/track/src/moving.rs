@@ -94,15 +94,21 @@ fn free_wavenumber(track: &Track, omega: f64) -> f64 {
     (r.mass_per_length() * omega * omega / (r.youngs_modulus * r.second_moment)).powf(0.25)
 }
 
-/// Breakpoints of the β integral for load frequency Ω and speed c.
-pub fn breakpoints(track: &Track, omega_load: f64, speed: f64, q: &BetaQuadrature) -> Vec<f64> {
+/// Core half-width `b_c` and truncation `B` of the β integral at load frequency Ω and speed c:
+/// `b_c` is 1.3 times the free-rail wavenumber at the largest |ω| met on the core, plus
+/// `core_zones` Brillouin zones; `B = max(beta_max, 3 b_c)`.
+pub fn beta_limits(track: &Track, omega_load: f64, speed: f64, q: &BetaQuadrature) -> (f64, f64) {
     let zone = 2.0 * PI / track.bay_length;
-    // Core half-width: free-rail wavenumber at the largest |ω| met on the core, plus some zones.
     let mut bc = 1.3 * free_wavenumber(track, omega_load.abs()) + q.core_zones * zone;
     for _ in 0..6 {
         bc = 1.3 * free_wavenumber(track, omega_load.abs() + speed * bc) + q.core_zones * zone;
     }
-    let bmax = q.beta_max.max(3.0 * bc);
+    (bc, q.beta_max.max(3.0 * bc))
+}
+
+/// Breakpoints of the β integral for load frequency Ω and speed c.
+pub fn breakpoints(track: &Track, omega_load: f64, speed: f64, q: &BetaQuadrature) -> Vec<f64> {
+    let (bc, bmax) = beta_limits(track, omega_load, speed, q);
     let n_core = (2.0 * bc / q.core_panel).ceil() as usize;
     let mut bp: Vec<f64> = (0..=n_core)
         .map(|i| -bc + 2.0 * bc * i as f64 / n_core as f64)
@@ -191,38 +197,10 @@ pub fn receptance_on_line(req: &ReceptanceRequest<'_>, omega_load: f64) -> Recep
     let nx = req.x_primes.len();
     let dim = nx * nj + req.probes.len();
     let phases = harmonic_phases(track, req.j_max);
-    let mut a = vec![C64::new(0.0, 0.0); nj];
     let bp = breakpoints(track, omega_load, req.speed, &req.quadrature);
-    let inv2pi = 1.0 / (2.0 * PI);
-    let sub = Asymptote::new(track, omega_load, req.speed, &bp);
-    let probe_y: Vec<f64> = req.probes.iter().map(|(xp, x)| x + xp).collect();
-    let integrand = |beta: f64, out: &mut [C64]| {
-        let mut omega = omega_load - req.speed * beta;
-        if omega.abs() < OMEGA_FLOOR {
-            omega = if omega < 0.0 {
-                -OMEGA_FLOOR
-            } else {
-                OMEGA_FLOOR
-            };
-        }
-        let sol = track.solve(beta, omega, req.loading, req.seats);
-        sol.harmonics(track, req.j_max, &phases, &mut a);
-        let h = sub.h(beta);
-        a[req.j_max] -= h;
-        for (k, &xp) in req.x_primes.iter().enumerate() {
-            let e = (C64::i() * beta * xp).exp() * inv2pi;
-            for jj in 0..nj {
-                out[k * nj + jj] = a[jj] * e;
-            }
-        }
-        if !req.probes.is_empty() {
-            let ws = sol.rail_displacements(track, &probe_y);
-            for (p, &(xp, x_load)) in req.probes.iter().enumerate() {
-                let w = ws[p] * (-C64::i() * beta * x_load).exp();
-                out[nx * nj + p] = (w - h * (C64::i() * beta * xp).exp()) * inv2pi;
-            }
-        }
-    };
+    let bmax = bp.iter().map(|b| b.abs()).fold(0.0, f64::max);
+    let sub = Asymptote::new(track, omega_load, req.speed, bmax);
+    let integrand = line_integrand(req, omega_load, &sub, &phases);
     let opts = AdaptiveOptions {
         rel_tol: req.quadrature.rel_tol,
         abs_tol: 0.0,
@@ -243,15 +221,65 @@ pub fn receptance_on_line(req: &ReceptanceRequest<'_>, omega_load: f64) -> Recep
     }
 }
 
+/// The integrand of [`receptance_on_line`] at β: `(1/2π) [A_j(β, Ω − cβ) − δ_j0 h(β)] e^{iβx'}` for
+/// every x' and j (`[k][j + J]` flattened), then the probes' `(1/2π) [w e^{−iβX} − h e^{iβx'}]`.
+pub(crate) fn line_integrand<'a>(
+    req: &'a ReceptanceRequest<'a>,
+    omega_load: f64,
+    sub: &'a Asymptote,
+    phases: &'a [Vec<C64>],
+) -> impl FnMut(f64, &mut [C64]) + 'a {
+    let track = req.track;
+    let nj = 2 * req.j_max + 1;
+    let nx = req.x_primes.len();
+    let inv2pi = 1.0 / (2.0 * PI);
+    let mut a = vec![C64::new(0.0, 0.0); nj];
+    let probe_y: Vec<f64> = req.probes.iter().map(|(xp, x)| x + xp).collect();
+    move |beta: f64, out: &mut [C64]| {
+        let omega = floored(omega_load - req.speed * beta);
+        let sol = track.solve(beta, omega, req.loading, req.seats);
+        sol.harmonics(track, req.j_max, phases, &mut a);
+        let h = sub.h(beta);
+        a[req.j_max] -= h;
+        for (k, &xp) in req.x_primes.iter().enumerate() {
+            let e = (C64::i() * beta * xp).exp() * inv2pi;
+            for jj in 0..nj {
+                out[k * nj + jj] = a[jj] * e;
+            }
+        }
+        if !req.probes.is_empty() {
+            let ws = sol.rail_displacements(track, &probe_y);
+            for (p, &(xp, x_load)) in req.probes.iter().enumerate() {
+                let w = ws[p] * (-C64::i() * beta * x_load).exp();
+                out[nx * nj + p] = (w - h * (C64::i() * beta * xp).exp()) * inv2pi;
+            }
+        }
+    }
+}
+
+/// ω moved off zero by [`OMEGA_FLOOR`], keeping its sign.
+pub(crate) fn floored(omega: f64) -> f64 {
+    if omega.abs() < OMEGA_FLOOR {
+        if omega < 0.0 {
+            -OMEGA_FLOOR
+        } else {
+            OMEGA_FLOOR
+        }
+    } else {
+        omega
+    }
+}
+
 /// The subtracted free-rail asymptote `h(β) = K̄⁻¹ / ((β − b_s)² + a²)` (see the module docs).
-struct Asymptote {
+pub(crate) struct Asymptote {
     inv_k: C64,
     shift: f64,
     a: f64,
 }
 
 impl Asymptote {
-    fn new(track: &Track, omega_load: f64, speed: f64, bp: &[f64]) -> Self {
+    /// The asymptote at load frequency Ω and speed c for the integral truncated at |β| ≤ `bmax`.
+    pub(crate) fn new(track: &Track, omega_load: f64, speed: f64, bmax: f64) -> Self {
         let r = &track.rail;
         let ra_c2 = r.mass_per_length() * speed * speed;
         let k = |sg: f64| r.at(sg).kga - ra_c2;
@@ -262,18 +290,13 @@ impl Asymptote {
         };
         let shift = -r.mass_per_length() * omega_load * speed / inv_k.inv().re;
         // Width of the order of the core region: h is smooth on the panels.
-        let a = bp
-            .iter()
-            .map(|b| b.abs())
-            .fold(0.0, f64::max)
-            .sqrt()
-            .max(5.0);
+        let a = bmax.sqrt().max(5.0);
         Asymptote { inv_k, shift, a }
     }
-    fn h(&self, beta: f64) -> C64 {
+    pub(crate) fn h(&self, beta: f64) -> C64 {
         self.inv_k / ((beta - self.shift).powi(2) + self.a * self.a)
     }
-    fn transform(&self, xp: f64) -> C64 {
+    pub(crate) fn transform(&self, xp: f64) -> C64 {
         self.inv_k * (C64::i() * self.shift * xp).exp() * (-self.a * xp.abs()).exp()
             / (2.0 * self.a)
     }

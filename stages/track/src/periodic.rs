@@ -29,6 +29,9 @@ use num_complex::Complex64 as C64;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// The LU factorisation of a seat system ([`Track::seat_system`]).
+pub type SeatLu = nalgebra::linalg::LU<C64, nalgebra::Dyn, nalgebra::Dyn>;
+
 /// How the fasteners are supported.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -391,6 +394,27 @@ impl Track {
                     .collect()
             })
             .collect()
+    }
+
+    /// The seat system `I/k_p* + R(b, ω) + H(ω)` at one point, LU-factorised, and the rail at ω
+    /// (discrete foundations). `R` is 2π/L-periodic in the wavenumber, so this one factorisation
+    /// serves the travelling-wave loads of every `β = b + 2πm/L` at the same ω: they differ only
+    /// in the right-hand side `e^{iβx_s}/D(β, ω)` (see [`crate::folded`]). The right-hand sides
+    /// are solved for, not multiplied by an inverse: near b = ω = 0 the free-rail term of R is
+    /// large and the pad forces are a small difference that only the solve keeps accurate.
+    pub fn seat_system(
+        &self,
+        b: f64,
+        omega: f64,
+        loading: Loading,
+        seats: Option<&SeatModes>,
+    ) -> (SeatLu, RailAt) {
+        let rail = self.rail.at(omega);
+        let lattice = LatticeSum::new(rail.free_waves(), b, self.bay_length);
+        (
+            self.system_matrix(&lattice, omega, loading, seats).lu(),
+            rail,
+        )
     }
 
     /// `I/k_p* + R(β, ω) + H(ω)` for the discrete foundations.

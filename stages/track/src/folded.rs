@@ -1,0 +1,654 @@
+//! Moving-load receptances on the load-frequency grid of the Fourier-series method, with the
+//! wavenumber integral folded onto the first Brillouin zone.
+//!
+//! The Fourier-series method (Section II.C, Eq. 10) needs `Q̃_j(x', Ω_q)` (Eqs. 2–3, see
+//! [`crate::moving`]) on the uniform grid `Ω_q = 2π q Δf`, `Δf = f_sp / N`, `f_sp = c / L`. Write
+//! `β = b + 2πm/L` with b in the first zone `[−π/L, π/L)`. On zone m the integration line
+//! `ω = Ω_q − cβ` is `ω = Ω_{q−mN} − cb`: the (b, ω) points that load frequency q needs on zone m
+//! are those that `q' = q − mN` needs on zone 0. At a point (b, ω) the seat system
+//! `[I/k_p* + R(b) + H(ω)]` and its factorisation are the same for every zone
+//! ([`crate::periodic::Track::seat_system`]); the zones differ only in the right-hand side and in
+//! the harmonics read out. So the integral is split by zones and regrouped by *segments*: the
+//! segment q' is the line `ω = Ω_{q'} − cb` across zone 0, and every (q, m) with `q − mN = q'` is
+//! a *target* of it. Each segment is integrated once, by adaptive Gauss–Kronrod quadrature whose
+//! panels are refined until every one of its targets meets its tolerance, and each factorisation
+//! is read out for all of them.
+//!
+//! Only the *core* zones of each q (those meeting `|β| ≤ b_c`, [`crate::moving::beta_limits`]) are
+//! folded: there the integrand has the sharp Bloch-wave peaks. Beyond them, up to the truncation
+//! `B`, the integrand is smooth over many zones and is integrated per q on the whole line as in
+//! [`crate::moving::receptance_on_line`] (geometric panels, adaptive). The free-rail asymptote is
+//! subtracted and added back exactly as there, so both routes integrate the same function over the
+//! same interval `|β| ≤ (M + ½)2π/L`-aligned core plus the far line up to B.
+//!
+//! Error control: the tolerance of the line integral, `rel_tol · max_component |Q̃(Ω_q)|`, is
+//! split in halves between the far line and the core; the core's half is shared equally by the
+//! `2M_q + 1` core zones of q. The scale `max_component` is taken from a first, coarse pass (the
+//! initial panels only, at x' = 0), a lower bound of the true one, so the tolerance is never
+//! looser than the line integral's. Sums run in a fixed order: results do not depend on threads.
+
+use crate::moving::{beta_limits, floored, Asymptote, ReceptanceAt, ReceptanceRequest};
+use crate::periodic::harmonic_phases;
+use nalgebra::DMatrix;
+use num_complex::Complex64 as C64;
+use rayon::prelude::*;
+use rnpipe_numerics::oscillatory::integrate_oscillatory;
+use rnpipe_numerics::quadrature::{gauss_kronrod_15, QuadratureStats};
+use std::f64::consts::PI;
+
+/// How the moving-load receptances of a whole load-frequency grid are integrated over β.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MovingLoadIntegral {
+    /// Folded onto the first Brillouin zone ([`FoldedGrid`]).
+    Folded,
+    /// One integral over the β line per load frequency
+    /// ([`crate::moving::receptance_on_line`]), the reference.
+    Line,
+}
+
+/// The load frequencies `Ω_q = 2π q f_sp / N`, `q = 0..count`, of the Fourier-series method.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadFrequencyGrid {
+    /// N: bays per roughness period.
+    pub bays_per_period: u32,
+    /// Number of load frequencies (q = 0 included).
+    pub count: usize,
+}
+
+impl LoadFrequencyGrid {
+    /// Grid spacing `2π f_sp / N` (rad/s) at speed `c` on a track of period `L`.
+    pub fn spacing(&self, speed: f64, bay_length: f64) -> f64 {
+        2.0 * PI * speed / (bay_length * self.bays_per_period as f64)
+    }
+}
+
+/// Why the folded integral failed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum FoldError {
+    /// The seat system `I/k_p* + R + H` is singular at a quadrature node.
+    #[error(
+        "the seat system of the periodic track is singular at b = {b} rad/m, ω = {omega} rad/s"
+    )]
+    Singular {
+        /// Wavenumber in the first zone (rad/m).
+        b: f64,
+        /// Spectral angular frequency (rad/s).
+        omega: f64,
+    },
+}
+
+/// Per load frequency: Ω_q, the number of core zones each side, the truncation, the asymptote.
+struct LoadPlan {
+    omega: f64,
+    core_zones: i64,
+    beta_max: f64,
+    asymptote: Asymptote,
+}
+
+/// A zone m of load frequency q read out on a segment.
+#[derive(Clone, Copy, Debug)]
+struct Target {
+    q: usize,
+    m: i64,
+}
+
+/// One Gauss–Kronrod panel of a segment: per target the Kronrod integrals of the harmonics
+/// (`[t][j + J]`) and, when asked, of the harmonics times `e^{ibx'}` (`[t][k][j + J]`).
+struct Panel {
+    a: f64,
+    b: f64,
+    harmonics: Vec<C64>,
+    resolved: Vec<C64>,
+    /// Per target, the largest Kronrod − Gauss difference of `Q̃_j` (over j).
+    raw_error: Vec<f64>,
+}
+
+/// A segment's targets and its initial panels (pass 1).
+struct Initial {
+    seg: i64,
+    targets: Vec<Target>,
+    panels: Vec<Panel>,
+}
+
+/// The folded computation of `Q̃_j(x', Ω_q)` for one speed and loading on a whole grid.
+pub struct FoldedGrid<'a> {
+    req: &'a ReceptanceRequest<'a>,
+    grid: LoadFrequencyGrid,
+    zone: f64,
+    d_omega: f64,
+    plans: Vec<LoadPlan>,
+    /// `e^{i2πj x_s/L}`, `[s][j + J]`.
+    phases: Vec<Vec<C64>>,
+    /// `e^{i2πm x_s/L}`, `[m + m_max][s]`.
+    zone_phases: Vec<Vec<C64>>,
+    /// `e^{−i2πk x_s/L}`, `[k + m_max + J][s]`.
+    harmonic_rows: Vec<Vec<C64>>,
+    m_max: i64,
+    segments: Vec<i64>,
+}
+
+/// What one segment contributes: per target `(q, m)`, `∫ (A_j − δ_j0 h) e^{ibx'} db` as `[k][j + J]`.
+struct SegmentResult {
+    targets: Vec<Target>,
+    values: Vec<Vec<C64>>,
+    nodes: usize,
+    panels: usize,
+    converged: bool,
+}
+
+impl<'a> FoldedGrid<'a> {
+    /// Plan the computation. `req` must be a moving load (`speed > 0`) on a discrete foundation
+    /// (slab or rigid), without probes.
+    pub fn new(req: &'a ReceptanceRequest<'a>, grid: LoadFrequencyGrid) -> Self {
+        assert!(req.speed > 0.0, "the folded integral is for moving loads");
+        assert!(grid.bays_per_period > 0, "N must be positive");
+        let track = req.track;
+        let zone = 2.0 * PI / track.bay_length;
+        let d_omega = grid.spacing(req.speed, track.bay_length);
+        let plans: Vec<LoadPlan> = (0..grid.count)
+            .map(|q| {
+                let omega = q as f64 * d_omega;
+                let (bc, bmax) = beta_limits(track, omega, req.speed, &req.quadrature);
+                LoadPlan {
+                    omega,
+                    core_zones: (bc / zone - 0.5).ceil().max(0.0) as i64,
+                    beta_max: bmax,
+                    asymptote: Asymptote::new(track, omega, req.speed, bmax),
+                }
+            })
+            .collect();
+        let m_max = plans.iter().map(|p| p.core_zones).max().unwrap_or(0);
+        let zone_phases = (-m_max..=m_max)
+            .map(|m| {
+                track
+                    .fasteners
+                    .iter()
+                    .map(|&x| (C64::i() * m as f64 * zone * x).exp())
+                    .collect()
+            })
+            .collect();
+        let reach = m_max + req.j_max as i64;
+        let harmonic_rows = (-reach..=reach)
+            .map(|k| {
+                track
+                    .fasteners
+                    .iter()
+                    .map(|&x| (-C64::i() * k as f64 * zone * x).exp())
+                    .collect()
+            })
+            .collect();
+        let n = grid.bays_per_period as i64;
+        let mut segments: Vec<i64> = plans
+            .iter()
+            .enumerate()
+            .flat_map(|(q, p)| (-p.core_zones..=p.core_zones).map(move |m| q as i64 - m * n))
+            .collect();
+        segments.sort_unstable();
+        segments.dedup();
+        FoldedGrid {
+            req,
+            grid,
+            zone,
+            d_omega,
+            plans,
+            phases: harmonic_phases(track, req.j_max),
+            zone_phases,
+            harmonic_rows,
+            m_max,
+            segments,
+        }
+    }
+
+    /// Units of work [`FoldedGrid::run`] reports through its `tick`: two per segment (coarse
+    /// and adaptive pass) and one per load frequency (far line).
+    pub fn work(&self) -> u64 {
+        (2 * self.segments.len() + self.grid.count) as u64
+    }
+
+    /// `Q̃_j(x', Ω_q)` for every q of the grid (index q), `tick` called once per unit of work.
+    pub fn run(&self, tick: &(dyn Fn() + Sync)) -> Result<Vec<ReceptanceAt>, FoldError> {
+        let nj = 2 * self.req.j_max + 1;
+        let nx = self.req.x_primes.len();
+        let mut core = vec![vec![C64::new(0.0, 0.0); nx * nj]; self.grid.count];
+        let mut stats = vec![
+            QuadratureStats {
+                converged: true,
+                ..Default::default()
+            };
+            self.grid.count
+        ];
+        // Pass 1 (initial panels) runs ahead of pass 2 (refinement) by the segments that can
+        // still add to the scale of a target: q = q' + mN, whose scale is final once the segments
+        // up to q + M_q N are in, at most q' + 2 M N. Memory stays bounded by that window.
+        let mut at_zero = vec![vec![C64::new(0.0, 0.0); nj]; self.grid.count];
+        let lag = 2 * self.m_max * self.grid.bays_per_period as i64;
+        let mut pending: std::collections::VecDeque<Vec<Initial>> = Default::default();
+        let chunks: Vec<&[i64]> = self.segments.chunks(64).collect();
+        for (ci, chunk) in chunks.iter().enumerate() {
+            let initial: Vec<Initial> = chunk
+                .par_iter()
+                .map(|&seg| {
+                    let r = self.initial_panels(seg);
+                    tick();
+                    r
+                })
+                .collect::<Result<_, _>>()?;
+            for init in &initial {
+                for (t, target) in init.targets.iter().enumerate() {
+                    for p in &init.panels {
+                        for (acc, v) in at_zero[target.q]
+                            .iter_mut()
+                            .zip(&p.harmonics[t * nj..(t + 1) * nj])
+                        {
+                            *acc += v;
+                        }
+                    }
+                }
+            }
+            pending.push_back(initial);
+            let reached = *chunk.last().expect("chunks are not empty");
+            let last = ci + 1 == chunks.len();
+            while let Some(front) = pending.front() {
+                let front_max = front.last().map_or(i64::MIN, |i| i.seg);
+                if !last && front_max + lag > reached {
+                    break;
+                }
+                let ready = pending.pop_front().expect("front exists");
+                let results: Vec<SegmentResult> = ready
+                    .into_par_iter()
+                    .map(|init| {
+                        let r = self.refine(init, &|q| self.tolerance(q, &at_zero[q]));
+                        tick();
+                        r
+                    })
+                    .collect::<Result<_, _>>()?;
+                for r in &results {
+                    for (t, v) in r.targets.iter().zip(&r.values) {
+                        let st = &mut stats[t.q];
+                        st.evaluations += r.nodes;
+                        st.panels += r.panels;
+                        st.converged &= r.converged;
+                        for (k, &xp) in self.req.x_primes.iter().enumerate() {
+                            let e = (C64::i() * t.m as f64 * self.zone * xp).exp() / (2.0 * PI);
+                            for jj in 0..nj {
+                                core[t.q][k * nj + jj] += v[k * nj + jj] * e;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // The far line per q, and the asymptote's transform.
+        let far: Vec<(Vec<C64>, QuadratureStats)> = (0..self.grid.count)
+            .into_par_iter()
+            .map(|q| {
+                let r = self.far_line(q, 0.5 * self.tolerance(q, &at_zero[q]));
+                tick();
+                r
+            })
+            .collect();
+        if std::env::var("FOLD_DEBUG").is_ok() {
+            let fe: usize = far.iter().map(|f| f.1.evaluations).sum();
+            let ce: usize = stats.iter().map(|s| s.evaluations).sum();
+            let segn: usize = self.segments.len();
+            eprintln!(
+                "far evals/q {:.0}, core target-evals/q {:.0}, segments {segn}",
+                fe as f64 / self.grid.count as f64,
+                ce as f64 / self.grid.count as f64
+            );
+        }
+        Ok((0..self.grid.count)
+            .map(|q| {
+                let (far_v, far_st) = &far[q];
+                let plan = &self.plans[q];
+                let q_tilde = (0..nx)
+                    .map(|k| {
+                        (0..nj)
+                            .map(|jj| {
+                                let mut v = core[q][k * nj + jj] + far_v[k * nj + jj];
+                                if jj == self.req.j_max {
+                                    v += plan.asymptote.transform(self.req.x_primes[k]);
+                                }
+                                v
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let st = stats[q];
+                ReceptanceAt {
+                    q_tilde,
+                    probes: vec![],
+                    stats: QuadratureStats {
+                        evaluations: st.evaluations + far_st.evaluations,
+                        panels: st.panels + far_st.panels,
+                        error_estimate: far_st.error_estimate,
+                        converged: st.converged && far_st.converged,
+                    },
+                }
+            })
+            .collect())
+    }
+
+    /// The core targets of segment q': every zone m with `q = q' + mN` on the grid and
+    /// `|m| ≤ M_q`.
+    fn targets(&self, seg: i64) -> Vec<Target> {
+        let n = self.grid.bays_per_period as i64;
+        (-self.m_max..=self.m_max)
+            .filter_map(|m| {
+                let q = seg + m * n;
+                if q < 0 || q as usize >= self.grid.count {
+                    return None;
+                }
+                let q = q as usize;
+                (m.abs() <= self.plans[q].core_zones).then_some(Target { q, m })
+            })
+            .collect()
+    }
+
+    /// Initial panels of a segment: uniform, at most `core_panel` wide and narrow enough that
+    /// `e^{ibx'}` turns by at most 3 rad on each; a breakpoint where ω changes sign (the
+    /// hysteretic damping jumps there).
+    fn initial_breakpoints(&self, seg: i64) -> Vec<f64> {
+        let half = 0.5 * self.zone;
+        let x_max = self
+            .req
+            .x_primes
+            .iter()
+            .map(|x| x.abs())
+            .fold(0.0, f64::max);
+        let mut width = self.req.quadrature.core_panel;
+        if x_max > 0.0 {
+            width = width.min(3.0 / x_max);
+        }
+        let n = (self.zone / width).ceil().max(1.0) as usize;
+        let mut bp: Vec<f64> = (0..=n)
+            .map(|i| -half + self.zone * i as f64 / n as f64)
+            .collect();
+        let b0 = seg as f64 * self.d_omega / self.req.speed;
+        if b0.abs() < half {
+            bp.push(b0);
+            bp.sort_by(f64::total_cmp);
+            bp.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        }
+        bp
+    }
+
+    /// `rel_tol · max_j |Q̃_j(0, Ω_q)|` with the core's part of `Q̃_j(0)` from the initial panels
+    /// (`at_zero`, before the 1/2π) and the asymptote's transform: the tolerance of q.
+    fn tolerance(&self, q: usize, at_zero: &[C64]) -> f64 {
+        let plan = &self.plans[q];
+        let scale = at_zero
+            .iter()
+            .enumerate()
+            .map(|(jj, x)| {
+                let mut v = x / (2.0 * PI);
+                if jj == self.req.j_max {
+                    v += plan.asymptote.transform(0.0);
+                }
+                v.norm()
+            })
+            .fold(0.0, f64::max);
+        self.req.quadrature.rel_tol * scale.max(f64::MIN_POSITIVE)
+    }
+
+    /// Pass 1 of a segment: its targets and initial panels.
+    fn initial_panels(&self, seg: i64) -> Result<Initial, FoldError> {
+        let targets = self.targets(seg);
+        let panels = if targets.is_empty() {
+            vec![]
+        } else {
+            self.initial_breakpoints(seg)
+                .windows(2)
+                .map(|w| self.panel(seg, &targets, (w[0], w[1])))
+                .collect::<Result<_, _>>()?
+        };
+        Ok(Initial {
+            seg,
+            targets,
+            panels,
+        })
+    }
+
+    /// Pass 2 of a segment: adaptive bisection until the summed panel errors of every target are
+    /// within its share of the tolerance of its q (`tol(q)`).
+    fn refine(
+        &self,
+        init: Initial,
+        tol: &(dyn Fn(usize) -> f64 + Sync),
+    ) -> Result<SegmentResult, FoldError> {
+        let Initial {
+            seg,
+            targets,
+            mut panels,
+        } = init;
+        let nj = 2 * self.req.j_max + 1;
+        let nx = self.req.x_primes.len();
+        if targets.is_empty() {
+            return Ok(SegmentResult {
+                targets,
+                values: vec![],
+                nodes: 0,
+                panels: 0,
+                converged: true,
+            });
+        }
+        let inv_tol: Vec<f64> = targets
+            .iter()
+            .map(|t| (2 * self.plans[t.q].core_zones + 1) as f64 / (0.5 * tol(t.q)))
+            .collect();
+        let error = |p: &Panel| -> f64 {
+            p.raw_error
+                .iter()
+                .zip(&inv_tol)
+                .map(|(e, w)| e * w)
+                .fold(0.0, f64::max)
+        };
+        let mut nodes = 15 * panels.len();
+        let max_panels = self.req.quadrature.max_panels.max(panels.len());
+        let converged = loop {
+            let total: f64 = panels.iter().map(error).sum();
+            if total <= 1.0 {
+                break true;
+            }
+            if panels.len() >= max_panels {
+                break false;
+            }
+            panels.sort_by(|a, b| error(b).total_cmp(&error(a)));
+            let batch = (panels.len() / 8).max(1);
+            let threshold = 1.0 / (panels.len() + 1) as f64;
+            let mut split = vec![];
+            while split.len() < batch && !panels.is_empty() {
+                if error(&panels[0]) <= threshold && !split.is_empty() {
+                    break;
+                }
+                split.push(panels.remove(0));
+            }
+            for p in split {
+                let mid = 0.5 * (p.a + p.b);
+                panels.push(self.panel(seg, &targets, (p.a, mid))?);
+                panels.push(self.panel(seg, &targets, (mid, p.b))?);
+                nodes += 30;
+            }
+        };
+        // Sum in the order of b, so the result does not depend on the refinement history.
+        panels.sort_by(|a, b| a.a.total_cmp(&b.a));
+        let values = (0..targets.len())
+            .map(|t| {
+                let mut v = vec![C64::new(0.0, 0.0); nx * nj];
+                for p in &panels {
+                    for (acc, x) in v
+                        .iter_mut()
+                        .zip(&p.resolved[t * nx * nj..(t + 1) * nx * nj])
+                    {
+                        *acc += x;
+                    }
+                }
+                v
+            })
+            .collect();
+        Ok(SegmentResult {
+            targets,
+            values,
+            nodes,
+            panels: panels.len(),
+            converged,
+        })
+    }
+
+    /// One Gauss–Kronrod panel `[a, b]` of segment q' for all its targets.
+    ///
+    /// At each node (b, ω = Ω_{q'} − cb) the seat system is factorised once and solved for the
+    /// right-hand sides `r_s = e^{iβx_s}/D(β)` of all zones m at once (β = b + 2πm/L); then
+    /// `A_j = δ_j0/D(β) − (1/(L D(β_j))) Σ_s e^{−iβ_j x_s} F_s`, β_j = b + 2π(m − j)/L, the form of
+    /// [`crate::periodic::FloquetSolution::harmonics`], with `e^{−iβ_j x_s} = e^{−ibx_s}
+    /// e^{−i2π(m−j)x_s/L}` from a table.
+    fn panel(&self, seg: i64, targets: &[Target], (a, b): (f64, f64)) -> Result<Panel, FoldError> {
+        let req = self.req;
+        let track = req.track;
+        let (j_max, nj, nx) = (req.j_max, 2 * req.j_max + 1, req.x_primes.len());
+        let ns = track.fasteners.len();
+        let nt = targets.len();
+        let (m_lo, m_hi) = (targets[0].m, targets[nt - 1].m);
+        let k_lo = m_lo - j_max as i64;
+        let mut inv_d = vec![C64::new(0.0, 0.0); (m_hi - m_lo) as usize + nj];
+        let mut kron = vec![C64::new(0.0, 0.0); nt * nj];
+        let mut gauss = vec![C64::new(0.0, 0.0); nt * nj];
+        let mut resolved = vec![C64::new(0.0, 0.0); nt * nx * nj];
+        let mut harm = vec![C64::new(0.0, 0.0); nj];
+        let mut rhs = DMatrix::<C64>::zeros(ns, nt);
+        let mut fb = vec![C64::new(0.0, 0.0); ns];
+        let mut eb = vec![C64::new(0.0, 0.0); ns];
+        let mut ex = vec![C64::new(0.0, 0.0); nx];
+        let (centre, h) = (0.5 * (a + b), 0.5 * (b - a));
+        let omega_seg = seg as f64 * self.d_omega;
+        let inv_l = 1.0 / track.bay_length;
+        for (x, wk, wg) in gauss_kronrod_15() {
+            let bn = centre + h * x;
+            let omega = floored(omega_seg - req.speed * bn);
+            let (lu, rail) = track.seat_system(bn, omega, req.loading, req.seats);
+            for (e, &xs) in eb.iter_mut().zip(&track.fasteners) {
+                *e = (C64::i() * bn * xs).exp();
+            }
+            for (i, d) in inv_d.iter_mut().enumerate() {
+                let k = k_lo + i as i64;
+                *d = 1.0 / rail.dynamic_stiffness(bn + k as f64 * self.zone);
+            }
+            for (t, target) in targets.iter().enumerate() {
+                let d0 = inv_d[(target.m - m_lo) as usize + j_max];
+                let zp = self.zone_phase_row(target.m);
+                for s in 0..ns {
+                    rhs[(s, t)] = eb[s] * zp[s] * d0;
+                }
+            }
+            if !lu.solve_mut(&mut rhs) {
+                return Err(FoldError::Singular { b: bn, omega });
+            }
+            for (e, &xp) in ex.iter_mut().zip(req.x_primes) {
+                *e = (C64::i() * bn * xp).exp() * wk;
+            }
+            for (t, target) in targets.iter().enumerate() {
+                let off = (target.m - m_lo) as usize;
+                for s in 0..ns {
+                    fb[s] = rhs[(s, t)] * eb[s].conj();
+                }
+                for (jj, slot) in harm.iter_mut().enumerate() {
+                    // k = m − j.
+                    let e = self.harmonic_phase_row(target.m + j_max as i64 - jj as i64);
+                    let sum: C64 = e.iter().zip(&fb).map(|(e, f)| e * f).sum();
+                    *slot = -sum * inv_l * inv_d[off + 2 * j_max - jj];
+                }
+                let beta = bn + target.m as f64 * self.zone;
+                harm[j_max] += inv_d[off + j_max] - self.plans[target.q].asymptote.h(beta);
+                let (kt, gt) = (
+                    &mut kron[t * nj..(t + 1) * nj],
+                    &mut gauss[t * nj..(t + 1) * nj],
+                );
+                for jj in 0..nj {
+                    kt[jj] += harm[jj] * wk;
+                    gt[jj] += harm[jj] * wg;
+                }
+                let rt = &mut resolved[t * nx * nj..(t + 1) * nx * nj];
+                for (k, e) in ex.iter().enumerate() {
+                    let row = &mut rt[k * nj..(k + 1) * nj];
+                    for (r, v) in row.iter_mut().zip(&harm) {
+                        *r += v * e;
+                    }
+                }
+            }
+        }
+        let mut raw_error = vec![0.0f64; nt];
+        for (t, e) in raw_error.iter_mut().enumerate() {
+            for jj in 0..nj {
+                let i = t * nj + jj;
+                kron[i] *= h;
+                *e = e.max((kron[i] - gauss[i] * h).norm() / (2.0 * PI));
+            }
+        }
+        resolved.iter_mut().for_each(|v| *v *= h);
+        Ok(Panel {
+            a,
+            b,
+            harmonics: kron,
+            resolved,
+            raw_error,
+        })
+    }
+
+    /// `e^{−i2πk x_s/L}` for every seat.
+    fn harmonic_phase_row(&self, k: i64) -> &[C64] {
+        &self.harmonic_rows[(k + self.m_max + self.req.j_max as i64) as usize]
+    }
+
+    fn zone_phase_row(&self, m: i64) -> &[C64] {
+        &self.zone_phases[(m + self.m_max) as usize]
+    }
+
+    /// The far line of q: `(M_q + ½)2π/L ≤ |β| ≤ B` on geometric panels, the integrand of
+    /// [`crate::moving::receptance_on_line`] with `e^{iβx'}` integrated exactly
+    /// ([`integrate_oscillatory`]): the panels follow `A_j`, which is smooth there.
+    fn far_line(&self, q: usize, abs_tol: f64) -> (Vec<C64>, QuadratureStats) {
+        let req = self.req;
+        let track = req.track;
+        let nj = 2 * req.j_max + 1;
+        let plan = &self.plans[q];
+        let inner = (plan.core_zones as f64 + 0.5) * self.zone;
+        let mut edges = vec![inner];
+        let mut b = inner;
+        while b < plan.beta_max {
+            b = (b * 1.5).min(plan.beta_max);
+            edges.push(b);
+        }
+        let b0 = plan.omega / req.speed;
+        let mut panels: Vec<(f64, f64)> = vec![];
+        for w in edges.windows(2) {
+            for (lo, hi) in [(w[0], w[1]), (-w[1], -w[0])] {
+                if b0 > lo && b0 < hi {
+                    panels.push((lo, b0));
+                    panels.push((b0, hi));
+                } else {
+                    panels.push((lo, hi));
+                }
+            }
+        }
+        let mut a = vec![C64::new(0.0, 0.0); nj];
+        let inv2pi = 1.0 / (2.0 * PI);
+        let f = |beta: f64, out: &mut [C64]| {
+            let omega = floored(plan.omega - req.speed * beta);
+            let sol = track.solve(beta, omega, req.loading, req.seats);
+            sol.harmonics(track, req.j_max, &self.phases, &mut a);
+            a[req.j_max] -= plan.asymptote.h(beta);
+            for (o, v) in out.iter_mut().zip(&a) {
+                *o = v * inv2pi;
+            }
+        };
+        integrate_oscillatory(
+            f,
+            &panels,
+            req.x_primes,
+            nj,
+            abs_tol,
+            req.quadrature.max_panels,
+        )
+    }
+}
