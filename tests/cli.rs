@@ -1055,3 +1055,81 @@ fn noise_far_field_exports_and_report() {
     assert!(md.contains("## Overall L_Aeq"), "{md}");
     assert!(out.join("index.html").exists() && out.join("noise_group_overall.svg").exists());
 }
+
+/// Parsed CSV export: header and numeric rows.
+fn csv_table(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().expect("number")).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn folded_and_line_integrals_give_the_same_exports() {
+    // The same tiny study with track.receptance by the folded integral (default) and by the
+    // per-frequency line integral: the public tables agree within 0.02 dB.
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("folded"), dir.path().join("line"));
+    let line = ["--set=track.numerics.moving_load_integral=\"line\""];
+    ok(&tiny(&a, &[], &["build", "--no-plots"]));
+    ok(&tiny(&b, &line, &["build", "--no-plots"]));
+    let exports: [&[&str]; 5] = [
+        &["export", "noise.bands", "--group", "group"],
+        &["export", "noise.overall", "--group", "train"],
+        &["export", "forces", "--speed-kmh", "350", "--group", "group"],
+        &["export", "forces", "--speed-kmh", "350", "--group", "train"],
+        &[
+            "export",
+            "track.receptance",
+            "--speed-kmh",
+            "350",
+            "--at",
+            "joint",
+        ],
+    ];
+    for args in exports {
+        let (ha, ra) = csv_table(&ok(&tiny(&a, &[], args)));
+        let (hb, rb) = csv_table(&ok(&tiny(&b, &line, args)));
+        assert_eq!(ha, hb, "{args:?}");
+        assert_eq!(ra.len(), rb.len(), "{args:?}");
+        // Levels: the dB(A) columns directly; complex tables through their magnitude.
+        let level = |h: &[String], r: &[f64]| -> Vec<f64> {
+            if let Some(k) = h.iter().position(|c| c == "abs") {
+                return vec![20.0 * r[k].log10()];
+            }
+            if let (Some(re), Some(im)) = (
+                h.iter().position(|c| c == "re"),
+                h.iter().position(|c| c == "im"),
+            ) {
+                return vec![10.0 * (r[re].powi(2) + r[im].powi(2)).log10()];
+            }
+            h.iter()
+                .zip(r)
+                .filter(|(c, _)| c.ends_with("_dba"))
+                .map(|(_, v)| *v)
+                .collect()
+        };
+        let top = ra
+            .iter()
+            .flat_map(|r| level(&ha, r))
+            .fold(f64::MIN, f64::max);
+        let mut worst = 0.0f64;
+        for (x, y) in ra.iter().zip(&rb) {
+            for (la, lb) in level(&ha, x).into_iter().zip(level(&hb, y)) {
+                // Components 60 dB below the largest carry nothing of the levels.
+                if la > top - 60.0 {
+                    worst = worst.max((la - lb).abs());
+                }
+            }
+        }
+        println!("{args:?}: largest level difference {worst:.4} dB");
+        assert!(worst < 0.02, "{args:?}: {worst} dB");
+    }
+}

@@ -288,16 +288,6 @@ impl<'a> FoldedGrid<'a> {
                 r
             })
             .collect();
-        if std::env::var("FOLD_DEBUG").is_ok() {
-            let fe: usize = far.iter().map(|f| f.1.evaluations).sum();
-            let ce: usize = stats.iter().map(|s| s.evaluations).sum();
-            let segn: usize = self.segments.len();
-            eprintln!(
-                "far evals/q {:.0}, core target-evals/q {:.0}, segments {segn}",
-                fe as f64 / self.grid.count as f64,
-                ce as f64 / self.grid.count as f64
-            );
-        }
         Ok((0..self.grid.count)
             .map(|q| {
                 let (far_v, far_st) = &far[q];
