@@ -181,7 +181,8 @@ impl Stage for TransferStage {
         NOISE_TRANSFER
     }
     fn version(&self) -> u32 {
-        1
+        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: TransferParams = ctx.params_as()?;
@@ -331,8 +332,9 @@ impl Stage for NoiseStage {
         "noise"
     }
     fn version(&self) -> u32 {
-        // 2: the static line's share stored (`static_line_pa2s`), left wheels optional.
-        2
+        // 2: the static line's share stored (`static_line_pa2s`), left wheels optional;
+        // 3: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: NoiseParams = ctx.params_as()?;

@@ -121,7 +121,8 @@ impl Stage for RailBoundaryStage {
         RAIL_BOUNDARY
     }
     fn version(&self) -> u32 {
-        1
+        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: RailBoundaryParams = ctx.params_as()?;
@@ -226,7 +227,8 @@ impl Stage for RstfStage {
         RSTF
     }
     fn version(&self) -> u32 {
-        1
+        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: RstfParams = ctx.params_as()?;
@@ -255,7 +257,8 @@ impl Stage for SstfStage {
         SSTF
     }
     fn version(&self) -> u32 {
-        1
+        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: SstfParams = ctx.params_as()?;

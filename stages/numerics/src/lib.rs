@@ -4,6 +4,8 @@
 //! closed form:
 //! - [`quadrature`]: Gauss–Legendre rules and adaptive Gauss–Kronrod (7/15) integration of
 //!   complex vector-valued integrands over finite panels.
+//! - [`bessel_k`]: `K₀(z)`, `K₁(z)` in the right half plane (Temme's series and continued
+//!   fraction), the 2.5D acoustic kernels.
 //! - [`legendre`]: orthonormal Legendre polynomials with first and second derivatives, the Ritz
 //!   basis of the slab plate model.
 //! - [`oscillatory`]: `∫ f(β) e^{iβx} dβ` for many x by a Filon-type rule on the Kronrod nodes,
@@ -15,6 +17,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod bands;
+pub mod bessel_k;
 pub mod legendre;
 pub mod oscillatory;
 pub mod polyroots;

@@ -19,7 +19,6 @@
 //! inside the body add `0 = ∫ [p ∂G/∂n − G ∂p/∂n]` and the system is solved by least squares
 //! (QR).
 
-use complex_bessel::{besselk_seq_into, Scaling};
 use faer::linalg::solvers::SolveLstsq;
 use num_complex::Complex64 as C64;
 use std::f64::consts::PI;
@@ -78,17 +77,10 @@ pub fn k0_k1(z: C64) -> (C64, C64) {
     (out[0], out[1])
 }
 
-/// `[K₀(z), K₁(z)]` in one Amos sequence call (half the cost of two), exponentially scaled and
-/// unscaled here; zero where the scaled value underflows (Re z ≫ 700).
+/// `[K₀(z), K₁(z)]` for `Re z ≥ 0` ([`rnpipe_numerics::bessel_k`], checked against the Amos
+/// routines of `complex-bessel` in the tests); zero where `e^{−z}` underflows (Re z ≳ 745).
 pub fn k0_k1_into(z: C64, out: &mut [C64; 2]) {
-    match besselk_seq_into(0.0, z, Scaling::Exponential, out) {
-        Ok(_) => {
-            let e = (-z).exp();
-            out[0] *= e;
-            out[1] *= e;
-        }
-        Err(_) => *out = [C64::new(0.0, 0.0); 2],
-    }
+    *out = rnpipe_numerics::bessel_k::k0_k1(z);
 }
 
 /// The problem: panels, κ, an optional rigid plane z = z_g, an optional mirror plane y = 0,
@@ -365,6 +357,34 @@ pub const GAMMA: f64 = EULER_GAMMA;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn k0_k1_match_the_amos_routines_over_the_right_half_plane() {
+        // Moduli 1e-6 .. 700, arguments −π/2 .. π/2 (the imaginary axis is the propagating
+        // branch), against complex-bessel's scaled K_ν sequence.
+        let mut worst: f64 = 0.0;
+        for i in 0..=60 {
+            let r = 1e-6 * (7e8f64).powf(i as f64 / 60.0);
+            for k in 0..=24 {
+                let th = -0.5 * PI + PI * k as f64 / 24.0;
+                let z = C64::from_polar(r, th);
+                let mut amos = [C64::new(0.0, 0.0); 2];
+                complex_bessel::besselk_seq_into(0.0, z, complex_bessel::Scaling::Exponential, &mut amos)
+                    .unwrap();
+                let ours = rnpipe_numerics::bessel_k::k0_k1(z);
+                for n in 0..2 {
+                    // Compare the scaled values e^{z} K_ν(z) (no underflow).
+                    let scaled = ours[n] * z.exp();
+                    if z.re < 700.0 {
+                        let e = (scaled - amos[n]).norm() / amos[n].norm();
+                        worst = worst.max(e);
+                        assert!(e < 5e-13, "K{n}({z}): {scaled} vs {}", amos[n]);
+                    }
+                }
+            }
+        }
+        println!("largest relative difference from Amos: {worst:e}");
+    }
 
     #[test]
     fn kernel_branch_and_small_argument() {

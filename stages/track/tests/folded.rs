@@ -99,6 +99,7 @@ fn folded_matches_the_line_integral_on_the_slab_track() {
         let (err, err_db) = compare(&req, grid, 5);
         // Both routes meet rel_tol on the summed Kronrod estimate; 3 rel_tol leaves room for
         // the reference's own error and none for a wrong zone, phase or harmonic index.
+        println!("{speed_kmh} km/h: {err:e} of the scale, {err_db:.5} dB");
         assert!(
             err < 3.0 * REL_TOL,
             "{speed_kmh} km/h: {err:e} of the scale"
@@ -118,6 +119,7 @@ fn folded_matches_the_line_integral_on_a_rigid_base_with_uneven_fasteners() {
         count: 160,
     };
     let (err, err_db) = compare(&req, grid, 7);
+    println!("rigid, uneven seats: {err:e} of the scale, {err_db:.5} dB");
     assert!(err < 3.0 * REL_TOL, "{err:e} of the scale");
     assert!(err_db < 0.005, "{err_db} dB");
 }
