@@ -37,8 +37,7 @@ pub fn k0_k1(z: C64) -> [C64; 2] {
 
 fn amos(z: C64) -> [C64; 2] {
     let mut out = [C64::new(0.0, 0.0); 2];
-    match complex_bessel::besselk_seq_into(0.0, z, complex_bessel::Scaling::Exponential, &mut out)
-    {
+    match complex_bessel::besselk_seq_into(0.0, z, complex_bessel::Scaling::Exponential, &mut out) {
         Ok(_) => {
             let e = (-z).exp();
             [out[0] * e, out[1] * e]
@@ -110,7 +109,12 @@ mod tests {
         assert!((k1 * z - 1.0).norm() < 1e-14, "{k1}");
         assert!((k0.re - (-(0.5e-8f64).ln() - EULER_GAMMA)).abs() < 1e-12);
         // Where the regions meet, each expansion agrees with Amos.
-        for z in [C64::new(2.9, 0.5), C64::new(0.2, 2.99), C64::new(16.9, 1.0), C64::new(0.1, 17.1)] {
+        for z in [
+            C64::new(2.9, 0.5),
+            C64::new(0.2, 2.99),
+            C64::new(16.9, 1.0),
+            C64::new(0.1, 17.1),
+        ] {
             let a = amos(z);
             for (o, r) in [series(z), asymptotic(z)].iter().zip([3.0, 17.0]) {
                 if (z.norm() - r).abs() < 0.5 {

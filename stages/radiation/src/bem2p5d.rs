@@ -369,8 +369,13 @@ mod tests {
                 let th = -0.5 * PI + PI * k as f64 / 24.0;
                 let z = C64::from_polar(r, th);
                 let mut amos = [C64::new(0.0, 0.0); 2];
-                complex_bessel::besselk_seq_into(0.0, z, complex_bessel::Scaling::Exponential, &mut amos)
-                    .unwrap();
+                complex_bessel::besselk_seq_into(
+                    0.0,
+                    z,
+                    complex_bessel::Scaling::Exponential,
+                    &mut amos,
+                )
+                .unwrap();
                 let ours = rnpipe_numerics::bessel_k::k0_k1(z);
                 for n in 0..2 {
                     // Compare the scaled values e^{z} K_ν(z) (no underflow).

@@ -1,9 +1,12 @@
 //! Timings of the stage-2 kernels (`cargo bench -p rnpipe-track`): one Floquet solve per (β, ω),
 //! the closed-form lattice sum, a moving-load receptance at one load frequency (β-line integral)
-//! and a stationary one (Brillouin-zone integral). Plain timing loops: median of repeated runs.
+//! and a stationary one (Brillouin-zone integral), and the folded integral of a whole
+//! load-frequency grid against the same grid by line integrals. Plain timing loops: median of
+//! repeated runs.
 
 use rnpipe_track::fixtures::{table1_ritz, table1_slab, table1_track};
-use rnpipe_track::moving::{receptance_at, BetaQuadrature, ReceptanceRequest};
+use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid};
+use rnpipe_track::moving::{receptance_at, receptance_on_line, BetaQuadrature, ReceptanceRequest};
 use rnpipe_track::periodic::{harmonic_phases, Foundation, LatticeSum, Loading, SeatModes};
 use rnpipe_track::slab_modes::free_plate_modes;
 use std::f64::consts::PI;
@@ -91,4 +94,50 @@ fn main() {
             ns * 1e-6
         );
     }
+    folded_grid(&track, &seats, &xp);
+}
+
+/// The Fourier-series grid of the default study at 350 km/h (N = 8, Δf = 1.87 Hz) up to 1 kHz,
+/// `beta_rel_tol` as in pipeline.toml: the folded integral (both cores) against line integrals
+/// (timed on every 40th load frequency, one core each, scaled to the grid).
+fn folded_grid(track: &rnpipe_track::periodic::Track, seats: &SeatModes, xp: &[f64]) {
+    let speed = 350.0 / 3.6;
+    let req = ReceptanceRequest {
+        track,
+        seats: Some(seats),
+        speed,
+        loading: Loading::Symmetric,
+        x_primes: xp,
+        j_max: 12,
+        probes: &[],
+        quadrature: BetaQuadrature {
+            rel_tol: 1e-4,
+            ..BetaQuadrature::default()
+        },
+    };
+    let grid = LoadFrequencyGrid {
+        bays_per_period: 8,
+        count: 536,
+    };
+    let t = Instant::now();
+    let folded = FoldedGrid::new(&req, grid).run(&|| {}).expect("folded");
+    let tf = t.elapsed().as_secs_f64();
+    let d_omega = grid.spacing(speed, track.bay_length);
+    let t = Instant::now();
+    let sample: Vec<usize> = (0..grid.count).step_by(40).collect();
+    for &q in &sample {
+        black_box(receptance_on_line(&req, q as f64 * d_omega));
+    }
+    let tl = t.elapsed().as_secs_f64() / sample.len() as f64;
+    let mean_evals =
+        folded.iter().map(|r| r.stats.evaluations).sum::<usize>() as f64 / grid.count as f64;
+    println!(
+        "folded grid, 350 km/h, {} load frequencies to 1 kHz: {:6.2} s ({:.2} ms per frequency, {:.0} integrand reads each); line integrals: {:.1} ms per frequency on one core ({:.0} s for the grid)",
+        grid.count,
+        tf,
+        tf / grid.count as f64 * 1e3,
+        mean_evals,
+        tl * 1e3,
+        tl * grid.count as f64
+    );
 }
