@@ -168,7 +168,8 @@ impl Stage for RadiationStage {
         RADIATION
     }
     fn version(&self) -> u32 {
-        1
+        // 2: cos φ of the ring integrals from sin(φ/2) (rounding-level change).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: RadiationParams = ctx.params_as()?;

@@ -125,7 +125,8 @@ impl AxisymProblem<'_> {
         let g = e * w;
         // ∂G/∂n' = −(1 + ikR) e^{−ikR}/(4πR²) · dot/R.
         let h = -e * C64::new(1.0, kr) * (dot / r2) * w;
-        let c1 = phi.cos();
+        // cos φ = 1 − 2 sin²(φ/2), from the sine above.
+        let c1 = 1.0 - 2.0 * s * s;
         let (mut cm, mut c) = (c1, 1.0);
         for n in 0..=self.max_order {
             acc.g[n] += g * c;
