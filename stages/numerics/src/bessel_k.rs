@@ -12,26 +12,43 @@
 //!   summed to its smallest term, below `e^{−2|z|} < 2e-15` of the result;
 //! - in between, the Amos routines of `complex-bessel` (one sequence call for both orders).
 //!
-//! About 1e-15 relative to Amos everywhere (the tests of `rnpipe-radiation`). `e^{−z}` underflows to
-//! 0 for `Re z ≳ 745`, as the scaled Amos values times `e^{−z}` do.
+//! About 1e-15 relative to Amos everywhere (the tests of `rnpipe-radiation`). Results in the
+//! subnormal range (`Re z ≳ 708`) are returned as 0.
 
 use crate::C64;
 
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 const EPS: f64 = 1e-16;
 
-/// `[K₀(z), K₁(z)]` for `Re z ≥ 0`, `z ≠ 0` (NaN outside that domain).
+/// `[K₀(z), K₁(z)]`, z ≠ 0 (NaN at z = 0, where both are infinite, and for non-finite z). The
+/// fast expansions serve `Re z ≥ 0`; the left half plane, which the 2.5D kernels do not meet,
+/// goes to Amos.
 pub fn k0_k1(z: C64) -> [C64; 2] {
-    if z.re < 0.0 || z == C64::new(0.0, 0.0) || !z.is_finite() {
+    if z == C64::new(0.0, 0.0) || !z.is_finite() {
         return [C64::new(f64::NAN, f64::NAN); 2];
     }
     let r2 = z.norm_sqr();
-    if r2 <= 9.0 {
+    let k = if z.re < 0.0 {
+        amos(z)
+    } else if r2 <= 9.0 {
         series(z)
     } else if r2 >= 17.0 * 17.0 {
         asymptotic(z)
     } else {
         amos(z)
+    };
+    k.map(flush_subnormal)
+}
+
+/// Values below the smallest normal number (`Re z ≳ 708`) become 0: subnormals carry too few
+/// digits for any relative tolerance of the integrals they enter (an adaptive quadrature of them
+/// cannot converge), and at 1e-308 of the near field they carry nothing physical either.
+fn flush_subnormal(v: C64) -> C64 {
+    let tiny = |x: f64| x.abs() < f64::MIN_POSITIVE;
+    if tiny(v.re) && tiny(v.im) {
+        C64::new(0.0, 0.0)
+    } else {
+        v
     }
 }
 
@@ -124,6 +141,12 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn subnormal_results_are_flushed_to_zero() {
+        assert_eq!(k0_k1(C64::new(725.0, 0.0)), [C64::new(0.0, 0.0); 2]);
+        assert!(k0_k1(C64::new(700.0, 0.0))[0].re > f64::MIN_POSITIVE);
     }
 
     #[test]

@@ -77,10 +77,15 @@ pub fn k0_k1(z: C64) -> (C64, C64) {
     (out[0], out[1])
 }
 
-/// `[K₀(z), K₁(z)]` for `Re z ≥ 0` ([`rnpipe_numerics::bessel_k`], checked against the Amos
-/// routines of `complex-bessel` in the tests); zero where `e^{−z}` underflows (Re z ≳ 745).
+/// `[K₀(z), K₁(z)]` ([`rnpipe_numerics::bessel_k`], checked against the Amos routines of
+/// `complex-bessel` in the tests); zero below the normal range (Re z ≳ 708) and at z = 0,
+/// where the functions are infinite (the κ = 0 entry of a grid: its callers take that limit
+/// themselves, the value here only has to be finite).
 pub fn k0_k1_into(z: C64, out: &mut [C64; 2]) {
     *out = rnpipe_numerics::bessel_k::k0_k1(z);
+    if !(out[0].is_finite() && out[1].is_finite()) {
+        *out = [C64::new(0.0, 0.0); 2];
+    }
 }
 
 /// The problem: panels, κ, an optional rigid plane z = z_g, an optional mirror plane y = 0,

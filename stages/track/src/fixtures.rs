@@ -1,6 +1,7 @@
 //! Test fixtures: the track of Table 1.
 
-use crate::periodic::{Foundation, Track};
+use crate::periodic::{Foundation, SeatModes, Track};
+use crate::slab_modes::free_plate_modes;
 use crate::slab_modes::{RitzOrder, Slab};
 use crate::timoshenko::Rail;
 
@@ -52,4 +53,19 @@ pub fn table1_ritz() -> RitzOrder {
         along: 24,
         across: 12,
     }
+}
+
+/// The Table 1 slab's modes (Ritz 24 × 12, centred in the 6.5 m bay) at the seats of `track`,
+/// dynamic up to `dynamic_max_hz`.
+pub fn table1_seats(track: &Track, dynamic_max_hz: f64) -> SeatModes {
+    let slab = table1_slab();
+    let modes = free_plate_modes(&slab, table1_ritz(), 3.25);
+    SeatModes::new(
+        track,
+        &modes,
+        slab.ca_stiffness,
+        slab.ca_loss_factor,
+        slab.loss_factor,
+        dynamic_max_hz,
+    )
 }

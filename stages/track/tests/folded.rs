@@ -4,27 +4,13 @@
 //! same result with one thread or two.
 
 use num_complex::Complex64 as C64;
-use rnpipe_track::fixtures::{table1_ritz, table1_slab, table1_track};
+use rnpipe_track::fixtures::{table1_seats, table1_track};
 use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid};
 use rnpipe_track::moving::{receptance_on_line, BetaQuadrature, ReceptanceAt, ReceptanceRequest};
-use rnpipe_track::periodic::{Foundation, Loading, SeatModes, Track};
-use rnpipe_track::slab_modes::free_plate_modes;
+use rnpipe_track::periodic::{Foundation, Loading, Track};
 
 const X_PRIMES: [f64; 5] = [-9.5, -2.5, 0.0, 4.5, 7.0];
 const REL_TOL: f64 = 1e-4;
-
-fn slab_seats(track: &Track) -> SeatModes {
-    let slab = table1_slab();
-    let modes = free_plate_modes(&slab, table1_ritz(), 3.25);
-    SeatModes::new(
-        track,
-        &modes,
-        slab.ca_stiffness,
-        slab.ca_loss_factor,
-        slab.loss_factor,
-        1000.0,
-    )
-}
 
 fn request<'a>(
     track: &'a Track,
@@ -84,7 +70,7 @@ fn compare(req: &ReceptanceRequest<'_>, grid: LoadFrequencyGrid, stride: usize) 
 #[test]
 fn folded_matches_the_line_integral_on_the_slab_track() {
     let track = table1_track(Foundation::Slab);
-    let seats = slab_seats(&track);
+    let seats = table1_seats(&track, 1000.0);
     for (speed_kmh, n, loading) in [
         (350.0, 2, Loading::Symmetric),
         (160.0, 1, Loading::Antisymmetric),
@@ -127,7 +113,7 @@ fn folded_matches_the_line_integral_on_a_rigid_base_with_uneven_fasteners() {
 #[test]
 fn folded_result_does_not_depend_on_the_thread_count() {
     let track = table1_track(Foundation::Slab);
-    let seats = slab_seats(&track);
+    let seats = table1_seats(&track, 1000.0);
     let req = request(
         &track,
         Some(&seats),

@@ -5,13 +5,12 @@
 
 use num_complex::Complex64 as C64;
 use rnpipe_track::decay::{decay_rate, en15461_positions};
-use rnpipe_track::fixtures::{table1_ritz, table1_slab, table1_track};
+use rnpipe_track::fixtures::{table1_seats, table1_track};
 use rnpipe_track::moving::{
     receptance_at, receptance_from_coefficients, receptance_on_line, BetaQuadrature,
     ReceptanceRequest,
 };
 use rnpipe_track::periodic::{Foundation, Loading, SeatModes, Track};
-use rnpipe_track::slab_modes::free_plate_modes;
 use rnpipe_track::validation::{
     continuous_decay_rate, continuous_receptance, continuous_transfer, finite_row_receptance,
 };
@@ -45,19 +44,6 @@ fn req<'a>(
         probes,
         quadrature: BetaQuadrature::default(),
     }
-}
-
-fn slab_seats(track: &Track, max_hz: f64) -> SeatModes {
-    let slab = table1_slab();
-    let modes = free_plate_modes(&slab, table1_ritz(), 3.25);
-    SeatModes::new(
-        track,
-        &modes,
-        slab.ca_stiffness,
-        slab.ca_loss_factor,
-        slab.loss_factor,
-        max_hz,
-    )
 }
 
 /// Check 1: the `continuous` foundation vs the closed-form Timoshenko beam on an elastic foundation,
@@ -130,7 +116,7 @@ fn rigid_foundation_matches_finite_row_of_fasteners() {
 #[test]
 fn moving_receptance_tends_to_stationary() {
     let track = table1_track(Foundation::Slab);
-    let seats = slab_seats(&track, 2500.0);
+    let seats = table1_seats(&track, 2500.0);
     for f in [80.0, 190.0, 940.0, 2000.0] {
         let w = 2.0 * PI * f;
         let stat =
@@ -154,7 +140,7 @@ fn moving_receptance_tends_to_stationary() {
 #[test]
 fn periodic_in_load_position_and_reciprocal() {
     let track = table1_track(Foundation::Slab);
-    let seats = slab_seats(&track, 2500.0);
+    let seats = table1_seats(&track, 2500.0);
     let w = 2.0 * PI * 700.0;
     let c = 300.0 / 3.6;
     let r = receptance_at(
@@ -204,7 +190,7 @@ fn converges_in_slab_modes() {
         let q: Vec<C64> = [300.0, 1000.0, 2500.0, 5000.0]
             .iter()
             .map(|&m| {
-                let seats = slab_seats(&track, m);
+                let seats = table1_seats(&track, m);
                 receptance_at(&req(&track, Some(&seats), 0.0, &[], 0, &[(0.0, 0.325)]), w).probes[0]
             })
             .collect();
@@ -305,7 +291,7 @@ fn local_max(xs: &[f64], ys: &[f64], lo: f64, hi: f64) -> Vec<f64> {
 #[test]
 fn default_track_features() {
     let track = table1_track(Foundation::Slab);
-    let seats = slab_seats(&track, 2500.0);
+    let seats = table1_seats(&track, 2500.0);
     let fs: Vec<f64> = (0..=160)
         .map(|i| 120.0 + 2.0 * i as f64)
         .chain((0..=80).map(|i| 800.0 + 4.0 * i as f64))
@@ -400,7 +386,7 @@ fn default_track_features() {
 #[test]
 fn negative_load_frequencies_are_conjugates() {
     let track = table1_track(Foundation::Slab);
-    let seats = slab_seats(&track, 1000.0);
+    let seats = table1_seats(&track, 1000.0);
     let xp = [0.0, 2.5];
     for f in [70.0, 650.0] {
         let w = 2.0 * PI * f;
