@@ -7,7 +7,7 @@ use num_complex::Complex64 as C64;
 use rnpipe_track::fixtures::{table1_seats, table1_track};
 use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid};
 use rnpipe_track::moving::{receptance_on_line, BetaQuadrature, ReceptanceAt, ReceptanceRequest};
-use rnpipe_track::periodic::{Foundation, Loading, Track};
+use rnpipe_track::periodic::{Foundation, Loading, SeatModes, Track};
 
 const X_PRIMES: [f64; 5] = [-9.5, -2.5, 0.0, 4.5, 7.0];
 const REL_TOL: f64 = 1e-4;
