@@ -23,9 +23,11 @@
 //!
 //! Error control: the tolerance of the line integral, `rel_tol · max_component |Q̃(Ω_q)|`, is
 //! split in halves between the far line and the core; the core's half is shared equally by the
-//! `2M_q + 1` core zones of q. The scale `max_component` is taken from a first, coarse pass (the
-//! initial panels only, at x' = 0), a lower bound of the true one, so the tolerance is never
-//! looser than the line integral's. Sums run in a fixed order: results do not depend on threads.
+//! `2M_q + 1` core zones of q. The scale `max_component` is estimated from a first pass (the
+//! initial panels only, at x' = 0), whose panels the refinement then reuses; the errors are
+//! measured on the harmonic integrals at x' = 0, the initial panels being narrow enough that
+//! `e^{ibx'}` turns by at most 3 rad on each. The tests compare the result with line integrals at
+//! a 1000 times tighter tolerance. Sums run in a fixed order: results do not depend on threads.
 
 use crate::moving::{beta_limits, floored, Asymptote, ReceptanceAt, ReceptanceRequest};
 use crate::periodic::harmonic_phases;
