@@ -191,7 +191,8 @@ pub fn integrate_oscillatory<F>(
 where
     F: FnMut(f64, &mut [C64]),
 {
-    let rule = FilonRule::new();
+    static RULE: std::sync::OnceLock<FilonRule> = std::sync::OnceLock::new();
+    let rule = RULE.get_or_init(FilonRule::new);
     let mut buf = vec![C64::new(0.0, 0.0); dim];
     let mut fv = vec![C64::new(0.0, 0.0); 15 * dim];
     let mut eval = |a: f64, b: f64| -> Panel {

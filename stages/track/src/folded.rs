@@ -29,7 +29,9 @@
 //! `e^{ibx'}` turns by at most 3 rad on each. The tests compare the result with line integrals at
 //! a 1000 times tighter tolerance. Sums run in a fixed order: results do not depend on threads.
 
-use crate::moving::{beta_limits, floored, Asymptote, ReceptanceAt, ReceptanceRequest};
+use crate::moving::{
+    beta_limits, floored, line_harmonics, Asymptote, ReceptanceAt, ReceptanceRequest,
+};
 use crate::periodic::harmonic_phases;
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C64;
@@ -601,7 +603,6 @@ impl<'a> FoldedGrid<'a> {
     /// ([`integrate_oscillatory`]): the panels follow `A_j`, which is smooth there.
     fn far_line(&self, q: usize, abs_tol: f64) -> (Vec<C64>, QuadratureStats) {
         let req = self.req;
-        let track = req.track;
         let nj = 2 * req.j_max + 1;
         let plan = &self.plans[q];
         let inner = (plan.core_zones as f64 + 0.5) * self.zone;
@@ -626,10 +627,7 @@ impl<'a> FoldedGrid<'a> {
         let mut a = vec![C64::new(0.0, 0.0); nj];
         let inv2pi = 1.0 / (2.0 * PI);
         let f = |beta: f64, out: &mut [C64]| {
-            let omega = floored(plan.omega - req.speed * beta);
-            let sol = track.solve(beta, omega, req.loading, req.seats);
-            sol.harmonics(track, req.j_max, &self.phases, &mut a);
-            a[req.j_max] -= plan.asymptote.h(beta);
+            line_harmonics(req, plan.omega, &plan.asymptote, &self.phases, beta, &mut a);
             for (o, v) in out.iter_mut().zip(&a) {
                 *o = v * inv2pi;
             }

@@ -198,7 +198,7 @@ pub fn receptance_on_line(req: &ReceptanceRequest<'_>, omega_load: f64) -> Recep
     let dim = nx * nj + req.probes.len();
     let phases = harmonic_phases(track, req.j_max);
     let bp = breakpoints(track, omega_load, req.speed, &req.quadrature);
-    let bmax = bp.iter().map(|b| b.abs()).fold(0.0, f64::max);
+    let (_, bmax) = beta_limits(track, omega_load, req.speed, &req.quadrature);
     let sub = Asymptote::new(track, omega_load, req.speed, bmax);
     let integrand = line_integrand(req, omega_load, &sub, &phases);
     let opts = AdaptiveOptions {
@@ -236,11 +236,8 @@ pub(crate) fn line_integrand<'a>(
     let mut a = vec![C64::new(0.0, 0.0); nj];
     let probe_y: Vec<f64> = req.probes.iter().map(|(xp, x)| x + xp).collect();
     move |beta: f64, out: &mut [C64]| {
-        let omega = floored(omega_load - req.speed * beta);
-        let sol = track.solve(beta, omega, req.loading, req.seats);
-        sol.harmonics(track, req.j_max, phases, &mut a);
+        let sol = line_harmonics(req, omega_load, sub, phases, beta, &mut a);
         let h = sub.h(beta);
-        a[req.j_max] -= h;
         for (k, &xp) in req.x_primes.iter().enumerate() {
             let e = (C64::i() * beta * xp).exp() * inv2pi;
             for jj in 0..nj {
@@ -255,6 +252,24 @@ pub(crate) fn line_integrand<'a>(
             }
         }
     }
+}
+
+/// `A_j(β, Ω − cβ) − δ_j0 h(β)` into `a` (`j + J`), and the Floquet solution at β: the part of
+/// the line integrand before the factor `e^{iβx'}`.
+pub(crate) fn line_harmonics(
+    req: &ReceptanceRequest<'_>,
+    omega_load: f64,
+    sub: &Asymptote,
+    phases: &[Vec<C64>],
+    beta: f64,
+    a: &mut [C64],
+) -> crate::periodic::FloquetSolution {
+    let track = req.track;
+    let omega = floored(omega_load - req.speed * beta);
+    let sol = track.solve(beta, omega, req.loading, req.seats);
+    sol.harmonics(track, req.j_max, phases, a);
+    a[req.j_max] -= sub.h(beta);
+    sol
 }
 
 /// ω moved off zero by [`OMEGA_FLOOR`], keeping its sign.
