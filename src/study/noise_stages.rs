@@ -181,8 +181,9 @@ impl Stage for TransferStage {
         NOISE_TRANSFER
     }
     fn version(&self) -> u32 {
-        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
-        2
+        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
+        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: TransferParams = ctx.params_as()?;
@@ -333,8 +334,9 @@ impl Stage for NoiseStage {
     }
     fn version(&self) -> u32 {
         // 2: the static line's share stored (`static_line_pa2s`), left wheels optional;
-        // 3: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
-        3
+        // 3: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
+        // 4: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: NoiseParams = ctx.params_as()?;

@@ -121,8 +121,9 @@ impl Stage for RailBoundaryStage {
         RAIL_BOUNDARY
     }
     fn version(&self) -> u32 {
-        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
-        2
+        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
+        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: RailBoundaryParams = ctx.params_as()?;
@@ -227,8 +228,9 @@ impl Stage for RstfStage {
         RSTF
     }
     fn version(&self) -> u32 {
-        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
-        2
+        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
+        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: RstfParams = ctx.params_as()?;
@@ -257,8 +259,9 @@ impl Stage for SstfStage {
         SSTF
     }
     fn version(&self) -> u32 {
-        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values).
-        2
+        // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
+        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: SstfParams = ctx.params_as()?;

@@ -12,10 +12,21 @@
 //!   summed to its smallest term, below `e^{−2|z|} < 2e-15` of the result;
 //! - in between, the Amos routines of `complex-bessel` (one sequence call for both orders).
 //!
+//! The 2.5D kernels meet only two rays, since κ is real (evanescent) or imaginary (radiating) and
+//! r is real: there functions of real argument give them several times faster,
+//!
+//! - `z = x > 0`: `K₀(x)`, `K₁(x)` by the series above in real arithmetic for x ≤ 2, and beyond
+//!   by the trapezoidal rule on `K_ν(x) = ∫₀^∞ e^{−x cosh t} cosh(νt) dt` after the change of
+//!   variable `x (cosh t − 1) = u²`, which makes the integrand a Gaussian times a slowly varying
+//!   factor (error `~e^{−38}`, see [`real_integral`]);
+//! - `z = iy, y > 0` (A&S 9.6.4, `K_ν(z) = (π/2)(−i)^{ν+1} H_ν⁽²⁾(−iz)`):
+//!   `K₀(iy) = −(π/2)(Y₀(y) + i J₀(y))`, `K₁(iy) = −(π/2)(J₁(y) − i Y₁(y))`.
+//!
 //! About 1e-15 relative to Amos everywhere (the tests of `rnpipe-radiation`). Results in the
 //! subnormal range (`Re z ≳ 708`) are returned as 0.
 
 use crate::C64;
+use std::sync::OnceLock;
 
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 const EPS: f64 = 1e-16;
@@ -28,7 +39,11 @@ pub fn k0_k1(z: C64) -> [C64; 2] {
         return [C64::new(f64::NAN, f64::NAN); 2];
     }
     let r2 = z.norm_sqr();
-    let k = if z.re < 0.0 {
+    let k = if z.im == 0.0 && z.re > 0.0 {
+        real_axis(z.re)
+    } else if z.re == 0.0 && z.im > 0.0 {
+        imaginary_axis(z.im)
+    } else if z.re < 0.0 {
         amos(z)
     } else if r2 <= 9.0 {
         series(z)
@@ -52,6 +67,139 @@ fn flush_subnormal(v: C64) -> C64 {
     }
 }
 
+/// `[K₀(x), K₁(x)]` for real x > 0: Temme's series in real arithmetic for x ≤ 2, the integral
+/// representation by the trapezoidal rule beyond.
+fn real_axis(x: f64) -> [C64; 2] {
+    let [k0, k1] = if x <= 2.0 {
+        real_series(x)
+    } else {
+        real_integral(x)
+    };
+    [C64::new(k0, 0.0), C64::new(k1, 0.0)]
+}
+
+/// The series of [`series`] on the real axis.
+fn real_series(x: f64) -> [f64; 2] {
+    let half = 0.5 * x;
+    let d = half * half;
+    let mut ff = -half.ln() - EULER_GAMMA;
+    let (mut p, mut q) = (0.5, 0.5);
+    let mut c = 1.0;
+    let (mut sum, mut sum1) = (ff, p);
+    for i in 1..100 {
+        let fi = i as f64;
+        ff = (fi * ff + p + q) / (fi * fi);
+        c *= d / fi;
+        p /= fi;
+        q /= fi;
+        let del = c * ff;
+        sum += del;
+        sum1 += c * (p - fi * ff);
+        if del.abs() < sum.abs() * EPS {
+            break;
+        }
+    }
+    [sum, 2.0 * sum1 / x]
+}
+
+/// Step in u of the trapezoidal rule of [`real_integral`].
+const TRAPEZOID_H: f64 = 0.3;
+/// Nodes u_j = jh, j = 0..21: beyond u = 6.3 the weight `e^{−u²}` is below `e^{−39}`.
+const TRAPEZOID_NODES: usize = 22;
+
+/// The trapezoidal weights `h e^{−u_j²}` (halved at u = 0) and `u_j²`.
+fn trapezoid_nodes() -> &'static [[f64; 2]; TRAPEZOID_NODES] {
+    static NODES: OnceLock<[[f64; 2]; TRAPEZOID_NODES]> = OnceLock::new();
+    NODES.get_or_init(|| {
+        std::array::from_fn(|j| {
+            let u = j as f64 * TRAPEZOID_H;
+            let w = if j == 0 { 0.5 } else { 1.0 };
+            [w * TRAPEZOID_H * (-u * u).exp(), u * u]
+        })
+    })
+}
+
+/// `[K₀(x), K₁(x)]` for x > 2 from `K_ν(x) = ∫₀^∞ e^{−x cosh t} cosh(νt) dt` (A&S 9.6.24) with
+/// `x (cosh t − 1) = u²`:
+///
+/// `e^x K₀(x) = ∫₀^∞ e^{−u²} 2/√(2x + u²) du`, `e^x K₁(x) = ∫₀^∞ e^{−u²} (1 + u²/x) 2/√(2x + u²) du`,
+///
+/// by the trapezoidal rule with step h = 0.3. The integrands are even and analytic in the strip
+/// |Im u| < √(2x), so the error is of order `e^{d² − 2πd/h}` with `d = min(√(2x), π/h)`:
+/// `e^{−38}` at x = 2 and smaller beyond.
+fn real_integral(x: f64) -> [f64; 2] {
+    let (mut s0, mut s1) = (0.0, 0.0);
+    let inv_x = 1.0 / x;
+    for &[w, u2] in trapezoid_nodes() {
+        let g = w * 2.0 / (2.0 * x + u2).sqrt();
+        s0 += g;
+        s1 += g * (1.0 + u2 * inv_x);
+    }
+    let e = (-x).exp();
+    [s0 * e, s1 * e]
+}
+
+/// `[K₀(iy), K₁(iy)]` for real y > 0: from `J₀, Y₀, J₁, Y₁` of real argument (`libm`) up to
+/// y = 17, by Hankel's expansion in real arithmetic beyond.
+fn imaginary_axis(y: f64) -> [C64; 2] {
+    if y >= 17.0 {
+        return imaginary_asymptotic(y);
+    }
+    let h = std::f64::consts::FRAC_PI_2;
+    [
+        C64::new(-h * libm::y0(y), -h * libm::j0(y)),
+        C64::new(-h * libm::j1(y), h * libm::y1(y)),
+    ]
+}
+
+/// [`asymptotic`] at z = iy with one `sincos`: `K_ν(iy) ~ sqrt(π/2y) e^{−i(y + π/4)} Σ_k a_k(ν)
+/// (−i)^k y^{−k}`, the powers of −i sorted into real and imaginary parts.
+fn imaginary_asymptotic(y: f64) -> [C64; 2] {
+    let w = 1.0 / y;
+    let (sin, cos) = y.sin_cos();
+    let rot = std::f64::consts::FRAC_1_SQRT_2 * (std::f64::consts::PI / (2.0 * y)).sqrt();
+    let front = C64::new(rot * (cos - sin), -rot * (cos + sin));
+    let a = hankel_coefficients();
+    std::array::from_fn(|nu| {
+        let (mut re, mut im) = (1.0f64, 0.0f64);
+        let (mut last, mut power) = (1.0f64, w);
+        for (k, &ak) in a[nu].iter().enumerate().skip(1) {
+            let term = ak * power;
+            if term.abs() >= last || term.abs() < EPS * re.abs().max(im.abs()) {
+                break;
+            }
+            match k % 4 {
+                1 => im -= term,
+                2 => re -= term,
+                3 => im += term,
+                _ => re += term,
+            }
+            last = term.abs();
+            power *= w;
+        }
+        front * C64::new(re, im)
+    })
+}
+
+/// Terms kept of Hankel's expansion: at |z| = 17 its smallest term is the 34th.
+const HANKEL_TERMS: usize = 60;
+
+/// `a_k(ν) = Π_{m≤k} (4ν² − (2m − 1)²) / (8m)` for ν = 0, 1 (A&S 9.7.2), `a_0 = 1`.
+fn hankel_coefficients() -> &'static [[f64; HANKEL_TERMS]; 2] {
+    static A: OnceLock<[[f64; HANKEL_TERMS]; 2]> = OnceLock::new();
+    A.get_or_init(|| {
+        std::array::from_fn(|nu| {
+            let mu = 4.0 * (nu * nu) as f64;
+            let mut a = [1.0; HANKEL_TERMS];
+            for k in 1..HANKEL_TERMS {
+                let m = (2 * k - 1) as f64;
+                a[k] = a[k - 1] * (mu - m * m) / (8.0 * k as f64);
+            }
+            a
+        })
+    })
+}
+
 fn amos(z: C64) -> [C64; 2] {
     let mut out = [C64::new(0.0, 0.0); 2];
     match complex_bessel::besselk_seq_into(0.0, z, complex_bessel::Scaling::Exponential, &mut out) {
@@ -64,27 +212,24 @@ fn amos(z: C64) -> [C64; 2] {
 }
 
 fn asymptotic(z: C64) -> [C64; 2] {
-    let inv8z = 1.0 / (8.0 * z);
-    let mut out = [C64::new(0.0, 0.0); 2];
-    for (nu, o) in out.iter_mut().enumerate() {
-        let mu = 4.0 * (nu * nu) as f64;
-        let mut term = C64::new(1.0, 0.0);
-        let mut sum = term;
-        let mut last = f64::INFINITY;
-        for k in 1..60 {
-            let m = (2 * k - 1) as f64;
-            term *= (mu - m * m) / k as f64 * inv8z;
+    let w = 1.0 / z;
+    let a = hankel_coefficients();
+    let front = (std::f64::consts::PI / (2.0 * z)).sqrt() * (-z).exp();
+    std::array::from_fn(|nu| {
+        let mut sum = C64::new(1.0, 0.0);
+        let (mut last, mut power) = (1.0, w);
+        for &ak in &a[nu][1..] {
+            let term = ak * power;
             let size = term.norm_sqr();
             if size >= last || size < sum.norm_sqr() * (EPS * EPS) {
                 break;
             }
             sum += term;
             last = size;
+            power *= w;
         }
-        *o = sum;
-    }
-    let front = (std::f64::consts::PI / (2.0 * z)).sqrt() * (-z).exp();
-    [out[0] * front, out[1] * front]
+        sum * front
+    })
 }
 
 fn series(z: C64) -> [C64; 2] {
@@ -141,6 +286,39 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_two_rays_match_correctly_rounded_real_functions() {
+        // Real axis against pxfm's correctly rounded K₀, K₁; imaginary axis against Amos (the
+        // J/Y of libm are checked through it), relative to |K_ν| from 1e-6 to 700.
+        let mut worst = [0.0f64; 2];
+        for i in 0..=2000 {
+            let r = 1e-6 * (7e8f64).powf(i as f64 / 2000.0);
+            let real = k0_k1(C64::new(r, 0.0));
+            let exact = [pxfm::f_k0(r), pxfm::f_k1(r)];
+            let imag = k0_k1(C64::new(0.0, r));
+            let amos = amos(C64::new(0.0, r));
+            for n in 0..2 {
+                if exact[n] > f64::MIN_POSITIVE * 1e10 {
+                    let e = (real[n].re - exact[n]).abs() / exact[n];
+                    worst[0] = worst[0].max(e);
+                    assert!(
+                        e < 1e-12 && real[n].im == 0.0,
+                        "K{n}({r}): {} vs {}",
+                        real[n],
+                        exact[n]
+                    );
+                }
+                let e = (imag[n] - amos[n]).norm() / amos[n].norm();
+                worst[1] = worst[1].max(e);
+                assert!(e < 1e-12, "K{n}({r}i): {} vs {}", imag[n], amos[n]);
+            }
+        }
+        println!(
+            "largest relative error: real axis {:e}, imaginary axis {:e}",
+            worst[0], worst[1]
+        );
     }
 
     #[test]
