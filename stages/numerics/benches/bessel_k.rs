@@ -38,41 +38,16 @@ fn main() {
     let imag: Vec<C64> = r.iter().map(|&y| C64::new(0.0, y)).collect();
     let off: Vec<C64> = r.iter().map(|&m| C64::from_polar(m, 0.7)).collect();
     time("k0_k1, real axis (evanescent)", &real, k0_k1);
+    time("k0_k1, imaginary axis (radiating)", &imag, k0_k1);
     for (lo, hi) in [(0.01, 2.0), (2.0, 17.0), (17.0, 100.0)] {
         let zs: Vec<C64> = (0..500)
-            .map(|i| C64::new(lo * (hi / lo as f64).powf(i as f64 / 499.0), 0.0))
+            .map(|i| C64::new(lo * (hi / lo).powf(i as f64 / 499.0), 0.0))
             .collect();
         time(&format!("  real {lo}..{hi}"), &zs, k0_k1);
         let zs: Vec<C64> = zs.iter().map(|z| C64::new(0.0, z.re)).collect();
         time(&format!("  imag {lo}..{hi}"), &zs, k0_k1);
     }
-    time("k0_k1, imaginary axis (radiating)", &imag, k0_k1);
     time("k0_k1, arg z = 0.7 (series/Amos/asymptotic)", &off, k0_k1);
     time("Amos, real axis", &real, amos);
     time("Amos, imaginary axis", &imag, amos);
-    extra();
-}
-fn scalar(label: &str, xs: &[f64], f: impl Fn(f64) -> f64) {
-    let reps = 50;
-    let t = Instant::now();
-    for _ in 0..reps {
-        for &x in xs {
-            black_box(f(black_box(x)));
-        }
-    }
-    let ns = t.elapsed().as_secs_f64() * 1e9 / (reps * xs.len()) as f64;
-    println!("{label:<44} {ns:8.1} ns per call");
-}
-#[allow(dead_code)]
-fn extra() {
-    let r = moduli();
-    scalar("pxfm k0", &r, pxfm::f_k0);
-    scalar("pxfm k1", &r, pxfm::f_k1);
-    scalar("pxfm k0e", &r, pxfm::f_k0e);
-    scalar("pxfm j0", &r, pxfm::f_j0);
-    scalar("pxfm y0", &r, pxfm::f_y0);
-    scalar("pxfm j1", &r, pxfm::f_j1);
-    scalar("pxfm y1", &r, pxfm::f_y1);
-    scalar("libm j0", &r, libm::j0);
-    scalar("libm y0", &r, libm::y0);
 }
