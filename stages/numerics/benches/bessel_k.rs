@@ -39,7 +39,7 @@ fn main() {
     let off: Vec<C64> = r.iter().map(|&m| C64::from_polar(m, 0.7)).collect();
     time("k0_k1, real axis (evanescent)", &real, k0_k1);
     time("k0_k1, imaginary axis (radiating)", &imag, k0_k1);
-    for (lo, hi) in [(0.01, 2.0), (2.0, 17.0), (17.0, 100.0)] {
+    for (lo, hi) in [(0.01f64, 2.0f64), (2.0, 17.0), (17.0, 100.0)] {
         let zs: Vec<C64> = (0..500)
             .map(|i| C64::new(lo * (hi / lo).powf(i as f64 / 499.0), 0.0))
             .collect();
