@@ -19,8 +19,7 @@ use crate::periodic::{harmonic_phases, Loading, Track};
 use crate::slab_modes::SlabModes;
 use crate::timoshenko::sign;
 use num_complex::Complex64 as C64;
-use rnpipe_numerics::legendre::orthonormal_with_derivatives;
-use rnpipe_numerics::quadrature::gauss_legendre;
+use rnpipe_numerics::oscillatory::spherical_bessel;
 use std::f64::consts::PI;
 
 /// Rail and slab velocity harmonics at one spectral frequency.
@@ -116,47 +115,21 @@ fn modal_amplitudes(
     q
 }
 
-/// A Gauss–Legendre rule of n points with the orthonormal polynomials of degree < `order` at its
-/// nodes, cached per thread (the slab transforms need the same few rules again and again).
-type LegendreRule = std::rc::Rc<(Vec<f64>, Vec<f64>, Vec<Vec<f64>>)>;
-
-fn legendre_rule(n: usize, order: usize) -> LegendreRule {
-    thread_local! {
-        static RULES: std::cell::RefCell<std::collections::HashMap<(usize, usize), LegendreRule>> =
-            Default::default();
-    }
-    RULES.with(|r| {
-        r.borrow_mut()
-            .entry((n, order))
-            .or_insert_with(|| {
-                let (x, w) = gauss_legendre(n);
-                let p = x
-                    .iter()
-                    .map(|xi| orthonormal_with_derivatives(order, *xi).0)
-                    .collect();
-                std::rc::Rc::new((x, w, p))
-            })
-            .clone()
-    })
-}
-
-/// `∫_slab p̂_i(ξ(x)) e^{−iβx} dx` for every polynomial i (Gauss–Legendre, enough points for the
-/// oscillation).
+/// `∫_slab p̂_i(ξ(x)) e^{−iβx} dx` for every polynomial i, in closed form: with
+/// `x = x_c + (l/2) ξ` and `a = β l/2`, `∫_{−1}^{1} p̂_i(ξ) e^{−iaξ} dξ = √((2i+1)/2) · 2 i^i j_i(−a)`
+/// (the plane wave's Legendre expansion, A&S 10.1.47), j_i the spherical Bessel functions.
 fn legendre_transforms(m: &SlabModes, beta: f64) -> Vec<C64> {
     let half = 0.5 * m.length;
-    let a = beta * half;
-    // Rounded up to a multiple of 8 so that the cached rules are few.
-    let n = (m.order.along + 8 + (1.5 * a.abs()) as usize).div_ceil(8) * 8;
-    let rule = legendre_rule(n, m.order.along);
-    let mut out = vec![C64::new(0.0, 0.0); m.order.along];
-    for ((xi, wi), p) in rule.0.iter().zip(&rule.1).zip(&rule.2) {
-        let e = (-C64::i() * a * xi).exp() * *wi;
-        for (o, pi) in out.iter_mut().zip(p) {
-            *o += e * *pi;
-        }
-    }
+    let j = spherical_bessel(m.order.along.saturating_sub(1), -beta * half);
     let phase = (-C64::i() * beta * m.x_centre).exp() * half;
-    out.iter().map(|v| v * phase).collect()
+    let mut ik = phase;
+    (0..m.order.along)
+        .map(|i| {
+            let v = ik * (2.0 * j[i] * ((2 * i + 1) as f64 / 2.0).sqrt());
+            ik *= C64::i();
+            v
+        })
+        .collect()
 }
 
 /// Velocity harmonics at spectral frequency `f` (Hz) for a unit load of angular frequency
@@ -254,6 +227,39 @@ mod tests {
     use crate::fixtures::{table1_slab, table1_track};
     use crate::periodic::{Foundation, SeatModes};
     use crate::slab_modes::{free_plate_modes, RitzOrder};
+    use rnpipe_numerics::legendre::orthonormal_with_derivatives;
+    use rnpipe_numerics::quadrature::gauss_legendre;
+
+    #[test]
+    fn legendre_transforms_match_a_fine_gauss_rule() {
+        let s = table1_slab();
+        let order = RitzOrder {
+            along: 14,
+            across: 6,
+        };
+        let modes = free_plate_modes(&s, order, 3.25);
+        let half = 0.5 * modes.length;
+        for beta in [0.0f64, 1e-4, 0.8, -3.1, 9.7, 40.0, -180.0] {
+            let (x, w) = gauss_legendre(60 + (2.0 * beta.abs() * half) as usize);
+            let closed = legendre_transforms(&modes, beta);
+            let mut gauss = vec![C64::new(0.0, 0.0); order.along];
+            for (xi, wi) in x.iter().zip(&w) {
+                let p = orthonormal_with_derivatives(order.along, *xi).0;
+                let e = (-C64::i() * beta * (modes.x_centre + half * xi)).exp() * (wi * half);
+                for (g, pi) in gauss.iter_mut().zip(&p) {
+                    *g += e * *pi;
+                }
+            }
+            // The Gauss sum cancels down from ∫|p̂| ~ l/2: its rounding is relative to that.
+            let scale = gauss.iter().map(|v| v.norm()).fold(half, f64::max);
+            for (i, (c, g)) in closed.iter().zip(&gauss).enumerate() {
+                assert!(
+                    (c - g).norm() < 1e-13 * scale,
+                    "β = {beta}, i = {i}: {c} vs {g}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn slab_harmonics_resynthesise_the_modal_displacement() {
