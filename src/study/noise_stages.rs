@@ -20,7 +20,9 @@ use rnpipe_noise::levels::{leq_db, sum_db};
 use rnpipe_noise::passby::{
     band_energies, dynamic_spectrum, static_breaks, wheel_band_integrals, BetaGrid, ForceComb,
 };
-use rnpipe_noise::track_field::{beta_cut, transfer, Air, RailSide, ReceiverTables};
+use rnpipe_noise::track_field::{
+    beta_cut, transfer, transfer_batch, Air, RailSide, ReceiverTables,
+};
 use rnpipe_noise::weighting::a_weighting_db;
 use rnpipe_numerics::bands::{bands_between, Band};
 use rnpipe_numerics::quadrature::gauss_legendre;
@@ -182,7 +184,8 @@ impl Stage for TransferStage {
     }
     fn version(&self) -> u32 {
         // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
-        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
+        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15), the slab's
+        // Legendre transforms in closed form (1e-14).
         3
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
@@ -201,22 +204,14 @@ impl Stage for TransferStage {
                 .par_iter()
                 .map(|(_, f, _)| {
                     let g = p.grid(*f);
-                    let mut rows = vec![vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0)); g.len]; nr];
-                    for i in 0..g.len {
-                        let v = transfer(
-                            &sys,
-                            *f,
-                            g.beta(i),
-                            p.space_harmonics,
-                            &recs,
-                            p.rails,
-                            p.air,
-                        )
-                        .map_err(|e| invalid(format!("{e:?} at {f} Hz")))?;
-                        for (r, x) in rows.iter_mut().zip(v) {
-                            r[i] = x;
-                        }
-                    }
+                    let betas: Vec<f64> = (0..g.len).map(|i| g.beta(i)).collect();
+                    let v =
+                        transfer_batch(&sys, *f, &betas, p.space_harmonics, &recs, p.rails, p.air)
+                            .map_err(|e| invalid(format!("{e:?} at {f} Hz")))?;
+                    // [β][receiver] to [receiver][β].
+                    let rows: Vec<Vec<(C64, C64)>> = (0..nr)
+                        .map(|r| v.iter().map(|row| row[r]).collect())
+                        .collect();
                     ctx.progress.inc(1);
                     Ok(rows)
                 })
@@ -444,6 +439,9 @@ impl Stage for NoiseStage {
             tp.model.track.bay_length,
             bands.last().map(|b| b.upper_hz).unwrap_or(0.0),
         );
+        // A table lookup out of range stops the stage; band_energies' integrand cannot return
+        // it, so the first one is kept here.
+        let failure = std::sync::OnceLock::new();
         let statics: Vec<Vec<f64>> = bands
             .par_iter()
             .map(|band| {
@@ -459,7 +457,10 @@ impl Stage for NoiseStage {
                             tp.rails,
                             tp.air,
                         )
-                        .unwrap_or_default();
+                        .unwrap_or_else(|e| {
+                            let _ = failure.set(format!("{e:?} at {f} Hz (static line)"));
+                            vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0)); nr]
+                        });
                         v.iter()
                             .flat_map(|(a, b)| [a.norm_sqr(), b.norm_sqr(), (a + b).norm_sqr()])
                             .map(|x| x / (c * c))
@@ -474,6 +475,9 @@ impl Stage for NoiseStage {
                 e
             })
             .collect();
+        if let Some(e) = failure.into_inner() {
+            return Err(invalid(e));
+        }
         let p0 = p.static_wheel_load_n * p.static_wheel_load_n;
         let mut static_part = vec![0.0; 2 * nr * 3 * nb];
         for (b, e) in statics.iter().enumerate() {

@@ -22,7 +22,7 @@
 
 use num_complex::Complex64 as C64;
 use rnpipe_radiation::transfer::{KappaTable, OutOfRange};
-use rnpipe_track::spectra::{velocity_harmonics_where, TrackSystem};
+use rnpipe_track::spectra::{velocity_harmonics_batch, TrackSystem};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -67,6 +67,21 @@ pub fn transfer(
     side: RailSide,
     air: Air,
 ) -> Result<Vec<(C64, C64)>, OutOfRange> {
+    let mut h = transfer_batch(sys, f, &[beta], j_max, receivers, side, air)?;
+    Ok(h.pop().expect("one β in, one row out"))
+}
+
+/// [`transfer`] for every load wavenumber of `betas` at one frequency, `[β][receiver]`: the
+/// track's waves come from one [`velocity_harmonics_batch`], which shares the slab's modal sums.
+pub fn transfer_batch(
+    sys: &TrackSystem<'_>,
+    f: f64,
+    betas: &[f64],
+    j_max: usize,
+    receivers: &[ReceiverTables<'_>],
+    side: RailSide,
+    air: Air,
+) -> Result<Vec<Vec<(C64, C64)>>, OutOfRange> {
     let omega = 2.0 * PI * f;
     // Speed 1 m/s: Ω − ω = β, and μ = iωA, λ = iωΛ. Only waves inside the tables reach a
     // receiver (beyond, the tables give zero).
@@ -77,32 +92,39 @@ pub fn transfer(
         .fold(0.0, f64::max);
     let k0 = omega / air.c0;
     let beta_reach = (k0 * k0 + reach * reach).sqrt();
-    let h = velocity_harmonics_where(sys, 1.0, omega + beta, f, j_max, &|b| b.abs() <= beta_reach);
+    let loads: Vec<f64> = betas.iter().map(|b| omega + b).collect();
+    let waves = velocity_harmonics_batch(sys, 1.0, &loads, f, j_max, &|b| b.abs() <= beta_reach);
     let sign = match side {
         RailSide::Right => 0.0,
         RailSide::Both => sys.loading.sign(),
     };
     let l = sys.track.bay_length;
-    let mut out = vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0)); receivers.len()];
-    for (jj, mu) in h.rail.iter().enumerate() {
-        let bj = beta - 2.0 * PI * (jj as f64 - j_max as f64) / l;
-        if bj.abs() > beta_reach {
-            continue;
-        }
-        for (o, rt) in out.iter_mut().zip(receivers) {
-            let mut pr = rt.rail[0].pressure(f, -bj, air.c0, air.rho0)?;
-            if sign != 0.0 {
-                pr += sign * rt.rail[1].pressure(f, -bj, air.c0, air.rho0)?;
-            }
-            o.0 += mu * pr;
-            if let Some(lam) = h.slab.get(jj) {
-                for (lm, t) in lam.iter().zip(rt.slab) {
-                    o.1 += lm * t.pressure(f, -bj, air.c0, air.rho0)?;
+    waves
+        .iter()
+        .zip(betas)
+        .map(|(h, &beta)| {
+            let mut out = vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0)); receivers.len()];
+            for (jj, mu) in h.rail.iter().enumerate() {
+                let bj = beta - 2.0 * PI * (jj as f64 - j_max as f64) / l;
+                if bj.abs() > beta_reach {
+                    continue;
+                }
+                for (o, rt) in out.iter_mut().zip(receivers) {
+                    let mut pr = rt.rail[0].pressure(f, -bj, air.c0, air.rho0)?;
+                    if sign != 0.0 {
+                        pr += sign * rt.rail[1].pressure(f, -bj, air.c0, air.rho0)?;
+                    }
+                    o.0 += mu * pr;
+                    if let Some(lam) = h.slab.get(jj) {
+                        for (lm, t) in lam.iter().zip(rt.slab) {
+                            o.1 += lm * t.pressure(f, -bj, air.c0, air.rho0)?;
+                        }
+                    }
                 }
             }
-        }
-    }
-    Ok(out)
+            Ok(out)
+        })
+        .collect()
 }
 
 /// The largest load wavenumber |β*| kept at frequency f: `max(β_min, factor · k_b)`, k_b the

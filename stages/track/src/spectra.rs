@@ -155,51 +155,103 @@ pub fn velocity_harmonics_where(
     j_max: usize,
     keep: &dyn Fn(f64) -> bool,
 ) -> VelocityHarmonics {
+    velocity_harmonics_batch(sys, speed, &[omega_load], f, j_max, keep)
+        .pop()
+        .expect("one load frequency in, one out")
+}
+
+/// [`velocity_harmonics_where`] for many load frequencies at one spectral frequency f. Each
+/// load frequency needs its own Floquet solve, but the slab's modal sums
+/// `c_ik = Σ_n q_n a_{n,ik}` (Ritz coefficients a of every mode n, the bulk of the arithmetic)
+/// of all of them are one real matrix product `[c_re c_im] = Aᵀ [q_re q_im]`.
+pub fn velocity_harmonics_batch(
+    sys: &TrackSystem<'_>,
+    speed: f64,
+    omega_loads: &[f64],
+    f: f64,
+    j_max: usize,
+    keep: &dyn Fn(f64) -> bool,
+) -> Vec<VelocityHarmonics> {
     let omega = 2.0 * PI * f;
-    let beta_star = (omega_load - omega) / speed;
     let (track, loading) = (sys.track, sys.loading);
-    let sol = track.solve(beta_star, omega, loading, sys.seats);
     let phases = harmonic_phases(track, j_max);
-    let mut a = vec![C64::new(0.0, 0.0); 2 * j_max + 1];
-    sol.harmonics(track, j_max, &phases, &mut a);
     let factor = C64::i() * omega / speed;
-    let rail: Vec<C64> = a.iter().map(|v| v * factor).collect();
-    let slab_h = match &sys.slab {
-        None => vec![],
-        Some(sf) if !sol.forces.is_empty() => {
-            let m = sf.modes;
-            let q = modal_amplitudes(track, sf, &sol.forces, omega, loading);
-            // c_ik = Σ_n q_n a_{n,ik}.
-            let (pa, pc) = (m.order.along, m.order.across);
-            let mut c = vec![C64::new(0.0, 0.0); pa * pc];
-            for (n, qn) in q.iter().enumerate() {
-                for (ci, an) in c.iter_mut().zip(&m.coeffs[n]) {
-                    *ci += qn * *an;
-                }
+    let mut out = Vec::with_capacity(omega_loads.len());
+    // (index into out, q) of the load frequencies whose solution has seat forces.
+    let mut amplitudes: Vec<(usize, Vec<C64>)> = vec![];
+    for &omega_load in omega_loads {
+        let beta_star = (omega_load - omega) / speed;
+        let sol = track.solve(beta_star, omega, loading, sys.seats);
+        let mut a = vec![C64::new(0.0, 0.0); 2 * j_max + 1];
+        sol.harmonics(track, j_max, &phases, &mut a);
+        if let Some(sf) = &sys.slab {
+            if !sol.forces.is_empty() {
+                let q = modal_amplitudes(track, sf, &sol.forces, omega, loading);
+                amplitudes.push((out.len(), q));
             }
-            (0..=2 * j_max)
-                .map(|jj| {
-                    let bj = beta_star - 2.0 * PI * (jj as f64 - j_max as f64) / track.bay_length;
-                    if !keep(bj) {
-                        return vec![];
-                    }
-                    let t = legendre_transforms(m, bj);
-                    (0..pc)
-                        .map(|k| {
-                            (0..pa).map(|i| c[i * pc + k] * t[i]).sum::<C64>() * factor
-                                / track.bay_length
-                        })
-                        .collect()
+        }
+        out.push(VelocityHarmonics {
+            beta_star,
+            rail: a.iter().map(|v| v * factor).collect(),
+            slab: vec![],
+        });
+    }
+    if let (Some(sf), false) = (&sys.slab, amplitudes.is_empty()) {
+        let c = modal_sums(sf.modes, &amplitudes);
+        for (col, (k, _)) in amplitudes.iter().enumerate() {
+            let h = &mut out[*k];
+            h.slab = slab_harmonics(sf.modes, track, h.beta_star, j_max, keep, factor, |ik| {
+                C64::new(c[(ik, col)], c[(ik, amplitudes.len() + col)])
+            });
+        }
+    }
+    out
+}
+
+/// `[c_re c_im] = Aᵀ [q_re q_im]`: column b (and B + b) holds the real (imaginary) part of
+/// `c_ik = Σ_n q_n a_{n,ik}` of the b-th amplitude vector, row ik = i · across + k.
+fn modal_sums(m: &SlabModes, amplitudes: &[(usize, Vec<C64>)]) -> nalgebra::DMatrix<f64> {
+    let (n, b) = (m.len(), amplitudes.len());
+    let rows = m.order.along * m.order.across;
+    let at = nalgebra::DMatrix::from_fn(rows, n, |ik, j| m.coeffs[j][ik]);
+    let q = nalgebra::DMatrix::from_fn(n, 2 * b, |j, col| {
+        let v = amplitudes[col % b].1[j];
+        if col < b {
+            v.re
+        } else {
+            v.im
+        }
+    });
+    at * q
+}
+
+/// `λ_jk = (iω/c)(1/L) Σ_i c_ik T_i(β_j)` for the kept space harmonics (Eq. 28), T the
+/// [`legendre_transforms`]; `c(ik)` gives the modal sums.
+fn slab_harmonics(
+    m: &SlabModes,
+    track: &Track,
+    beta_star: f64,
+    j_max: usize,
+    keep: &dyn Fn(f64) -> bool,
+    factor: C64,
+    c: impl Fn(usize) -> C64,
+) -> Vec<Vec<C64>> {
+    let (pa, pc) = (m.order.along, m.order.across);
+    let c: Vec<C64> = (0..pa * pc).map(c).collect();
+    (0..=2 * j_max)
+        .map(|jj| {
+            let bj = beta_star - 2.0 * PI * (jj as f64 - j_max as f64) / track.bay_length;
+            if !keep(bj) {
+                return vec![];
+            }
+            let t = legendre_transforms(m, bj);
+            (0..pc)
+                .map(|k| {
+                    (0..pa).map(|i| c[i * pc + k] * t[i]).sum::<C64>() * factor / track.bay_length
                 })
                 .collect()
-        }
-        Some(_) => vec![],
-    };
-    VelocityHarmonics {
-        beta_star,
-        rail,
-        slab: slab_h,
-    }
+        })
+        .collect()
 }
 
 /// The slab displacement of bay 0 at (x, y) under the same travelling-wave load, by the modal sum
@@ -229,6 +281,53 @@ mod tests {
     use crate::slab_modes::{free_plate_modes, RitzOrder};
     use rnpipe_numerics::legendre::orthonormal_with_derivatives;
     use rnpipe_numerics::quadrature::gauss_legendre;
+
+    #[test]
+    fn a_batch_equals_its_load_frequencies_one_by_one() {
+        let track = table1_track(Foundation::Slab);
+        let s = table1_slab();
+        let order = RitzOrder {
+            along: 12,
+            across: 6,
+        };
+        let modes = free_plate_modes(&s, order, 3.25);
+        let seats = SeatModes::new(&track, &modes, s.ca_stiffness, s.ca_loss_factor, 0.0, 1e9);
+        let sys = TrackSystem {
+            track: &track,
+            seats: Some(&seats),
+            slab: Some(SlabField {
+                modes: &modes,
+                ca_stiffness: s.ca_stiffness,
+                ca_loss_factor: s.ca_loss_factor,
+                slab_loss_factor: 0.01,
+                seat_shapes: None,
+            }),
+            loading: Loading::Antisymmetric,
+        };
+        let (speed, f, j_max) = (250.0 / 3.6, 180.0, 8);
+        let keep = |b: f64| b.abs() < 10.0;
+        let loads: Vec<f64> = (0..7)
+            .map(|i| 2.0 * PI * (40.0 + 55.0 * i as f64))
+            .collect();
+        let batch = velocity_harmonics_batch(&sys, speed, &loads, f, j_max, &keep);
+        assert_eq!(batch.len(), loads.len());
+        let mut kept = vec![];
+        for (b, &w) in batch.iter().zip(&loads) {
+            let one = velocity_harmonics_where(&sys, speed, w, f, j_max, &keep);
+            assert_eq!(b.beta_star, one.beta_star);
+            assert_eq!(b.rail, one.rail);
+            assert_eq!(b.slab.len(), one.slab.len());
+            kept.extend(one.slab.iter().map(|r| !r.is_empty()));
+            for (rb, ro) in b.slab.iter().zip(&one.slab) {
+                assert_eq!(rb.len(), ro.len());
+                for (x, y) in rb.iter().zip(ro) {
+                    assert!((x - y).norm() <= 1e-12 * y.norm().max(1e-300), "{x} vs {y}");
+                }
+            }
+        }
+        // Both kept and dropped harmonics occur.
+        assert!(kept.contains(&true) && kept.contains(&false));
+    }
 
     #[test]
     fn legendre_transforms_match_a_fine_gauss_rule() {
