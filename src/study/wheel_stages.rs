@@ -168,8 +168,9 @@ impl Stage for RadiationStage {
         RADIATION
     }
     fn version(&self) -> u32 {
-        // 2: cos φ of the ring integrals from sin(φ/2) (rounding-level change).
-        2
+        // 2: cos φ of the ring integrals from sin(φ/2) (rounding-level change);
+        // 3: eight φ points at once, SIMD sines (rounding-level change).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         let p: RadiationParams = ctx.params_as()?;

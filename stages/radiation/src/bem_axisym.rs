@@ -26,6 +26,7 @@ use faer::linalg::solvers::SolveLstsq;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
+use wide::f64x4;
 
 /// A straight panel of the generating curve, in (r, y).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -137,6 +138,73 @@ impl AxisymProblem<'_> {
         }
     }
 
+    /// [`Self::point`] at the eight angles of one Gauss piece, the sines and `e^{−ikR}` four at a
+    /// time (`wide`'s SIMD `sin_cos`, the libm call being most of the cost of a point).
+    #[inline]
+    fn points(
+        &self,
+        x: [f64; 2],
+        p: &RingPanel,
+        src: [f64; 2],
+        phi: &[f64; 8],
+        w: &[f64; 8],
+        acc: &mut Acc,
+    ) {
+        let (dr, dy) = (src[0] - x[0], src[1] - x[1]);
+        let meridian = dr * dr + dy * dy;
+        let ring = 4.0 * x[0] * src[0];
+        let dot0 = p.normal[0] * dr + p.normal[1] * dy;
+        let mut s = [0.0; 8];
+        let mut kr = [0.0; 8];
+        let mut r2 = [0.0; 8];
+        let mut r = [0.0; 8];
+        for h in 0..2 {
+            let half = f64x4::from([
+                0.5 * phi[4 * h],
+                0.5 * phi[4 * h + 1],
+                0.5 * phi[4 * h + 2],
+                0.5 * phi[4 * h + 3],
+            ]);
+            let sh = half.sin().to_array();
+            s[4 * h..4 * h + 4].copy_from_slice(&sh);
+        }
+        for i in 0..8 {
+            r2[i] = meridian + ring * s[i] * s[i];
+            r[i] = r2[i].sqrt();
+            kr[i] = self.k * r[i];
+        }
+        let mut sin_kr = [0.0; 8];
+        let mut cos_kr = [0.0; 8];
+        for h in 0..2 {
+            let (sn, cs) =
+                f64x4::from([kr[4 * h], kr[4 * h + 1], kr[4 * h + 2], kr[4 * h + 3]]).sin_cos();
+            sin_kr[4 * h..4 * h + 4].copy_from_slice(&sn.to_array());
+            cos_kr[4 * h..4 * h + 4].copy_from_slice(&cs.to_array());
+        }
+        // Kernel values per point, then all orders with cos nφ of the eight points side by side.
+        let (mut gre, mut gim, mut hre, mut him) = ([0.0; 8], [0.0; 8], [0.0; 8], [0.0; 8]);
+        let mut c1 = [0.0; 8];
+        for i in 0..8 {
+            let dot = dot0 + p.normal[0] * x[0] * 2.0 * s[i] * s[i];
+            let e = C64::new(cos_kr[i], -sin_kr[i]) / (4.0 * PI * r[i]);
+            let g = e * w[i];
+            let h = -e * C64::new(1.0, kr[i]) * (dot / r2[i]) * w[i];
+            (gre[i], gim[i], hre[i], him[i]) = (g.re, g.im, h.re, h.im);
+            c1[i] = 1.0 - 2.0 * s[i] * s[i];
+        }
+        let (mut cm, mut c) = (c1, [1.0; 8]);
+        for (gn, hn) in acc.g.iter_mut().zip(acc.h.iter_mut()) {
+            let dot = |a: &[f64; 8]| (0..8).map(|i| a[i] * c[i]).sum::<f64>();
+            *gn += C64::new(dot(&gre), dot(&gim));
+            *hn += C64::new(dot(&hre), dot(&him));
+            for i in 0..8 {
+                let next = 2.0 * c1[i] * c[i] - cm[i];
+                cm[i] = c[i];
+                c[i] = next;
+            }
+        }
+    }
+
     /// `∫_0^π` over φ at one source point (regular: the point is not the field point), graded
     /// towards φ = 0 by the point's meridian distance d from x; ×2 for the even integrand.
     fn phi_integral(&self, x: [f64; 2], p: &RingPanel, src: [f64; 2], w: f64, acc: &mut Acc) {
@@ -183,10 +251,13 @@ impl AxisymProblem<'_> {
                     a + (b - a) * j as f64 / m as f64,
                     a + (b - a) * (j + 1) as f64 / m as f64,
                 );
-                for &(t, wt) in &rl.g8 {
-                    let phi = u + (v - u) * t;
-                    self.point(x, p, src, phi, 2.0 * w * wt * (v - u), acc);
+                let mut phi = [0.0; 8];
+                let mut wts = [0.0; 8];
+                for (i, &(t, wt)) in rl.g8.iter().enumerate() {
+                    phi[i] = u + (v - u) * t;
+                    wts[i] = 2.0 * w * wt * (v - u);
                 }
+                self.points(x, p, src, &phi, &wts, acc);
             }
         }
     }
@@ -486,4 +557,54 @@ pub fn order_power(panels: &[RingPanel], p: &[C64], v: &[C64]) -> f64 {
         .zip(p.iter().zip(v))
         .map(|(pan, (p, v))| 0.5 * (p * v.conj()).re * 2.0 * PI * pan.mid[0] * pan.len)
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eight_points_at_once_equal_the_point_kernel() {
+        let panels = ring_panels(&[[0.2, 0.0], [0.45, 0.02], [0.46, 0.1]], false);
+        let problem = AxisymProblem {
+            panels: &panels,
+            k: 2.0 * PI * 4000.0 / 343.0,
+            max_order: 9,
+            chief: &[],
+        };
+        let x = [0.3, 0.05];
+        let src = [0.44, 0.03];
+        for (lo, hi) in [(1e-6, 3e-4), (0.01, 0.4), (1.0, PI)] {
+            let phi: [f64; 8] = std::array::from_fn(|i| lo + (hi - lo) * i as f64 / 7.0);
+            let w: [f64; 8] = std::array::from_fn(|i| 0.1 + 0.01 * i as f64);
+            let no = problem.max_order + 1;
+            let (mut g1, mut h1) = (vec![C64::new(0.0, 0.0); no], vec![C64::new(0.0, 0.0); no]);
+            let (mut g2, mut h2) = (g1.clone(), h1.clone());
+            problem.points(
+                x,
+                &panels[1],
+                src,
+                &phi,
+                &w,
+                &mut Acc {
+                    g: &mut g1,
+                    h: &mut h1,
+                },
+            );
+            let mut acc = Acc {
+                g: &mut g2,
+                h: &mut h2,
+            };
+            for i in 0..8 {
+                problem.point(x, &panels[1], src, phi[i], w[i], &mut acc);
+            }
+            let scale = |v: &[C64]| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let (sg, sh) = (scale(&g2), scale(&h2));
+            for n in 0..no {
+                let (eg, eh) = ((g1[n] - g2[n]).norm(), (h1[n] - h2[n]).norm());
+                assert!(eg <= 1e-14 * sg, "G_{n}: {} vs {}", g1[n], g2[n]);
+                assert!(eh <= 1e-14 * sh, "H_{n}: {} vs {}", h1[n], h2[n]);
+            }
+        }
+    }
 }
