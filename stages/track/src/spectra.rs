@@ -213,7 +213,20 @@ pub fn velocity_harmonics_batch(
 fn modal_sums(m: &SlabModes, amplitudes: &[(usize, Vec<C64>)]) -> nalgebra::DMatrix<f64> {
     let (n, b) = (m.len(), amplitudes.len());
     let rows = m.order.along * m.order.across;
-    let at = nalgebra::DMatrix::from_fn(rows, n, |ik, j| m.coeffs[j][ik]);
+    if b < 8 {
+        // Too few columns to pay for copying Aᵀ: accumulate mode by mode.
+        let mut c = nalgebra::DMatrix::zeros(rows, 2 * b);
+        for (col, (_, q)) in amplitudes.iter().enumerate() {
+            for (qn, an) in q.iter().zip(&m.coeffs) {
+                for (ik, a) in an.iter().enumerate() {
+                    c[(ik, col)] += qn.re * a;
+                    c[(ik, b + col)] += qn.im * a;
+                }
+            }
+        }
+        return c;
+    }
+    let at = nalgebra::DMatrix::from_iterator(rows, n, m.coeffs.iter().flatten().copied());
     let q = nalgebra::DMatrix::from_fn(n, 2 * b, |j, col| {
         let v = amplitudes[col % b].1[j];
         if col < b {
@@ -306,8 +319,9 @@ mod tests {
         };
         let (speed, f, j_max) = (250.0 / 3.6, 180.0, 8);
         let keep = |b: f64| b.abs() < 10.0;
-        let loads: Vec<f64> = (0..7)
-            .map(|i| 2.0 * PI * (40.0 + 55.0 * i as f64))
+        // More load frequencies than the direct path takes, so the matrix product is checked.
+        let loads: Vec<f64> = (0..12)
+            .map(|i| 2.0 * PI * (40.0 + 30.0 * i as f64))
             .collect();
         let batch = velocity_harmonics_batch(&sys, speed, &loads, f, j_max, &keep);
         assert_eq!(batch.len(), loads.len());
