@@ -21,6 +21,7 @@
 //! `e^{−κ_max r}`).
 
 use num_complex::Complex64 as C64;
+use rnpipe_radiation::bem2p5d;
 use rnpipe_radiation::transfer::{KappaTable, OutOfRange};
 use rnpipe_track::spectra::{velocity_harmonics_batch, TrackSystem};
 use serde::{Deserialize, Serialize};
@@ -109,16 +110,22 @@ pub fn transfer_batch(
                 if bj.abs() > beta_reach {
                     continue;
                 }
+                // p̃ = iωρ₀ Z(κ(f, −β_j)); the tables of a receiver share κ's stencil and factors.
+                let kappa = bem2p5d::kappa(-bj, k0);
+                let iwr = C64::new(0.0, omega * air.rho0);
                 for (o, rt) in out.iter_mut().zip(receivers) {
-                    let mut pr = rt.rail[0].pressure(f, -bj, air.c0, air.rho0)?;
+                    let mut point = None;
+                    let mut z = rt.rail[0].eval_with(kappa, &mut point)?;
                     if sign != 0.0 {
-                        pr += sign * rt.rail[1].pressure(f, -bj, air.c0, air.rho0)?;
+                        z += sign * rt.rail[1].eval_with(kappa, &mut point)?;
                     }
-                    o.0 += mu * pr;
+                    o.0 += mu * iwr * z;
                     if let Some(lam) = h.slab.get(jj) {
+                        let mut zs = C64::new(0.0, 0.0);
                         for (lm, t) in lam.iter().zip(rt.slab) {
-                            o.1 += lm * t.pressure(f, -bj, air.c0, air.rho0)?;
+                            zs += lm * t.eval_with(kappa, &mut point)?;
                         }
+                        o.1 += iwr * zs;
                     }
                 }
             }

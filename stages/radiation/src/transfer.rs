@@ -87,23 +87,21 @@ impl KappaGrid {
     pub fn stencil(&self, kappa: C64) -> Result<Option<[(usize, f64); 4]>, OutOfRange> {
         let h = self.step;
         let nr = self.radiating;
-        let (x, n, index): (f64, usize, Box<dyn Fn(usize) -> usize>) = if kappa.re <= 0.0 {
+        // (position in steps, points on the branch, evanescent?): the evanescent branch is κ = 0
+        // (index 0), then indices nr + 1...
+        let (x, n, evanescent) = if kappa.re <= 0.0 {
             let g = kappa.im.max(0.0);
             if g > self.gamma_max() * (1.0 + 1e-12) {
                 return Err(OutOfRange::Radiating(g));
             }
-            (g / h, nr + 1, Box::new(|i| i))
+            (g / h, nr + 1, false)
         } else {
             if kappa.re > self.kappa_max() {
                 return Ok(None);
             }
-            // The evanescent branch: κ = 0 (index 0), then indices nr + 1...
-            (
-                kappa.re / h,
-                self.evanescent + 1,
-                Box::new(move |i| if i == 0 { 0 } else { nr + i }),
-            )
+            (kappa.re / h, self.evanescent + 1, true)
         };
+        let index = |i: usize| if evanescent && i > 0 { nr + i } else { i };
         let i0 = (x.floor() as isize - 1).clamp(0, n as isize - 4) as usize;
         let t = x - i0 as f64;
         let w = [
@@ -114,6 +112,24 @@ impl KappaGrid {
         ];
         Ok(Some([0, 1, 2, 3].map(|k| (index(i0 + k), w[k]))))
     }
+}
+
+/// What [`KappaTable::eval`] computes from κ alone, for one grid and reference distance: the
+/// stencil, `e^{−κR}` and `K₀(κR)`. The tables of one receiver share them, so
+/// [`KappaTable::eval_with`] computes them once per κ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KappaPoint {
+    grid: KappaGrid,
+    r_ref: f64,
+    /// `None`: beyond κ_max or decayed past `e^{−MAX_DECAY}` (the value is zero).
+    at: Option<PreparedKappa>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PreparedKappa {
+    stencil: [(usize, f64); 4],
+    inv_phase: C64,
+    k0: C64,
 }
 
 /// One transfer function at one receiver, tabulated over a [`KappaGrid`].
@@ -171,24 +187,52 @@ impl KappaTable {
 
     /// `Z(κ)`, κ on the radiating branch (Re κ = 0, Im κ ≥ 0) or real ≥ 0. Zero beyond κ_max.
     pub fn eval(&self, kappa: C64) -> Result<C64, OutOfRange> {
-        let Some(st) = self.grid.stencil(kappa)? else {
-            return Ok(C64::new(0.0, 0.0));
+        Ok(self.eval_at(&self.prepare(kappa)?))
+    }
+
+    /// [`KappaTable::eval`] reusing `point` when it was prepared for this table's grid and
+    /// reference distance (else preparing it anew, in place).
+    pub fn eval_with(&self, kappa: C64, point: &mut Option<KappaPoint>) -> Result<C64, OutOfRange> {
+        match point {
+            Some(p) if p.grid == self.grid && p.r_ref == self.r_ref => {}
+            _ => *point = Some(self.prepare(kappa)?),
+        }
+        Ok(self.eval_at(point.as_ref().expect("prepared above")))
+    }
+
+    /// The κ-only part of [`KappaTable::eval`].
+    pub fn prepare(&self, kappa: C64) -> Result<KappaPoint, OutOfRange> {
+        let point = |at| KappaPoint {
+            grid: self.grid,
+            r_ref: self.r_ref,
+            at,
         };
-        let w: C64 = st.iter().map(|(i, wt)| self.values[*i] * *wt).sum();
+        let Some(stencil) = self.grid.stencil(kappa)? else {
+            return Ok(point(None));
+        };
         let k = if kappa.norm() < KAPPA_ZERO {
             C64::new(0.0, KAPPA_ZERO)
         } else {
             kappa
         };
         if (k * self.r_ref).re > MAX_DECAY {
-            return Ok(C64::new(0.0, 0.0));
+            return Ok(point(None));
         }
-        let far = if self.monopole != 0.0 {
-            self.monopole * k0_k1(k * self.r_ref).0
-        } else {
-            C64::new(0.0, 0.0)
+        Ok(point(Some(PreparedKappa {
+            stencil,
+            inv_phase: 1.0 / phase_factor(k, self.r_ref),
+            k0: k0_k1(k * self.r_ref).0,
+        })))
+    }
+
+    /// `Z` at a prepared κ (of this table's grid and reference distance).
+    fn eval_at(&self, point: &KappaPoint) -> C64 {
+        debug_assert!(point.grid == self.grid && point.r_ref == self.r_ref);
+        let Some(p) = &point.at else {
+            return C64::new(0.0, 0.0);
         };
-        Ok(w / phase_factor(k, self.r_ref) + far)
+        let w: C64 = p.stencil.iter().map(|(i, wt)| self.values[*i] * *wt).sum();
+        w * p.inv_phase + self.monopole * p.k0
     }
 
     /// The pressure amplitude `p̃ = iωρ₀ Z(κ(f, β))` (Pa per m/s of the wave's velocity).
