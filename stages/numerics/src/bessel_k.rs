@@ -55,6 +55,20 @@ pub fn k0_k1(z: C64) -> [C64; 2] {
     k.map(flush_subnormal)
 }
 
+/// `K₀(z)` alone: [`k0_k1`]`(z)[0]`, at half the cost on the imaginary axis (the radiating
+/// branch of a moving source's field, where K₁ is not needed).
+pub fn k0(z: C64) -> C64 {
+    if z.re == 0.0 && z.im > 0.0 && z.is_finite() {
+        let y = z.im;
+        if y >= 17.0 {
+            return imaginary_front(y) * imaginary_hankel_sum(y, 0);
+        }
+        let h = std::f64::consts::FRAC_PI_2;
+        return C64::new(-h * libm::y0(y), -h * libm::j0(y));
+    }
+    k0_k1(z)[0]
+}
+
 /// Values below the smallest normal number (`Re z ≳ 708`) become 0: subnormals carry too few
 /// digits for any relative tolerance of the integrals they enter (an adaptive quadrature of them
 /// cannot converge), and at 1e-308 of the near field they carry nothing physical either.
@@ -155,30 +169,38 @@ fn imaginary_axis(y: f64) -> [C64; 2] {
 /// [`asymptotic`] at z = iy with one `sincos`: `K_ν(iy) ~ sqrt(π/2y) e^{−i(y + π/4)} Σ_k a_k(ν)
 /// (−i)^k y^{−k}`, the powers of −i sorted into real and imaginary parts.
 fn imaginary_asymptotic(y: f64) -> [C64; 2] {
-    let w = 1.0 / y;
+    let front = imaginary_front(y);
+    [0, 1].map(|nu| front * imaginary_hankel_sum(y, nu))
+}
+
+/// `sqrt(π/2y) e^{−i(y + π/4)}`.
+fn imaginary_front(y: f64) -> C64 {
     let (sin, cos) = y.sin_cos();
     let rot = std::f64::consts::FRAC_1_SQRT_2 * (std::f64::consts::PI / (2.0 * y)).sqrt();
-    let front = C64::new(rot * (cos - sin), -rot * (cos + sin));
-    let a = hankel_coefficients();
-    std::array::from_fn(|nu| {
-        let (mut re, mut im) = (1.0f64, 0.0f64);
-        let (mut last, mut power) = (1.0f64, w);
-        for (k, &ak) in a[nu].iter().enumerate().skip(1) {
-            let term = ak * power;
-            if term.abs() >= last || term.abs() < EPS * re.abs().max(im.abs()) {
-                break;
-            }
-            match k % 4 {
-                1 => im -= term,
-                2 => re -= term,
-                3 => im += term,
-                _ => re += term,
-            }
-            last = term.abs();
-            power *= w;
+    C64::new(rot * (cos - sin), -rot * (cos + sin))
+}
+
+/// `Σ_k a_k(ν) (−i)^k y^{−k}` to its smallest term.
+fn imaginary_hankel_sum(y: f64, nu: usize) -> C64 {
+    let w = 1.0 / y;
+    let a = &hankel_coefficients()[nu];
+    let (mut re, mut im) = (1.0f64, 0.0f64);
+    let (mut last, mut power) = (1.0f64, w);
+    for (k, &ak) in a.iter().enumerate().skip(1) {
+        let term = ak * power;
+        if term.abs() >= last || term.abs() < EPS * re.abs().max(im.abs()) {
+            break;
         }
-        front * C64::new(re, im)
-    })
+        match k % 4 {
+            1 => im -= term,
+            2 => re -= term,
+            3 => im += term,
+            _ => re += term,
+        }
+        last = term.abs();
+        power *= w;
+    }
+    C64::new(re, im)
 }
 
 /// Terms kept of Hankel's expansion: at |z| = 17 its smallest term is the 34th.
@@ -319,6 +341,16 @@ mod tests {
             "largest relative error: real axis {:e}, imaginary axis {:e}",
             worst[0], worst[1]
         );
+    }
+
+    #[test]
+    fn k0_alone_is_the_first_of_the_pair() {
+        for i in 0..=300 {
+            let r = 1e-6 * (7e8f64).powf(i as f64 / 300.0);
+            for z in [C64::new(r, 0.0), C64::new(0.0, r), C64::from_polar(r, 0.4)] {
+                assert_eq!(k0(z), k0_k1(z)[0], "{z}");
+            }
+        }
     }
 
     #[test]

@@ -77,6 +77,16 @@ pub fn k0_k1(z: C64) -> (C64, C64) {
     (out[0], out[1])
 }
 
+/// `K₀(z)` alone, zero where [`k0_k1_into`] gives zero ([`rnpipe_numerics::bessel_k::k0`]).
+pub fn k0(z: C64) -> C64 {
+    let v = rnpipe_numerics::bessel_k::k0(z);
+    if v.is_finite() {
+        v
+    } else {
+        C64::new(0.0, 0.0)
+    }
+}
+
 /// `[K₀(z), K₁(z)]` ([`rnpipe_numerics::bessel_k`], checked against the Amos routines of
 /// `complex-bessel` in the tests); zero below the normal range (Re z ≳ 708) and at z = 0,
 /// where the functions are infinite (the κ = 0 entry of a grid: its callers take that limit

@@ -9,7 +9,7 @@
 //! `κ = √(β² − k₀²)` on the radiating branch (`+i√(k₀² − β²)` for |β| < k₀); over a rigid ground
 //! z = 0 the image at `−z₀` adds (Eq. 19): the wheel sound transfer function `WSTF(f, Ω, x₀)`.
 
-use crate::bem2p5d::{k0_k1, kappa};
+use crate::bem2p5d::{k0, k0_k1, kappa};
 use num_complex::Complex64 as C64;
 use std::f64::consts::PI;
 
@@ -68,9 +68,7 @@ impl MovingSource {
     /// `ĝ(f)` (Pa·s) at `receiver` for unit volume velocity at Ω (rad/s): Eqs. 13 and 19 with
     /// `Q = 1`. Multiply by |Q| (Eq. 11) for a wheel of given power.
     pub fn spectrum(&self, f: f64, omega_src: f64, receiver: [f64; 3]) -> C64 {
-        self.eq19(f, omega_src, receiver, |k, r, _| {
-            k0_k1(k * r).0 / (2.0 * PI)
-        })
+        self.eq19(f, omega_src, receiver, |k, r, _| k0(k * r) / (2.0 * PI))
     }
 
     /// `ĝ(f)` of a unit dipole moment along y (the axle direction), the TWINS option for the

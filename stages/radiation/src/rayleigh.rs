@@ -11,7 +11,7 @@
 //! surface (z → 0); the integral is split there and integrated adaptively (Gauss–Kronrod), which
 //! copes with the end-point logarithm.
 
-use crate::bem2p5d::k0_k1;
+use crate::bem2p5d::k0;
 use num_complex::Complex64 as C64;
 use rnpipe_numerics::legendre::orthonormal_with_derivatives;
 use rnpipe_numerics::quadrature::{integrate_adaptive, AdaptiveOptions};
@@ -58,7 +58,7 @@ pub fn strip_integrals(kappa: C64, width: f64, n: usize, receiver: [f64; 2]) -> 
     let (v, _) = integrate_adaptive(
         |yp, out| {
             let r = ((y - yp).powi(2) + z * z).sqrt().max(1e-300);
-            let (k0v, _) = k0_k1(kappa * r);
+            let k0v = k0(kappa * r);
             let (phi, _, _) = orthonormal_with_derivatives(n, yp / h);
             for j in 0..n {
                 out[j] = k0v * phi[j];

@@ -20,7 +20,7 @@
 //! (|κ|R ≲ 3), where Z is smooth and W takes the factor's `e^{iγR}`: there the step must be
 //! below about 2/R. Receiver tables therefore use a finer step than the boundary solutions.
 
-use crate::bem2p5d::k0_k1;
+use crate::bem2p5d::k0;
 use num_complex::Complex64 as C64;
 use serde::{Deserialize, Serialize};
 
@@ -173,7 +173,7 @@ impl KappaTable {
                     // Below e^{-MAX_DECAY} of the near field: zero (and e^{κR} would overflow).
                     C64::new(0.0, 0.0)
                 } else {
-                    (z - monopole * k0_k1(k * r_ref).0) * phase_factor(*k, r_ref)
+                    (z - monopole * k0(k * r_ref)) * phase_factor(*k, r_ref)
                 }
             })
             .collect();
@@ -221,7 +221,7 @@ impl KappaTable {
         Ok(point(Some(PreparedKappa {
             stencil,
             inv_phase: 1.0 / phase_factor(k, self.r_ref),
-            k0: k0_k1(k * self.r_ref).0,
+            k0: k0(k * self.r_ref),
         })))
     }
 
@@ -266,18 +266,18 @@ mod tests {
         let (src, rec): ([f64; 2], [f64; 2]) = ([0.75, 0.2], [25.0, 3.7]);
         let r = (rec[0] - src[0]).hypot(rec[1] - src[1]);
         let r_ref = rec[0].hypot(rec[1]);
-        let z: Vec<C64> = grid.kappas().iter().map(|k| k0_k1(k * r).0).collect();
+        let z: Vec<C64> = grid.kappas().iter().map(|k| k0(k * r)).collect();
         let t = KappaTable::from_samples(grid, r_ref, 1.0, &z);
         let mut worst: f64 = 0.0;
         let midpoints = |top: f64| (0..(top / h) as usize).map(move |i| (i as f64 + 0.5) * h);
         for g in midpoints(100.0) {
             let k = C64::new(0.0, g);
-            let e = (t.eval(k).unwrap() - k0_k1(k * r).0).norm() / k0_k1(k * r).0.norm();
+            let e = (t.eval(k).unwrap() - k0(k * r)).norm() / k0(k * r).norm();
             worst = worst.max(e);
         }
         for x in midpoints(4.0) {
             let k = C64::new(x, 0.0);
-            let exact = k0_k1(k * r).0;
+            let exact = k0(k * r);
             let e = (t.eval(k).unwrap() - exact).norm() / exact.norm();
             worst = worst.max(e);
         }
@@ -293,14 +293,10 @@ mod tests {
     #[test]
     fn monopole_part_is_exact() {
         let grid = KappaGrid::new(0.5, 20.0, 4.0);
-        let z: Vec<C64> = grid
-            .kappas()
-            .iter()
-            .map(|k| 2.0 * k0_k1(k * 7.0).0)
-            .collect();
+        let z: Vec<C64> = grid.kappas().iter().map(|k| 2.0 * k0(k * 7.0)).collect();
         let t = KappaTable::from_samples(grid, 7.0, 2.0, &z);
         for k in [C64::new(0.0, 1e-7), C64::new(0.0, 3.3), C64::new(0.31, 0.0)] {
-            let e = (t.eval(k).unwrap() - 2.0 * k0_k1(k * 7.0).0).norm();
+            let e = (t.eval(k).unwrap() - 2.0 * k0(k * 7.0)).norm();
             assert!(e < 1e-12, "{k}: {e}");
         }
     }

@@ -217,12 +217,15 @@ fn modal_sums(m: &SlabModes, amplitudes: &[(usize, Vec<C64>)]) -> nalgebra::DMat
         // Too few columns to pay for copying Aᵀ: accumulate mode by mode.
         let mut c = nalgebra::DMatrix::zeros(rows, 2 * b);
         for (col, (_, q)) in amplitudes.iter().enumerate() {
+            let (mut re, mut im) = (vec![0.0; rows], vec![0.0; rows]);
             for (qn, an) in q.iter().zip(&m.coeffs) {
-                for (ik, a) in an.iter().enumerate() {
-                    c[(ik, col)] += qn.re * a;
-                    c[(ik, b + col)] += qn.im * a;
+                for ((r, i), a) in re.iter_mut().zip(im.iter_mut()).zip(an) {
+                    *r += qn.re * a;
+                    *i += qn.im * a;
                 }
             }
+            c.column_mut(col).copy_from_slice(&re);
+            c.column_mut(b + col).copy_from_slice(&im);
         }
         return c;
     }
