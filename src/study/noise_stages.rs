@@ -330,7 +330,8 @@ impl Stage for NoiseStage {
     fn version(&self) -> u32 {
         // 2: the static line's share stored (`static_line_pa2s`), left wheels optional;
         // 3: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
-        // 4: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
+        // 4: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15); the wheel's
+        // band integrals on panels mapped towards the Doppler edges (within their 1e-8).
         4
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {

@@ -17,15 +17,30 @@ pub const P_REF: f64 = 2e-5;
 
 /// `∫ p² dt` (Pa² s) carried by the band [f_lo, f_hi]: `2 ∫ |p̂|² df` for the one-sided spectral
 /// density `spectrum(f) = |p̂(f)|²` (Pa² s²), by adaptive Gauss–Kronrod with extra breakpoints
-/// (the Doppler edges, where a moving source's spectrum has integrable logarithmic peaks).
+/// (the Doppler edges, where a moving source's spectrum has integrable logarithmic peaks,
+/// `|K₀(κr)|² ~ ln²|f − f_e|`).
+///
+/// Each panel [a, b] between breakpoints is mapped by `f = a + (b − a) s(t)`, t ∈ [0, 1], with
+/// the quintic `s(t) = t³(10 − 15t + 6t²)`, `s'(t) = 30t²(1 − t)²`: the logarithmic peaks at the
+/// panel ends become `t² ln² t`, which the rule resolves in a few panels instead of bisecting
+/// towards each edge (a smooth integrand stays smooth).
 pub fn band_energy(spectrum: impl Fn(f64) -> f64, f_lo: f64, f_hi: f64, breaks: &[f64]) -> f64 {
     let mut bps = vec![f_lo];
     bps.extend(breaks.iter().copied().filter(|b| *b > f_lo && *b < f_hi));
     bps.push(f_hi);
     bps.sort_by(f64::total_cmp);
+    // Panel i is t ∈ [i, i + 1].
+    let panels: Vec<f64> = (0..bps.len()).map(|i| i as f64).collect();
     let (v, _) = integrate_adaptive(
-        |f, out| out[0] = C64::new(spectrum(f), 0.0),
-        &bps,
+        |t, out| {
+            let i = (t.floor() as usize).min(bps.len() - 2);
+            let (a, b) = (bps[i], bps[i + 1]);
+            let u = t - i as f64;
+            let s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+            let ds = 30.0 * u * u * (1.0 - u) * (1.0 - u);
+            out[0] = C64::new(spectrum(a + (b - a) * s) * (b - a) * ds, 0.0);
+        },
+        &panels,
         1,
         AdaptiveOptions {
             rel_tol: 1e-8,
@@ -88,6 +103,14 @@ mod tests {
         let (a, b) = fit_log_speed(&v, &l);
         assert!((a - 27.5).abs() < 1e-10 && (b - 21.0).abs() < 1e-9);
         // A flat spectrum of 1 Pa² s² over 1 Hz carries 2 Pa² s; over 1 s that is 10 lg(2/4e-10).
+        // Logarithmic peaks at an inner break: ∫₀¹ ln²x dx = 2 on each side.
+        let peaks = band_energy(
+            |f: f64| (f - 100.0).abs().ln().powi(2),
+            99.0,
+            101.0,
+            &[100.0],
+        );
+        assert!((peaks - 8.0).abs() < 1e-7, "{peaks}");
         let e = band_energy(|_| 1.0, 100.0, 101.0, &[]);
         assert!((e - 2.0).abs() < 1e-12);
         assert!((leq_db(e, 1.0) - 10.0 * (2.0f64 / 4e-10).log10()).abs() < 1e-12);
