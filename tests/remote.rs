@@ -1,7 +1,7 @@
-//! Issue 8, shared stores: a remote store behind the local one, through the real CLI, against a
+//! Shared stores: a remote store behind the local one, through the real CLI, against a
 //! shared folder (`file://`) and a real S3-compatible server (`s3s-fs`) on loopback.
 //!
-//! Must show: a build on one machine, `store push`, a build on a fresh machine reuses every node
+//! A build on one machine, `store push`, a build on a fresh machine reuses every node
 //! from the remote; a flipped byte in a remote object is detected on download and that node alone
 //! is rebuilt; uploads are put-if-absent (a second push writes nothing), concurrent pushes are
 //! safe.

@@ -1,4 +1,4 @@
-//! Issue 8, sweeps: a 2 × 3 sweep on reduced grids through the real CLI computes every distinct
+//! Sweeps: a 2 × 3 sweep on reduced grids through the real CLI computes every distinct
 //! node once, writes one row per study, and each row equals the same study built alone in a
 //! fresh store; the same sweep through Slurm (when a Slurm cluster runs here) gives the same
 //! table with each node built by one task.
@@ -140,18 +140,15 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
     }
 }
 
-/// Issue 8, the Slurm path for real: the same 2 x 3 sweep emitted as Slurm jobs (one array per
+/// The Slurm path for real: the same 2 x 3 sweep emitted as Slurm jobs (one array per
 /// dependency layer, each task `rnpipe build --only NODE`), submitted to a one-node cluster on
 /// this machine, computes every distinct node once and collects a table identical to a local
 /// `rnpipe sweep`. Needs a running Slurm (`eval "$(scripts/slurm-localhost)"`, which .ci/run does
-/// when Slurm can be started there): it runs when `RNPIPE_TEST_SLURM=1`, and says it is skipped
-/// otherwise.
+/// when Slurm can be started there), so it is ignored by default and run by name:
+/// `cargo test --release --test sweep -- --ignored` (a skip shows as "ignored", never as a pass).
 #[test]
+#[ignore = "needs a running Slurm: eval \"$(scripts/slurm-localhost)\", then run with --ignored"]
 fn a_sweep_on_slurm_equals_the_local_sweep() {
-    if std::env::var("RNPIPE_TEST_SLURM").as_deref() != Ok("1") {
-        eprintln!("skipped: no Slurm (RNPIPE_TEST_SLURM is not 1; see scripts/slurm-localhost)");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let p = |s: &str| dir.path().join(s).to_str().unwrap().to_string();
     let axes = [

@@ -70,7 +70,12 @@ fn power_converges_with_the_acoustic_mesh_and_over_orders() {
             let rad = radiation(&model, &mesh, &freqs, *h);
             freqs
                 .iter()
-                .map(|f| 10.0 * wheel_power(&model, &rad, *f, spin, &[1.0, 1.0]).0.log10())
+                .map(|f| {
+                    10.0 * wheel_power(&model, &rad, *f, spin, &[1.0, 1.0])
+                        .unwrap()
+                        .0
+                        .log10()
+                })
                 .collect()
         })
         .collect();
@@ -93,7 +98,7 @@ fn power_converges_with_the_acoustic_mesh_and_over_orders() {
         .find(|n| !model.orders[*n].lambda.is_empty())
         .unwrap();
     for f in freqs {
-        let (total, per, _) = wheel_power(&model, &rad, f, spin, &[1.0, 1.0]);
+        let (total, per, _) = wheel_power(&model, &rad, f, spin, &[1.0, 1.0]).unwrap();
         let share: Vec<f64> = (0..=nmax)
             .map(|n| (per[nmax + n] + if n > 0 { per[nmax - n] } else { 0.0 }) / total)
             .collect();

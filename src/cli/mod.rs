@@ -156,8 +156,7 @@ pub enum Command {
     },
     /// Export a public table (or a node's raw array with --array) as CSV, JSON or NPY.
     Export {
-        /// Table name (`forces`, `track.receptance`, `track.decay`, `track.slab_modes`, `wheelset.receptance`,
-        /// `wheelset.modes`, `wheelset.surface_velocity`, `wheelset.mesh`) or, with --array, a node id.
+        #[arg(help = table_names_help())]
         name: String,
         /// Output format.
         #[arg(long, value_enum, default_value = "csv")]
@@ -722,7 +721,9 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             let min_age = (older_than_days * 86400.0) as u64;
             let mut candidates: Vec<_> = objects
                 .iter()
-                .filter(|o| !keep.contains(&o.key) && o.age_seconds >= min_age)
+                .filter(|o| {
+                    o.key.as_ref().is_none_or(|k| !keep.contains(k)) && o.age_seconds >= min_age
+                })
                 .cloned()
                 .collect();
             let mut remove: Vec<_> = candidates.clone();
@@ -984,4 +985,12 @@ fn sweep(cli: &Cli) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The `export` NAME help, from the list of public tables.
+fn table_names_help() -> String {
+    format!(
+        "Table name ({}, or wheelset.mesh) or, with --array, a node id",
+        crate::study::export::PUBLIC.join(", ")
+    )
 }

@@ -615,7 +615,9 @@ fn run_node(
     if !force {
         match load_valid(store, &key, &n.id, obs) {
             Ok(f @ (Found::Local | Found::Pulled)) => {
-                let _ = store.set_ref(&n.id, &key);
+                if let Err(e) = store.set_ref(&n.id, &key) {
+                    return mk(Action::Failed, Some(ref_failed(&e)), &t);
+                }
                 let action = if f == Found::Pulled {
                     Action::Pulled
                 } else {
@@ -690,8 +692,15 @@ fn run_node(
     if let Err(e) = store.write(&meta, &payload) {
         return mk(Action::Failed, Some(e.to_string()), &t);
     }
-    let _ = store.set_ref(&n.id, &key);
+    if let Err(e) = store.set_ref(&n.id, &key) {
+        return mk(Action::Failed, Some(ref_failed(&e)), &t);
+    }
     mk(Action::Built, None, &t)
+}
+
+/// The artifact is stored, but `why` and `status` could not learn which key is current.
+fn ref_failed(e: &StoreError) -> String {
+    format!("the artifact is stored but its reference could not be recorded: {e}")
 }
 
 /// Freshness of every node (no computation; artifacts are verified).

@@ -80,6 +80,9 @@ pub enum StoreError {
         /// What is wrong.
         reason: String,
     },
+    /// A remote operation without a remote store.
+    #[error("no remote store configured: give --remote URL or `[store] remote`")]
+    NoRemote,
     /// The remote store failed (network, permissions).
     #[error("{0}")]
     Remote(#[from] remote::RemoteError),
@@ -110,8 +113,8 @@ pub struct Store {
 /// One object in the store, for gc and listings.
 #[derive(Clone, Debug)]
 pub struct ObjectInfo {
-    /// Key.
-    pub key: String,
+    /// Key of the object; `None` for a temporary file left by a killed build.
+    pub key: Option<String>,
     /// Path of the file.
     pub path: PathBuf,
     /// Size in bytes.
@@ -170,7 +173,7 @@ impl Store {
     /// Upload the local artifact of `key` (verified first) unless the remote has it.
     pub fn push(&self, key: &str) -> Result<remote::Upload, StoreError> {
         let Some(r) = self.remote() else {
-            return Err(StoreError::Missing("no remote store configured".into()));
+            return Err(StoreError::NoRemote);
         };
         self.read(key)?;
         let bytes = self.checked_bytes(key)?;
@@ -374,9 +377,9 @@ impl Store {
                 // Objects, and temporary files left by killed builds (older than an hour, so a
                 // build in progress is never disturbed); checksums and locks go with their object.
                 let key = if let Some(k) = name.strip_suffix(".mcap") {
-                    k.to_string()
+                    Some(k.to_string())
                 } else if name.starts_with(".tmp-") && age > 3600 {
-                    String::new()
+                    None
                 } else {
                     continue;
                 };
@@ -394,10 +397,10 @@ impl Store {
 
     /// Delete one object (with its checksum and lock files).
     pub fn remove(&self, info: &ObjectInfo) -> Result<(), StoreError> {
-        if !info.key.is_empty() {
-            let _ = fs::remove_file(self.checksum_path(&info.key));
+        if let Some(key) = &info.key {
+            let _ = fs::remove_file(self.checksum_path(key));
             if let Some(dir) = info.path.parent() {
-                let _ = fs::remove_file(dir.join(format!(".{}.lock", info.key)));
+                let _ = fs::remove_file(dir.join(format!(".{key}.lock")));
             }
         }
         fs::remove_file(&info.path).map_err(io(&info.path))

@@ -385,9 +385,6 @@ pub struct AirConfig {
 /// wavelengths 3.15 mm to 10 m).
 pub const DEFAULT_ROUGHNESS_WAVELENGTHS_M: (f64, f64) = (0.00315, 10.0);
 
-/// Height of the rail top above the slab surface (m): rail height 0.176 m (60 kg/m) plus the gap.
-pub const RAIL_HEIGHT_M: f64 = 0.176;
-
 /// Validate every value; `roughness_range` is the wavelength range of the roughness data.
 pub fn validate(
     c: &StudyConfig,
@@ -709,12 +706,11 @@ pub fn validate(
             r.distance_m,
             &format!("receiver is inside the track: the distance from the centre line must exceed half the slab width ({half_slab} m)"),
         );
-        let above_ground = r.height_above_rail_m + RAIL_HEIGHT_M + t.rail_height_above_slab_m;
         v.check(
-            r.height_above_rail_m.is_finite() && above_ground > 0.0,
+            r.height_above_rail_m.is_finite(),
             &format!("receivers[{i}].height_above_rail_m"),
             r.height_above_rail_m,
-            "receiver is below the ground (slab surface)",
+            "must be a finite number",
         );
     }
     v.check(
@@ -777,14 +773,6 @@ pub fn validate(
         r.receiver_step_per_m,
         "must be positive and at most radiation.boundary_step_per_m",
     );
-    let nearest = c
-        .receivers
-        .iter()
-        .map(|x| {
-            (x.distance_m - 0.5 * t.rail_centre_distance_m)
-                .hypot(x.height_above_rail_m + RAIL_HEIGHT_M)
-        })
-        .fold(f64::MAX, f64::min);
     let far_receiver = c
         .receivers
         .iter()
@@ -798,13 +786,6 @@ pub fn validate(
             &format!("must be at most 2.5/R for the farthest receiver (R = {far_receiver:.1} m: ≤ {:.3} rad/m)", 2.5 / far_receiver),
         );
     }
-    v.check(
-        r.evanescent_kappa_max_per_m.is_finite()
-            && r.evanescent_kappa_max_per_m * nearest >= 20.0,
-        "radiation.evanescent_kappa_max_per_m",
-        r.evanescent_kappa_max_per_m,
-        &format!("must be at least 20/r for the nearest receiver (r = {nearest:.2} m from the rail: ≥ {:.2} rad/m), so that the waves left out decay below e^-20", 20.0 / nearest),
-    );
     v.check(
         (8..=2000).contains(&r.map_points),
         "radiation.map_points",
@@ -910,5 +891,44 @@ pub fn validate(
             );
         }
     }
+    v.finish()
+}
+
+/// The checks that need the rail's height `rail_height_m` (of `[radiation] rail_outline`, known
+/// once the outline is read, so after [`validate`]): every receiver above the ground, and the
+/// evanescent range enough for the nearest one.
+pub fn validate_receivers(
+    c: &StudyConfig,
+    layered: &Layered,
+    rail_height_m: f64,
+) -> Result<(), ConfigErrors> {
+    let mut v = Validator::new(layered);
+    let (t, r) = (&c.track, &c.radiation);
+    let top = rail_height_m + t.rail_height_above_slab_m;
+    for (i, x) in c.receivers.iter().enumerate() {
+        v.check(
+            x.height_above_rail_m + top > 0.0,
+            &format!("receivers[{i}].height_above_rail_m"),
+            x.height_above_rail_m,
+            &format!(
+                "receiver is below the ground (the slab surface, {top:.3} m below the rail top)"
+            ),
+        );
+    }
+    let nearest = c
+        .receivers
+        .iter()
+        .map(|x| {
+            (x.distance_m - 0.5 * t.rail_centre_distance_m)
+                .hypot(x.height_above_rail_m + rail_height_m)
+        })
+        .fold(f64::MAX, f64::min);
+    v.check(
+        r.evanescent_kappa_max_per_m.is_finite()
+            && r.evanescent_kappa_max_per_m * nearest >= 20.0,
+        "radiation.evanescent_kappa_max_per_m",
+        r.evanescent_kappa_max_per_m,
+        &format!("must be at least 20/r for the nearest receiver (r = {nearest:.2} m from the rail: ≥ {:.2} rad/m), so that the waves left out decay below e^-20", 20.0 / nearest),
+    );
     v.finish()
 }

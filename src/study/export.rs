@@ -88,6 +88,9 @@ pub enum ExportError {
     /// The artifact is unreadable.
     #[error("{0}")]
     Store(String),
+    /// A quantity evaluated from a stored model could not be computed.
+    #[error("{0}")]
+    Compute(String),
 }
 
 fn artifact(graph: &Graph, store: &Store, node: &str) -> Result<Artifact, ExportError> {
@@ -347,7 +350,8 @@ fn wheelset_receptance_table(
             c.wheelset.receptance_points,
         );
         let spin = speed / 3.6 / c.wheelset.running_radius_m;
-        let r = super::wheelset_stages::receptances(&model, &f, spin);
+        let r = super::wheelset_stages::receptances(&model, &f, spin)
+            .map_err(|e| ExportError::Compute(e.to_string()))?;
         (
             f,
             r.iter().map(|x| x.0).collect(),
@@ -510,8 +514,12 @@ fn surface_velocity_table(
     };
     let mut rows = vec![];
     for n in orders {
-        let vs = model.surface_normal_velocity(n, 2.0 * PI * f, spin, &ws);
-        let va = model.surface_normal_velocity(n, 2.0 * PI * f, spin, &wa);
+        let velocity = |w: &[f64]| {
+            model
+                .surface_normal_velocity(n, 2.0 * PI * f, spin, w)
+                .map_err(|e| ExportError::Compute(format!("{e} at {f} Hz")))
+        };
+        let (vs, va) = (velocity(&ws)?, velocity(&wa)?);
         for (i, b) in model.boundary.iter().enumerate() {
             rows.push(vec![
                 n as f64,

@@ -122,7 +122,7 @@ impl Stage for ForcesStage {
         // infinite): evaluate from q = 1.
         let mut w = vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0))];
         w.extend(
-            super::wheelset_stages::receptances(&model, &freqs_w[1..], spin)
+            super::wheelset_stages::receptances(&model, &freqs_w[1..], spin)?
                 .into_iter()
                 .map(|(a11, a21)| (a11 + a21, a11 - a21)),
         );

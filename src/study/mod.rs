@@ -163,6 +163,7 @@ pub fn load(
         "radiation.rail_outline",
         &config.radiation.rail_outline,
     ))?;
+    config::validate_receivers(&config, &layered, outline::height(&rail_outline))?;
     Ok(LoadedStudy {
         config,
         source: name,

@@ -19,7 +19,7 @@ use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_radiation::wheel::{modal_radiation, surface, velocity_gram, WheelSurface};
 use rnpipe_wheelset::mesh::Mesh;
-use rnpipe_wheelset::model::WheelsetModel;
+use rnpipe_wheelset::model::{ModelError, WheelsetModel};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -285,9 +285,9 @@ pub fn wheel_power(
     f: f64,
     spin: f64,
     w: &[f64],
-) -> (f64, Vec<f64>, f64) {
-    let p = powers(model, Some(rad), &rad.s, f, spin, w, None);
-    (p.bem.iter().sum(), p.bem, p.v2)
+) -> Result<(f64, Vec<f64>, f64), ModelError> {
+    let p = powers(model, Some(rad), &rad.s, f, spin, w, None)?;
+    Ok((p.bem.iter().sum(), p.bem, p.v2))
 }
 
 /// Powers of one wheel at one frequency.
@@ -318,7 +318,7 @@ pub fn powers(
     spin: f64,
     w: &[f64],
     air: Option<(f64, f64, f64)>,
-) -> Powers {
+) -> Result<Powers, ModelError> {
     let omega = 2.0 * PI * f;
     let nmax = model.max_order() as i32;
     let mut out = Powers {
@@ -330,7 +330,7 @@ pub fn powers(
     let mut raw = [0.0f64; 2];
     for n in -nmax..=nmax {
         let o = n.unsigned_abs() as usize;
-        let resp = model.order_response(n, omega - n as f64 * spin, spin, w);
+        let resp = model.order_response(n, omega - n as f64 * spin, spin, w)?;
         let nu: Vec<C64> = resp.q.iter().map(|q| C64::new(0.0, omega) * q).collect();
         let m = nu.len();
         let mut e = 0.0;
@@ -389,7 +389,7 @@ pub fn powers(
     } else {
         [0.0, total]
     };
-    out
+    Ok(out)
 }
 
 /// One frequency and loading: total, per signed order, `∫½|v|²dS`, efficiency-model total,
@@ -436,25 +436,26 @@ impl Stage for PowerStage {
         // Per frequency and loading: (total, per order, ∫½|v|², efficiency-model total).
         let rows: Vec<[Row; 2]> = freqs
             .par_iter()
-            .map(|f| {
+            .map(|f| -> Result<[Row; 2], StageError> {
                 let g = match p.ground_height_m {
                     Some(h) => {
                         rnpipe_radiation::moving_source::image_power_factor(2.0 * PI * f / p.c0, h)
                     }
                     None => 1.0,
                 };
-                let out = weights.map(|w| {
-                    let pw = powers(&model, rad.as_ref(), &gram, *f, spin, w, air);
+                let [sym, anti] = weights.map(|w| -> Result<Row, StageError> {
+                    let pw = powers(&model, rad.as_ref(), &gram, *f, spin, w, air)
+                        .map_err(|e| StageError::Failed(format!("{e} at {f} Hz")))?;
                     let per = if rad.is_some() { &pw.bem } else { &pw.model };
                     let per: Vec<f64> = per.iter().map(|x| g * x).collect();
                     let mt = g * pw.model.iter().sum::<f64>();
                     let split = [g * pw.by_type[0], g * pw.by_type[1]];
-                    (per.iter().sum(), per, pw.v2, mt, split)
+                    Ok((per.iter().sum(), per, pw.v2, mt, split))
                 });
                 ctx.progress.inc(1);
-                out
+                Ok([sym?, anti?])
             })
-            .collect();
+            .collect::<Result<_, _>>()?;
         let nf = freqs.len();
         let nord = 2 * model.max_order() as usize + 1;
         let mut total = vec![0.0; 2 * nf];

@@ -148,17 +148,23 @@ pub fn input_model(ctx: &Ctx<'_>) -> Result<WheelsetModel, StageError> {
 }
 
 /// `α11, α21` at each frequency (Hz) with spin Ω (rad/s); `α21 = 0` for a single contact.
-pub fn receptances(model: &WheelsetModel, freqs: &[f64], spin: f64) -> Vec<(C64, C64)> {
+pub fn receptances(
+    model: &WheelsetModel,
+    freqs: &[f64],
+    spin: f64,
+) -> Result<Vec<(C64, C64)>, StageError> {
     freqs
         .par_iter()
         .map(|f| {
-            let a = model.receptance(2.0 * PI * f, spin);
+            let a = model
+                .receptance(2.0 * PI * f, spin)
+                .map_err(|e| StageError::Failed(format!("{e} at {f} Hz")))?;
             let a21 = if a.nrows() > 1 {
                 a[(1, 0)]
             } else {
                 C64::new(0.0, 0.0)
             };
-            (a[(0, 0)], a21)
+            Ok((a[(0, 0)], a21))
         })
         .collect()
 }
@@ -185,7 +191,7 @@ impl Stage for ReceptanceStage {
                 ctx.progress.inc(c.len() as u64);
                 r
             })
-            .collect();
+            .collect::<Result<_, _>>()?;
         let all: Vec<(C64, C64)> = chunks.into_iter().flatten().collect();
         let mut out = Payload::new();
         out.push_f64("frequency_hz", &["frequency"], &[freqs.len()], "Hz", &freqs);

@@ -85,7 +85,7 @@ fn unit_roughness(q_max: usize, seed: u64) -> Vec<C64> {
     harmonics(&vec![1e-6; q_max], seed)
 }
 
-/// Must show 1: on a homogeneous (continuous) track the method reproduces Eq. 33 at every
+/// On a homogeneous (continuous) track the method reproduces Eq. 33 at every
 /// harmonic, `F = z / (α_W + α_R + α_C)`: to machine precision with the closed-form track
 /// receptance, and to the quadrature precision of stage 2 with its own coefficients (where the
 /// j ≠ 0 terms are numerically zero).
@@ -164,7 +164,7 @@ fn continuous_track_reproduces_the_single_frequency_formula() {
     assert!(worst_model < 1e-4, "{worst_model}");
 }
 
-/// Must show 2 and 3 on a discretely supported track (rigid foundation, cheap): without
+/// On a discretely supported track (rigid foundation, cheap): without
 /// roughness the forces are only at multiples of f_sp (the n = 0 family), they scale with P₀ and
 /// grow with the pad stiffness (the stiffness variation between fasteners and mid-spans); the
 /// response is linear in the roughness; Σ and J converge; the same seed gives the same forces.
@@ -254,7 +254,7 @@ fn parametric_excitation_linearity_and_convergence() {
     assert!(es < 1e-3 && ej < 2e-2, "{es} {ej}");
 }
 
-/// Must show 4: on the default slab track a single wheelset (here rigid, which it is below its
+/// On the default slab track a single wheelset (here rigid, which it is below its
 /// first bending mode at 68 Hz) shows Peak A (the P2 resonance) near 66 Hz and Dip B near the
 /// pinned rail-on-pad resonance (about 180 Hz), Dip B slightly lower at 350 than at 250 km/h.
 #[test]
@@ -377,7 +377,7 @@ fn shifted_group_is_a_time_shift_and_wheelsets_interact() {
     assert!(diff > 0.05, "{diff}");
 }
 
-/// Must show 3 (convergence in N): the force's mean square per 1/3-octave band does not depend
+/// Convergence in N: the force's mean square per 1/3-octave band does not depend
 /// on the roughness period N L (harmonics are denser for larger N and each carries less
 /// roughness power). Rigid foundation, 350 km/h, default roughness, N = 6 vs 12, within 1.5 dB (the
 /// P2 peak is sampled by a few harmonics per band).

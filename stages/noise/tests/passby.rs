@@ -1,4 +1,4 @@
-//! Issue 7, must-show 1 and 2 at the level of the kernels: for a single harmonic source (the
+//! The pass-by kernels: for a single harmonic source (the
 //! wheel as a monopole of Eq. 19 moving at Mach 0.3 over the rigid ground), the equivalent level
 //! over the passing time and the 1/3-octave band levels from the spectrum equal those of the
 //! time-domain pass-by pressure (retarded-time solution, real signal, band energies by a DFT);

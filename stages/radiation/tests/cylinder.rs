@@ -94,7 +94,7 @@ fn run_with(m: u32, k0a: f64, beta_over_k0: f64, n: usize, use_chief: bool) -> (
     (surf, far)
 }
 
-/// Must show 1: within 0.2 dB from k₀a = 0.05 to 20 (panels: 10 per wavelength at least), β
+/// Within 0.2 dB from k₀a = 0.05 to 20 (panels: 10 per wavelength at least), β
 /// below (0, 0.5 k₀) and above (2 k₀) k₀, orders 0 and 1.
 #[test]
 fn cylinder_matches_closed_form_both_sides_of_k0() {
@@ -140,7 +140,7 @@ fn irregular_frequencies_are_suppressed() {
     }
 }
 
-/// Must show 2: a cylinder over a rigid plane (image sources) vs the same cylinder and its mirror
+/// A cylinder over a rigid plane (image sources) vs the same cylinder and its mirror
 /// twin in the free field, driven symmetrically.
 #[test]
 fn rigid_plane_equals_mirror_twin() {

@@ -1,4 +1,4 @@
-//! Stage 2 validation against independent solutions (issue "Must show" 1–5).
+//! Stage 2 validation against independent solutions.
 //!
 //! Tolerances are far tighter than the issue's (0.1 dB, 0.5 dB) because the methods agree to
 //! the quadrature tolerance; they are still loose enough not to flake with it.

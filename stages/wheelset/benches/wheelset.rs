@@ -67,7 +67,7 @@ fn main() {
         use rayon::prelude::*;
         let s: f64 = freqs
             .par_iter()
-            .map(|f| model.receptance(2.0 * PI * f, spin)[(0, 0)].norm())
+            .map(|f| model.receptance(2.0 * PI * f, spin).unwrap()[(0, 0)].norm())
             .sum();
         black_box(s);
         println!(

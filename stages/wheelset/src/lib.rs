@@ -2,7 +2,8 @@
 //! at the wheel/rail contact points (paper Section II.A, III.A–B).
 //!
 //! Modules, in the order of the physics:
-//! - [`mesh`], [`shape`]: quadratic meshes of the half cross-section, multi-block generation;
+//! - [`element`], [`shape`], [`mesh`]: quadratic elements, their shape functions, meshes of the
+//!   half cross-section and their multi-block generation;
 //! - [`geometry`]: the default high-speed wheelset, described by dimensions;
 //! - [`gmsh`]: import (and export) of a user's cross-section in Gmsh `.msh` v4 ASCII;
 //! - [`axisym`]: axisymmetric elements per circumferential order, with the rotation terms;
@@ -20,6 +21,7 @@
 pub mod axisym;
 pub mod closed_form;
 pub mod eigen;
+pub mod element;
 pub mod geometry;
 pub mod gmsh;
 pub mod mesh;

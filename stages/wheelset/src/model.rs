@@ -110,6 +110,15 @@ pub enum ModelError {
     /// A contact node is on the axis or missing.
     #[error("contact node {0} is not a valid node off the axis")]
     Contact(usize),
+    /// The modal dynamic stiffness of an order cannot be solved (an undamped resonance hit
+    /// exactly).
+    #[error("order {order}: the modal dynamic stiffness is singular at body frequency {omega_b} rad/s (an undamped resonance; give the order a loss factor)")]
+    Singular {
+        /// Signed order.
+        order: i32,
+        /// Body frequency ω_b (rad/s).
+        omega_b: f64,
+    },
     /// Auto order selection did not terminate.
     #[error("no circumferential order up to {0} has its lowest mode above the cut-off; set an explicit max_order")]
     Orders(u32),
@@ -575,7 +584,7 @@ impl WheelsetModel {
         omega_b: f64,
         spin: f64,
         weights: &[f64],
-    ) -> OrderResponse {
+    ) -> Result<OrderResponse, ModelError> {
         let o = &self.orders[n.unsigned_abs() as usize];
         let m = o.lambda.len();
         let s = if omega_b >= 0.0 { 1.0 } else { -1.0 };
@@ -591,14 +600,18 @@ impl WheelsetModel {
                 )
             }),
         );
+        let singular = ModelError::Singular { order: n, omega_b };
         let q = if spin == 0.0 {
             let a = self.modal_dynamic_stiffness(n, omega_b, 0.0);
+            if (0..m).any(|j| a[(j, j)] == C64::new(0.0, 0.0)) {
+                return Err(singular);
+            }
             DVector::from_iterator(m, (0..m).map(|j| rhs[j] / a[(j, j)]))
         } else if m == 0 {
             DVector::zeros(0)
         } else {
             let a = self.modal_dynamic_stiffness(n, omega_b, spin);
-            a.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(m))
+            a.lu().solve(&rhs).ok_or(singular)?
         };
         let damp = C64::new(1.0, o.loss_factor * s);
         let contact = (0..weights.len())
@@ -614,12 +627,12 @@ impl WheelsetModel {
                     + (r0 / damp + (omega_b * omega_b - o.shift) * r1 / (damp * damp)) / (2.0 * PI)
             })
             .collect();
-        OrderResponse { q, contact }
+        Ok(OrderResponse { q, contact })
     }
 
     /// Receptance matrix `α_ij(ω)` (m/N) between the contacts in the contact-fixed frame, with
     /// the wheelset spinning at `Ω` (rad/s): `α = (1/2π) Σ_{n=−N}^{N} H_n(ω − nΩ)`.
-    pub fn receptance(&self, omega: f64, spin: f64) -> DMatrix<C64> {
+    pub fn receptance(&self, omega: f64, spin: f64) -> Result<DMatrix<C64>, ModelError> {
         let nc = self.contacts.len();
         let mut out = DMatrix::<C64>::zeros(nc, nc);
         let nmax = self.max_order() as i32;
@@ -631,13 +644,13 @@ impl WheelsetModel {
                     continue;
                 }
                 let mult = if spin == 0.0 && n > 0 { 2.0 } else { 1.0 };
-                let r = self.order_response(n, omega - n as f64 * spin, spin, &w);
+                let r = self.order_response(n, omega - n as f64 * spin, spin, &w)?;
                 for i in 0..nc {
                     out[(i, j)] += mult * r.contact[i];
                 }
             }
         }
-        out
+        Ok(out)
     }
 
     /// Natural frequencies (rad/s, positive) of order n (signed) in the rotating frame at spin
@@ -692,18 +705,18 @@ impl WheelsetModel {
         omega: f64,
         spin: f64,
         weights: &[f64],
-    ) -> Vec<C64> {
+    ) -> Result<Vec<C64>, ModelError> {
         let o = &self.orders[n.unsigned_abs() as usize];
-        let r = self.order_response(n, omega - n as f64 * spin, spin, weights);
+        let r = self.order_response(n, omega - n as f64 * spin, spin, weights)?;
         let iw = C64::new(0.0, omega);
-        (0..self.boundary.len())
+        Ok((0..self.boundary.len())
             .map(|b| {
                 let s: C64 = (0..o.lambda.len())
                     .map(|j| r.q[j] * o.boundary_normal[(b, j)])
                     .sum();
                 iw * s
             })
-            .collect()
+            .collect())
     }
 
     /// Rigid-body count below 1 Hz per order (diagnostic).

@@ -5,7 +5,7 @@
 //! point is the area element `det J · w` (the factor `r` of the volume element is applied by the
 //! caller).
 
-use crate::mesh::{Element, ElementKind};
+use crate::element::{Element, ElementKind};
 
 /// A quadrature point of an element with its shape functions and their `(r, y)` gradients.
 #[derive(Clone, Debug)]

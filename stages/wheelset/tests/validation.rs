@@ -61,7 +61,7 @@ fn elastic_hz(m: &WheelsetModel, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Must show 3b: the n = ±1 bending modes of a free solid cylinder (L/D = 10) vs the free-free
+/// The n = ±1 bending modes of a free solid cylinder (L/D = 10) vs the free-free
 /// Timoshenko beam with Cowper's shear coefficient.
 #[test]
 fn solid_cylinder_bending_matches_free_free_timoshenko_beam() {
@@ -96,7 +96,7 @@ fn in_plane_mode(m: &WheelsetModel, n: usize) -> (usize, f64) {
     (j, o.lambda[j].sqrt())
 }
 
-/// Must show 4a: Bryan's factor. In the rotating frame, the in-plane bending mode of order n of a
+/// Bryan's factor. In the rotating frame, the in-plane bending mode of order n of a
 /// thin ring splits into `ω_n ∓ 2nΩ/(n² + 1)`.
 #[test]
 fn thin_ring_shows_bryans_coriolis_splitting() {
@@ -124,7 +124,7 @@ fn thin_ring_shows_bryans_coriolis_splitting() {
     }
 }
 
-/// Must show 4b: in the contact-fixed frame, the receptance peaks of the rotating ring sit at
+/// In the contact-fixed frame, the receptance peaks of the rotating ring sit at
 /// `ω⁺ − nΩ` and `ω⁻ + nΩ` (Section III.B), and none is left at the non-rotating ω_n.
 #[test]
 fn contact_frame_peaks_split_into_pairs() {
@@ -144,7 +144,7 @@ fn contact_frame_peaks_split_into_pairs() {
         // The local maximum of |α11| nearest to the centre, on a fine grid of ±3 %.
         let pts: Vec<(f64, f64)> = (0..6001)
             .map(|i| centre * (0.97 + 0.06 * i as f64 / 6000.0))
-            .map(|w| (w, m.receptance(w, spin)[(0, 0)].norm()))
+            .map(|w| (w, m.receptance(w, spin).unwrap()[(0, 0)].norm()))
             .collect();
         (1..pts.len() - 1)
             .filter(|&i| pts[i].1 > pts[i - 1].1 && pts[i].1 >= pts[i + 1].1)
@@ -162,7 +162,7 @@ fn contact_frame_peaks_split_into_pairs() {
         assert!((w / e - 1.0).abs() < 2e-4, "{w} vs {e}");
     }
     // Between the pair, at the non-rotating frequency, the response is far below the peaks.
-    let at_w0 = m.receptance(w0, spin)[(0, 0)].norm();
+    let at_w0 = m.receptance(w0, spin).unwrap()[(0, 0)].norm();
     let (_, pk) = peak(expected[0]);
     assert!(at_w0 < 0.05 * pk, "{at_w0} vs {pk}");
 }
@@ -211,7 +211,7 @@ fn free_spinning_cylinder_nutates_at_euler_frequency() {
     }
 }
 
-/// Must show 1 (on a free cylinder; the default wheelset has its own test): far below the first
+/// On a free cylinder (the default wheelset has its own test): far below the first
 /// bending mode the symmetric receptance is that of the rigid mass, `−2/(ω² m)`, rotating or not,
 /// and the deviation grows as f².
 #[test]
@@ -225,7 +225,7 @@ fn symmetric_receptance_tends_to_rigid_mass() {
     for spin in [0.0, 2.0 * PI * 30.0] {
         let dev = |f: f64| {
             let w = 2.0 * PI * f;
-            let r = m.receptance(w, spin);
+            let r = m.receptance(w, spin).unwrap();
             let sym = r[(0, 0)] + r[(0, 1)];
             (sym / rnpipe_wheelset::closed_form::rigid_symmetric_receptance(w, mass) - 1.0).norm()
         };
@@ -256,7 +256,7 @@ fn default_wheelset(size: f64) -> Body {
     }
 }
 
-/// Must show 1 and the defaults of Section III.A: mass 1105 kg within 1 %, first bending near
+/// The defaults of Section III.A: mass 1105 kg within 1 %, first bending near
 /// 68 Hz, and below it the symmetric receptance of the rigid mass `2/((2πf)² m)`, rotating or not.
 #[test]
 fn default_wheelset_mass_first_bending_and_rigid_limit() {
@@ -276,7 +276,7 @@ fn default_wheelset_mass_first_bending_and_rigid_limit() {
     for s in [0.0, spin] {
         let dev = |f: f64| {
             let w = 2.0 * PI * f;
-            let r = m.receptance(w, s);
+            let r = m.receptance(w, s).unwrap();
             let rigid = rnpipe_wheelset::closed_form::rigid_symmetric_receptance(w, m.mass);
             ((r[(0, 0)] + r[(0, 1)]) / rigid - 1.0).norm()
         };
@@ -335,7 +335,7 @@ fn annular_plate_determinant(n: u32, k: f64, a: f64, b: f64, nu: f64) -> f64 {
     m.determinant()
 }
 
-/// Must show 3a: a thin annular plate clamped at its inner edge vs Kirchhoff's closed form,
+/// A thin annular plate clamped at its inner edge vs Kirchhoff's closed form,
 /// the two lowest bending modes of orders 0–3, within 1 %.
 #[test]
 fn clamped_free_annular_plate_matches_kirchhoff() {
@@ -408,7 +408,7 @@ fn l_body() -> Body {
     body(mesh_blocks(&p, &blocks), &[(0.35, 0.3), (0.08, 0.0)], None)
 }
 
-/// Must show 5a and the truncation error: modal receptances vs a direct solve of the full FE
+/// The truncation error: modal receptances vs a direct solve of the full FE
 /// system (non-rotating), reciprocity `α12 = α21` of the direct solve, at frequencies up to 5 kHz.
 #[test]
 fn modal_truncation_error_and_reciprocity_against_direct_solve() {
@@ -420,7 +420,7 @@ fn modal_truncation_error_and_reciprocity_against_direct_solve() {
     let m = build(&b, &opts).unwrap();
     for f in [30.0, 300.0, 1234.0, 3000.0, 4900.0] {
         let w = 2.0 * PI * f;
-        let modal = m.receptance(w, 0.0);
+        let modal = m.receptance(w, 0.0).unwrap();
         let direct = rnpipe_wheelset::model::direct_receptance(&b, &opts, w).unwrap();
         let rec = (direct[(0, 1)] - direct[(1, 0)]).norm() / direct[(0, 1)].norm();
         assert!(rec < 1e-9, "reciprocity {rec}");
@@ -434,7 +434,7 @@ fn modal_truncation_error_and_reciprocity_against_direct_solve() {
     }
 }
 
-/// Must show 5b: power balance. Per order, the power the force puts into the material through
+/// Power balance. Per order, the power the force puts into the material through
 /// the modes (at the body frequency ω_b = ω − nΩ) equals the power dissipated by hysteretic
 /// damping, `½ |ω_b| η 2π Σ λ_i |q_i|²`; also for negative ω_b under rotation, where the loss
 /// factor must change sign with ω_b, and the Coriolis, centrifugal and pre-stress terms must do
@@ -453,7 +453,7 @@ fn power_input_equals_dissipation_rotating_or_not() {
                 let wb = w - n as f64 * s;
                 let o = &m.orders[n.unsigned_abs() as usize];
                 let weights = [1.0, 1.0];
-                let r = m.order_response(n, wb, s, &weights);
+                let r = m.order_response(n, wb, s, &weights).unwrap();
                 // Material power of the two unit forces through the modes.
                 let u: C64 = (0..o.lambda.len())
                     .map(|j| r.q[j] * (o.contact[(j, 0)] + o.contact[(j, 1)]))
@@ -469,7 +469,7 @@ fn power_input_equals_dissipation_rotating_or_not() {
             assert!((p_in / p_diss - 1.0).abs() < 1e-6, "{p_in} vs {p_diss}");
             if s == 0.0 {
                 // The contact-frame receptance gives the same input power.
-                let a = m.receptance(w, 0.0);
+                let a = m.receptance(w, 0.0).unwrap();
                 let p = -0.5 * w * (a[(0, 0)] + a[(0, 1)] + a[(1, 0)] + a[(1, 1)]).im;
                 // The contact-frame receptance adds the residual flexibility of the truncated
                 // modes, which must dissipate too.
@@ -483,7 +483,7 @@ fn power_input_equals_dissipation_rotating_or_not() {
     }
 }
 
-/// Must show 2: natural frequencies of every order up to 5 kHz change by less than 0.5 % when
+/// Natural frequencies of every order up to 5 kHz change by less than 0.5 % when
 /// the element size is halved (10 mm → 5 mm). And why the study leaves the residual flexibility
 /// out: at the contact, the quasi-static share of the truncated modes is the local compliance
 /// under a point force, which grows as the mesh is refined, whereas the receptance of the kept
@@ -517,7 +517,7 @@ fn default_wheelset_mesh_convergence() {
         m
     };
     let sym = |m: &WheelsetModel, f: f64| {
-        let a = m.receptance(2.0 * PI * f, 0.0);
+        let a = m.receptance(2.0 * PI * f, 0.0).unwrap();
         (a[(0, 0)] + a[(0, 1)]).norm()
     };
     let (mc, mf) = (without(&coarse), without(&fine));
@@ -560,8 +560,8 @@ fn sum_over_orders_is_converged_at_auto_max_order() {
     for i in 0..400 {
         let f = 20.0 * (250.0f64).powf(i as f64 / 399.0);
         let (a, b) = (
-            m.receptance(2.0 * PI * f, spin),
-            more.receptance(2.0 * PI * f, spin),
+            m.receptance(2.0 * PI * f, spin).unwrap(),
+            more.receptance(2.0 * PI * f, spin).unwrap(),
         );
         let (sa, sb) = (a[(0, 0)] + a[(0, 1)], b[(0, 0)] + b[(0, 1)]);
         worst_abs = worst_abs.max((sa - sb).norm());
@@ -584,6 +584,6 @@ fn orders_without_kept_modes_are_harmless() {
     assert!(m.orders[6].lambda.is_empty());
     assert!(m.rotating_frequencies(6, 10.0).is_empty());
     assert!(m.rotating_frequencies(-6, 10.0).is_empty());
-    let a = m.receptance(2.0 * PI * 20.0, 10.0);
+    let a = m.receptance(2.0 * PI * 20.0, 10.0).unwrap();
     assert!(a[(0, 0)].re.is_finite() && a[(0, 0)].norm() > 0.0);
 }
