@@ -147,3 +147,60 @@ fn doubling_identical_independent_wheelsets_adds_3_db() {
         assert!((b.power[k] / a.power[k] - 2.0).abs() < 1e-12);
     }
 }
+
+/// The band energy of a moving monopole's spectrum across its Doppler edges (where
+/// `|K₀(κr)|² ~ ln²|f − f_e|`) against a reference on fixed panels graded geometrically towards
+/// each edge (60 halvings) plus 4 000 uniform ones, each refined to 1e-11: within 1e-9. Plain
+/// adaptive Gauss–Kronrod on the same breakpoints, without the panel map of `band_energy`,
+/// stopped early near the peaks and erred by up to 4e-3 here (0.016 dB).
+#[test]
+fn band_energy_resolves_the_doppler_edge_peaks() {
+    use rnpipe_numerics::quadrature::{integrate_adaptive, AdaptiveOptions};
+    let c = 350.0 / 3.6;
+    let s = MovingSource {
+        speed: c,
+        start: [0.0, 0.75, 0.46],
+        ground: true,
+        rho0: 1.21,
+        c0: 343.0,
+    };
+    let rec = [0.0, 7.5, 3.776];
+    let m = c / 343.0;
+    for (fk, lo, hi) in [
+        (2200.0, 1414.0, 1782.0),
+        (2200.0, 2806.0, 3535.0),
+        (4000.0, 4454.0, 5612.0),
+    ] {
+        let omega = 2.0 * PI * fk;
+        let edges = [fk / (1.0 + m), fk / (1.0 - m)];
+        let spec = |f: f64| s.spectrum(f, omega, rec).norm_sqr();
+        let mut bps = vec![lo, hi];
+        for e in edges.iter().filter(|e| **e > lo && **e < hi) {
+            bps.push(*e);
+            for k in 1..60 {
+                let d = (hi - lo) * 0.5f64.powi(k);
+                bps.extend([e - d, e + d].iter().filter(|x| **x > lo && **x < hi));
+            }
+        }
+        bps.extend((1..4000).map(|i| lo + (hi - lo) * i as f64 / 4000.0));
+        bps.sort_by(f64::total_cmp);
+        bps.dedup();
+        let (v, stats) = integrate_adaptive(
+            |f, o| o[0] = C64::new(spec(f), 0.0),
+            &bps,
+            1,
+            AdaptiveOptions {
+                rel_tol: 1e-11,
+                abs_tol: 0.0,
+                max_panels: 200_000,
+            },
+        );
+        assert!(stats.converged);
+        let reference = 2.0 * v[0].re;
+        let e = band_energy(spec, lo, hi, &edges);
+        assert!(
+            (e / reference - 1.0).abs() < 1e-9,
+            "{fk} Hz in [{lo}, {hi}]: {e} vs {reference}"
+        );
+    }
+}
