@@ -26,6 +26,8 @@
 //! subnormal range (`Re z ≳ 708`) are returned as 0.
 
 use crate::C64;
+use num_complex::ComplexFloat;
+use num_traits::NumCast;
 use std::sync::OnceLock;
 
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
@@ -85,35 +87,11 @@ fn flush_subnormal(v: C64) -> C64 {
 /// representation by the trapezoidal rule beyond.
 fn real_axis(x: f64) -> [C64; 2] {
     let [k0, k1] = if x <= 2.0 {
-        real_series(x)
+        series(x)
     } else {
         real_integral(x)
     };
     [C64::new(k0, 0.0), C64::new(k1, 0.0)]
-}
-
-/// The series of [`series`] on the real axis.
-fn real_series(x: f64) -> [f64; 2] {
-    let half = 0.5 * x;
-    let d = half * half;
-    let mut ff = -half.ln() - EULER_GAMMA;
-    let (mut p, mut q) = (0.5, 0.5);
-    let mut c = 1.0;
-    let (mut sum, mut sum1) = (ff, p);
-    for i in 1..100 {
-        let fi = i as f64;
-        ff = (fi * ff + p + q) / (fi * fi);
-        c *= d / fi;
-        p /= fi;
-        q /= fi;
-        let del = c * ff;
-        sum += del;
-        sum1 += c * (p - fi * ff);
-        if del.abs() < sum.abs() * EPS {
-            break;
-        }
-    }
-    [sum, 2.0 * sum1 / x]
 }
 
 /// Step in u of the trapezoidal rule of [`real_integral`].
@@ -254,28 +232,29 @@ fn asymptotic(z: C64) -> [C64; 2] {
     })
 }
 
-fn series(z: C64) -> [C64; 2] {
-    let half = 0.5 * z;
+/// Temme's series (module docs), for complex z and, in real arithmetic, on the real axis.
+fn series<T: ComplexFloat<Real = f64>>(z: T) -> [T; 2] {
+    let r = |x: f64| <T as NumCast>::from(x).expect("a real is a value of T");
+    let half = z * r(0.5);
     let d = half * half;
-    let mut ff = -(half.ln()) - EULER_GAMMA;
+    let mut ff = -half.ln() - r(EULER_GAMMA);
     let (mut p, mut q) = (0.5, 0.5);
-    let mut c = C64::new(1.0, 0.0);
-    let mut sum = ff;
-    let mut sum1 = C64::new(p, 0.0);
+    let mut c = r(1.0);
+    let (mut sum, mut sum1) = (ff, r(p));
     for i in 1..200 {
         let fi = i as f64;
-        ff = (fi * ff + p + q) / (fi * fi);
-        c *= d / fi;
+        ff = (ff * r(fi) + r(p) + r(q)) / r(fi * fi);
+        c = c * (d / r(fi));
         p /= fi;
         q /= fi;
         let del = c * ff;
-        sum += del;
-        sum1 += c * (p - fi * ff);
-        if del.norm_sqr() < sum.norm_sqr() * (EPS * EPS) {
+        sum = sum + del;
+        sum1 = sum1 + c * (r(p) - ff * r(fi));
+        if del.abs() < sum.abs() * EPS {
             break;
         }
     }
-    [sum, 2.0 * sum1 / z]
+    [sum, r(2.0) * sum1 / z]
 }
 
 #[cfg(test)]
