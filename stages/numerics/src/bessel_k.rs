@@ -61,12 +61,7 @@ pub fn k0_k1(z: C64) -> [C64; 2] {
 /// branch of a moving source's field, where K₁ is not needed).
 pub fn k0(z: C64) -> C64 {
     if z.re == 0.0 && z.im > 0.0 && z.is_finite() {
-        let y = z.im;
-        if y >= 17.0 {
-            return imaginary_front(y) * imaginary_hankel_sum(y, 0);
-        }
-        let h = std::f64::consts::FRAC_PI_2;
-        return C64::new(-h * libm::y0(y), -h * libm::j0(y));
+        return imaginary_order(z.im, 0);
     }
     k0_k1(z)[0]
 }
@@ -135,13 +130,24 @@ fn real_integral(x: f64) -> [f64; 2] {
 /// y = 17, by Hankel's expansion in real arithmetic beyond.
 fn imaginary_axis(y: f64) -> [C64; 2] {
     if y >= 17.0 {
+        // Both orders share the front factor's sincos.
         return imaginary_asymptotic(y);
     }
+    [imaginary_order(y, 0), imaginary_order(y, 1)]
+}
+
+/// `K_ν(iy)`, ν = 0 or 1, alone: `K₀(iy) = −(π/2)(Y₀ + iJ₀)`, `K₁(iy) = −(π/2)(J₁ − iY₁)` up to
+/// y = 17, Hankel's expansion beyond.
+fn imaginary_order(y: f64, nu: usize) -> C64 {
+    if y >= 17.0 {
+        return imaginary_front(y) * imaginary_hankel_sum(y, nu);
+    }
     let h = std::f64::consts::FRAC_PI_2;
-    [
-        C64::new(-h * libm::y0(y), -h * libm::j0(y)),
-        C64::new(-h * libm::j1(y), h * libm::y1(y)),
-    ]
+    if nu == 0 {
+        C64::new(-h * libm::y0(y), -h * libm::j0(y))
+    } else {
+        C64::new(-h * libm::j1(y), h * libm::y1(y))
+    }
 }
 
 /// [`asymptotic`] at z = iy with one `sincos`: `K_ν(iy) ~ sqrt(π/2y) e^{−i(y + π/4)} Σ_k a_k(ν)
