@@ -58,19 +58,49 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
     // 2. A second build reuses every node.
     let second = report(&store, &[]);
     assert!(second.iter().all(|(_, a, _)| a == "reused"), "{second:?}");
-    // 3a. A receiver is read only by the radiation tables (not by the rail's boundary
-    // solutions). A wheelset loss factor rebuilds the wheelset nodes, the wheel radiation and the
-    // forces, and no track node.
+    // 3a. A receiver is read only by its own nodes (not by the rail's boundary solutions): one
+    // added to the three builds its parts and the whole-study merges, and the other receivers'
+    // levels do not move by one bit. A wheelset loss factor rebuilds the wheelset nodes, the
+    // wheel radiation and the forces, and no track node.
+    let bands = |sets: &[&str]| {
+        ok(&tiny(
+            &store,
+            sets,
+            &["export", "noise.bands", "--format", "csv"],
+        ))
+    };
+    let before = bands(&[]);
+    let four =
+        "--set=receivers=[{name = \"7.5m_3.5m\", distance_m = 7.5, height_above_rail_m = 3.5}, \
+        {name = \"25m_3.5m\", distance_m = 25.0, height_above_rail_m = 3.5}, \
+        {name = \"25m_1.2m\", distance_m = 25.0, height_above_rail_m = 1.2}, \
+        {name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]";
+    let r = report(&store, &[four]);
+    let merges = ["track.rstf", "track.sstf", "noise@350kmh"];
+    for (n, a, _) in &r {
+        let want = if n.ends_with("/x") || merges.contains(&n.as_str()) {
+            "built"
+        } else {
+            "reused"
+        };
+        assert_eq!(a, want, "{n}");
+    }
+    assert_eq!(r.iter().filter(|(n, _, _)| n.ends_with("/x")).count(), 4);
+    let after = bands(&[four]);
+    // Receiver-major rows: the three receivers' rows first, then x's.
+    let n = before.lines().count();
+    assert!(
+        before.lines().eq(after.lines().take(n)),
+        "{before}\n{after}"
+    );
+    assert_eq!(after.lines().count() - 1, 4 * (n - 1) / 3, "{after}");
+    // x alone: its parts are there; only the merges, over one part now, are new.
     let r = report(
         &store,
         &["--set=receivers=[{name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]"],
     );
     for (n, a, _) in &r {
-        let want = if n == "track.rstf"
-            || n == "track.sstf"
-            || n == "track.noise_transfer"
-            || n.starts_with("noise@")
-        {
+        let want = if merges.contains(&n.as_str()) {
             "built"
         } else {
             "reused"
@@ -115,7 +145,7 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "track.rail_boundary",
         "track.rstf",
         "track.sstf",
-        "track.noise_transfer",
+        "track.noise_transfer/25m_1.2m",
         "noise@350kmh",
     ] {
         assert_eq!(r[n], "reused", "{n}");
@@ -132,7 +162,7 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "track.decay",
         "track.point_receptance@0kmh",
         "track.receptance@350kmh",
-        "track.noise_transfer",
+        "track.noise_transfer/25m_1.2m",
         "noise@350kmh",
     ] {
         assert_eq!(r[n], "built", "{n}");
@@ -167,7 +197,7 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "track.rail_boundary",
         "track.rstf",
         "track.sstf",
-        "track.noise_transfer",
+        "track.noise_transfer/25m_1.2m",
         "noise@350kmh",
     ] {
         let a: serde_json::Value =
@@ -297,7 +327,7 @@ fn bad(args: &[&str], config: Option<&str>) -> String {
 
 #[test]
 fn bad_input_gets_exit_code_2_and_names_the_field() {
-    let cases: [(&str, &str); 7] = [
+    let cases: [(&str, &str); 8] = [
         (
             "--set=track.pad_stiffness_n_per_m=-5.0e7",
             "track.pad_stiffness_n_per_m",
@@ -314,6 +344,10 @@ fn bad_input_gets_exit_code_2_and_names_the_field() {
         (
             "--set=receivers=[{name = \"in\", distance_m = 0.5, height_above_rail_m = 1.0}]",
             "receivers[0].distance_m",
+        ),
+        (
+            "--set=receivers=[{name = \"a/b\", distance_m = 12.0, height_above_rail_m = 1.0}]",
+            "receivers[0].name",
         ),
         (
             "--set=study.frequency_max_hz=20000.0",

@@ -65,6 +65,23 @@ impl Ctx<'_> {
             .get(id)
             .ok_or_else(|| StageError::Invalid(format!("missing input {id}")))
     }
+    /// The one input that is node `base` or a part of it, `base/<part>` (a node split in parts,
+    /// e.g. one per receiver, whose stage reads whichever part it was given).
+    pub fn input_of(&self, base: &str) -> Result<&Artifact, StageError> {
+        let mut found = self.inputs.iter().filter(|(id, _)| {
+            id.as_str() == base
+                || id
+                    .strip_prefix(base)
+                    .is_some_and(|rest| rest.starts_with('/'))
+        });
+        match (found.next(), found.next()) {
+            (Some((_, a)), None) => Ok(a),
+            (None, _) => Err(StageError::Invalid(format!("missing input {base}"))),
+            (Some((a, _)), Some((b, _))) => Err(StageError::Invalid(format!(
+                "inputs {a} and {b} both stand for {base}"
+            ))),
+        }
+    }
     /// Deserialize the parameters into the stage's typed input.
     pub fn params_as<T: serde::de::DeserializeOwned>(&self) -> Result<T, StageError> {
         serde_json::from_value(self.params.clone())

@@ -86,6 +86,9 @@ pub enum PayloadError {
     /// Bincode decoding failed.
     #[error("array `{0}`: cannot decode: {1}")]
     Decode(String, String),
+    /// Payloads to concatenate do not line up.
+    #[error("cannot concatenate: {0}")]
+    Concat(String),
 }
 
 /// The arrays a stage produces.
@@ -269,5 +272,155 @@ impl Payload {
             h.update(&a.data);
         }
         h.finalize().to_hex().to_string()
+    }
+
+    /// Concatenate payloads of one layout along the axis named `axis`.
+    ///
+    /// Every part must hold the same arrays in the same order, with equal dtype, axes and unit.
+    /// An array with `axis` among its axes is joined along it (the other dimensions must agree);
+    /// any other array, structured values included, must be byte-identical in every part and is
+    /// kept once. The result is what one computation over all the parts' entries would have
+    /// written, if each entry is computed independently of the others.
+    pub fn concat(parts: &[&Payload], axis: &str) -> Result<Payload, PayloadError> {
+        let bad = |m: String| PayloadError::Concat(m);
+        let (first, rest) = parts.split_first().ok_or_else(|| bad("no parts".into()))?;
+        if let Some(p) = rest.iter().find(|p| p.arrays.len() != first.arrays.len()) {
+            return Err(bad(format!(
+                "parts hold {} and {} arrays",
+                first.arrays.len(),
+                p.arrays.len()
+            )));
+        }
+        let mut out = Payload::new();
+        for (i, a) in first.arrays.iter().enumerate() {
+            let same: Vec<&Array> = rest
+                .iter()
+                .map(|p| {
+                    p.arrays
+                        .get(i)
+                        .filter(|b| {
+                            b.name == a.name
+                                && b.dtype == a.dtype
+                                && b.axes == a.axes
+                                && b.unit == a.unit
+                        })
+                        .ok_or_else(|| bad(format!("array {i} (`{}`) differs in layout", a.name)))
+                })
+                .collect::<Result<_, _>>()?;
+            let Some(k) = a.axes.iter().position(|x| x == axis) else {
+                if let Some(b) = same.iter().find(|b| b.data != a.data) {
+                    return Err(bad(format!("`{}` differs between parts", b.name)));
+                }
+                out.arrays.push(a.clone());
+                continue;
+            };
+            let all: Vec<&Array> = std::iter::once(a).chain(same).collect();
+            out.arrays.push(join(&all, k)?);
+        }
+        Ok(out)
+    }
+}
+
+/// Arrays of one layout joined along dimension `k` (row-major: for each index of the leading
+/// dimensions, the parts' blocks one after the other).
+fn join(parts: &[&Array], k: usize) -> Result<Array, PayloadError> {
+    let a = parts[0];
+    let outer: usize = a.shape[..k].iter().product();
+    let inner: usize = a.shape[k + 1..].iter().product::<usize>() * a.dtype.size();
+    for b in parts {
+        let other = |s: &[usize]| [&s[..k], &s[k + 1..]].concat();
+        if other(&b.shape) != other(&a.shape) {
+            return Err(PayloadError::Concat(format!(
+                "`{}` of shapes {:?} and {:?} along {}",
+                a.name, a.shape, b.shape, a.axes[k]
+            )));
+        }
+    }
+    let mut data = Vec::with_capacity(parts.iter().map(|b| b.data.len()).sum());
+    for o in 0..outer {
+        for b in parts {
+            let block = b.shape[k] * inner;
+            data.extend_from_slice(&b.data[o * block..(o + 1) * block]);
+        }
+    }
+    let mut shape = a.shape.clone();
+    shape[k] = parts.iter().map(|b| b.shape[k]).sum();
+    Ok(Array {
+        name: a.name.clone(),
+        dtype: a.dtype,
+        shape,
+        axes: a.axes.clone(),
+        unit: a.unit.clone(),
+        data,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A payload of receivers `rs`: a `[set][receiver][band]` table whose value encodes its
+    /// indices, a shared band axis and a structured grid.
+    fn part(rs: &[usize]) -> Payload {
+        let mut p = Payload::new();
+        p.push_bincode("grid", &(0.5f64, 7usize));
+        p.push_f64("band_hz", &["band"], &[3], "Hz", &[100.0, 125.0, 160.0]);
+        let v: Vec<f64> = (0..2)
+            .flat_map(|s| {
+                rs.iter()
+                    .flat_map(move |r| (0..3).map(move |b| (100 * s + 10 * r + b) as f64))
+            })
+            .collect();
+        p.push_f64(
+            "energy",
+            &["set", "receiver", "band"],
+            &[2, rs.len(), 3],
+            "Pa2 s",
+            &v,
+        );
+        let c: Vec<C64> = rs
+            .iter()
+            .map(|r| C64::new(*r as f64, -(*r as f64)))
+            .collect();
+        p.push_c128("h", &["receiver"], &[rs.len()], "m", &c);
+        p
+    }
+
+    #[test]
+    fn concat_along_an_inner_axis_equals_the_joint_payload() {
+        let joint = part(&[0, 1, 2]);
+        let (a, b) = (part(&[0]), part(&[1, 2]));
+        let c = Payload::concat(&[&a, &b], "receiver").unwrap();
+        assert_eq!(c, joint);
+        assert_eq!(c.hash(), joint.hash());
+        // One part is the identity.
+        assert_eq!(Payload::concat(&[&joint], "receiver").unwrap(), joint);
+    }
+
+    #[test]
+    fn concat_refuses_parts_that_do_not_line_up() {
+        let a = part(&[0]);
+        let err = |b: &Payload| {
+            Payload::concat(&[&a, b], "receiver")
+                .unwrap_err()
+                .to_string()
+        };
+        let mut b = part(&[1]);
+        b.arrays[1] = Array {
+            data: 0f64.to_le_bytes().repeat(3),
+            ..b.arrays[1].clone()
+        };
+        assert!(err(&b).contains("`band_hz` differs"), "{}", err(&b));
+        let mut b = part(&[1]);
+        b.arrays.pop();
+        assert!(err(&b).contains("arrays"), "{}", err(&b));
+        let mut b = part(&[1]);
+        b.arrays[2].unit = "Pa".into();
+        assert!(err(&b).contains("layout"), "{}", err(&b));
+        let mut b = part(&[1]);
+        let e = &mut b.arrays[2];
+        e.shape = vec![1, 1, 6];
+        assert!(err(&b).contains("shapes"), "{}", err(&b));
+        assert!(Payload::concat(&[], "receiver").is_err());
     }
 }

@@ -250,7 +250,8 @@ pub struct TrainConfig {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Receiver {
-    /// Name used in tables.
+    /// Name used in tables and in the receiver's node ids (`noise@350kmh/<name>`): ASCII
+    /// letters, digits and `. _ + -`.
     pub name: String,
     /// Horizontal distance from the track centre line (m).
     pub distance_m: f64,
@@ -689,10 +690,14 @@ pub fn validate(
     let half_slab = 0.5 * t.slab_width_m;
     for (i, r) in c.receivers.iter().enumerate() {
         v.check(
-            !r.name.is_empty(),
+            !r.name.is_empty()
+                && r
+                    .name
+                    .chars()
+                    .all(|ch| ch.is_ascii_alphanumeric() || "._+-".contains(ch)),
             &format!("receivers[{i}].name"),
-            "\"\"",
-            "must not be empty",
+            format!("\"{}\"", r.name),
+            "must be non-empty ASCII letters, digits and . _ + - (it names the receiver's nodes, e.g. noise@350kmh/<name>)",
         );
         v.check(
             c.receivers[..i].iter().all(|o| o.name != r.name),

@@ -8,6 +8,7 @@ pub mod noise_stages;
 pub mod outline;
 pub mod plots;
 pub mod radiation_stages;
+pub mod receivers;
 pub mod report;
 pub mod roughness;
 pub mod slurm;
@@ -541,16 +542,25 @@ fn noise_nodes(
     nodes: &mut Vec<Node>,
 ) {
     use noise_stages::*;
+    use radiation_stages::{RSTF, SSTF};
+    use receivers::{merge_node, part_id};
     let c = &study.config;
     let tp = noise_transfer_params(c, model);
-    let mut inputs: Vec<String> = slab_inputs.to_vec();
-    inputs.extend([radiation_stages::RSTF.into(), radiation_stages::SSTF.into()]);
-    nodes.push(Node {
-        id: NOISE_TRANSFER.into(),
-        stage: Arc::new(TransferStage),
-        params: json(&tp),
-        inputs: inputs.clone(),
-    });
+    let receivers = receiver_points(study);
+    // A receiver's tables: its rail and slab transfer functions, and the slab's modes.
+    let tables = |name: &str| -> Vec<String> {
+        let mut v = slab_inputs.to_vec();
+        v.extend([part_id(RSTF, name), part_id(SSTF, name)]);
+        v
+    };
+    for r in &receivers {
+        nodes.push(Node {
+            id: part_id(NOISE_TRANSFER, &r.name),
+            stage: Arc::new(TransferStage),
+            params: json(&tp),
+            inputs: tables(&r.name),
+        });
+    }
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m
         + outline::height(&study.rail_outline);
@@ -566,18 +576,22 @@ fn noise_nodes(
             ground: c.radiation.ground == "rigid",
             static_rel_tol: 1e-3,
         };
-        let mut ins = vec![
-            NOISE_TRANSFER.to_string(),
-            format!("forces@{label}"),
-            format!("wheel.power@{label}"),
-        ];
-        ins.extend(inputs.iter().cloned());
-        nodes.push(Node {
-            id: format!("noise@{label}"),
-            stage: Arc::new(NoiseStage),
-            params: json(&p),
-            inputs: ins,
-        });
+        let id = format!("noise@{label}");
+        for r in &receivers {
+            let mut inputs = vec![
+                part_id(NOISE_TRANSFER, &r.name),
+                format!("forces@{label}"),
+                format!("wheel.power@{label}"),
+            ];
+            inputs.extend(tables(&r.name));
+            nodes.push(Node {
+                id: part_id(&id, &r.name),
+                stage: Arc::new(NoiseStage),
+                params: json(&p),
+                inputs,
+            });
+        }
+        nodes.push(merge_node(&id, &receivers));
     }
 }
 
@@ -677,31 +691,36 @@ fn radiation_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
         params: json(&bp),
         inputs: vec![],
     });
+    let sstf_grid = rnpipe_radiation::transfer::KappaGrid::new(
+        r.receiver_step_per_m,
+        k0_max(c),
+        r.evanescent_kappa_max_per_m,
+    );
     let receivers = receiver_points(study);
-    nodes.push(Node {
-        id: RSTF.into(),
-        stage: Arc::new(RstfStage),
-        params: json(&RstfParams {
-            receivers: receivers.clone(),
-            step_per_m: r.receiver_step_per_m,
-        }),
-        inputs: vec![RAIL_BOUNDARY.into()],
-    });
-    nodes.push(Node {
-        id: SSTF.into(),
-        stage: Arc::new(SstfStage),
-        params: json(&SstfParams {
-            receivers,
-            slab_width_m: c.track.slab_width_m,
-            functions: c.track.numerics.ritz_across,
-            grid: rnpipe_radiation::transfer::KappaGrid::new(
-                r.receiver_step_per_m,
-                k0_max(c),
-                r.evanescent_kappa_max_per_m,
-            ),
-        }),
-        inputs: vec![],
-    });
+    for rec in &receivers {
+        nodes.push(Node {
+            id: receivers::part_id(RSTF, &rec.name),
+            stage: Arc::new(RstfStage),
+            params: json(&RstfParams {
+                receivers: vec![rec.clone()],
+                step_per_m: r.receiver_step_per_m,
+            }),
+            inputs: vec![RAIL_BOUNDARY.into()],
+        });
+        nodes.push(Node {
+            id: receivers::part_id(SSTF, &rec.name),
+            stage: Arc::new(SstfStage),
+            params: json(&SstfParams {
+                receivers: vec![rec.clone()],
+                slab_width_m: c.track.slab_width_m,
+                functions: c.track.numerics.ritz_across,
+                grid: sstf_grid,
+            }),
+            inputs: vec![],
+        });
+    }
+    nodes.push(receivers::merge_node(RSTF, &receivers));
+    nodes.push(receivers::merge_node(SSTF, &receivers));
 }
 
 /// An error in the user's request (not the configuration): exit code 2 at the CLI.

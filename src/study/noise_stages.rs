@@ -165,8 +165,8 @@ fn receiver_tables<'a>(rstf: &'a Tables, sstf: &'a Tables) -> Vec<ReceiverTables
 }
 
 fn read_tables(ctx: &Ctx<'_>) -> Result<(Tables, Tables), StageError> {
-    let rstf = Tables::read(ctx.input(RSTF)?)?;
-    let sstf = Tables::read(ctx.input(SSTF)?)?;
+    let rstf = Tables::read(ctx.input_of(RSTF)?)?;
+    let sstf = Tables::read(ctx.input_of(SSTF)?)?;
     if rstf.receivers != sstf.receivers {
         return Err(invalid(
             "track.rstf and track.sstf hold different receivers",
@@ -352,7 +352,7 @@ impl Stage for NoiseStage {
         let (_, wf) = wp.payload.f64s("frequency_hz").map_err(invalid)?;
         let (_, wpow) = wp.payload.f64s("power_w").map_err(invalid)?;
         let nwf = wf.len();
-        let table = ctx.input(NOISE_TRANSFER)?;
+        let table = ctx.input_of(NOISE_TRANSFER)?;
         let receivers: Vec<ReceiverPoint> = table.payload.bincode("receivers").map_err(invalid)?;
         let nr = receivers.len();
         let (_, fr) = table.payload.f64s("frequency_hz").map_err(invalid)?;

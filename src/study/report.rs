@@ -316,7 +316,8 @@ pub fn write(
         let keys: Vec<String> = graph
             .nodes()
             .iter()
-            .filter(|n| prefixes.iter().any(|p| n.id.starts_with(p)))
+            // Whole-study nodes only: a per-receiver part is in its merge's key.
+            .filter(|n| !n.id.contains('/') && prefixes.iter().any(|p| n.id.starts_with(p)))
             .filter_map(|n| {
                 graph
                     .key(&n.id)
