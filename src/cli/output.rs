@@ -3,7 +3,7 @@
 //! rather than with a crate because tables are structured arrays with named fields, which is a
 //! ten-line header, and the result is checked by reading it back in the tests.
 
-use super::ExportFormat;
+use super::flags::ExportFormat;
 use crate::store::{Array, DType};
 use crate::study::export::Table;
 use std::io::Write;

@@ -89,7 +89,7 @@ impl Ctx<'_> {
     }
 }
 
-/// A computation step.
+/// A computation step, as the runner sees it (parameters as JSON).
 pub trait Stage: Send + Sync {
     /// Stage name, e.g. `track.receptance` (several nodes may share one stage).
     fn name(&self) -> &str;
@@ -97,6 +97,31 @@ pub trait Stage: Send + Sync {
     fn version(&self) -> u32;
     /// Run the stage.
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError>;
+}
+
+/// A stage with typed parameters: [`Node::typed`] takes only `Params` for it, and `run` gets
+/// them decoded. Every `TypedStage` is a [`Stage`].
+pub trait TypedStage: Send + Sync {
+    /// The parameters a node of this stage carries (hashed into its key as canonical JSON).
+    type Params: Serialize + serde::de::DeserializeOwned;
+    /// Stage name, e.g. `track.receptance` (several nodes may share one stage).
+    fn name(&self) -> &str;
+    /// Code version: bump when the stage's mathematics or output layout changes.
+    fn version(&self) -> u32;
+    /// Run the stage on its node's parameters.
+    fn run(&self, ctx: &Ctx<'_>, params: Self::Params) -> Result<Payload, StageError>;
+}
+
+impl<T: TypedStage> Stage for T {
+    fn name(&self) -> &str {
+        TypedStage::name(self)
+    }
+    fn version(&self) -> u32 {
+        TypedStage::version(self)
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        TypedStage::run(self, ctx, ctx.params_as()?)
+    }
 }
 
 /// A node of the graph.
@@ -110,6 +135,23 @@ pub struct Node {
     pub params: Value,
     /// Input node ids.
     pub inputs: Vec<String>,
+}
+
+impl Node {
+    /// A node of the typed stage `stage` with its parameters.
+    pub fn typed<S: TypedStage + 'static>(
+        id: impl Into<String>,
+        stage: S,
+        params: &S::Params,
+        inputs: Vec<String>,
+    ) -> Node {
+        Node {
+            id: id.into(),
+            stage: Arc::new(stage),
+            params: serde_json::to_value(params).expect("parameters are plain data"),
+            inputs,
+        }
+    }
 }
 
 /// Graph construction errors.

@@ -15,6 +15,7 @@
 //! A store may have a [`remote::Remote`] behind it (a team's shared library): a key missing
 //! locally is looked up there, verified, and copied in ([`Store::pull`]); [`Store::push`] uploads.
 
+pub mod gc;
 pub mod mcap_format;
 pub mod payload;
 pub mod remote;

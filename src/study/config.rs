@@ -2,7 +2,60 @@
 //! are rejected, and [`validate`] checks every value against what the physics allows.
 
 use crate::config::{ConfigErrors, Layered, Validator};
+pub use rnpipe_noise::track_field::RailSide;
+pub use rnpipe_track::folded::MovingLoadIntegral;
+pub use rnpipe_track::periodic::Foundation;
 use serde::{Deserialize, Serialize};
+
+/// `radiation.ground`: what lies under the rails for their radiation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SlabGround {
+    /// The slab surface as a rigid plane (image sources).
+    Rigid,
+    /// Free field.
+    None,
+}
+
+/// `wheel_radiation.model`: how the wheel's sound power is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WheelRadiationModel {
+    /// Axisymmetric BEM per circumferential order.
+    Bem,
+    /// Per-mode radiation efficiencies (fast, no BEM).
+    Efficiency,
+}
+
+/// `wheel_radiation.ground`: the ground's effect on the wheel's power.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WheelGround {
+    /// Free field (the paper's choice).
+    None,
+    /// The monopole-image correction of the power for the rigid ground.
+    Image,
+}
+
+/// `noise.passby`: the passing time the levels are averaged over by default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PassbySet {
+    /// The whole train, `train.length_m / V` (Section III.E.1).
+    Train,
+    /// The four wheelsets of `train.group_positions_m` (Section III.E.2).
+    Group,
+}
+
+impl PassbySet {
+    /// Its name, as in `noise@v`'s `set` axis.
+    pub fn name(self) -> &'static str {
+        match self {
+            PassbySet::Train => "train",
+            PassbySet::Group => "group",
+        }
+    }
+}
 
 /// The whole study.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -95,7 +148,7 @@ pub struct Study {
 #[serde(deny_unknown_fields)]
 pub struct TrackConfig {
     /// `slab`, `rigid` or `continuous`.
-    pub foundation: String,
+    pub foundation: Foundation,
     /// Rail Young's modulus (Pa).
     pub rail_youngs_modulus_pa: f64,
     /// Rail Poisson's ratio.
@@ -163,7 +216,7 @@ pub struct TrackNumerics {
     /// How `track.receptance` integrates over β: "folded" (onto the first Brillouin zone,
     /// shared between load frequencies) or "line" (one integral per load frequency).
     #[serde(default = "default_moving_load_integral")]
-    pub moving_load_integral: String,
+    pub moving_load_integral: MovingLoadIntegral,
     /// Panel width of the β quadrature in the core (rad/m).
     pub beta_core_panel_per_m: f64,
     /// Truncation of the β integral (rad/m).
@@ -176,8 +229,8 @@ pub struct TrackNumerics {
     pub decay_points_per_band: usize,
 }
 
-fn default_moving_load_integral() -> String {
-    "folded".into()
+fn default_moving_load_integral() -> MovingLoadIntegral {
+    MovingLoadIntegral::Folded
 }
 
 /// `[wheelset]` (Section III.A).
@@ -224,14 +277,51 @@ pub struct WheelsetConfig {
     pub shape: rnpipe_wheelset::geometry::Dimensions,
 }
 
-/// `"auto"` or a fixed highest order.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(untagged)]
+/// `wheelset.max_order`: `"auto"` or a fixed highest order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OrderSetting {
     /// A fixed n_max.
     Fixed(u32),
-    /// `"auto"`.
-    Named(String),
+    /// `"auto"`: from f_max and the highest speed.
+    Auto,
+}
+
+impl Serialize for OrderSetting {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            OrderSetting::Fixed(n) => s.serialize_u32(*n),
+            OrderSetting::Auto => s.serialize_str("auto"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for OrderSetting {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = OrderSetting;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"auto\" or a whole number of circumferential orders (0–64)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<OrderSetting, E> {
+                match v {
+                    "auto" => Ok(OrderSetting::Auto),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<OrderSetting, E> {
+                u32::try_from(v)
+                    .map(OrderSetting::Fixed)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<OrderSetting, E> {
+                u32::try_from(v)
+                    .map(OrderSetting::Fixed)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(v), &self))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 /// `[train]` (Fig. 14).
@@ -312,7 +402,7 @@ pub struct RadiationConfig {
     /// Largest boundary element (m).
     pub panel_size_m: f64,
     /// `"rigid"` (slab surface as a rigid plane, image sources) or `"none"` (free field).
-    pub ground: String,
+    pub ground: SlabGround,
     /// Step in γ and κ of the stored boundary solutions (rad/m).
     pub boundary_step_per_m: f64,
     /// Step of the receiver tables (rad/m).
@@ -328,7 +418,7 @@ pub struct RadiationConfig {
 #[serde(deny_unknown_fields)]
 pub struct WheelRadiationConfig {
     /// `"bem"` (axisymmetric BEM) or `"efficiency"` (the per-mode efficiency model, no BEM).
-    pub model: String,
+    pub model: WheelRadiationModel,
     /// BEM frequencies per octave (log grid from frequency_min_hz to the top band's edge).
     pub frequencies_per_octave: usize,
     /// Acoustic panels per wavelength.
@@ -341,7 +431,7 @@ pub struct WheelRadiationConfig {
     pub chief_points: usize,
     /// `"none"` (free field, the paper's choice) or `"image"` (monopole-image correction of the
     /// power for the rigid ground).
-    pub ground: String,
+    pub ground: WheelGround,
     /// Speeds of the power figures (km/h; those among study.speeds_kmh).
     pub plot_speeds_kmh: Vec<f64>,
 }
@@ -353,11 +443,11 @@ pub struct NoiseConfig {
     /// Levels over the passing time of `"train"` (train.length_m / V, Section III.E.1) or
     /// `"group"` (the four wheelsets of train.group_positions_m, Section III.E.2): what
     /// `noise.bands`, `noise.overall` and `noise.fit` report by default (both are computed).
-    pub passby: String,
+    pub passby: PassbySet,
     /// `"right"`: the right-hand (near) wheels and rail radiate, as the paper; `"both"`: the
     /// left-hand ones too (the left rail coherently with the right, its velocity ± the right's;
     /// the left wheels in energy). The whole slab radiates in either case.
-    pub sides: String,
+    pub sides: RailSide,
     /// Gauss–Legendre frequencies per 1/3-octave band of the track's transfer table.
     pub frequencies_per_band: usize,
     /// Step of the load wavenumber β* in the track's transfer table (rad/m): below the rail's
@@ -393,6 +483,21 @@ pub fn validate(
     roughness_range: (f64, f64),
 ) -> Result<(), ConfigErrors> {
     let mut v = Validator::new(layered);
+    check_study(&mut v, c);
+    check_track(&mut v, c);
+    check_wheelset(&mut v, c);
+    check_train(&mut v, c);
+    check_receivers(&mut v, c);
+    check_contact(&mut v, c);
+    check_radiation(&mut v, c);
+    check_wheel_radiation(&mut v, c);
+    check_noise(&mut v, c);
+    check_roughness_cover(&mut v, c, roughness_range);
+    v.finish()
+}
+
+/// `[study]`: the frequency range and the speeds.
+fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
     let s = &c.study;
     v.positive("study.frequency_min_hz", s.frequency_min_hz);
     v.positive("study.frequency_max_hz", s.frequency_max_hz);
@@ -436,13 +541,11 @@ pub fn validate(
             "must be an integer in [1, 64]",
         );
     }
+}
+
+/// `[track]` and `[track.numerics]` (Table 1; stage 2).
+fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
     let t = &c.track;
-    v.one_of(
-        "track.foundation",
-        &t.foundation,
-        &["slab", "rigid", "continuous"],
-        "must be \"slab\", \"rigid\" or \"continuous\"",
-    );
     for (f, x) in [
         ("track.rail_youngs_modulus_pa", t.rail_youngs_modulus_pa),
         ("track.rail_density_kg_per_m3", t.rail_density_kg_per_m3),
@@ -537,12 +640,6 @@ pub fn validate(
         n.beta_rel_tol,
         "must lie in (0, 0.1)",
     );
-    v.one_of(
-        "track.numerics.moving_load_integral",
-        &n.moving_load_integral,
-        &["folded", "line"],
-        "must be \"folded\" or \"line\"",
-    );
     v.positive(
         "track.numerics.beta_core_panel_per_m",
         n.beta_core_panel_per_m,
@@ -568,6 +665,10 @@ pub fn validate(
         n.decay_points_per_band,
         "must be ≥ 1",
     );
+}
+
+/// `[wheelset]` (Section III.A; stage 1).
+fn check_wheelset(v: &mut Validator<'_>, c: &StudyConfig) {
     let w = &c.wheelset;
     for (f, x) in [
         ("wheelset.running_radius_m", w.running_radius_m),
@@ -592,14 +693,6 @@ pub fn validate(
         w.mesh_size_m,
         "must lie in (0, 0.1] m",
     );
-    if let OrderSetting::Named(n) = &w.max_order {
-        v.check(
-            n == "auto",
-            "wheelset.max_order",
-            format!("\"{n}\""),
-            "must be \"auto\" or a whole number of circumferential orders (0–64)",
-        );
-    }
     if let OrderSetting::Fixed(n) = &w.max_order {
         v.check(*n <= 64, "wheelset.max_order", n, "must be ≤ 64");
     }
@@ -631,6 +724,10 @@ pub fn validate(
             v.check(false, &field, e.value, &e.message);
         }
     }
+}
+
+/// `[train]` and `[forces]` (Fig. 14; stage 3).
+fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
     let tr = &c.train;
     v.positive("train.length_m", tr.length_m);
     v.check(
@@ -681,6 +778,11 @@ pub fn validate(
             }
         }
     }
+}
+
+/// `[[receivers]]`: names and positions.
+fn check_receivers(v: &mut Validator<'_>, c: &StudyConfig) {
+    let t = &c.track;
     v.check(
         !c.receivers.is_empty(),
         "receivers",
@@ -718,6 +820,10 @@ pub fn validate(
             "must be a finite number",
         );
     }
+}
+
+/// `[contact]` (Eq. 9) and `[air]`.
+fn check_contact(v: &mut Validator<'_>, c: &StudyConfig) {
     v.check(
         c.contact.rail_crown_radius_m > 0.0 && c.contact.rail_crown_radius_m.is_finite(),
         "contact.rail_crown_radius_m",
@@ -740,13 +846,12 @@ pub fn validate(
     }
     v.positive("air.density_kg_per_m3", c.air.density_kg_per_m3);
     v.positive("air.sound_speed_m_per_s", c.air.sound_speed_m_per_s);
+}
+
+/// `[radiation]` (stage 5).
+fn check_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
+    let s = &c.study;
     let r = &c.radiation;
-    v.one_of(
-        "radiation.ground",
-        &r.ground,
-        &["rigid", "none"],
-        "must be \"rigid\" (the slab surface as a rigid plane) or \"none\" (free field)",
-    );
     v.check(
         r.panel_size_m.is_finite() && r.panel_size_m >= 5e-4 && r.panel_size_m <= 0.02,
         "radiation.panel_size_m",
@@ -754,7 +859,8 @@ pub fn validate(
         "must lie in [0.0005, 0.02] m (4 mm gives 0.06 dB at 2 kHz; keep below a tenth of the shortest wavelength)",
     );
     if c.air.sound_speed_m_per_s > 0.0 && r.panel_size_m > 0.0 {
-        let lambda = c.air.sound_speed_m_per_s / (s.frequency_max_hz * 2f64.powf(1.0 / 6.0));
+        let lambda = c.air.sound_speed_m_per_s
+            / rnpipe_numerics::bands::upper_edge_base2(s.frequency_max_hz);
         v.check(
             r.panel_size_m <= lambda / 6.0,
             "radiation.panel_size_m",
@@ -797,13 +903,11 @@ pub fn validate(
         r.map_points,
         "must be an integer in [8, 2000]",
     );
+}
+
+/// `[wheel_radiation]` (stage 4).
+fn check_wheel_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
     let w = &c.wheel_radiation;
-    v.one_of(
-        "wheel_radiation.model",
-        &w.model,
-        &["bem", "efficiency"],
-        "must be \"bem\" (axisymmetric BEM per order) or \"efficiency\" (per-mode radiation efficiency, fast)",
-    );
     v.check(
         (1..=48).contains(&w.frequencies_per_octave),
         "wheel_radiation.frequencies_per_octave",
@@ -828,25 +932,11 @@ pub fn validate(
         w.chief_points,
         "must be an integer in [1, 100]",
     );
-    v.one_of(
-        "wheel_radiation.ground",
-        &w.ground,
-        &["none", "image"],
-        "must be \"none\" (free field) or \"image\" (monopole image over the rigid ground)",
-    );
+}
+
+/// `[noise]` (stage 6).
+fn check_noise(v: &mut Validator<'_>, c: &StudyConfig) {
     let n = &c.noise;
-    v.one_of(
-        "noise.passby",
-        &n.passby,
-        &["train", "group"],
-        "must be \"train\" (the whole train, train.length_m / V) or \"group\" (the four wheelsets of train.group_positions_m)",
-    );
-    v.one_of(
-        "noise.sides",
-        &n.sides,
-        &["right", "both"],
-        "must be \"right\" (the near wheels and rail, as the paper) or \"both\" (the left-hand ones too)",
-    );
     v.check(
         (1..=64).contains(&n.frequencies_per_band),
         "noise.frequencies_per_band",
@@ -877,7 +967,11 @@ pub fn validate(
         format!("{:?}", c.train.group_positions_m),
         "needs at least two wheelsets (the group's extent sets its passing time)",
     );
-    // Roughness must cover every wavelength V/f met in [f_min, f_max] at every speed.
+}
+
+/// The roughness data cover every wavelength V/f met in [f_min, f_max] at every speed.
+fn check_roughness_cover(v: &mut Validator<'_>, c: &StudyConfig, roughness_range: (f64, f64)) {
+    let s = &c.study;
     let (lmin, lmax) = roughness_range;
     for sp in &s.speeds_kmh {
         let v_ms = sp / 3.6;
@@ -896,9 +990,7 @@ pub fn validate(
             );
         }
     }
-    v.finish()
 }
-
 /// The checks that need the rail's height `rail_height_m` (of `[radiation] rail_outline`, known
 /// once the outline is read, so after [`validate`]): every receiver above the ground, and the
 /// evanescent range enough for the nearest one.

@@ -39,75 +39,13 @@
 //! - `noise.fit`: `receiver,source,a,b`: `L = a lg V + b` (V in km/h) over the study speeds by
 //!   least squares (Table 2); source 0 total, 1 wheel, 2 rail, 3 slab.
 
-use super::{speed_label, track_stages, usage_error, LoadedStudy};
-use crate::config::ConfigErrors;
+use super::table::{artifact, st};
+pub use super::table::{ExportError, ExportOptions, LoadingCase, RailChoice, Table};
+use super::{track_stages, usage_error, LoadedStudy};
 use crate::runner::Graph;
-use crate::store::{Artifact, Store};
+use crate::store::Store;
 use num_complex::Complex64 as C64;
 use rnpipe_track::moving::receptance_from_coefficients;
-
-/// A table of named real columns.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Table {
-    /// Column names.
-    pub columns: Vec<String>,
-    /// Rows.
-    pub rows: Vec<Vec<f64>>,
-}
-
-/// Options of `rnpipe export`.
-#[derive(Clone, Debug, Default)]
-pub struct ExportOptions {
-    /// Load speed (km/h).
-    pub speed_kmh: Option<f64>,
-    /// `sym`, `anti` or `single`.
-    pub loading: Option<String>,
-    /// Load position at t = 0.
-    pub at: Option<String>,
-    /// Distance ahead of the load (m).
-    pub x_prime: Option<f64>,
-    /// Frequency (Hz).
-    pub frequency_hz: Option<f64>,
-    /// Circumferential order.
-    pub order: Option<i32>,
-    /// Force group.
-    pub group: Option<String>,
-    /// Vibrating rail (`right`, `left`).
-    pub rail: Option<String>,
-}
-
-/// Why an export failed.
-#[derive(Debug, thiserror::Error)]
-pub enum ExportError {
-    /// The request is wrong (exit code 2).
-    #[error("{0}")]
-    Usage(ConfigErrors),
-    /// The artifact is not there (build first).
-    #[error("{0}")]
-    NotBuilt(String),
-    /// The artifact is unreadable.
-    #[error("{0}")]
-    Store(String),
-    /// A quantity evaluated from a stored model could not be computed.
-    #[error("{0}")]
-    Compute(String),
-}
-
-fn artifact(graph: &Graph, store: &Store, node: &str) -> Result<Artifact, ExportError> {
-    let key = graph
-        .key(node)
-        .map_err(|e| ExportError::Usage(usage_error("NODE", node, &e.to_string())))?;
-    store.read(key).map_err(|e| match e {
-        crate::store::StoreError::Missing(_) => ExportError::NotBuilt(format!(
-            "{node} is not built for this configuration; run `rnpipe build --only {node}`"
-        )),
-        other => ExportError::Store(other.to_string()),
-    })
-}
-
-fn st(e: impl std::fmt::Display) -> ExportError {
-    ExportError::Store(e.to_string())
-}
 
 /// Names of the public tables.
 pub const PUBLIC: [&str; 13] = [
@@ -170,18 +108,10 @@ fn receptance_table(
 ) -> Result<Table, ExportError> {
     let c = &study.config;
     let speed = opts.speed_kmh.unwrap_or(0.0);
-    let loading = opts.loading.clone().unwrap_or_else(|| "sym".into());
-    let weights: [f64; 2] = match loading.as_str() {
-        "sym" => [1.0, 0.0],
-        "anti" => [0.0, 1.0],
-        "single" => [0.5, 0.5],
-        other => {
-            return Err(ExportError::Usage(usage_error(
-                "--loading",
-                other,
-                "must be sym, anti or single",
-            )))
-        }
+    let weights: [f64; 2] = match opts.loading.unwrap_or(LoadingCase::Sym) {
+        LoadingCase::Sym => [1.0, 0.0],
+        LoadingCase::Anti => [0.0, 1.0],
+        LoadingCase::Single => [0.5, 0.5],
     };
     let at = opts.at.clone().unwrap_or_else(|| "joint".into());
     let x_prime = opts.x_prime.unwrap_or(0.0);
@@ -218,7 +148,7 @@ fn receptance_table(
         let a = artifact(
             graph,
             store,
-            &format!("track.point_receptance@{}", speed_label(speed)),
+            &super::ids::PerSpeed::PointReceptance.at(speed),
         )?;
         let (_, f) = a.payload.f64s("frequency_hz").map_err(st)?;
         let (shape, q) = a.payload.c128s("receptance").map_err(st)?;
@@ -261,7 +191,7 @@ fn receptance_table(
     let a = artifact(
         graph,
         store,
-        &format!("track.receptance@{}", speed_label(speed)),
+        &super::ids::PerSpeed::TrackReceptance.at(speed),
     )?;
     let (_, f) = a.payload.f64s("frequency_hz").map_err(st)?;
     let (_, xs) = a.payload.f64s("x_prime_m").map_err(st)?;
@@ -334,7 +264,7 @@ fn wheelset_receptance_table(
 ) -> Result<Table, ExportError> {
     let c = &study.config;
     let speed = speed_arg(opts)?;
-    let id = format!("wheelset.receptance@{}", speed_label(speed));
+    let id = super::ids::PerSpeed::WheelsetReceptance.at(speed);
     let (f, a11, a21) = if graph.key(&id).is_ok() {
         let a = artifact(graph, store, &id)?;
         let (_, f) = a.payload.f64s("frequency_hz").map_err(st)?;
@@ -344,7 +274,7 @@ fn wheelset_receptance_table(
     } else {
         // Any other speed: evaluate the stored model on the same grid (cheap).
         let (model, _) = wheelset_model(graph, store)?;
-        let f = super::wheelset_stages::log_grid(
+        let f = rnpipe_numerics::grid::log_grid(
             c.study.frequency_min_hz,
             c.study.frequency_max_hz,
             c.wheelset.receptance_points,
@@ -564,7 +494,7 @@ fn forces_table(
             "must be single, group (the four wheelsets of two bogies), lead (the leading bogie), block (wheelsets 3-6), train (every wheelset) or extraN",
         )));
     }
-    let a = artifact(graph, store, &format!("forces@{}", speed_label(speed)))?;
+    let a = artifact(graph, store, &super::ids::PerSpeed::Forces.at(speed))?;
     let (_, f) = a.payload.f64s("frequency_hz").map_err(st)?;
     let (shape, v) = a.payload.c128s(&format!("forces_{g}")).map_err(st)?;
     let (_, pos) = a.payload.f64s(&format!("positions_{g}")).map_err(st)?;
@@ -598,22 +528,15 @@ fn transfer_table(
         if opts.order.is_some() {
             return Err(ExportError::Usage(usage_error("--order", &format!("{:?}", opts.order), "track.rstf has one shape function per rail: choose the rail with --rail right|left")));
         }
-        match opts.rail.as_deref().unwrap_or("right") {
-            "right" => 0,
-            "left" => 1,
-            other => {
-                return Err(ExportError::Usage(usage_error(
-                    "--rail",
-                    other,
-                    "must be right (the rail nearer the receivers) or left",
-                )))
-            }
+        match opts.rail.unwrap_or(RailChoice::Right) {
+            RailChoice::Right => 0,
+            RailChoice::Left => 1,
         }
     } else {
-        if opts.rail.is_some() {
+        if let Some(r) = opts.rail {
             return Err(ExportError::Usage(usage_error(
                 "--rail",
-                opts.rail.as_deref().unwrap_or(""),
+                &format!("{r:?}").to_lowercase(),
                 "only for track.rstf",
             )));
         }
@@ -690,7 +613,7 @@ fn wheel_power_table(
 ) -> Result<Table, ExportError> {
     let speed = study_speed(study, opts, "the wheel power is")?;
     let li = loading_index(opts)?;
-    let a = artifact(graph, store, &format!("wheel.power@{}", speed_label(speed)))?;
+    let a = artifact(graph, store, &super::ids::PerSpeed::WheelPower.at(speed))?;
     let (_, f) = a.payload.f64s("frequency_hz").map_err(st)?;
     let nf = f.len();
     let (_, sigma) = a.payload.f64s("radiation_efficiency").map_err(st)?;
@@ -738,13 +661,13 @@ fn study_speed(study: &LoadedStudy, opts: &ExportOptions, what: &str) -> Result<
 
 /// `--loading sym|anti` (default sym) as 0 or 1.
 fn loading_index(opts: &ExportOptions) -> Result<usize, ExportError> {
-    match opts.loading.as_deref().unwrap_or("sym") {
-        "sym" => Ok(0),
-        "anti" => Ok(1),
-        other => Err(ExportError::Usage(usage_error(
+    match opts.loading.unwrap_or(LoadingCase::Sym) {
+        LoadingCase::Sym => Ok(0),
+        LoadingCase::Anti => Ok(1),
+        LoadingCase::Single => Err(ExportError::Usage(usage_error(
             "--loading",
-            other,
-            "must be sym or anti",
+            "single",
+            "must be sym or anti (single is for track.receptance)",
         ))),
     }
 }
@@ -754,7 +677,7 @@ pub fn passby_set(study: &LoadedStudy, opts: &ExportOptions) -> Result<usize, Ex
     let g = opts
         .group
         .clone()
-        .unwrap_or_else(|| study.config.noise.passby.clone());
+        .unwrap_or_else(|| study.config.noise.passby.name().to_string());
     super::noise_stages::SETS
         .iter()
         .position(|s| *s == g)
@@ -782,7 +705,7 @@ pub fn noise_levels(
     speeds
         .iter()
         .map(|v| {
-            let a = artifact(graph, store, &format!("noise@{}", speed_label(*v)))?;
+            let a = artifact(graph, store, &super::ids::PerSpeed::Noise.at(*v))?;
             Ok((
                 *v,
                 super::noise_stages::levels(&a.payload, set).map_err(st)?,

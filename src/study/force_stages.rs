@@ -14,16 +14,17 @@
 //! excitation of the static loads; the antisymmetric case does not (equal and opposite loads do
 //! not exist). Forces are stored for q = 0..=ΣN (`F[−q] = conj F[q]`).
 
-use crate::runner::{Ctx, Stage, StageError};
+use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::Payload;
 use num_complex::Complex64 as C64;
-use rnpipe_interaction::fourier_series::{sigma_for, solve, Problem, TrackCoefficients};
+use rnpipe_interaction::fourier_series::{
+    sigma_for, solve, train_forces, Problem, TrackCoefficients,
+};
 use rnpipe_interaction::hertz::{contact, ContactGeometry};
 use rnpipe_interaction::roughness::{
     harmonic_amplitudes, symmetric_antisymmetric, ContactFilter, RoughnessSource,
 };
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 
 /// Groups of wheelsets solved together, in the order of [`ForcesParams::groups`] (then
 /// `extra1`, `extra2`, … for `[forces] extra_groups_m`); `train` is assembled from `lead` and
@@ -71,7 +72,8 @@ pub struct ForcesParams {
 
 /// `forces@v`.
 pub struct ForcesStage;
-impl Stage for ForcesStage {
+impl TypedStage for ForcesStage {
+    type Params = ForcesParams;
     fn name(&self) -> &str {
         "forces"
     }
@@ -80,13 +82,12 @@ impl Stage for ForcesStage {
         // differently: forces change by < 1e-12 relative).
         2
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: ForcesParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: ForcesParams) -> Result<Payload, StageError> {
         let inv = |e: String| StageError::Invalid(e);
         let track_id = ctx
             .inputs
             .keys()
-            .find(|k| k.starts_with("track.receptance@"))
+            .find(|k| k.starts_with(super::ids::PerSpeed::TrackReceptance.prefix()))
             .cloned()
             .ok_or_else(|| inv("missing track.receptance input".into()))?;
         let ta = ctx.input(&track_id)?;
@@ -133,9 +134,7 @@ impl Stage for ForcesStage {
         ];
         let mut hz = contact(&p.contact, p.static_wheel_load_n);
         if let Some(c) = p.hertz_constant {
-            // A given C sets the contact stiffness; the patch size (for the filter) stays Hertz's.
-            hz.c = c;
-            hz.receptance_m_per_n = 2.0 / 3.0 * c * p.static_wheel_load_n.powf(-1.0 / 3.0);
+            hz = hz.with_constant(c, p.static_wheel_load_n);
         }
         let period = nb as f64 * p.bay_length_m;
         let filter = match &p.filter_table {
@@ -192,32 +191,24 @@ impl Stage for ForcesStage {
                 positions,
             );
         }
-        // The whole train: lead (groups[2]) and block (groups[3]) shifted.
+        // The whole train: lead (groups[2]) and block (groups[3]) repeated.
         let (lead, block) = (&p.groups[2], &p.groups[3]);
+        let rows = |g: usize, li: usize| -> Vec<Vec<C64>> {
+            let n = p.groups[g].len();
+            (0..n)
+                .map(|i| solved[g][(li * n + i) * nq..(li * n + i + 1) * nq].to_vec())
+                .collect()
+        };
         let mut train_pos: Vec<f64> = lead.clone();
         train_pos.extend(block.iter());
         train_pos.extend(p.train_rest.iter());
         let nt = train_pos.len();
-        let mut train = vec![C64::new(0.0, 0.0); 2 * nt * nq];
+        let mut train = Vec::with_capacity(2 * nt * nq);
         for li in 0..2 {
-            for (k, x) in train_pos.iter().enumerate() {
-                let (src, i, dx) = if k < lead.len() {
-                    (2, k, 0.0)
-                } else if k < lead.len() + block.len() {
-                    (3, k - lead.len(), 0.0)
-                } else if block.is_empty() {
-                    let i = (k - lead.len()) % lead.len().max(1);
-                    (2, i, x - lead[i])
-                } else {
-                    let i = (k - lead.len()) % block.len();
-                    (3, i, x - block[i])
-                };
-                let ng = p.groups[src].len();
-                for qq in 0..nq {
-                    let ph = C64::from_polar(1.0, 2.0 * PI * qq as f64 * dx / period);
-                    train[(li * nt + k) * nq + qq] = solved[src][(li * ng + i) * nq + qq] * ph;
-                }
-            }
+            let (l, b) = (rows(2, li), rows(3, li));
+            let t = train_forces((lead, &l), (block, &b), &p.train_rest, period)
+                .map_err(|e| inv(e.to_string()))?;
+            train.extend(t.into_iter().flatten());
         }
         out.push_c128(
             "forces_train",

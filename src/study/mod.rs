@@ -1,9 +1,11 @@
 //! The railway study: `pipeline.toml`, its validation, the DAG of stage nodes, exports and plots.
 
+pub mod chart;
 pub mod config;
 pub mod csv;
 pub mod export;
 pub mod force_stages;
+pub mod ids;
 pub mod noise_stages;
 pub mod outline;
 pub mod plots;
@@ -13,6 +15,7 @@ pub mod report;
 pub mod roughness;
 pub mod slurm;
 pub mod sweep;
+pub mod table;
 pub mod track_stages;
 pub mod wheel_stages;
 pub mod wheelset_stages;
@@ -20,14 +23,14 @@ pub mod wheelset_stages;
 use crate::config::{ConfigError, ConfigErrors, Layered};
 use crate::runner::{Graph, GraphError, Node};
 use config::StudyConfig;
+use rnpipe_numerics::bands::upper_edge_base2;
+use rnpipe_numerics::grid::log_grid;
 use rnpipe_track::decay::en15461_positions;
-use rnpipe_track::folded::MovingLoadIntegral;
 use rnpipe_track::moving::BetaQuadrature;
 use rnpipe_track::periodic::{Foundation, Track};
 use rnpipe_track::slab_modes::{RitzOrder, Slab};
 use rnpipe_track::timoshenko::Rail;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use track_stages::*;
 
 /// The default study, embedded in the binary.
@@ -204,7 +207,7 @@ pub fn wheelset_model_params(study: &LoadedStudy) -> wheelset_stages::ModelParam
             mode_cutoff_factor: w.mode_cutoff_factor,
             max_order: match &w.max_order {
                 config::OrderSetting::Fixed(n) => MaxOrder::Fixed(*n),
-                config::OrderSetting::Named(_) => MaxOrder::Auto { factor: 1.2 },
+                config::OrderSetting::Auto => MaxOrder::Auto { factor: 1.2 },
             },
             max_spin: v_max / w.running_radius_m,
             prestress: w.prestress,
@@ -255,23 +258,13 @@ pub fn wheelset_speeds(c: &StudyConfig) -> Vec<f64> {
 }
 
 /// Speed label used in node ids: `350kmh`, `162.5kmh`.
-pub fn speed_label(kmh: f64) -> String {
-    if (kmh - kmh.round()).abs() < 1e-9 {
-        format!("{}kmh", kmh.round() as i64)
-    } else {
-        format!("{kmh}kmh")
-    }
-}
+pub use ids::speed_label;
 
 /// The typed track model of the configuration.
 pub fn track_model(c: &StudyConfig) -> TrackModel {
     let t = &c.track;
     let s_count = (t.bay_length_m / t.fastener_spacing_m).round() as usize;
-    let foundation = match t.foundation.as_str() {
-        "rigid" => Foundation::Rigid,
-        "continuous" => Foundation::Continuous,
-        _ => Foundation::Slab,
-    };
+    let foundation = t.foundation;
     let track = Track {
         rail: Rail {
             youngs_modulus: t.rail_youngs_modulus_pa,
@@ -355,10 +348,6 @@ pub fn wheelset_separations(c: &StudyConfig) -> Vec<f64> {
     out
 }
 
-fn json<T: serde::Serialize>(v: &T) -> serde_json::Value {
-    serde_json::to_value(v).expect("parameters serialise to JSON")
-}
-
 /// The DAG of the study.
 pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
     let c = &study.config;
@@ -379,12 +368,7 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             },
             slab_centre_m: 0.5 * c.track.bay_length_m,
         };
-        nodes.push(Node {
-            id: SLAB_MODES.into(),
-            stage: Arc::new(SlabModesStage),
-            params: json(&p),
-            inputs: vec![],
-        });
+        nodes.push(Node::typed(SLAB_MODES, SlabModesStage, &p, vec![]));
     }
     let d = c.track.fastener_spacing_m;
     let x0 = c.track.first_fastener_m;
@@ -402,12 +386,12 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             points: n.plot_points,
             positions: positions.clone(),
         };
-        nodes.push(Node {
-            id: format!("track.point_receptance@{}", speed_label(*v)),
-            stage: Arc::new(PointReceptanceStage),
-            params: json(&p),
-            inputs: slab_inputs.clone(),
-        });
+        nodes.push(Node::typed(
+            ids::PerSpeed::PointReceptance.at(*v),
+            PointReceptanceStage,
+            &p,
+            slab_inputs.clone(),
+        ));
     }
     // Decay: excitation at the mid-span of the joint bay end (x = 0 is a mid-span between fasteners).
     let dp = DecayParams {
@@ -418,18 +402,13 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
         excitation_m: 0.0,
         distances_m: en15461_positions(d),
     };
-    nodes.push(Node {
-        id: DECAY.into(),
-        stage: Arc::new(DecayStage),
-        params: json(&dp),
-        inputs: slab_inputs.clone(),
-    });
-    nodes.push(Node {
-        id: wheelset_stages::MODEL.into(),
-        stage: Arc::new(wheelset_stages::ModelStage),
-        params: json(&wheelset_model_params(study)),
-        inputs: vec![],
-    });
+    nodes.push(Node::typed(DECAY, DecayStage, &dp, slab_inputs.clone()));
+    nodes.push(Node::typed(
+        wheelset_stages::MODEL,
+        wheelset_stages::ModelStage,
+        &wheelset_model_params(study),
+        vec![],
+    ));
     for v in wheelset_speeds(c) {
         let p = wheelset_stages::ReceptanceParams {
             speed_m_per_s: v / 3.6,
@@ -438,12 +417,12 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             f_max_hz: c.study.frequency_max_hz,
             points: c.wheelset.receptance_points,
         };
-        nodes.push(Node {
-            id: format!("wheelset.receptance@{}", speed_label(v)),
-            stage: Arc::new(wheelset_stages::ReceptanceStage),
-            params: json(&p),
-            inputs: vec![wheelset_stages::MODEL.into()],
-        });
+        nodes.push(Node::typed(
+            ids::PerSpeed::WheelsetReceptance.at(v),
+            wheelset_stages::ReceptanceStage,
+            &p,
+            vec![wheelset_stages::MODEL.into()],
+        ));
     }
     let seps = wheelset_separations(c);
     for (v, nb) in c
@@ -459,18 +438,15 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
             f_max_hz: c.study.frequency_max_hz,
             x_primes_m: seps.clone(),
             space_harmonics: n.space_harmonics,
-            integral: match n.moving_load_integral.as_str() {
-                "line" => MovingLoadIntegral::Line,
-                _ => MovingLoadIntegral::Folded,
-            },
+            integral: n.moving_load_integral,
         };
-        let track_id = format!("track.receptance@{}", speed_label(*v));
-        nodes.push(Node {
-            id: track_id.clone(),
-            stage: Arc::new(ReceptanceStage),
-            params: json(&p),
-            inputs: slab_inputs.clone(),
-        });
+        let track_id = ids::PerSpeed::TrackReceptance.at(*v);
+        nodes.push(Node::typed(
+            track_id.clone(),
+            ReceptanceStage,
+            &p,
+            slab_inputs.clone(),
+        ));
         let fp = force_stages::ForcesParams {
             speed_m_per_s: v / 3.6,
             running_radius_m: c.wheelset.running_radius_m,
@@ -492,12 +468,12 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
                 .collect(),
             f_max_hz: c.study.frequency_max_hz,
         };
-        nodes.push(Node {
-            id: format!("forces@{}", speed_label(*v)),
-            stage: Arc::new(force_stages::ForcesStage),
-            params: json(&fp),
-            inputs: vec![track_id, wheelset_stages::MODEL.into()],
-        });
+        nodes.push(Node::typed(
+            ids::PerSpeed::Forces.at(*v),
+            force_stages::ForcesStage,
+            &fp,
+            vec![track_id, wheelset_stages::MODEL.into()],
+        ));
     }
     radiation_nodes(study, &mut nodes);
     wheel_nodes(study, &mut nodes);
@@ -517,11 +493,7 @@ pub fn noise_transfer_params(c: &StudyConfig, model: &TrackModel) -> noise_stage
         beta_step_per_m: n.beta_step_per_m,
         beta_min_per_m: n.beta_min_per_m,
         beta_bending_factor: n.beta_bending_factor,
-        rails: if n.sides == "both" {
-            rnpipe_noise::track_field::RailSide::Both
-        } else {
-            rnpipe_noise::track_field::RailSide::Right
-        },
+        rails: n.sides,
         air: rnpipe_noise::track_field::Air {
             rho0: c.air.density_kg_per_m3,
             c0: c.air.sound_speed_m_per_s,
@@ -554,42 +526,36 @@ fn noise_nodes(
         v
     };
     for r in &receivers {
-        nodes.push(Node {
-            id: part_id(NOISE_TRANSFER, &r.name),
-            stage: Arc::new(TransferStage),
-            params: json(&tp),
-            inputs: tables(&r.name),
-        });
+        nodes.push(Node::typed(
+            part_id(NOISE_TRANSFER, &r.name),
+            TransferStage,
+            &tp,
+            tables(&r.name),
+        ));
     }
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m
         + outline::height(&study.rail_outline);
     for v in &c.study.speeds_kmh {
-        let label = speed_label(*v);
         let p = NoiseParams {
             transfer: tp.clone(),
             speed_m_per_s: v / 3.6,
             static_wheel_load_n: c.wheelset.static_wheel_load_n,
             passby_lengths_m: [c.train.length_m, group_extent(c)],
             wheel_source_m: [0.5 * c.track.rail_centre_distance_m, height],
-            left_wheels: c.noise.sides == "both",
-            ground: c.radiation.ground == "rigid",
+            left_wheels: c.noise.sides == config::RailSide::Both,
+            ground: c.radiation.ground == config::SlabGround::Rigid,
             static_rel_tol: 1e-3,
         };
-        let id = format!("noise@{label}");
+        let id = ids::PerSpeed::Noise.at(*v);
         for r in &receivers {
             let mut inputs = vec![
                 part_id(NOISE_TRANSFER, &r.name),
-                format!("forces@{label}"),
-                format!("wheel.power@{label}"),
+                ids::PerSpeed::Forces.at(*v),
+                ids::PerSpeed::WheelPower.at(*v),
             ];
             inputs.extend(tables(&r.name));
-            nodes.push(Node {
-                id: part_id(&id, &r.name),
-                stage: Arc::new(NoiseStage),
-                params: json(&p),
-                inputs,
-            });
+            nodes.push(Node::typed(part_id(&id, &r.name), NoiseStage, &p, inputs));
         }
         nodes.push(merge_node(&id, &receivers));
     }
@@ -600,10 +566,10 @@ fn wheel_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     let c = &study.config;
     let w = &c.wheel_radiation;
     let f0 = c.study.frequency_min_hz;
-    let f1 = c.study.frequency_max_hz * 2f64.powf(1.0 / 6.0);
+    let f1 = upper_edge_base2(c.study.frequency_max_hz);
     let n = ((f1 / f0).log2() * w.frequencies_per_octave as f64).ceil() as usize + 1;
     let p = RadiationParams {
-        frequencies_hz: wheelset_stages::log_grid(f0, f1, n),
+        frequencies_hz: log_grid(f0, f1, n),
         panels_per_wavelength: w.panels_per_wavelength,
         max_panel_m: w.max_panel_m,
         close_bore: w.close_bore,
@@ -611,14 +577,14 @@ fn wheel_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
         rho0: c.air.density_kg_per_m3,
         c0: c.air.sound_speed_m_per_s,
     };
-    let bem = w.model == "bem";
+    let bem = w.model == config::WheelRadiationModel::Bem;
     if bem {
-        nodes.push(Node {
-            id: RADIATION.into(),
-            stage: Arc::new(RadiationStage),
-            params: json(&p),
-            inputs: vec![wheelset_stages::MODEL.into()],
-        });
+        nodes.push(Node::typed(
+            RADIATION,
+            RadiationStage,
+            &p,
+            vec![wheelset_stages::MODEL.into()],
+        ));
     }
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m
@@ -630,22 +596,22 @@ fn wheel_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
             f_min_hz: c.study.frequency_min_hz,
             f_max_hz: c.study.frequency_max_hz,
             points: c.wheelset.receptance_points,
-            ground_height_m: (w.ground == "image").then_some(height),
+            ground_height_m: (w.ground == config::WheelGround::Image).then_some(height),
             rho0: c.air.density_kg_per_m3,
             c0: c.air.sound_speed_m_per_s,
-            model: w.model.clone(),
+            model: w.model,
             surface: p.clone(),
         };
         let mut inputs = vec![wheelset_stages::MODEL.to_string()];
         if bem {
             inputs.insert(0, RADIATION.into());
         }
-        nodes.push(Node {
-            id: format!("wheel.power@{}", speed_label(*v)),
-            stage: Arc::new(PowerStage),
-            params: json(&pp),
+        nodes.push(Node::typed(
+            ids::PerSpeed::WheelPower.at(*v),
+            PowerStage,
+            &pp,
             inputs,
-        });
+        ));
     }
 }
 
@@ -665,7 +631,8 @@ pub fn receiver_points(study: &LoadedStudy) -> Vec<radiation_stages::ReceiverPoi
 
 /// Highest acoustic wavenumber the tables cover: the upper edge of the top 1/3-octave band.
 pub fn k0_max(c: &StudyConfig) -> f64 {
-    2.0 * std::f64::consts::PI * c.study.frequency_max_hz * 2f64.powf(1.0 / 6.0)
+    // ω of the edge: the same factor on the nominal ω.
+    upper_edge_base2(2.0 * std::f64::consts::PI * c.study.frequency_max_hz)
         / c.air.sound_speed_m_per_s
 }
 
@@ -682,15 +649,10 @@ fn radiation_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
         outline: study.rail_outline.clone(),
         rail_y_m: 0.5 * c.track.rail_centre_distance_m,
         foot_height_m: c.track.rail_height_above_slab_m,
-        ground: r.ground == "rigid",
+        ground: r.ground == config::SlabGround::Rigid,
         grid,
     };
-    nodes.push(Node {
-        id: RAIL_BOUNDARY.into(),
-        stage: Arc::new(RailBoundaryStage),
-        params: json(&bp),
-        inputs: vec![],
-    });
+    nodes.push(Node::typed(RAIL_BOUNDARY, RailBoundaryStage, &bp, vec![]));
     let sstf_grid = rnpipe_radiation::transfer::KappaGrid::new(
         r.receiver_step_per_m,
         k0_max(c),
@@ -698,26 +660,26 @@ fn radiation_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     );
     let receivers = receiver_points(study);
     for rec in &receivers {
-        nodes.push(Node {
-            id: receivers::part_id(RSTF, &rec.name),
-            stage: Arc::new(RstfStage),
-            params: json(&RstfParams {
+        nodes.push(Node::typed(
+            receivers::part_id(RSTF, &rec.name),
+            RstfStage,
+            &RstfParams {
                 receivers: vec![rec.clone()],
                 step_per_m: r.receiver_step_per_m,
-            }),
-            inputs: vec![RAIL_BOUNDARY.into()],
-        });
-        nodes.push(Node {
-            id: receivers::part_id(SSTF, &rec.name),
-            stage: Arc::new(SstfStage),
-            params: json(&SstfParams {
+            },
+            vec![RAIL_BOUNDARY.into()],
+        ));
+        nodes.push(Node::typed(
+            receivers::part_id(SSTF, &rec.name),
+            SstfStage,
+            &SstfParams {
                 receivers: vec![rec.clone()],
                 slab_width_m: c.track.slab_width_m,
                 functions: c.track.numerics.ritz_across,
                 grid: sstf_grid,
-            }),
-            inputs: vec![],
-        });
+            },
+            vec![],
+        ));
     }
     nodes.push(receivers::merge_node(RSTF, &receivers));
     nodes.push(receivers::merge_node(SSTF, &receivers));

@@ -10,15 +10,17 @@
 //!   sources (`static_line_pa2s`, symmetric case). Levels, A-weighting and fits are derived from
 //!   these energies by [`levels`].
 
+use super::ids::PerSpeed;
 use super::radiation_stages::{ReceiverPoint, Tables, RSTF, SSTF};
 use super::track_stages::{TrackModel, SLAB_MODES};
-use crate::runner::{Ctx, Stage, StageError};
+use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_noise::levels::{leq_db, sum_db};
 use rnpipe_noise::passby::{
-    band_energies, dynamic_spectrum, static_breaks, wheel_band_integrals, BetaGrid, ForceComb,
+    monopole_strength, static_breaks, static_line_band, track_node_energies,
+    wheel_pair_band_integrals, BetaGrid, ForceComb,
 };
 use rnpipe_noise::track_field::{
     beta_cut, transfer, transfer_batch, Air, RailSide, ReceiverTables,
@@ -178,7 +180,8 @@ fn read_tables(ctx: &Ctx<'_>) -> Result<(Tables, Tables), StageError> {
 /// `track.noise_transfer`.
 pub struct TransferStage;
 
-impl Stage for TransferStage {
+impl TypedStage for TransferStage {
+    type Params = TransferParams;
     fn name(&self) -> &str {
         NOISE_TRANSFER
     }
@@ -188,8 +191,7 @@ impl Stage for TransferStage {
         // Legendre transforms in closed form (1e-14).
         3
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: TransferParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: TransferParams) -> Result<Payload, StageError> {
         let parts = slab_parts(ctx, &p.model)?;
         let (rstf, sstf) = read_tables(ctx)?;
         let recs = receiver_tables(&rstf, &sstf);
@@ -320,10 +322,132 @@ fn interp(fs: &[f64], v: &[f64], f: f64) -> f64 {
     v[i - 1] * (1.0 - t) + v[i] * t
 }
 
-/// `noise@v`.
+/// `track.noise_transfer` as `noise@v` reads it: per table frequency (node) its band, Gauss
+/// weight and β samples, and H's rail and slab parts `[loading][receiver][node, β]`.
+struct TransferTable {
+    receivers: Vec<ReceiverPoint>,
+    frequency_hz: Vec<f64>,
+    band: Vec<usize>,
+    weight_hz: Vec<f64>,
+    /// Node i's samples are `offsets[i]..offsets[i + 1]` of a receiver's row.
+    offsets: Vec<usize>,
+    h_rail: Vec<C64>,
+    h_slab: Vec<C64>,
+}
+
+impl TransferTable {
+    /// Read and check against the parameters the table was built with.
+    fn read(a: &Artifact, tp: &TransferParams) -> Result<Self, StageError> {
+        let pl = &a.payload;
+        let receivers: Vec<ReceiverPoint> = pl.bincode("receivers").map_err(invalid)?;
+        let (_, frequency_hz) = pl.f64s("frequency_hz").map_err(invalid)?;
+        let (_, band) = pl.f64s("band").map_err(invalid)?;
+        let (_, weight_hz) = pl.f64s("weight_hz").map_err(invalid)?;
+        let (_, counts) = pl.f64s("beta_count").map_err(invalid)?;
+        let (shape, h_rail) = pl.c128s("h_rail").map_err(invalid)?;
+        let (_, h_slab) = pl.c128s("h_slab").map_err(invalid)?;
+        let mut offsets = vec![0usize];
+        for n in &counts {
+            offsets.push(offsets.last().unwrap() + *n as usize);
+        }
+        if *offsets.last().unwrap() != shape[2] || shape[1] != receivers.len() {
+            return Err(invalid("track.noise_transfer: inconsistent table"));
+        }
+        if frequency_hz
+            .iter()
+            .zip(&counts)
+            .any(|(f, n)| tp.grid(*f).len != *n as usize)
+        {
+            return Err(invalid(
+                "track.noise_transfer: β grid differs from the parameters'",
+            ));
+        }
+        Ok(TransferTable {
+            receivers,
+            frequency_hz,
+            band: band.iter().map(|b| *b as usize).collect(),
+            weight_hz,
+            offsets,
+            h_rail,
+            h_slab,
+        })
+    }
+
+    /// Node i's samples of H's rail and slab parts for a loading and a receiver.
+    fn samples(&self, loading: usize, receiver: usize, i: usize) -> (&[C64], &[C64]) {
+        let row = (loading * self.receivers.len() + receiver) * self.offsets.last().unwrap();
+        let (a, b) = (row + self.offsets[i], row + self.offsets[i + 1]);
+        (&self.h_rail[a..b], &self.h_slab[a..b])
+    }
+}
+
+/// Band energies `[set][loading][receiver][source][band]`, sources in [`SOURCES`] order.
+struct Energies {
+    receivers: usize,
+    bands: usize,
+    values: Vec<f64>,
+}
+
+impl Energies {
+    fn new(receivers: usize, bands: usize) -> Self {
+        let values = vec![0.0; 2 * 2 * receivers * 4 * bands];
+        Energies {
+            receivers,
+            bands,
+            values,
+        }
+    }
+    fn at(&mut self, set: usize, loading: usize, r: usize, source: usize, b: usize) -> &mut f64 {
+        &mut self.values[(((set * 2 + loading) * self.receivers + r) * 4 + source) * self.bands + b]
+    }
+}
+
+/// The inputs of `noise@v` besides the transfer table: the force combs and the wheel's power.
+struct Sources {
+    /// Fundamental of the combs (Hz).
+    f0: f64,
+    comb: Combs,
+    /// Wheelsets of each pass-by set.
+    wheelsets: [f64; 2],
+    /// The wheel power's frequencies (Hz) and `[loading][frequency]` values (W per N²).
+    power_hz: Vec<f64>,
+    power: Vec<f64>,
+}
+
+impl Sources {
+    fn read(ctx: &Ctx<'_>) -> Result<Self, StageError> {
+        let key = |prefix: &str| {
+            ctx.inputs
+                .keys()
+                .find(|k| k.starts_with(prefix))
+                .cloned()
+                .ok_or_else(|| invalid(format!("missing input {prefix}*")))
+        };
+        let (f0, comb, wheelsets) = combs(ctx.input(&key(PerSpeed::Forces.prefix())?)?)?;
+        let wp = ctx.input(&key(PerSpeed::WheelPower.prefix())?)?;
+        let (_, power_hz) = wp.payload.f64s("frequency_hz").map_err(invalid)?;
+        let (_, power) = wp.payload.f64s("power_w").map_err(invalid)?;
+        Ok(Sources {
+            f0,
+            comb,
+            wheelsets,
+            power_hz,
+            power,
+        })
+    }
+
+    /// The wheel's power per unit force² at f for loading `li`.
+    fn wheel_power(&self, li: usize, f: f64) -> f64 {
+        let n = self.power_hz.len();
+        interp(&self.power_hz, &self.power[li * n..(li + 1) * n], f)
+    }
+}
+
+/// `noise@v`: the pass-by band energies at one receiver (or several), in three parts.
 pub struct NoiseStage;
 
-impl Stage for NoiseStage {
+impl TypedStage for NoiseStage {
+    type Params = NoiseParams;
     fn name(&self) -> &str {
         "noise"
     }
@@ -334,249 +458,219 @@ impl Stage for NoiseStage {
         // band integrals on panels mapped towards the Doppler edges (within their 1e-8).
         4
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: NoiseParams = ctx.params_as()?;
-        let tp = &p.transfer;
-        let c = p.speed_m_per_s;
-        let bands = tp.bands();
-        let nb = bands.len();
-        let key = |prefix: &str| {
-            ctx.inputs
-                .keys()
-                .find(|k| k.starts_with(prefix))
-                .cloned()
-                .ok_or_else(|| invalid(format!("missing input {prefix}*")))
-        };
-        let (f0, comb, wheelsets) = combs(ctx.input(&key("forces@")?)?)?;
-        let wp = ctx.input(&key("wheel.power@")?)?;
-        let (_, wf) = wp.payload.f64s("frequency_hz").map_err(invalid)?;
-        let (_, wpow) = wp.payload.f64s("power_w").map_err(invalid)?;
-        let nwf = wf.len();
-        let table = ctx.input_of(NOISE_TRANSFER)?;
-        let receivers: Vec<ReceiverPoint> = table.payload.bincode("receivers").map_err(invalid)?;
-        let nr = receivers.len();
-        let (_, fr) = table.payload.f64s("frequency_hz").map_err(invalid)?;
-        let (_, band_of) = table.payload.f64s("band").map_err(invalid)?;
-        let (_, weight) = table.payload.f64s("weight_hz").map_err(invalid)?;
-        let (_, counts) = table.payload.f64s("beta_count").map_err(invalid)?;
-        let (shape, hr) = table.payload.c128s("h_rail").map_err(invalid)?;
-        let (_, hs) = table.payload.c128s("h_slab").map_err(invalid)?;
-        let total = shape[2];
-        let mut offsets = vec![0usize];
-        for n in &counts {
-            offsets.push(offsets.last().unwrap() + *n as usize);
-        }
-        if *offsets.last().unwrap() != total || shape[1] != nr {
-            return Err(invalid("track.noise_transfer: inconsistent table"));
-        }
-        let nodes = fr.len();
-        ctx.progress.set_total((nodes + nb + 1) as u64);
-        // energy[set][loading][receiver][source][band].
-        let idx = |s: usize, l: usize, r: usize, q: usize, b: usize| {
-            (((s * 2 + l) * nr + r) * 4 + q) * nb + b
-        };
-        let mut energy = vec![0.0; 2 * 2 * nr * 4 * nb];
-        // 1. Dynamic harmonics through the track: density form at each table frequency.
-        let rows: Vec<Vec<f64>> = (0..nodes)
-            .into_par_iter()
-            .map(|i| {
-                let f = fr[i];
-                let grid = tp.grid(f);
-                let mut out = vec![0.0; 2 * 2 * nr * 3];
-                if grid.len != counts[i] as usize {
-                    return out;
-                }
-                for li in 0..2 {
-                    for r in 0..nr {
-                        let base = (li * nr + r) * total + offsets[i];
-                        let (a, b) = (&hr[base..base + grid.len], &hs[base..base + grid.len]);
-                        let h2: [Vec<f64>; 3] = [
-                            a.iter().map(|x| x.norm_sqr()).collect(),
-                            b.iter().map(|x| x.norm_sqr()).collect(),
-                            a.iter().zip(b).map(|(x, y)| (x + y).norm_sqr()).collect(),
-                        ];
-                        for s in 0..2 {
-                            for (q, h) in h2.iter().enumerate() {
-                                out[((s * 2 + li) * nr + r) * 3 + q] =
-                                    2.0 * weight[i] * dynamic_spectrum(&comb[s][li], c, f, grid, h);
-                            }
-                        }
-                    }
-                }
-                ctx.progress.inc(1);
-                out
-            })
-            .collect();
-        for (i, row) in rows.iter().enumerate() {
-            if tp.grid(fr[i]).len != counts[i] as usize {
-                return Err(invalid(
-                    "track.noise_transfer: β grid differs from the parameters'",
-                ));
-            }
-            let b = band_of[i] as usize;
-            for s in 0..2 {
-                for li in 0..2 {
-                    for r in 0..nr {
-                        for q in 0..3 {
-                            energy[idx(s, li, r, q + 1, b)] += row[((s * 2 + li) * nr + r) * 3 + q];
-                        }
-                    }
-                }
-            }
-        }
-        // 2. The static line (k = 0, symmetric case): |p̂₀|² = S₀ |H(−ω/c, ω)|²/c², exact.
-        let parts = slab_parts(ctx, &tp.model)?;
-        let (rstf, sstf) = read_tables(ctx)?;
-        if rstf.receivers != receivers {
-            return Err(invalid(
-                "track.noise_transfer and track.rstf hold different receivers",
-            ));
-        }
-        let recs = receiver_tables(&rstf, &sstf);
-        let sys = system(&tp.model, &parts, Loading::Symmetric);
-        let breaks = static_breaks(
-            c,
-            tp.air.c0,
-            tp.model.track.bay_length,
-            bands.last().map(|b| b.upper_hz).unwrap_or(0.0),
-        );
-        // A table lookup out of range stops the stage; band_energies' integrand cannot return
-        // it, so the first one is kept here.
-        let failure = std::sync::OnceLock::new();
-        let statics: Vec<Vec<f64>> = bands
-            .par_iter()
-            .map(|band| {
-                let e = band_energies(
-                    |f| {
-                        let omega = 2.0 * PI * f;
-                        let v = transfer(
-                            &sys,
-                            f,
-                            -omega / c,
-                            tp.space_harmonics,
-                            &recs,
-                            tp.rails,
-                            tp.air,
-                        )
-                        .unwrap_or_else(|e| {
-                            let _ = failure.set(format!("{e:?} at {f} Hz (static line)"));
-                            vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0)); nr]
-                        });
-                        v.iter()
-                            .flat_map(|(a, b)| [a.norm_sqr(), b.norm_sqr(), (a + b).norm_sqr()])
-                            .map(|x| x / (c * c))
-                            .collect()
-                    },
-                    3 * nr,
-                    band,
-                    &breaks,
-                    p.static_rel_tol,
-                );
-                ctx.progress.inc(1);
-                e
-            })
-            .collect();
-        if let Some(e) = failure.into_inner() {
-            return Err(invalid(e));
-        }
-        let p0 = p.static_wheel_load_n * p.static_wheel_load_n;
-        let mut static_part = vec![0.0; 2 * nr * 3 * nb];
-        for (b, e) in statics.iter().enumerate() {
-            for (s, n) in wheelsets.iter().enumerate() {
-                for r in 0..nr {
-                    for q in 0..3 {
-                        static_part[((s * nr + r) * 3 + q) * nb + b] = n * p0 * e[r * 3 + q];
-                        energy[idx(s, 0, r, q + 1, b)] += n * p0 * e[r * 3 + q];
-                    }
-                }
-            }
-        }
-        // 3. The wheel: each harmonic a moving monopole (Eqs. 11, 19), exact comb.
-        let air = tp.air;
-        let kmax = comb[0][0].power.len().max(comb[1][0].power.len());
-        let wheel: Vec<Vec<f64>> = (1..kmax)
-            .into_par_iter()
-            .map(|k| {
-                let omega = 2.0 * PI * k as f64 * f0;
-                let fk = k as f64 * f0;
-                let mut out = vec![0.0; 2 * 2 * nr * nb];
-                let w = [
-                    interp(&wf, &wpow[..nwf], fk),
-                    interp(&wf, &wpow[nwf..2 * nwf], fk),
-                ];
-                let sides: &[f64] = if p.left_wheels { &[1.0, -1.0] } else { &[1.0] };
-                for (r, rec) in receivers.iter().enumerate() {
-                    for side in sides {
-                        let y0 = side * p.wheel_source_m[0];
-                        let src = MovingSource {
-                            speed: c,
-                            start: [0.0, y0, p.wheel_source_m[1]],
-                            ground: p.ground,
-                            rho0: air.rho0,
-                            c0: air.c0,
-                        };
-                        let dist = (rec.y_m - y0).hypot(rec.z_m - p.wheel_source_m[1]);
-                        for (b, e) in wheel_band_integrals(
-                            &src,
-                            [0.0, rec.y_m, rec.z_m],
-                            omega,
-                            &bands,
-                            12.0 / dist,
-                        ) {
-                            for s in 0..2 {
-                                for li in 0..2 {
-                                    let sk = comb[s][li].power.get(k).copied().unwrap_or(0.0);
-                                    let q2 =
-                                        sk * w[li] * 8.0 * PI * air.c0 / (air.rho0 * omega * omega);
-                                    out[((s * 2 + li) * nr + r) * nb + b] += q2 * e;
-                                }
-                            }
-                        }
-                    }
-                }
-                out
-            })
-            .collect();
-        for row in &wheel {
-            for s in 0..2 {
-                for li in 0..2 {
-                    for r in 0..nr {
-                        for b in 0..nb {
-                            energy[idx(s, li, r, 0, b)] += row[((s * 2 + li) * nr + r) * nb + b];
-                        }
-                    }
-                }
-            }
-        }
+    fn run(&self, ctx: &Ctx<'_>, p: NoiseParams) -> Result<Payload, StageError> {
+        let bands = p.transfer.bands();
+        let src = Sources::read(ctx)?;
+        let table = TransferTable::read(ctx.input_of(NOISE_TRANSFER)?, &p.transfer)?;
+        let nodes = table.frequency_hz.len();
+        ctx.progress.set_total((nodes + bands.len() + 1) as u64);
+        let mut energy = Energies::new(table.receivers.len(), bands.len());
+        track_dynamic(ctx, &p, &src, &table, &mut energy);
+        let static_part = static_line(ctx, &p, &src, &table.receivers, &mut energy)?;
+        wheel(&p, &src, &table.receivers, &mut energy);
         ctx.progress.inc(1);
-        if energy.iter().any(|e| !e.is_finite()) {
+        if energy.values.iter().any(|e| !e.is_finite()) {
             return Err(invalid("a band energy is not finite"));
         }
-        let mut out = Payload::new();
-        out.push_bincode("receivers", &receivers);
-        let nominal: Vec<f64> = bands.iter().map(|b| b.nominal_hz).collect();
-        let exact: Vec<f64> = bands.iter().map(|b| b.exact_hz).collect();
-        out.push_f64("band_hz", &["band"], &[nb], "Hz", &nominal);
-        out.push_f64("band_exact_hz", &["band"], &[nb], "Hz", &exact);
-        let times: Vec<f64> = p.passby_lengths_m.iter().map(|l| l / c).collect();
-        out.push_f64("passing_time_s", &["set"], &[2], "s", &times);
-        out.push_f64("speed_m_per_s", &["scalar"], &[1], "m/s", &[c]);
-        out.push_f64(
-            "energy_pa2s",
-            &["set", "loading", "receiver", "source", "band"],
-            &[2, 2, nr, 4, nb],
-            "Pa2 s",
+        Ok(noise_payload(
+            &p,
+            &table.receivers,
+            &bands,
             &energy,
-        );
-        out.push_f64(
-            "static_line_pa2s",
-            &["set", "receiver", "source", "band"],
-            &[2, nr, 3, nb],
-            "Pa2 s",
             &static_part,
-        );
-        Ok(out)
+        ))
     }
+}
+
+/// 1. The dynamic harmonics through the track, density form at each table frequency
+///    ([`rnpipe_noise::passby::track_node_energies`]).
+fn track_dynamic(
+    ctx: &Ctx<'_>,
+    p: &NoiseParams,
+    src: &Sources,
+    table: &TransferTable,
+    energy: &mut Energies,
+) {
+    let nr = table.receivers.len();
+    // rows[node][(set, loading, receiver)] = [rail, slab, track].
+    let rows: Vec<Vec<[f64; 3]>> = (0..table.frequency_hz.len())
+        .into_par_iter()
+        .map(|i| {
+            let f = table.frequency_hz[i];
+            let grid = p.transfer.grid(f);
+            let mut out = vec![[0.0; 3]; 2 * 2 * nr];
+            for li in 0..2 {
+                for r in 0..nr {
+                    let (h_rail, h_slab) = table.samples(li, r, i);
+                    for s in 0..2 {
+                        out[(s * 2 + li) * nr + r] = track_node_energies(
+                            &src.comb[s][li],
+                            p.speed_m_per_s,
+                            f,
+                            table.weight_hz[i],
+                            grid,
+                            h_rail,
+                            h_slab,
+                        );
+                    }
+                }
+            }
+            ctx.progress.inc(1);
+            out
+        })
+        .collect();
+    for (i, row) in rows.iter().enumerate() {
+        let b = table.band[i];
+        for s in 0..2 {
+            for li in 0..2 {
+                for r in 0..nr {
+                    for (q, e) in row[(s * 2 + li) * nr + r].iter().enumerate() {
+                        *energy.at(s, li, r, q + 1, b) += e;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// 2. The static line (k = 0, symmetric case): `|p̂₀|² = S₀ |H(−ω/c, ω)|²/c²`, exact
+///    ([`rnpipe_noise::passby::static_line_band`]). Returns its share `[set][receiver][rail, slab,
+///    track][band]`.
+fn static_line(
+    ctx: &Ctx<'_>,
+    p: &NoiseParams,
+    src: &Sources,
+    receivers: &[ReceiverPoint],
+    energy: &mut Energies,
+) -> Result<Vec<f64>, StageError> {
+    let tp = &p.transfer;
+    let c = p.speed_m_per_s;
+    let bands = tp.bands();
+    let (nr, nb) = (receivers.len(), bands.len());
+    let parts = slab_parts(ctx, &tp.model)?;
+    let (rstf, sstf) = read_tables(ctx)?;
+    if rstf.receivers != receivers {
+        return Err(invalid(
+            "track.noise_transfer and track.rstf hold different receivers",
+        ));
+    }
+    let recs = receiver_tables(&rstf, &sstf);
+    let sys = system(&tp.model, &parts, Loading::Symmetric);
+    let f_top = bands.last().map(|b| b.upper_hz).unwrap_or(0.0);
+    let breaks = static_breaks(c, tp.air.c0, tp.model.track.bay_length, f_top);
+    let h = |f: f64| {
+        let beta = -2.0 * PI * f / c;
+        transfer(&sys, f, beta, tp.space_harmonics, &recs, tp.rails, tp.air)
+            .map_err(|e| format!("{e:?} at {f} Hz (static line)"))
+    };
+    let statics: Vec<Vec<f64>> = bands
+        .par_iter()
+        .map(|band| {
+            let e = static_line_band(h, nr, c, band, &breaks, p.static_rel_tol);
+            ctx.progress.inc(1);
+            e
+        })
+        .collect::<Result<_, String>>()
+        .map_err(invalid)?;
+    let p0 = p.static_wheel_load_n * p.static_wheel_load_n;
+    let mut static_part = vec![0.0; 2 * nr * 3 * nb];
+    for (b, e) in statics.iter().enumerate() {
+        for (s, n) in src.wheelsets.iter().enumerate() {
+            for r in 0..nr {
+                for q in 0..3 {
+                    static_part[((s * nr + r) * 3 + q) * nb + b] = n * p0 * e[r * 3 + q];
+                    *energy.at(s, 0, r, q + 1, b) += n * p0 * e[r * 3 + q];
+                }
+            }
+        }
+    }
+    Ok(static_part)
+}
+
+/// 3. The wheel: each harmonic a moving monopole (Eqs. 11, 19), the comb exact
+///    ([`rnpipe_noise::passby::wheel_pair_band_integrals`]).
+fn wheel(p: &NoiseParams, src: &Sources, receivers: &[ReceiverPoint], energy: &mut Energies) {
+    let air = p.transfer.air;
+    let bands = p.transfer.bands();
+    let (nr, nb) = (receivers.len(), bands.len());
+    let source = MovingSource {
+        speed: p.speed_m_per_s,
+        start: [0.0, p.wheel_source_m[0], p.wheel_source_m[1]],
+        ground: p.ground,
+        rho0: air.rho0,
+        c0: air.c0,
+    };
+    let kmax = src.comb[0][0].power.len().max(src.comb[1][0].power.len());
+    // rows[k - 1][(set, loading, receiver)][band].
+    let rows: Vec<Vec<f64>> = (1..kmax)
+        .into_par_iter()
+        .map(|k| {
+            let fk = k as f64 * src.f0;
+            let omega = 2.0 * PI * k as f64 * src.f0;
+            let w = [src.wheel_power(0, fk), src.wheel_power(1, fk)];
+            let mut out = vec![0.0; 2 * 2 * nr * nb];
+            for (r, rec) in receivers.iter().enumerate() {
+                let at = [rec.y_m, rec.z_m];
+                for (b, e) in wheel_pair_band_integrals(source, p.left_wheels, at, omega, &bands) {
+                    for s in 0..2 {
+                        for li in 0..2 {
+                            let sk = src.comb[s][li].power.get(k).copied().unwrap_or(0.0);
+                            let q2 = monopole_strength(sk, w[li], omega, air.rho0, air.c0);
+                            out[((s * 2 + li) * nr + r) * nb + b] += q2 * e;
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    for row in &rows {
+        for s in 0..2 {
+            for li in 0..2 {
+                for r in 0..nr {
+                    for b in 0..nb {
+                        *energy.at(s, li, r, 0, b) += row[((s * 2 + li) * nr + r) * nb + b];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The artifact of `noise@v`.
+fn noise_payload(
+    p: &NoiseParams,
+    receivers: &[ReceiverPoint],
+    bands: &[Band],
+    energy: &Energies,
+    static_part: &[f64],
+) -> Payload {
+    let (nr, nb) = (receivers.len(), bands.len());
+    let c = p.speed_m_per_s;
+    let mut out = Payload::new();
+    out.push_bincode("receivers", &receivers);
+    let nominal: Vec<f64> = bands.iter().map(|b| b.nominal_hz).collect();
+    let exact: Vec<f64> = bands.iter().map(|b| b.exact_hz).collect();
+    out.push_f64("band_hz", &["band"], &[nb], "Hz", &nominal);
+    out.push_f64("band_exact_hz", &["band"], &[nb], "Hz", &exact);
+    let times: Vec<f64> = p.passby_lengths_m.iter().map(|l| l / c).collect();
+    out.push_f64("passing_time_s", &["set"], &[2], "s", &times);
+    out.push_f64("speed_m_per_s", &["scalar"], &[1], "m/s", &[c]);
+    out.push_f64(
+        "energy_pa2s",
+        &["set", "loading", "receiver", "source", "band"],
+        &[2, 2, nr, 4, nb],
+        "Pa2 s",
+        &energy.values,
+    );
+    out.push_f64(
+        "static_line_pa2s",
+        &["set", "receiver", "source", "band"],
+        &[2, nr, 3, nb],
+        "Pa2 s",
+        static_part,
+    );
+    out
 }
 
 /// Levels of one receiver at one speed, from a `noise@v` artifact.

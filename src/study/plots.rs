@@ -5,198 +5,12 @@
 //! ratio at β = 0 and maps of |RSTF| and |SSTF| over (f, β) (stage 5); the wheel's sound power
 //! (Fig. 10, stage 4); the pass-by levels (Figs. 15–18, stage 6).
 
+use super::chart::{both, both_x, ensure_font, Curve, Line};
 use super::{speed_label, track_stages, LoadedStudy};
 use crate::runner::Graph;
 use crate::store::Store;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-
-const FONT_PATHS: [&str; 2] = [
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-];
-
-/// Register a TrueType font for bitmap rendering; false if none is installed (PNGs are skipped).
-fn ensure_font() -> bool {
-    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *FONT.get_or_init(|| {
-        for p in FONT_PATHS {
-            if let Ok(bytes) = std::fs::read(p) {
-                let leaked: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font("sans-serif", FontStyle::Normal, leaked).is_ok() {
-                    return true;
-                }
-            }
-        }
-        false
-    })
-}
-
-type Curve = (String, Vec<(f64, f64)>);
-type Line = Vec<(f64, f64)>;
-
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
-    title: &str,
-    (xlabel, log_x): (&str, bool),
-    panels: &[(&str, bool, Vec<Curve>)],
-) -> Result<(), String>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let areas = root.split_evenly((panels.len(), 1));
-    let colours = [BLACK, RED, BLUE, GREEN, MAGENTA, CYAN];
-    for (pi, ((ylabel, log_y, curves), area)) in panels.iter().zip(areas.iter()).enumerate() {
-        let xs = curves.iter().flat_map(|c| c.1.iter().map(|p| p.0));
-        let (x0, x1) = xs
-            .clone()
-            .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
-        let (mut x0, mut x1) = (x0, x1);
-        if x1 <= x0 {
-            // One abscissa (a sweep of one study).
-            (x0, x1) = if log_x {
-                (x0 / 2.0, 2.0 * x0)
-            } else {
-                (x0 - 1.0, x0 + 1.0)
-            };
-        } else if !log_x {
-            let pad = 0.05 * (x1 - x0);
-            (x0, x1) = (x0 - pad, x1 + pad);
-        }
-        let ys: Vec<f64> = curves
-            .iter()
-            .flat_map(|c| c.1.iter().map(|p| p.1))
-            .filter(|y| y.is_finite())
-            .collect();
-        let (mut y0, mut y1) = ys
-            .iter()
-            .fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
-        if y0 >= y1 {
-            y1 = y0 + 1.0;
-        }
-        if *log_y {
-            // Whole decades, so that the axis is labelled below and above the data.
-            y0 = 10f64.powf(y0.max(1e-300).log10().floor());
-            y1 = 10f64.powf(y1.log10().ceil());
-        } else {
-            let pad = 0.05 * (y1 - y0);
-            y0 -= pad;
-            y1 += pad;
-        }
-        let cap = if pi == 0 { title } else { "" };
-        let mut b = ChartBuilder::on(area);
-        b.caption(cap, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(70);
-        macro_rules! series {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(xlabel)
-                    .y_desc(*ylabel)
-                    .x_labels(8)
-                    .x_label_formatter(&|x| {
-                        if x.abs() >= 1e5 {
-                            format!("{x:.3e}")
-                        } else if *x >= 1.0 {
-                            format!("{x:.0}")
-                        } else {
-                            format!("{}", (x * 1000.0).round() / 1000.0)
-                        }
-                    })
-                    .y_label_formatter(&|y| {
-                        if *log_y && (y.abs() < 1e-3 || y.abs() >= 1e4) {
-                            format!("{y:.0e}")
-                        } else {
-                            format!("{}", (y * 1000.0).round() / 1000.0)
-                        }
-                    })
-                    .draw()
-                    .map_err(|e| e.to_string())?;
-                for (ci, (name, pts)) in curves.iter().enumerate() {
-                    let col = colours[ci % colours.len()];
-                    if pts.len() <= 12 {
-                        // Few points (levels against speed or a swept parameter): mark them.
-                        chart
-                            .draw_series(pts.iter().map(|p| Circle::new(*p, 3, col.filled())))
-                            .map_err(|e| e.to_string())?;
-                    }
-                    chart
-                        .draw_series(LineSeries::new(pts.iter().copied(), col.stroke_width(2)))
-                        .map_err(|e| e.to_string())?
-                        .label(name.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2))
-                        });
-                }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| e.to_string())?;
-            }};
-        }
-        match (log_x, *log_y) {
-            (true, true) => series!(b
-                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                .map_err(|e| e.to_string())?),
-            (true, false) => series!(b
-                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                .map_err(|e| e.to_string())?),
-            (false, true) => series!(b
-                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-                .map_err(|e| e.to_string())?),
-            (false, false) => series!(b
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(|e| e.to_string())?),
-        }
-    }
-    root.present().map_err(|e| e.to_string())
-}
-
-fn both(
-    out: &Path,
-    stem: &str,
-    title: &str,
-    panels: &[(&str, bool, Vec<Curve>)],
-    size: (u32, u32),
-) -> Result<Vec<PathBuf>, String> {
-    both_x(out, stem, title, ("frequency (Hz)", true), panels, size)
-}
-
-fn both_x(
-    out: &Path,
-    stem: &str,
-    title: &str,
-    xlabel: (&str, bool),
-    panels: &[(&str, bool, Vec<Curve>)],
-    size: (u32, u32),
-) -> Result<Vec<PathBuf>, String> {
-    // Text layout (SVG and PNG alike) needs a TrueType font (Debian: fonts-dejavu-core).
-    if !ensure_font() {
-        return Err(format!("no font found for the figures (looked for {}); install fonts-dejavu-core or use --no-plots", FONT_PATHS.join(", ")));
-    }
-    let svg = out.join(format!("{stem}.svg"));
-    draw(
-        SVGBackend::new(&svg, size).into_drawing_area(),
-        title,
-        xlabel,
-        panels,
-    )?;
-    let png = out.join(format!("{stem}.png"));
-    draw(
-        BitMapBackend::new(&png, size).into_drawing_area(),
-        title,
-        xlabel,
-        panels,
-    )?;
-    Ok(vec![svg, png])
-}
 
 /// Write every figure whose artifacts are in the store; returns the files written.
 pub fn write_figures(
@@ -210,7 +24,7 @@ pub fn write_figures(
     let mut mag = vec![];
     let mut phase = vec![];
     for v in &study.config.track.numerics.plot_speeds_kmh {
-        let id = format!("track.point_receptance@{}", speed_label(*v));
+        let id = super::ids::PerSpeed::PointReceptance.at(*v);
         let Ok(key) = graph.key(&id) else { continue };
         let Ok(a) = store.read(key) else { continue };
         let (Ok((_, f)), Ok((shape, q))) = (
@@ -290,7 +104,7 @@ fn wheel_figures(
     let (mut lw, mut rec, mut sig) = (vec![], vec![], vec![]);
     let mut cmp: Vec<Curve> = vec![];
     for v in &c.wheel_radiation.plot_speeds_kmh {
-        let Some(a) = read(&format!("wheel.power@{}", speed_label(*v))) else {
+        let Some(a) = read(&super::ids::PerSpeed::WheelPower.at(*v)) else {
             continue;
         };
         let (Ok((_, f)), Ok((_, w)), Ok((_, s))) = (
@@ -310,11 +124,12 @@ fn wheel_figures(
                             .map(|i| (f[i], 10.0 * (x[li * nf + i] / 1e-12).log10()))
                             .collect()
                     };
-                    let label = if c.wheel_radiation.model == "bem" {
-                        "BEM"
-                    } else {
-                        "model"
-                    };
+                    let label =
+                        if c.wheel_radiation.model == super::config::WheelRadiationModel::Bem {
+                            "BEM"
+                        } else {
+                            "model"
+                        };
                     cmp.push((format!("{v} km/h, {name}, {label}"), lv(&w)));
                     cmp.push((format!("{v} km/h, {name}, efficiency model"), lv(&e)));
                 }
@@ -336,7 +151,7 @@ fn wheel_figures(
                     .collect::<Line>(),
             ));
         }
-        if let Some(r) = read(&format!("wheelset.receptance@{}", speed_label(*v))) {
+        if let Some(r) = read(&super::ids::PerSpeed::WheelsetReceptance.at(*v)) {
             if let (Ok((_, fr)), Ok((_, a11)), Ok((_, a21))) = (
                 r.payload.f64s("frequency_hz"),
                 r.payload.c128s("a11"),
@@ -410,7 +225,7 @@ fn radiation_figures(
                 .map(|(k, s)| (k * c0 / (2.0 * std::f64::consts::PI), *s))
                 .filter(|(f, s)| *f >= f_lo && *s > 0.0)
                 .collect();
-            let ground = if c.radiation.ground == "rigid" {
+            let ground = if c.radiation.ground == super::config::SlabGround::Rigid {
                 "both rails over the rigid slab"
             } else {
                 "both rails in free field"
@@ -618,7 +433,7 @@ fn wheelset_figures(
         c.study.speeds_kmh.iter().fold(0.0f64, |a, b| a.max(*b))
     };
     for v in [0.0, fast] {
-        let id = format!("wheelset.receptance@{}", speed_label(v));
+        let id = super::ids::PerSpeed::WheelsetReceptance.at(v);
         let Ok(key) = graph.key(&id) else { continue };
         let Ok(a) = store.read(key) else { continue };
         let (Ok((_, f)), Ok((_, a11)), Ok((_, a21))) = (
@@ -841,7 +656,7 @@ fn force_figures(
     let c = &study.config;
     let mut files = vec![];
     let read = |v: f64| -> Option<crate::store::Artifact> {
-        let key = graph.key(&format!("forces@{}", speed_label(v))).ok()?;
+        let key = graph.key(&super::ids::PerSpeed::Forces.at(v)).ok()?;
         store.read(key).ok()
     };
     let fig_speeds: Vec<f64> = [250.0, 350.0]
@@ -978,7 +793,7 @@ fn noise_figures(
     use super::noise_stages::{levels, ReceiverLevels, LEVEL_SOURCES};
     let c = &study.config;
     let read = |v: f64, set: usize| -> Option<Vec<ReceiverLevels>> {
-        let key = graph.key(&format!("noise@{}", speed_label(v))).ok()?;
+        let key = graph.key(&super::ids::PerSpeed::Noise.at(v)).ok()?;
         levels(&store.read(key).ok()?.payload, set).ok()
     };
     let mut files = vec![];

@@ -10,7 +10,7 @@
 //! - `track.sstf`: the slab sound transfer functions of Eq. 22 at the receivers, per lateral
 //!   function `Φ_j`, on the same kind of table.
 
-use crate::runner::{Ctx, Stage, StageError};
+use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
@@ -116,7 +116,8 @@ pub fn read_library(a: &Artifact) -> Result<RailLibrary, StageError> {
 /// `track.rail_boundary`.
 pub struct RailBoundaryStage;
 
-impl Stage for RailBoundaryStage {
+impl TypedStage for RailBoundaryStage {
+    type Params = RailBoundaryParams;
     fn name(&self) -> &str {
         RAIL_BOUNDARY
     }
@@ -125,8 +126,7 @@ impl Stage for RailBoundaryStage {
         // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
         3
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: RailBoundaryParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: RailBoundaryParams) -> Result<Payload, StageError> {
         let rails = RailPair::new(&p.outline, p.rail_y_m, p.foot_height_m, p.ground);
         let kappas = p.grid.kappas();
         ctx.progress.set_total(kappas.len() as u64);
@@ -223,7 +223,8 @@ impl Tables {
 /// `track.rstf`.
 pub struct RstfStage;
 
-impl Stage for RstfStage {
+impl TypedStage for RstfStage {
+    type Params = RstfParams;
     fn name(&self) -> &str {
         RSTF
     }
@@ -232,8 +233,7 @@ impl Stage for RstfStage {
         // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
         3
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: RstfParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: RstfParams) -> Result<Payload, StageError> {
         let lib = read_library(ctx.input(RAIL_BOUNDARY)?)?;
         let grid = lib.receiver_grid(p.step_per_m);
         ctx.progress.set_total(grid.len() as u64);
@@ -254,7 +254,8 @@ impl Stage for RstfStage {
 /// `track.sstf`.
 pub struct SstfStage;
 
-impl Stage for SstfStage {
+impl TypedStage for SstfStage {
+    type Params = SstfParams;
     fn name(&self) -> &str {
         SSTF
     }
@@ -263,8 +264,7 @@ impl Stage for SstfStage {
         // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
         3
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: SstfParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: SstfParams) -> Result<Payload, StageError> {
         let kappas = p.grid.kappas();
         ctx.progress.set_total(kappas.len() as u64);
         let z: Vec<Vec<Vec<C64>>> = kappas

@@ -8,10 +8,9 @@
 //! ([`MergeStage`], a copy of bytes: no arithmetic).
 
 use super::radiation_stages::ReceiverPoint;
-use crate::runner::{Ctx, Node, Stage, StageError};
+use crate::runner::{Ctx, Node, StageError, TypedStage};
 use crate::store::Payload;
 use serde::{Deserialize, Serialize};
-use std::sync::Arc;
 
 /// Stage name of the merge nodes.
 pub const MERGE: &str = "receivers.merge";
@@ -35,30 +34,29 @@ pub struct MergeParams {
 /// The node `base` that joins the parts `base/<receiver>` of `receivers`, in their order.
 pub fn merge_node(base: &str, receivers: &[ReceiverPoint]) -> Node {
     let parts: Vec<String> = receivers.iter().map(|r| part_id(base, &r.name)).collect();
-    Node {
-        id: base.into(),
-        stage: Arc::new(MergeStage),
-        params: serde_json::to_value(MergeParams {
+    Node::typed(
+        base,
+        MergeStage,
+        &MergeParams {
             parts: parts.clone(),
-        })
-        .expect("plain parameters"),
-        inputs: parts,
-    }
+        },
+        parts,
+    )
 }
 
 /// Joins per-receiver payloads: the receiver lists end to end, every array with a `receiver`
 /// axis concatenated along it, every other array checked equal in all parts and kept once.
 pub struct MergeStage;
 
-impl Stage for MergeStage {
+impl TypedStage for MergeStage {
+    type Params = MergeParams;
     fn name(&self) -> &str {
         MERGE
     }
     fn version(&self) -> u32 {
         1
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: MergeParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: MergeParams) -> Result<Payload, StageError> {
         let invalid = |e: String| StageError::Invalid(e);
         let mut receivers: Vec<ReceiverPoint> = vec![];
         let mut rest = vec![];

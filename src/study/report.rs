@@ -3,6 +3,7 @@
 //! store, with the configuration and the artifact keys behind every figure and table.
 
 use super::export::{noise_levels, ExportOptions};
+use super::ids::PerSpeed;
 use super::noise_stages::ReceiverLevels;
 use super::LoadedStudy;
 use crate::runner::Graph;
@@ -24,7 +25,7 @@ const FIGURES: [(&str, &str, &[&str]); 16] = [
     (
         "roughness",
         "Fig. 7: combined roughness and the contact filter",
-        &["forces@"],
+        &[PerSpeed::Forces.prefix()],
     ),
     (
         "wheelset_mesh",
@@ -34,7 +35,7 @@ const FIGURES: [(&str, &str, &[&str]); 16] = [
     (
         "wheelset_receptance",
         "Fig. 8: wheelset point receptance, not rotating, rotating, rigid",
-        &["wheelset.receptance@"],
+        &[PerSpeed::WheelsetReceptance.prefix()],
     ),
     (
         "wheelset_campbell",
@@ -44,7 +45,7 @@ const FIGURES: [(&str, &str, &[&str]); 16] = [
     (
         "track_point_receptance",
         "Fig. 9: rail receptance under stationary and moving loads",
-        &["track.point_receptance@"],
+        &[PerSpeed::PointReceptance.prefix()],
     ),
     (
         "track_decay",
@@ -54,27 +55,27 @@ const FIGURES: [(&str, &str, &[&str]); 16] = [
     (
         "wheel_power",
         "Fig. 10: sound power of one wheel per unit force",
-        &["wheel.power@", "wheel.radiation"],
+        &[PerSpeed::WheelPower.prefix(), "wheel.radiation"],
     ),
     (
         "wheel_radiation_efficiency",
         "Radiation efficiency of the wheel",
-        &["wheel.power@"],
+        &[PerSpeed::WheelPower.prefix()],
     ),
     (
         "wheel_power_models",
         "Wheel power: BEM against the per-mode efficiency model",
-        &["wheel.power@"],
+        &[PerSpeed::WheelPower.prefix()],
     ),
     (
         "forces_single",
         "Fig. 11: wheel/rail force of a single wheelset",
-        &["forces@"],
+        &[PerSpeed::Forces.prefix()],
     ),
     (
         "forces_group",
         "Figs. 12-13: four wheelsets against one",
-        &["forces@"],
+        &[PerSpeed::Forces.prefix()],
     ),
     (
         "track_rail_radiation_ratio",
@@ -84,22 +85,22 @@ const FIGURES: [(&str, &str, &[&str]); 16] = [
     (
         "noise_train_bands",
         "Fig. 15: 1/3-octave L_Aeq over the train's passing time",
-        &["noise@"],
+        &[PerSpeed::Noise.prefix()],
     ),
     (
         "noise_train_overall",
         "Fig. 16: overall L_Aeq of the train against speed",
-        &["noise@"],
+        &[PerSpeed::Noise.prefix()],
     ),
     (
         "noise_group_overall",
         "Fig. 17 and Table 2: the group's overall levels by source",
-        &["noise@"],
+        &[PerSpeed::Noise.prefix()],
     ),
     (
         "noise_group_bands",
         "Fig. 18: the group's band spectra by source",
-        &["noise@"],
+        &[PerSpeed::Noise.prefix()],
     ),
 ];
 

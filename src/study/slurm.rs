@@ -17,7 +17,7 @@
 //! - `plan.json`: the studies, the layers and each task's study, node and key.
 
 use super::sweep::{Member, Task};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What one array task builds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,6 +57,21 @@ pub struct ScriptFile {
     pub text: String,
     /// Mode 0755.
     pub executable: bool,
+}
+
+/// Write `files` into `dir` (atomically; the executable ones mode 0755), with `dir/logs` for
+/// the jobs' output.
+pub fn write(dir: &Path, files: &[ScriptFile]) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::create_dir_all(dir.join("logs"))?;
+    for f in files {
+        let path = dir.join(&f.name);
+        crate::store::write_atomic(&path, f.text.as_bytes()).map_err(std::io::Error::other)?;
+        if f.executable {
+            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755))?;
+        }
+    }
+    Ok(())
 }
 
 /// Quote a word for the shell (POSIX single quotes unless it is plain).

@@ -18,7 +18,7 @@ use super::config::SweepConfig;
 use super::noise_stages::{levels, ReceiverLevels, LEVEL_SOURCES};
 use super::{speed_label, LoadedStudy};
 use crate::config::{ConfigError, ConfigErrors};
-use crate::runner::Graph;
+use crate::runner::{Action, BuildReport, Graph};
 use crate::store::Store;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -321,6 +321,37 @@ pub fn load_members(
         .collect()
 }
 
+/// What building a sweep's studies one after the other did: every study's report, and how
+/// often each key was computed (once, if the store shares nodes as it should).
+#[derive(Debug, Default)]
+pub struct Tally {
+    /// `{"study", "sets", "build"}` per study, in order.
+    pub reports: Vec<serde_json::Value>,
+    /// Times each key was built.
+    pub built: std::collections::BTreeMap<String, usize>,
+    /// Every key of every study.
+    pub distinct: std::collections::BTreeSet<String>,
+}
+
+impl Tally {
+    /// Add one study's build.
+    pub fn add(&mut self, m: &Member, rep: &BuildReport) {
+        for n in &rep.nodes {
+            self.distinct.insert(n.key.clone());
+            if n.action == Action::Built {
+                *self.built.entry(n.key.clone()).or_default() += 1;
+            }
+        }
+        self.reports.push(
+            serde_json::json!({"study": m.point.index, "sets": m.point.sets(), "build": rep}),
+        );
+    }
+    /// Keys built more than once.
+    pub fn twice(&self) -> usize {
+        self.built.values().filter(|c| **c > 1).count()
+    }
+}
+
 /// A node to compute on a cluster: the study that has it and its id there.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Task {
@@ -420,7 +451,7 @@ pub fn results(def: &Definition, members: &[Member], store: &Store) -> Result<Re
             super::export::passby_set(&m.study, &Default::default()).map_err(|e| e.to_string())?;
         let (mut lv, mut gone) = (vec![], vec![]);
         for v in &m.study.config.study.speeds_kmh {
-            let id = format!("noise@{}", speed_label(*v));
+            let id = super::ids::PerSpeed::Noise.at(*v);
             let key = m.graph.key(&id).map_err(|e| e.to_string())?;
             match store.read(key) {
                 Ok(a) => {

@@ -11,12 +11,13 @@
 //!   load frequency on its own, the reference). Negative load frequencies follow
 //!   from `Q̃_j(x', −Ω) = conj(Q̃_{−j}(x', Ω))` (a real structure; tested in stage 2).
 
-use crate::runner::{Ctx, Stage, StageError};
+use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::Payload;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_numerics::bands::bands_between;
-use rnpipe_track::decay::decay_rate;
+use rnpipe_numerics::grid::log_grid;
+use rnpipe_track::decay::{band_frequencies, decay_rate, single_rail_receptances};
 use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid, MovingLoadIntegral};
 use rnpipe_track::moving::{receptance_at, BetaQuadrature, ReceptanceAt, ReceptanceRequest};
 use rnpipe_track::periodic::{Foundation, Loading, SeatModes, Track};
@@ -127,24 +128,17 @@ fn seat_modes(ctx: &Ctx<'_>, model: &TrackModel) -> Result<Option<SeatModes>, St
 
 const LOADINGS: [Loading; 2] = [Loading::Symmetric, Loading::Antisymmetric];
 
-/// Log-spaced frequencies.
-pub fn log_grid(f0: f64, f1: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| f0 * (f1 / f0).powf(i as f64 / (n.max(2) - 1) as f64))
-        .collect()
-}
-
 /// `track.slab_modes`.
 pub struct SlabModesStage;
-impl Stage for SlabModesStage {
+impl TypedStage for SlabModesStage {
+    type Params = SlabModesParams;
     fn name(&self) -> &str {
         SLAB_MODES
     }
     fn version(&self) -> u32 {
         1
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: SlabModesParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: SlabModesParams) -> Result<Payload, StageError> {
         ctx.progress.set_total(1);
         let modes = free_plate_modes(&p.slab, p.ritz, p.slab_centre_m);
         ctx.progress.inc(1);
@@ -175,15 +169,15 @@ impl Stage for SlabModesStage {
 
 /// `track.point_receptance@v`.
 pub struct PointReceptanceStage;
-impl Stage for PointReceptanceStage {
+impl TypedStage for PointReceptanceStage {
+    type Params = PointReceptanceParams;
     fn name(&self) -> &str {
         "track.point_receptance"
     }
     fn version(&self) -> u32 {
         1
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: PointReceptanceParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: PointReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
         let freqs = log_grid(p.f_min_hz, p.f_max_hz, p.points);
         let probes: Vec<(f64, f64)> = p.positions.iter().map(|(_, x)| (0.0, *x)).collect();
@@ -238,15 +232,15 @@ impl Stage for PointReceptanceStage {
 
 /// `track.decay`.
 pub struct DecayStage;
-impl Stage for DecayStage {
+impl TypedStage for DecayStage {
+    type Params = DecayParams;
     fn name(&self) -> &str {
         DECAY
     }
     fn version(&self) -> u32 {
         1
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: DecayParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: DecayParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
         let bands = bands_between(p.f_min_hz, p.f_max_hz);
         let probes: Vec<(f64, f64)> = p.distances_m.iter().map(|d| (*d, p.excitation_m)).collect();
@@ -254,40 +248,25 @@ impl Stage for DecayStage {
             .iter()
             .enumerate()
             .flat_map(|(b, band)| {
-                let n = p.points_per_band;
-                (0..n).map(move |i| {
-                    (
-                        b,
-                        band.lower_hz
-                            * (band.upper_hz / band.lower_hz).powf((i as f64 + 0.5) / n as f64),
-                    )
-                })
+                band_frequencies(band.lower_hz, band.upper_hz, p.points_per_band)
+                    .into_iter()
+                    .map(move |f| (b, f))
             })
             .collect();
         ctx.progress.set_total(work.len() as u64);
-        // Single loaded rail = (symmetric + antisymmetric) / 2.
         let per_freq: Vec<(usize, Vec<f64>)> = work
             .par_iter()
             .map(|&(b, f)| {
-                let mut sum = vec![C64::new(0.0, 0.0); probes.len()];
-                for loading in LOADINGS {
-                    let req = ReceptanceRequest {
-                        track: &p.model.track,
-                        seats: seats.as_ref(),
-                        speed: 0.0,
-                        loading,
-                        x_primes: &[],
-                        j_max: 0,
-                        probes: &probes,
-                        quadrature: p.model.quadrature,
-                    };
-                    let r = receptance_at(&req, 2.0 * PI * f);
-                    for (s, v) in sum.iter_mut().zip(&r.probes) {
-                        *s += 0.5 * v;
-                    }
-                }
+                let m = &p.model;
+                let a = single_rail_receptances(
+                    &m.track,
+                    seats.as_ref(),
+                    m.quadrature,
+                    &probes,
+                    2.0 * PI * f,
+                );
                 ctx.progress.inc(1);
-                (b, sum.iter().map(|v| v.norm_sqr()).collect())
+                (b, a.iter().map(|v| v.norm_sqr()).collect())
             })
             .collect();
         let mut mag2 = vec![vec![0.0; probes.len()]; bands.len()];
@@ -322,15 +301,15 @@ impl Stage for DecayStage {
 
 /// `track.receptance@v`.
 pub struct ReceptanceStage;
-impl Stage for ReceptanceStage {
+impl TypedStage for ReceptanceStage {
+    type Params = ReceptanceParams;
     fn name(&self) -> &str {
         "track.receptance"
     }
     fn version(&self) -> u32 {
         2
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: ReceptanceParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: ReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
         let f_sp = p.speed_m_per_s / p.model.track.bay_length;
         let df = f_sp / p.bays_per_period as f64;

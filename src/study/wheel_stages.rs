@@ -12,11 +12,13 @@
 //!   the same power by the per-mode efficiency model ([`efficiency_model`]), for comparison or,
 //!   with `wheel_radiation.model = "efficiency"`, instead of the BEM.
 
-use super::wheelset_stages::{input_model, log_grid, MODEL};
-use crate::runner::{Ctx, Stage, StageError};
+pub use super::config::WheelRadiationModel;
+use super::wheelset_stages::{input_model, MODEL};
+use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::Payload;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
+use rnpipe_numerics::grid::log_grid;
 use rnpipe_radiation::wheel::{modal_radiation, surface, velocity_gram, WheelSurface};
 use rnpipe_wheelset::mesh::Mesh;
 use rnpipe_wheelset::model::{ModelError, WheelsetModel};
@@ -67,7 +69,7 @@ pub struct PowerParams {
     pub c0: f64,
     /// `"bem"` (the modal radiation matrices of `wheel.radiation`) or `"efficiency"` (the
     /// per-mode radiation-efficiency model alone; no BEM).
-    pub model: String,
+    pub model: WheelRadiationModel,
     /// The acoustic surface's parameters (for the velocity integrals of the efficiency model).
     pub surface: RadiationParams,
 }
@@ -163,7 +165,8 @@ pub fn surface_at(
 /// `wheel.radiation`.
 pub struct RadiationStage;
 
-impl Stage for RadiationStage {
+impl TypedStage for RadiationStage {
+    type Params = RadiationParams;
     fn name(&self) -> &str {
         RADIATION
     }
@@ -172,8 +175,7 @@ impl Stage for RadiationStage {
         // 3: eight φ points at once, SIMD sines (rounding-level change).
         3
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: RadiationParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: RadiationParams) -> Result<Payload, StageError> {
         let input = ctx.input(MODEL)?;
         let model = input_model(ctx)?;
         let mesh: Mesh = input.payload.bincode("mesh").map_err(invalid)?;
@@ -399,18 +401,18 @@ type Row = (f64, Vec<f64>, f64, f64, [f64; 2]);
 /// `wheel.power@v`.
 pub struct PowerStage;
 
-impl Stage for PowerStage {
+impl TypedStage for PowerStage {
+    type Params = PowerParams;
     fn name(&self) -> &str {
         "wheel.power"
     }
     fn version(&self) -> u32 {
         2
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: PowerParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: PowerParams) -> Result<Payload, StageError> {
         let model = input_model(ctx)?;
         let no = model.orders.len();
-        let rad = if p.model == "bem" {
+        let rad = if p.model == WheelRadiationModel::Bem {
             Some(Radiation::read(ctx.input(RADIATION)?, no)?)
         } else {
             None

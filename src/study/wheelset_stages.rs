@@ -7,10 +7,11 @@
 //! - `wheelset.receptance@<v>kmh`: `α11`, `α21` (m/N) at the contacts in the contact-fixed
 //!   frame on a log frequency grid, the wheelset spinning at `Ω = V/R` (0 km/h: not rotating).
 
-use crate::runner::{Ctx, Stage, StageError};
+use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::Payload;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
+use rnpipe_numerics::grid::log_grid;
 use rnpipe_wheelset::axisym::Material;
 use rnpipe_wheelset::geometry::WheelsetShape;
 use rnpipe_wheelset::mesh::Mesh;
@@ -92,15 +93,15 @@ pub fn body(section: &Section, material: Material) -> Result<Body, String> {
 
 /// `wheelset.model`.
 pub struct ModelStage;
-impl Stage for ModelStage {
+impl TypedStage for ModelStage {
+    type Params = ModelParams;
     fn name(&self) -> &str {
         MODEL
     }
     fn version(&self) -> u32 {
         2
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: ModelParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: ModelParams) -> Result<Payload, StageError> {
         let b = body(&p.section, p.material).map_err(StageError::Invalid)?;
         // The order count is known only at the end with max_order = auto: count orders.
         let guess = match p.reduction.max_order {
@@ -132,11 +133,6 @@ impl Stage for ModelStage {
         out.push_bincode("model", &model);
         Ok(out)
     }
-}
-
-/// Log-spaced frequencies.
-pub fn log_grid(f0: f64, f1: f64, n: usize) -> Vec<f64> {
-    super::track_stages::log_grid(f0, f1, n)
 }
 
 /// The reduced model from the `wheelset.model` input of a node.
@@ -171,15 +167,15 @@ pub fn receptances(
 
 /// `wheelset.receptance@v`.
 pub struct ReceptanceStage;
-impl Stage for ReceptanceStage {
+impl TypedStage for ReceptanceStage {
+    type Params = ReceptanceParams;
     fn name(&self) -> &str {
         "wheelset.receptance"
     }
     fn version(&self) -> u32 {
         1
     }
-    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
-        let p: ReceptanceParams = ctx.params_as()?;
+    fn run(&self, ctx: &Ctx<'_>, p: ReceptanceParams) -> Result<Payload, StageError> {
         let model = input_model(ctx)?;
         let freqs = log_grid(p.f_min_hz, p.f_max_hz, p.points);
         let spin = p.speed_m_per_s / p.running_radius_m;

@@ -119,6 +119,9 @@ pub enum FourierError {
     /// The solve failed.
     #[error("the Fourier-series system of family n = {0} is singular")]
     Singular(u32),
+    /// Wheelsets to repeat but no solved group to repeat.
+    #[error("{0} further wheelsets, but no solved lead group to take their forces from")]
+    NothingToRepeat(usize),
 }
 
 /// Highest Σ the stored data allow: forces up to `Σ N + N − 1 ≤ q_max`.
@@ -237,4 +240,69 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
         q_offset: q_off,
         forces: out,
     })
+}
+
+/// The forces of a whole train from two solved groups (the paper's strategy for many
+/// wheelsets): the lead group, the block behind it and the rest of the train. The k-th further
+/// wheelset, at `x`, takes the forces of the block's (or, without a block, the lead's) wheelset
+/// `i = k mod n` (n wheelsets in the block), shifted by `Δx = x − x_i`: the
+/// roughness is periodic over `period = N L`, so its harmonic q, and with it the force at `Ω_q`,
+/// gains the phase `e^{i2πqΔx/period}`. `lead` and `block` are (positions, forces per wheelset
+/// over q = 0, 1, …); the rows come back in the order lead, block, rest.
+pub fn train_forces(
+    lead: (&[f64], &[Vec<C64>]),
+    block: (&[f64], &[Vec<C64>]),
+    rest: &[f64],
+    period: f64,
+) -> Result<Vec<Vec<C64>>, FourierError> {
+    let (from_x, from_f) = if block.0.is_empty() { lead } else { block };
+    if from_x.is_empty() && !rest.is_empty() {
+        return Err(FourierError::NothingToRepeat(rest.len()));
+    }
+    let mut rows: Vec<Vec<C64>> = lead.1.iter().chain(block.1).cloned().collect();
+    for (k, x) in rest.iter().enumerate() {
+        let i = k % from_x.len();
+        let dx = x - from_x[i];
+        rows.push(
+            from_f[i]
+                .iter()
+                .enumerate()
+                .map(|(q, f)| f * C64::from_polar(1.0, 2.0 * PI * q as f64 * dx / period))
+                .collect(),
+        );
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_train_repeats_its_groups_with_the_roughness_phase() {
+        let period = 4.0;
+        let f = |a: f64| vec![C64::new(a, 0.0), C64::new(0.0, a), C64::new(a, a)];
+        let (lf, bf) = ([f(1.0), f(2.0)], [f(3.0), f(4.0)]);
+        let lead = ([1.0, -1.0].as_slice(), lf.as_slice());
+        let block = ([-3.0, -5.0].as_slice(), bf.as_slice());
+        // A whole period behind the block's wheelsets: their forces; half a period: (−1)^q.
+        let rest = [-3.0 - period, -5.0 - period, -3.0 - 0.5 * period];
+        let rows = train_forces(lead, block, &rest, period).unwrap();
+        assert_eq!(rows.len(), 7);
+        assert_eq!(rows[..4], [f(1.0), f(2.0), f(3.0), f(4.0)]);
+        fn close(a: &[C64], b: &[C64], sign: impl Fn(usize) -> f64) -> bool {
+            a.iter()
+                .zip(b)
+                .enumerate()
+                .all(|(q, (x, y))| (x - sign(q) * y).norm() < 1e-14)
+        }
+        assert!(close(&rows[4], &f(3.0), |_| 1.0));
+        assert!(close(&rows[5], &f(4.0), |_| 1.0));
+        let alternating = |q: usize| if q % 2 == 0 { 1.0 } else { -1.0 };
+        assert!(close(&rows[6], &f(3.0), alternating));
+        // Without a block the lead is repeated; with neither, further wheelsets are an error.
+        let rows = train_forces(lead, (&[], &[]), &[1.0 - period], period).unwrap();
+        assert!(close(&rows[2], &f(1.0), |_| 1.0));
+        assert!(train_forces((&[], &[]), (&[], &[]), &[0.0], period).is_err());
+    }
 }

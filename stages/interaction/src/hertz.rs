@@ -49,6 +49,20 @@ pub struct Contact {
     pub receptance_m_per_n: f64,
 }
 
+impl Contact {
+    /// The contact with a given constant C of Eq. 9 (a measured or published stiffness) under
+    /// the load `p` (N): `δ = C p^{2/3}` and the linearised receptance `(2/3) C p^{−1/3}`; the
+    /// patch semi-axes (which set the contact filter) stay Hertz's.
+    pub fn with_constant(self, c: f64, p: f64) -> Contact {
+        Contact {
+            approach_m: c * p.powf(2.0 / 3.0),
+            c,
+            receptance_m_per_n: 2.0 / 3.0 * c * p.powf(-1.0 / 3.0),
+            ..self
+        }
+    }
+}
+
 /// Complete elliptic integrals K(m) and E(m) of parameter m = e² by the arithmetic–geometric
 /// mean (quadratically convergent, to machine precision).
 pub fn elliptic_ke(m: f64) -> (f64, f64) {
@@ -136,6 +150,30 @@ pub fn contact(g: &ContactGeometry, p: f64) -> Contact {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_given_constant_sets_the_stiffness_and_keeps_the_patch() {
+        let g = ContactGeometry {
+            wheel_radius_m: 0.46,
+            rail_crown_radius_m: 0.3,
+            wheel_transverse_radius_m: None,
+            wheel_modulus_pa: 2.1e11,
+            rail_modulus_pa: 2.1e11,
+            wheel_poisson: 0.3,
+            rail_poisson: 0.3,
+        };
+        let p = 7.0e4;
+        let hertz = contact(&g, p);
+        // With Hertz's own C it is the same contact.
+        let same = hertz.with_constant(hertz.c, p);
+        assert!((same.approach_m / hertz.approach_m - 1.0).abs() < 1e-14);
+        assert!((same.receptance_m_per_n / hertz.receptance_m_per_n - 1.0).abs() < 1e-14);
+        // Twice C: twice the approach and the receptance (δ = C P^{2/3}, dδ/dP = (2/3) C P^{-1/3}).
+        let stiffer = hertz.with_constant(0.5 * hertz.c, p);
+        assert!((stiffer.receptance_m_per_n / hertz.receptance_m_per_n - 0.5).abs() < 1e-14);
+        assert!((stiffer.approach_m / hertz.approach_m - 0.5).abs() < 1e-14);
+        assert_eq!((stiffer.a_m, stiffer.b_m), (hertz.a_m, hertz.b_m));
+    }
 
     #[test]
     fn elliptic_integrals_match_tabulated_values() {

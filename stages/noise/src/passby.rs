@@ -245,6 +245,105 @@ pub fn wheel_band_integrals(
         .collect()
 }
 
+/// The track's share of the band energy from one table frequency f (Gauss weight `weight_hz`)
+/// at one receiver, `2 w_f |p̂(f)|²` of the dynamic harmonics ([`dynamic_spectrum`]) for the rail
+/// alone, the slab alone and the track (rail and slab added coherently: the track part of
+/// Eq. 30). `h_rail[i]`, `h_slab[i]` are the two parts of H at `grid.beta(i)`.
+pub fn track_node_energies(
+    comb: &ForceComb,
+    speed: f64,
+    f: f64,
+    weight_hz: f64,
+    grid: BetaGrid,
+    h_rail: &[C64],
+    h_slab: &[C64],
+) -> [f64; 3] {
+    let h2: [Vec<f64>; 3] = [
+        h_rail.iter().map(|x| x.norm_sqr()).collect(),
+        h_slab.iter().map(|x| x.norm_sqr()).collect(),
+        h_rail
+            .iter()
+            .zip(h_slab)
+            .map(|(x, y)| (x + y).norm_sqr())
+            .collect(),
+    ];
+    h2.map(|h| 2.0 * weight_hz * dynamic_spectrum(comb, speed, f, grid, &h))
+}
+
+/// The static line's band energies per unit `S₀` at n receivers, `[receiver][rail, slab,
+/// track]` flattened: `2∫_band |H(−ω/c, ω)|²/c² df` ([`band_energies`], split at `breaks`),
+/// `h(f)` giving the rail and slab parts of H at β* = −ω/c for each receiver. The first error
+/// of `h` stops the integral and is returned.
+pub fn static_line_band<E>(
+    h: impl Fn(f64) -> Result<Vec<(C64, C64)>, E>,
+    receivers: usize,
+    speed: f64,
+    band: &Band,
+    breaks: &[f64],
+    rel_tol: f64,
+) -> Result<Vec<f64>, E> {
+    let failure = std::sync::Mutex::new(None);
+    let e = band_energies(
+        |f| match h(f) {
+            Ok(v) => v
+                .iter()
+                .flat_map(|(a, b)| [a.norm_sqr(), b.norm_sqr(), (a + b).norm_sqr()])
+                .map(|x| x / (speed * speed))
+                .collect(),
+            Err(e) => {
+                let mut first = failure.lock().unwrap_or_else(|p| p.into_inner());
+                first.get_or_insert(e);
+                vec![0.0; 3 * receivers]
+            }
+        },
+        3 * receivers,
+        band,
+        breaks,
+        rel_tol,
+    );
+    match failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        Some(err) => Err(err),
+        None => Ok(e),
+    }
+}
+
+/// `|Q_k|² = S_k W(Ω_k) 8πc₀/(ρ₀Ω_k²)` (Eq. 11): the volume velocity of the monopole that
+/// radiates the power `S_k W(Ω_k)` of harmonic k, W the wheel's power per unit force².
+pub fn monopole_strength(s_k: f64, power_per_n2: f64, omega: f64, rho0: f64, c0: f64) -> f64 {
+    s_k * power_per_n2 * 8.0 * PI * c0 / (rho0 * omega * omega)
+}
+
+/// [`wheel_band_integrals`] at a receiver (y, z) for the right wheel's monopole at
+/// `wheel = (y_w, z_w)` and, with `left`, the left wheel's at (−y_w, z_w), added in energy: per
+/// unit `|Q|²`, for harmonic Ω. Each source's wavenumber reach is `κ_c = 12/r`, r its distance
+/// from the receiver in the cross-section (its field beyond is below e^{−12}).
+pub fn wheel_pair_band_integrals(
+    source: MovingSource,
+    left: bool,
+    receiver: [f64; 2],
+    omega: f64,
+    bands: &[Band],
+) -> Vec<(usize, f64)> {
+    let sides: &[f64] = if left { &[1.0, -1.0] } else { &[1.0] };
+    let [_, yw, zw] = source.start;
+    let mut out = vec![];
+    for side in sides {
+        let src = MovingSource {
+            start: [0.0, side * yw, zw],
+            ..source
+        };
+        let dist = (receiver[0] - side * yw).hypot(receiver[1] - zw);
+        out.extend(wheel_band_integrals(
+            &src,
+            [0.0, receiver[0], receiver[1]],
+            omega,
+            bands,
+            12.0 / dist,
+        ));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

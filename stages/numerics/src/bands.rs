@@ -36,6 +36,14 @@ pub fn band(x: i32) -> Band {
     }
 }
 
+/// The upper edge of the band of nominal frequency `f_nominal` in the base-2 approximation
+/// `f_nominal · 2^{1/6}` (the reach of the study's frequency and wavenumber grids). The nominal
+/// frequencies being rounded, it is within 1 % of the exact edge [`Band::upper_hz`], above or
+/// below it (for 5 kHz: 5612 Hz against 5623 Hz).
+pub fn upper_edge_base2(f_nominal: f64) -> f64 {
+    f_nominal * 2f64.powf(1.0 / 6.0)
+}
+
 /// The bands whose nominal frequencies lie in `[f_lo, f_hi]`.
 pub fn bands_between(f_lo: f64, f_hi: f64) -> Vec<Band> {
     (-20..=13)
@@ -47,6 +55,15 @@ pub fn bands_between(f_lo: f64, f_hi: f64) -> Vec<Band> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_base2_upper_edge_is_near_the_exact_one() {
+        for x in -20..=13 {
+            let b = band(x);
+            let rel = upper_edge_base2(b.nominal_hz) / b.upper_hz - 1.0;
+            assert!(rel.abs() < 1e-2, "band {x}: {rel}");
+        }
+    }
 
     #[test]
     fn exact_midbands_round_to_nominal() {

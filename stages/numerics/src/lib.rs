@@ -18,6 +18,7 @@
 
 pub mod bands;
 pub mod bessel_k;
+pub mod grid;
 pub mod legendre;
 pub mod oscillatory;
 pub mod polyroots;

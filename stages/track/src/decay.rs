@@ -4,6 +4,50 @@
 //! transfer receptance from the excitation point `x_0 = 0` to the response point `x_n`, and
 //! `Δx_n` the length each point represents (half the distance to its neighbours). For a single
 //! wave `|A|² ∝ e^{−2κx}` the sum tends to `1/(2κ)` and Δ to `8.686 κ`.
+//!
+//! The measurement excites one rail of a stationary track ([`single_rail_receptances`]) and
+//! averages `|A|²` over each 1/3-octave band at [`band_frequencies`].
+
+use crate::moving::{receptance_at, BetaQuadrature, ReceptanceRequest};
+use crate::periodic::{Loading, SeatModes, Track};
+use num_complex::Complex64 as C64;
+
+/// `n` frequencies of a band `[lower, upper]` (Hz) for its average: the centres, on a log
+/// scale, of n equal log sub-bands, `f_i = lower (upper/lower)^{(i + 1/2)/n}`.
+pub fn band_frequencies(lower_hz: f64, upper_hz: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lower_hz * (upper_hz / lower_hz).powf((i as f64 + 0.5) / n as f64))
+        .collect()
+}
+
+/// Stationary transfer receptances (m/N) at angular frequency ω from a load on one rail to the
+/// `probes` (x', X) on that rail: the half-sum of the symmetric and antisymmetric loadings (the
+/// other rail unloaded), as a decay measurement excites the track.
+pub fn single_rail_receptances(
+    track: &Track,
+    seats: Option<&SeatModes>,
+    quadrature: BetaQuadrature,
+    probes: &[(f64, f64)],
+    omega: f64,
+) -> Vec<C64> {
+    let mut sum = vec![C64::new(0.0, 0.0); probes.len()];
+    for loading in [Loading::Symmetric, Loading::Antisymmetric] {
+        let req = ReceptanceRequest {
+            track,
+            seats,
+            speed: 0.0,
+            loading,
+            x_primes: &[],
+            j_max: 0,
+            probes,
+            quadrature,
+        };
+        for (s, v) in sum.iter_mut().zip(&receptance_at(&req, omega).probes) {
+            *s += 0.5 * v;
+        }
+    }
+    sum
+}
 
 /// Response positions (m from the excitation point) on the EN 15461-style grid: every half
 /// fastener spacing to 4 d, then widening to 66 d (excitation and response at mid-span points and
@@ -39,6 +83,17 @@ pub fn decay_rate(mag2: &[f64], positions: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn band_frequencies_split_the_band_evenly_on_a_log_scale() {
+        let f = band_frequencies(891.0, 1122.0, 4);
+        let r = (1122.0f64 / 891.0).powf(0.25);
+        assert!((f[0] / 891.0 - r.sqrt()).abs() < 1e-14);
+        for w in f.windows(2) {
+            assert!((w[1] / w[0] / r - 1.0).abs() < 1e-14);
+        }
+        assert!((f[3] * r.sqrt() / 1122.0 - 1.0).abs() < 1e-14);
+    }
 
     #[test]
     fn single_exponential_wave_gives_its_decay() {

@@ -1,0 +1,67 @@
+//! `rnpipe build`.
+
+use super::{failed, input, load, open_store_for};
+use crate::cli::flags::BuildArgs;
+use crate::cli::{progress, Cli, CliError};
+use crate::runner::{self, Action, BuildOptions, BuildReport};
+use crate::study;
+
+/// Build the study: the stale nodes, then (unless `--no-plots` or `--dry-run`) the figures and
+/// the report.
+pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
+    let (s, g) = load(cli)?;
+    for n in &a.only {
+        g.node(n).map_err(input)?;
+    }
+    let store = open_store_for(cli, &s)?;
+    let opts = BuildOptions {
+        jobs: cli.jobs,
+        force: a.force.clone(),
+        only: a.only.clone(),
+        dry_run: a.dry_run,
+    };
+    let obs = progress::TermObserver::new();
+    let rep = runner::build(&g, &store, &opts, &obs).map_err(failed)?;
+    obs.clear();
+    if a.report.is_some() {
+        println!("{}", serde_json::to_string_pretty(&rep).map_err(failed)?);
+    }
+    eprintln!("{}", summary(&rep));
+    if !rep.ok() {
+        let bad: Vec<String> = rep
+            .nodes
+            .iter()
+            .filter(|n| matches!(n.action, Action::Failed | Action::Skipped))
+            .map(|n| format!("{} ({})", n.node, n.message.clone().unwrap_or_default()))
+            .collect();
+        return Err(CliError::Failed(format!(
+            "error: build failed: {}",
+            bad.join("; ")
+        )));
+    }
+    if a.dry_run || a.no_plots {
+        return Ok(());
+    }
+    let files = study::report::write(&s, &g, &store, &a.out).map_err(failed)?;
+    if !files.is_empty() {
+        let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+        eprintln!("figures: {}", names.join(", "));
+    }
+    Ok(())
+}
+
+/// `N nodes: B built, R reused[, P pulled from the remote], T s`.
+fn summary(rep: &BuildReport) -> String {
+    let count = |a: Action| rep.nodes.iter().filter(|n| n.action == a).count();
+    let pulled = match count(Action::Pulled) {
+        0 => String::new(),
+        p => format!(", {p} pulled from the remote"),
+    };
+    format!(
+        "{} nodes: {} built, {} reused{pulled}, {:.2} s",
+        rep.nodes.len(),
+        count(Action::Built),
+        count(Action::Reused),
+        rep.seconds
+    )
+}

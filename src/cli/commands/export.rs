@@ -1,0 +1,48 @@
+//! `rnpipe export`.
+
+use super::{failed, input, load, open_store};
+use crate::cli::flags::{ExportArgs, ExportFormat};
+use crate::cli::{output, Cli, CliError};
+use crate::study::export::{self, ExportError, ExportOptions};
+
+/// A public table, the wheelset's mesh, or (with `--array`) one raw array of a node.
+pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
+    let (s, g) = load(cli)?;
+    let store = open_store(cli)?;
+    let out = a.output.as_deref();
+    if a.name == "wheelset.mesh" {
+        let (_, mesh) = export::wheelset_model(&g, &store).map_err(usage_or_failed)?;
+        return output::write_mesh(&mesh, a.format, out).map_err(failed);
+    }
+    if matches!(a.format, ExportFormat::Msh) {
+        return Err(input("--format msh is only for wheelset.mesh"));
+    }
+    if let Some(arr) = &a.array {
+        let key = g.key(&a.name).map_err(input)?;
+        let art = store
+            .read(key)
+            .map_err(|e| failed(format!("{}: {e}", a.name)))?;
+        let x = art.payload.get(arr).map_err(input)?;
+        return output::write_array(x, a.format, out).map_err(failed);
+    }
+    let opts = ExportOptions {
+        speed_kmh: a.speed_kmh,
+        loading: a.loading,
+        at: a.at.clone(),
+        x_prime: a.x_prime,
+        frequency_hz: a.frequency_hz,
+        order: a.order,
+        group: a.group.clone(),
+        rail: a.rail,
+    };
+    let t = export::table(&s, &g, &store, &a.name, &opts).map_err(usage_or_failed)?;
+    output::write_table(&t, a.format, out).map_err(failed)
+}
+
+/// A wrong request exits 2, anything else 1.
+fn usage_or_failed(e: ExportError) -> CliError {
+    match e {
+        ExportError::Usage(u) => CliError::Input(u.to_string()),
+        other => failed(other),
+    }
+}

@@ -1,0 +1,34 @@
+//! `rnpipe report` and `rnpipe plot`: documents from the artifacts in the store.
+
+use super::{failed, load, open_store};
+use crate::cli::flags::{PlotArgs, ReportArgs};
+use crate::cli::{Cli, CliError};
+use crate::study;
+
+/// The report (index.html, report.md) and its figures.
+pub fn report(cli: &Cli, a: &ReportArgs) -> Result<(), CliError> {
+    let (s, g) = load(cli)?;
+    let store = open_store(cli)?;
+    let files = study::report::write(&s, &g, &store, &a.out).map_err(failed)?;
+    eprintln!("report: {}", a.out.join("index.html").display());
+    for f in files {
+        println!("{}", f.display());
+    }
+    Ok(())
+}
+
+/// The figures alone.
+pub fn plot(cli: &Cli, a: &PlotArgs) -> Result<(), CliError> {
+    let (s, g) = load(cli)?;
+    let store = open_store(cli)?;
+    let files = study::plots::write_figures(&s, &g, &store, &a.out).map_err(failed)?;
+    if files.is_empty() {
+        return Err(CliError::Failed(
+            "error: nothing to plot: build first".into(),
+        ));
+    }
+    for f in files {
+        println!("{}", f.display());
+    }
+    Ok(())
+}

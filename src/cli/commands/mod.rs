@@ -1,0 +1,54 @@
+//! One function per command, each in the module of its kind, and what they share: loading the
+//! study and opening the store.
+
+pub mod build;
+pub mod export;
+pub mod figures;
+pub mod inspect;
+pub mod store;
+pub mod sweep;
+
+use super::{Cli, CliError};
+use crate::runner::Graph;
+use crate::store::remote::Remote;
+use crate::store::Store;
+use crate::study::{self, LoadedStudy};
+
+/// A runtime failure (exit 1).
+pub fn failed(e: impl std::fmt::Display) -> CliError {
+    CliError::Failed(format!("error: {e}"))
+}
+
+/// Bad input (exit 2).
+pub fn input(e: impl std::fmt::Display) -> CliError {
+    CliError::Input(format!("error: {e}"))
+}
+
+/// The study of the command line and its graph.
+pub fn load(cli: &Cli) -> Result<(LoadedStudy, Graph), CliError> {
+    let s = study::load(cli.config.as_deref(), cli.profile.as_deref(), &cli.sets)?;
+    let g = study::graph(&s).map_err(failed)?;
+    Ok((s, g))
+}
+
+/// The store of `--store`, with the remote of `--remote` or `RNPIPE_REMOTE` if given.
+pub fn open_store(cli: &Cli) -> Result<Store, CliError> {
+    let store = Store::open(&cli.store).map_err(failed)?;
+    match &cli.remote {
+        Some(url) if !url.is_empty() => {
+            Ok(store.with_remote(Remote::open(url).map_err(|e| input(format!("--remote: {e}")))?))
+        }
+        _ => Ok(store),
+    }
+}
+
+/// The store with the configuration's `[store] remote` when neither `--remote` nor
+/// `RNPIPE_REMOTE` is given.
+pub fn open_store_for(cli: &Cli, s: &LoadedStudy) -> Result<Store, CliError> {
+    let store = open_store(cli)?;
+    let url = &s.config.store.remote;
+    if store.remote().is_some() || url.is_empty() {
+        return Ok(store);
+    }
+    Ok(store.with_remote(Remote::open(url).map_err(|e| input(format!("store.remote: {e}")))?))
+}

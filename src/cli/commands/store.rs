@@ -1,0 +1,132 @@
+//! The commands on the store itself: `store push|pull`, `gc`, `clean`.
+
+use super::{failed, input, load, open_store, open_store_for};
+use crate::cli::flags::{CleanArgs, GcArgs, StoreAction, StoreArgs};
+use crate::cli::{Cli, CliError};
+use crate::store::gc::{self, GcPolicy};
+use crate::store::remote::Upload;
+use crate::store::Store;
+use crate::study;
+use std::path::PathBuf;
+
+/// `rnpipe store push|pull [NODE...]`: share the study's artifacts with the remote.
+pub fn sync(cli: &Cli, a: &StoreArgs) -> Result<(), CliError> {
+    let (s, g) = load(cli)?;
+    let store = open_store_for(cli, &s)?;
+    let Some(remote) = store.remote() else {
+        return Err(input(
+            "no remote store: give --remote URL, RNPIPE_REMOTE or [store] remote",
+        ));
+    };
+    let (nodes, push) = match &a.action {
+        StoreAction::Push { nodes } => (nodes, true),
+        StoreAction::Pull { nodes } => (nodes, false),
+    };
+    for n in nodes {
+        g.node(n).map_err(input)?;
+    }
+    let ids: Vec<String> = if nodes.is_empty() {
+        g.nodes().iter().map(|n| n.id.clone()).collect()
+    } else {
+        nodes.clone()
+    };
+    let mut bad = 0;
+    for id in &ids {
+        let key = g.key(id).map_err(input)?;
+        let what = if push {
+            push_one(&store, key)
+        } else {
+            pull_one(&store, key)
+        };
+        let what = what.unwrap_or_else(|e| {
+            bad += 1;
+            format!("failed: {e}")
+        });
+        let verb = if push { "push" } else { "pull" };
+        println!("{verb:<8} {id:<34} {}  {what}", &key[..12]);
+    }
+    eprintln!("remote: {}", remote.url());
+    if bad > 0 {
+        return Err(CliError::Failed(format!("error: {bad} node(s) failed")));
+    }
+    Ok(())
+}
+
+fn push_one(store: &Store, key: &str) -> Result<String, String> {
+    if !store.exists(key) {
+        return Ok("not built".into());
+    }
+    match store.push(key).map_err(|e| e.to_string())? {
+        Upload::Written => Ok("pushed".into()),
+        Upload::AlreadyThere => Ok("already on the remote".into()),
+    }
+}
+
+fn pull_one(store: &Store, key: &str) -> Result<String, String> {
+    if store.verify(key).is_ok() {
+        return Ok("present".into());
+    }
+    Ok(match store.pull(key).map_err(|e| e.to_string())? {
+        true => "pulled".into(),
+        false => "not on the remote".into(),
+    })
+}
+
+/// `rnpipe gc`: remove what the kept configurations do not need ([`gc::select`]).
+pub fn gc(cli: &Cli, a: &GcArgs) -> Result<(), CliError> {
+    let store = open_store(cli)?;
+    let configs: Vec<Option<PathBuf>> = if a.keep_config.is_empty() {
+        vec![cli.config.clone()]
+    } else {
+        a.keep_config.iter().cloned().map(Some).collect()
+    };
+    let mut policy = GcPolicy {
+        min_age_seconds: (a.older_than_days * 86400.0) as u64,
+        max_bytes: a.max_size_mib.map(|m| (m * 1024.0 * 1024.0) as u64),
+        ..GcPolicy::default()
+    };
+    for c in configs {
+        let s = study::load(c.as_deref(), cli.profile.as_deref(), &cli.sets)?;
+        let g = study::graph(&s).map_err(failed)?;
+        for n in g.nodes() {
+            policy
+                .keep
+                .insert(g.key(&n.id).map_err(failed)?.to_string());
+        }
+    }
+    let objects = store.list().map_err(failed)?;
+    let remove = gc::select(&objects, &policy);
+    let verb = if a.dry_run { "would remove" } else { "removed" };
+    for o in &remove {
+        println!("{verb} {} ({} bytes)", o.path.display(), o.bytes);
+        if !a.dry_run {
+            store.remove(o).map_err(failed)?;
+        }
+    }
+    let bytes: u64 = remove.iter().map(|o| o.bytes).sum();
+    println!(
+        "{verb} {} objects, {bytes} bytes; kept {}",
+        remove.len(),
+        objects.len() - remove.len()
+    );
+    Ok(())
+}
+
+/// `rnpipe clean`: remove every artifact.
+pub fn clean(cli: &Cli, a: &CleanArgs) -> Result<(), CliError> {
+    let store = open_store(cli)?;
+    let objects = store.list().map_err(failed)?;
+    let bytes: u64 = objects.iter().map(|o| o.bytes).sum();
+    if !a.dry_run {
+        for o in &objects {
+            store.remove(o).map_err(failed)?;
+        }
+    }
+    println!(
+        "{} {} objects, {bytes} bytes from {}",
+        if a.dry_run { "would remove" } else { "removed" },
+        objects.len(),
+        cli.store.display()
+    );
+    Ok(())
+}

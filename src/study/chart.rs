@@ -1,0 +1,199 @@
+//! Line charts: stacked panels of named curves, linear or logarithmic axes, drawn once as SVG
+//! and once as PNG with the same layout. The figures of every stage are built on these.
+
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Where the TrueType font for the figures' text is looked for (Debian: fonts-dejavu-core).
+pub const FONT_PATHS: [&str; 2] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+];
+
+/// Register a TrueType font for bitmap rendering; false if none is installed (PNGs are skipped).
+pub fn ensure_font() -> bool {
+    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *FONT.get_or_init(|| {
+        for p in FONT_PATHS {
+            if let Ok(bytes) = std::fs::read(p) {
+                let leaked: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                if plotters::style::register_font("sans-serif", FontStyle::Normal, leaked).is_ok() {
+                    return true;
+                }
+            }
+        }
+        false
+    })
+}
+
+/// A named curve: (label, points).
+pub type Curve = (String, Vec<(f64, f64)>);
+/// Points of a curve.
+pub type Line = Vec<(f64, f64)>;
+
+/// Panels stacked vertically, sharing the x axis `(label, logarithmic)`; each panel is
+/// `(y label, logarithmic, curves)`. Few-point curves are marked; the title is on the first.
+pub fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    (xlabel, log_x): (&str, bool),
+    panels: &[(&str, bool, Vec<Curve>)],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let areas = root.split_evenly((panels.len(), 1));
+    let colours = [BLACK, RED, BLUE, GREEN, MAGENTA, CYAN];
+    for (pi, ((ylabel, log_y, curves), area)) in panels.iter().zip(areas.iter()).enumerate() {
+        let xs = curves.iter().flat_map(|c| c.1.iter().map(|p| p.0));
+        let (x0, x1) = xs
+            .clone()
+            .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+        let (mut x0, mut x1) = (x0, x1);
+        if x1 <= x0 {
+            // One abscissa (a sweep of one study).
+            (x0, x1) = if log_x {
+                (x0 / 2.0, 2.0 * x0)
+            } else {
+                (x0 - 1.0, x0 + 1.0)
+            };
+        } else if !log_x {
+            let pad = 0.05 * (x1 - x0);
+            (x0, x1) = (x0 - pad, x1 + pad);
+        }
+        let ys: Vec<f64> = curves
+            .iter()
+            .flat_map(|c| c.1.iter().map(|p| p.1))
+            .filter(|y| y.is_finite())
+            .collect();
+        let (mut y0, mut y1) = ys
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
+        if y0 >= y1 {
+            y1 = y0 + 1.0;
+        }
+        if *log_y {
+            // Whole decades, so that the axis is labelled below and above the data.
+            y0 = 10f64.powf(y0.max(1e-300).log10().floor());
+            y1 = 10f64.powf(y1.log10().ceil());
+        } else {
+            let pad = 0.05 * (y1 - y0);
+            y0 -= pad;
+            y1 += pad;
+        }
+        let cap = if pi == 0 { title } else { "" };
+        let mut b = ChartBuilder::on(area);
+        b.caption(cap, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(70);
+        macro_rules! series {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(xlabel)
+                    .y_desc(*ylabel)
+                    .x_labels(8)
+                    .x_label_formatter(&|x| {
+                        if x.abs() >= 1e5 {
+                            format!("{x:.3e}")
+                        } else if *x >= 1.0 {
+                            format!("{x:.0}")
+                        } else {
+                            format!("{}", (x * 1000.0).round() / 1000.0)
+                        }
+                    })
+                    .y_label_formatter(&|y| {
+                        if *log_y && (y.abs() < 1e-3 || y.abs() >= 1e4) {
+                            format!("{y:.0e}")
+                        } else {
+                            format!("{}", (y * 1000.0).round() / 1000.0)
+                        }
+                    })
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                for (ci, (name, pts)) in curves.iter().enumerate() {
+                    let col = colours[ci % colours.len()];
+                    if pts.len() <= 12 {
+                        // Few points (levels against speed or a swept parameter): mark them.
+                        chart
+                            .draw_series(pts.iter().map(|p| Circle::new(*p, 3, col.filled())))
+                            .map_err(|e| e.to_string())?;
+                    }
+                    chart
+                        .draw_series(LineSeries::new(pts.iter().copied(), col.stroke_width(2)))
+                        .map_err(|e| e.to_string())?
+                        .label(name.clone())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2))
+                        });
+                }
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+            }};
+        }
+        match (log_x, *log_y) {
+            (true, true) => series!(b
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(|e| e.to_string())?),
+            (true, false) => series!(b
+                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                .map_err(|e| e.to_string())?),
+            (false, true) => series!(b
+                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                .map_err(|e| e.to_string())?),
+            (false, false) => series!(b
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| e.to_string())?),
+        }
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// [`both_x`] against frequency (Hz, logarithmic).
+pub fn both(
+    out: &Path,
+    stem: &str,
+    title: &str,
+    panels: &[(&str, bool, Vec<Curve>)],
+    size: (u32, u32),
+) -> Result<Vec<PathBuf>, String> {
+    both_x(out, stem, title, ("frequency (Hz)", true), panels, size)
+}
+
+/// The figure `stem` as SVG and PNG in `out`; the files written.
+pub fn both_x(
+    out: &Path,
+    stem: &str,
+    title: &str,
+    xlabel: (&str, bool),
+    panels: &[(&str, bool, Vec<Curve>)],
+    size: (u32, u32),
+) -> Result<Vec<PathBuf>, String> {
+    // Text layout (SVG and PNG alike) needs a TrueType font (Debian: fonts-dejavu-core).
+    if !ensure_font() {
+        return Err(format!("no font found for the figures (looked for {}); install fonts-dejavu-core or use --no-plots", FONT_PATHS.join(", ")));
+    }
+    let svg = out.join(format!("{stem}.svg"));
+    draw(
+        SVGBackend::new(&svg, size).into_drawing_area(),
+        title,
+        xlabel,
+        panels,
+    )?;
+    let png = out.join(format!("{stem}.png"));
+    draw(
+        BitMapBackend::new(&png, size).into_drawing_area(),
+        title,
+        xlabel,
+        panels,
+    )?;
+    Ok(vec![svg, png])
+}
