@@ -5,7 +5,9 @@
 //! 2. they do not depend on the application crate (`rnpipe`), only on each other and on
 //!    libraries;
 //! 3. the store, the runner and the configuration layer know nothing of railways: no stage crate
-//!    and no `study` or `cli` module in `src/store`, `src/runner`, `src/config`.
+//!    and no `study` or `cli` module in `src/store`, `src/runner`, `src/config`;
+//! 4. every stage has one home in the glue, `src/study/<stage>/` with its `config.rs`,
+//!    `nodes.rs`, `export.rs` and `figures.rs`, and no other folder there.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -122,4 +124,33 @@ fn store_runner_and_config_know_nothing_of_railways() {
         "domain code in the generic layer:\n{}",
         v.join("\n")
     );
+}
+
+#[test]
+fn every_stage_has_one_home_in_the_study() {
+    let stages = [
+        "wheelset",
+        "track",
+        "interaction",
+        "wheel_radiation",
+        "track_radiation",
+        "noise",
+    ];
+    let study = root().join("src/study");
+    let mut folders: Vec<String> = fs::read_dir(&study)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    folders.sort();
+    let mut want: Vec<String> = stages.iter().map(|s| s.to_string()).collect();
+    want.sort();
+    assert_eq!(folders, want, "folders of src/study");
+    for s in stages {
+        for f in ["mod.rs", "config.rs", "nodes.rs", "export.rs", "figures.rs"] {
+            let path = study.join(s).join(f);
+            assert!(path.is_file(), "{} is missing", path.display());
+        }
+    }
 }

@@ -2,10 +2,10 @@
 //! convergence of the sound power with the acoustic mesh density, and the sum over the
 //! circumferential orders converged (the highest order carries a negligible share).
 
-use rnpipe::study::wheel_stages::{
+use rnpipe::study::wheel_radiation::nodes::{
     chief, modes, surface_at, wheel_power, Radiation, RadiationParams,
 };
-use rnpipe::study::wheelset_stages::body;
+use rnpipe::study::wheelset::nodes::body;
 use rnpipe_radiation::wheel::{modal_radiation, velocity_gram};
 use std::f64::consts::PI;
 
@@ -14,7 +14,7 @@ fn setup() -> (
     rnpipe_wheelset::mesh::Mesh,
 ) {
     let study = rnpipe::study::load(None, Some("smoke"), &[]).expect("embedded study loads");
-    let p = rnpipe::study::wheelset_model_params(&study);
+    let p = rnpipe::study::wheelset::wheelset_model_params(&study);
     let b = body(&p.section, p.material).unwrap();
     let model = rnpipe_wheelset::model::build(&b, &p.reduction).unwrap();
     (model, b.mesh)

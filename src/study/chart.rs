@@ -197,3 +197,11 @@ pub fn both_x(
     )?;
     Ok(vec![svg, png])
 }
+
+/// Named panels with a linear y axis, in the form [`both`] takes.
+pub fn linear_panels(panels: &[(String, Vec<Curve>)]) -> Vec<(&str, bool, Vec<Curve>)> {
+    panels
+        .iter()
+        .map(|(n, cv)| (n.as_str(), false, cv.clone()))
+        .collect()
+}

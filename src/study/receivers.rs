@@ -7,7 +7,7 @@
 //! (`track.rstf`, `track.sstf`, `noise@<v>kmh`) join the parts along their `receiver` axis
 //! ([`MergeStage`], a copy of bytes: no arithmetic).
 
-use super::radiation_stages::ReceiverPoint;
+use super::track_radiation::nodes::ReceiverPoint;
 use crate::runner::{Ctx, Node, StageError, TypedStage};
 use crate::store::Payload;
 use serde::{Deserialize, Serialize};

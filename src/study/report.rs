@@ -2,9 +2,11 @@
 //! PNG) that regenerates the paper's Figs. 7–13 and 15–18 and Table 2 from the artifacts in the
 //! store, with the configuration and the artifact keys behind every figure and table.
 
-use super::export::{noise_levels, ExportOptions};
+use super::config::StudyConfig;
 use super::ids::PerSpeed;
-use super::noise_stages::ReceiverLevels;
+use super::noise::export::noise_levels;
+use super::noise::nodes::ReceiverLevels;
+use super::table::ExportOptions;
 use super::LoadedStudy;
 use crate::runner::Graph;
 use crate::store::Store;
@@ -198,27 +200,46 @@ pub fn write(
         .map(|set| noise_levels(study, graph, store, &opts, set).ok())
         .collect();
     let mut md = String::new();
-    let mut html = String::new();
     let _ = writeln!(md, "# rnpipe report: {}\n", c.study.name);
     let _ = writeln!(
         md,
         "Configuration: `{}`. Every number and figure below is read from the artifact store; the artifact keys are listed at the end.\n",
         study.source
     );
-    // Table 2.
+    md.push_str(&table2(c, &sweeps[1]));
+    md.push_str(&overall_levels(c, &sweeps));
+    md.push_str(&findings_section(c, &sweeps[1]));
+    let (fig_md, fig_html) = figure_sections(graph, &files);
+    md.push_str(&fig_md);
+    md.push_str(&artifacts(c, graph, store));
+    let html = html_page(c, &md, &fig_html);
+    let index = dir.join("index.html");
+    let summary = dir.join("report.md");
+    for (p, text) in [(&index, &html), (&summary, &md)] {
+        let tmp = p.with_extension("tmp");
+        std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+        std::fs::rename(&tmp, p).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+    }
+    files.push(index);
+    files.push(summary);
+    Ok(files)
+}
+
+/// Table 2: the slopes a of the group's levels against lg V, with the paper's beside them.
+fn table2(c: &StudyConfig, group: &Option<Sweep>) -> String {
+    let mut md = String::new();
     let _ = writeln!(
         md,
         "## Table 2: a in L = a lg V + b (four-wheelset group, L_Aeq over 9.5 m / V)\n"
     );
-    let mut t2 = String::new();
-    match &sweeps[1] {
+    match group {
         Some(sw) if sw.len() >= 2 => {
             let a = slopes(sw);
-            let _ = writeln!(t2, "| receiver | | total | wheel | rail | slab |");
-            let _ = writeln!(t2, "|---|---|---|---|---|---|");
+            let _ = writeln!(md, "| receiver | | total | wheel | rail | slab |");
+            let _ = writeln!(md, "|---|---|---|---|---|---|");
             for (r, rec) in c.receivers.iter().enumerate() {
                 let _ = writeln!(
-                    t2,
+                    md,
                     "| {} | rnpipe | {:.1} | {:.1} | {:.1} | {:.1} |",
                     rec.name, a[r][0], a[r][1], a[r][2], a[r][3]
                 );
@@ -227,24 +248,28 @@ pub fn write(
                         && (p.1 - rec.height_above_rail_m).abs() < 1e-6
                 }) {
                     let _ = writeln!(
-                        t2,
+                        md,
                         "| {} | paper | {} | {} | {} | {} |",
                         rec.name, p.2[0], p.2[1], p.2[2], p.2[3]
                     );
                 }
             }
             let speeds: Vec<String> = sw.iter().map(|s| format!("{}", s.0)).collect();
-            let _ = writeln!(t2, "\nSpeeds (km/h): {}.", speeds.join(", "));
+            let _ = writeln!(md, "\nSpeeds (km/h): {}.", speeds.join(", "));
         }
         _ => {
             let _ = writeln!(
-                t2,
+                md,
                 "Not available: build `noise@<v>kmh` for at least two speeds."
             );
         }
     }
-    md.push_str(&t2);
-    // Overall levels.
+    md
+}
+
+/// The overall levels of the group and of the train, and the Fig. 16 slope.
+fn overall_levels(c: &StudyConfig, sweeps: &[Option<Sweep>]) -> String {
+    let mut md = String::new();
     for (set, name) in [
         (1usize, "four-wheelset group (9.5 m / V)"),
         (0, "whole train (train.length_m / V)"),
@@ -273,8 +298,13 @@ pub fn write(
             }
         }
     }
-    // Findings at the highest plot speed.
-    if let Some(sw) = &sweeps[1] {
+    md
+}
+
+/// Section III.E.3's findings at the highest plot speed.
+fn findings_section(c: &StudyConfig, group: &Option<Sweep>) -> String {
+    let mut md = String::new();
+    if let Some(sw) = group {
         let v = c
             .noise
             .plot_speeds_kmh
@@ -294,7 +324,13 @@ pub fn write(
             }
         }
     }
-    // Figures.
+    md
+}
+
+/// Every figure with its caption and the keys of the nodes it is drawn from, as Markdown and
+/// as HTML.
+fn figure_sections(graph: &Graph, files: &[PathBuf]) -> (String, String) {
+    let mut md = String::new();
     let _ = writeln!(md, "\n## Figures\n");
     let mut fig_html = String::new();
     let mut stems: Vec<String> = files
@@ -339,7 +375,12 @@ pub fn write(
             html_escape(&keys.join(", "))
         );
     }
-    // Artifacts and configuration.
+    (md, fig_html)
+}
+
+/// The artifact keys and the configuration.
+fn artifacts(c: &StudyConfig, graph: &Graph, store: &Store) -> String {
+    let mut md = String::new();
     let _ = writeln!(
         md,
         "\n## Artifacts\n\n| node | key | in store |\n|---|---|---|"
@@ -357,26 +398,22 @@ pub fn write(
     }
     let config = toml::to_string(&c).unwrap_or_default();
     let _ = writeln!(md, "\n## Configuration\n\n```toml\n{config}```");
-    // HTML: the Markdown's tables re-rendered simply, figures inline.
+    md
+}
+
+/// The HTML page: the Markdown's tables re-rendered simply, figures inline.
+fn html_page(c: &StudyConfig, md: &str, fig_html: &str) -> String {
+    let mut html = String::new();
     let _ = write!(
         html,
         "<!doctype html><html><head><meta charset=\"utf-8\"><title>rnpipe report: {}</title><style>body{{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}}table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:2px 8px}}img{{max-width:100%}}figure{{margin:2em 0}}pre{{background:#f4f4f4;padding:1em;overflow:auto}}</style></head><body>",
         html_escape(&c.study.name)
     );
-    html.push_str(&markdown_to_html(&md_without_figures(&md)));
+    html.push_str(&markdown_to_html(&md_without_figures(md)));
     html.push_str("<h2>Figures</h2>");
-    html.push_str(&fig_html);
+    html.push_str(fig_html);
     html.push_str("</body></html>\n");
-    let index = dir.join("index.html");
-    let summary = dir.join("report.md");
-    for (p, text) in [(&index, &html), (&summary, &md)] {
-        let tmp = p.with_extension("tmp");
-        std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, p).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
-    }
-    files.push(index);
-    files.push(summary);
-    Ok(files)
+    html
 }
 
 /// The Markdown without its figure section (the HTML shows the figures itself).

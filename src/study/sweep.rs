@@ -15,7 +15,7 @@
 //! (`sweep.results`: a row per study, its parameters and overall levels).
 
 use super::config::SweepConfig;
-use super::noise_stages::{levels, ReceiverLevels, LEVEL_SOURCES};
+use super::noise::nodes::{levels, ReceiverLevels, LEVEL_SOURCES};
 use super::{speed_label, LoadedStudy};
 use crate::config::{ConfigError, ConfigErrors};
 use crate::runner::{Action, BuildReport, Graph};
@@ -447,8 +447,8 @@ pub fn results(def: &Definition, members: &[Member], store: &Store) -> Result<Re
     let mut per: Vec<Vec<(String, String, [f64; 4])>> = vec![];
     let mut missing = vec![];
     for m in members {
-        let set =
-            super::export::passby_set(&m.study, &Default::default()).map_err(|e| e.to_string())?;
+        let set = super::noise::export::passby_set(&m.study, &Default::default())
+            .map_err(|e| e.to_string())?;
         let (mut lv, mut gone) = (vec![], vec![]);
         for v in &m.study.config.study.speeds_kmh {
             let id = super::ids::PerSpeed::Noise.at(*v);

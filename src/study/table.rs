@@ -1,7 +1,7 @@
 //! What every public table shares: the [`Table`] of named columns the writers take, the
 //! options of `rnpipe export`, its errors, and reading a node's artifact for it.
 
-use super::usage_error;
+use super::{usage_error, LoadedStudy};
 use crate::config::ConfigErrors;
 use crate::runner::Graph;
 use crate::store::{Artifact, Store};
@@ -89,4 +89,48 @@ pub fn artifact(graph: &Graph, store: &Store, node: &str) -> Result<Artifact, Ex
 /// An unreadable artifact.
 pub fn st(e: impl std::fmt::Display) -> ExportError {
     ExportError::Store(e.to_string())
+}
+
+pub(crate) fn speed_arg(opts: &ExportOptions) -> Result<f64, ExportError> {
+    let v = opts.speed_kmh.unwrap_or(0.0);
+    if !(v.is_finite() && (0.0..=600.0).contains(&v)) {
+        return Err(ExportError::Usage(usage_error(
+            "--speed-kmh",
+            &v.to_string(),
+            "must lie in [0, 600] km/h",
+        )));
+    }
+    Ok(v)
+}
+
+/// `--speed-kmh` (default: the first study speed), which must be a study speed.
+pub(crate) fn study_speed(
+    study: &LoadedStudy,
+    opts: &ExportOptions,
+    what: &str,
+) -> Result<f64, ExportError> {
+    let speeds = &study.config.study.speeds_kmh;
+    let speed = opts.speed_kmh.unwrap_or(speeds[0]);
+    if speeds.iter().any(|v| (v - speed).abs() < 1e-9) {
+        Ok(speed)
+    } else {
+        Err(ExportError::Usage(usage_error(
+            "--speed-kmh",
+            &speed.to_string(),
+            &format!("{what} computed at the study speeds: {speeds:?}"),
+        )))
+    }
+}
+
+/// `--loading sym|anti` (default sym) as 0 or 1.
+pub(crate) fn loading_index(opts: &ExportOptions) -> Result<usize, ExportError> {
+    match opts.loading.unwrap_or(LoadingCase::Sym) {
+        LoadingCase::Sym => Ok(0),
+        LoadingCase::Anti => Ok(1),
+        LoadingCase::Single => Err(ExportError::Usage(usage_error(
+            "--loading",
+            "single",
+            "must be sym or anti (single is for track.receptance)",
+        ))),
+    }
 }

@@ -11,7 +11,8 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
     let store = open_store(cli)?;
     let out = a.output.as_deref();
     if a.name == "wheelset.mesh" {
-        let (_, mesh) = export::wheelset_model(&g, &store).map_err(usage_or_failed)?;
+        let (_, mesh) =
+            crate::study::wheelset::export::wheelset_model(&g, &store).map_err(usage_or_failed)?;
         return output::write_mesh(&mesh, a.format, out).map_err(failed);
     }
     if matches!(a.format, ExportFormat::Msh) {

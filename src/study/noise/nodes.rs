@@ -10,11 +10,11 @@
 //!   sources (`static_line_pa2s`, symmetric case). Levels, A-weighting and fits are derived from
 //!   these energies by [`levels`].
 
-use super::ids::PerSpeed;
-use super::radiation_stages::{ReceiverPoint, Tables, RSTF, SSTF};
-use super::track_stages::{TrackModel, SLAB_MODES};
 use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
+use crate::study::ids::PerSpeed;
+use crate::study::track::nodes::{TrackModel, SLAB_MODES};
+use crate::study::track_radiation::nodes::{ReceiverPoint, Tables, RSTF, SSTF};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_noise::levels::{leq_db, sum_db};

@@ -12,10 +12,10 @@
 //!   the same power by the per-mode efficiency model ([`efficiency_model`]), for comparison or,
 //!   with `wheel_radiation.model = "efficiency"`, instead of the BEM.
 
-pub use super::config::WheelRadiationModel;
-use super::wheelset_stages::{input_model, MODEL};
 use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::Payload;
+pub use crate::study::config::WheelRadiationModel;
+use crate::study::wheelset::nodes::{input_model, MODEL};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_numerics::grid::log_grid;

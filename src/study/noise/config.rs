@@ -1,0 +1,181 @@
+//! `[noise]` and `[[receivers]]` of `pipeline.toml` (stage 6, Section II.F): the schema and its checks.
+
+use crate::config::{ConfigErrors, Layered, Validator};
+use crate::study::config::StudyConfig;
+pub use rnpipe_noise::track_field::RailSide;
+use serde::{Deserialize, Serialize};
+
+/// `noise.passby`: the passing time the levels are averaged over by default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PassbySet {
+    /// The whole train, `train.length_m / V` (Section III.E.1).
+    Train,
+    /// The four wheelsets of `train.group_positions_m` (Section III.E.2).
+    Group,
+}
+
+impl PassbySet {
+    /// Its name, as in `noise@v`'s `set` axis.
+    pub fn name(self) -> &'static str {
+        match self {
+            PassbySet::Train => "train",
+            PassbySet::Group => "group",
+        }
+    }
+}
+
+/// `[noise]`: the pass-by levels (stage 6, Section II.F).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseConfig {
+    /// Levels over the passing time of `"train"` (train.length_m / V, Section III.E.1) or
+    /// `"group"` (the four wheelsets of train.group_positions_m, Section III.E.2): what
+    /// `noise.bands`, `noise.overall` and `noise.fit` report by default (both are computed).
+    pub passby: PassbySet,
+    /// `"right"`: the right-hand (near) wheels and rail radiate, as the paper; `"both"`: the
+    /// left-hand ones too (the left rail coherently with the right, its velocity ± the right's;
+    /// the left wheels in energy). The whole slab radiates in either case.
+    pub sides: RailSide,
+    /// Gauss–Legendre frequencies per 1/3-octave band of the track's transfer table.
+    pub frequencies_per_band: usize,
+    /// Step of the load wavenumber β* in the track's transfer table (rad/m): below the rail's
+    /// smallest decay rate (≈ 0.06 rad/m) the trapezoidal rule converges geometrically.
+    pub beta_step_per_m: f64,
+    /// The table covers |β*| ≤ max(beta_min_per_m, beta_bending_factor · k_b(f)), k_b the rail's
+    /// free bending wavenumber.
+    pub beta_min_per_m: f64,
+    /// See `beta_min_per_m`.
+    pub beta_bending_factor: f64,
+    /// Speeds of the per-speed figures (km/h; those among study.speeds_kmh).
+    pub plot_speeds_kmh: Vec<f64>,
+}
+
+/// `[[receivers]]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Receiver {
+    /// Name used in tables and in the receiver's node ids (`noise@350kmh/<name>`): ASCII
+    /// letters, digits and `. _ + -`.
+    pub name: String,
+    /// Horizontal distance from the track centre line (m).
+    pub distance_m: f64,
+    /// Height above the rail top (m).
+    pub height_above_rail_m: f64,
+}
+
+/// `[noise]` (stage 6).
+pub(crate) fn check_noise(v: &mut Validator<'_>, c: &StudyConfig) {
+    let n = &c.noise;
+    v.check(
+        (1..=64).contains(&n.frequencies_per_band),
+        "noise.frequencies_per_band",
+        n.frequencies_per_band,
+        "must be an integer in [1, 64]",
+    );
+    v.check(
+        n.beta_step_per_m.is_finite() && n.beta_step_per_m > 0.0 && n.beta_step_per_m <= 0.1,
+        "noise.beta_step_per_m",
+        n.beta_step_per_m,
+        "must lie in (0, 0.1] rad/m (the rail's resonances in beta are about 0.1 rad/m wide)",
+    );
+    v.check(
+        n.beta_min_per_m.is_finite() && n.beta_min_per_m >= 2.0 && n.beta_min_per_m <= 200.0,
+        "noise.beta_min_per_m",
+        n.beta_min_per_m,
+        "must lie in [2, 200] rad/m",
+    );
+    v.check(
+        n.beta_bending_factor.is_finite() && (1.0..=20.0).contains(&n.beta_bending_factor),
+        "noise.beta_bending_factor",
+        n.beta_bending_factor,
+        "must lie in [1, 20]",
+    );
+    v.check(
+        c.train.group_positions_m.len() >= 2,
+        "train.group_positions_m",
+        format!("{:?}", c.train.group_positions_m),
+        "needs at least two wheelsets (the group's extent sets its passing time)",
+    );
+}
+
+/// `[[receivers]]`: names and positions.
+pub(crate) fn check_receivers(v: &mut Validator<'_>, c: &StudyConfig) {
+    let t = &c.track;
+    v.check(
+        !c.receivers.is_empty(),
+        "receivers",
+        "[]",
+        "needs at least one receiver",
+    );
+    let half_slab = 0.5 * t.slab_width_m;
+    for (i, r) in c.receivers.iter().enumerate() {
+        v.check(
+            !r.name.is_empty()
+                && r
+                    .name
+                    .chars()
+                    .all(|ch| ch.is_ascii_alphanumeric() || "._+-".contains(ch)),
+            &format!("receivers[{i}].name"),
+            format!("\"{}\"", r.name),
+            "must be non-empty ASCII letters, digits and . _ + - (it names the receiver's nodes, e.g. noise@350kmh/<name>)",
+        );
+        v.check(
+            c.receivers[..i].iter().all(|o| o.name != r.name),
+            &format!("receivers[{i}].name"),
+            format!("\"{}\"", r.name),
+            "receiver names must be unique",
+        );
+        v.check(
+            r.distance_m.is_finite() && r.distance_m > half_slab,
+            &format!("receivers[{i}].distance_m"),
+            r.distance_m,
+            &format!("receiver is inside the track: the distance from the centre line must exceed half the slab width ({half_slab} m)"),
+        );
+        v.check(
+            r.height_above_rail_m.is_finite(),
+            &format!("receivers[{i}].height_above_rail_m"),
+            r.height_above_rail_m,
+            "must be a finite number",
+        );
+    }
+}
+
+/// The checks that need the rail's height `rail_height_m` (of `[radiation] rail_outline`, known
+/// once the outline is read, so after [`validate`]): every receiver above the ground, and the
+/// evanescent range enough for the nearest one.
+pub fn validate_receivers(
+    c: &StudyConfig,
+    layered: &Layered,
+    rail_height_m: f64,
+) -> Result<(), ConfigErrors> {
+    let mut v = Validator::new(layered);
+    let (t, r) = (&c.track, &c.radiation);
+    let top = rail_height_m + t.rail_height_above_slab_m;
+    for (i, x) in c.receivers.iter().enumerate() {
+        v.check(
+            x.height_above_rail_m + top > 0.0,
+            &format!("receivers[{i}].height_above_rail_m"),
+            x.height_above_rail_m,
+            &format!(
+                "receiver is below the ground (the slab surface, {top:.3} m below the rail top)"
+            ),
+        );
+    }
+    let nearest = c
+        .receivers
+        .iter()
+        .map(|x| {
+            (x.distance_m - 0.5 * t.rail_centre_distance_m)
+                .hypot(x.height_above_rail_m + rail_height_m)
+        })
+        .fold(f64::MAX, f64::min);
+    v.check(
+        r.evanescent_kappa_max_per_m.is_finite()
+            && r.evanescent_kappa_max_per_m * nearest >= 20.0,
+        "radiation.evanescent_kappa_max_per_m",
+        r.evanescent_kappa_max_per_m,
+        &format!("must be at least 20/r for the nearest receiver (r = {nearest:.2} m from the rail: ≥ {:.2} rad/m), so that the waves left out decay below e^-20", 20.0 / nearest),
+    );
+    v.finish()
+}

@@ -1,0 +1,127 @@
+//! Stage 6's public tables: `noise.bands`, `noise.overall`, `noise.fit`.
+
+use crate::runner::Graph;
+use crate::store::Store;
+use crate::study::table::{artifact, st, study_speed, ExportError, ExportOptions, Table};
+use crate::study::{usage_error, LoadedStudy};
+
+/// `--group train|group` of the noise tables (default `noise.passby`) as the set index.
+pub fn passby_set(study: &LoadedStudy, opts: &ExportOptions) -> Result<usize, ExportError> {
+    let g = opts
+        .group
+        .clone()
+        .unwrap_or_else(|| study.config.noise.passby.name().to_string());
+    crate::study::noise::nodes::SETS
+        .iter()
+        .position(|s| *s == g)
+        .ok_or_else(|| {
+            ExportError::Usage(usage_error(
+                "--group",
+                &g,
+                "the noise tables' pass-by is train (the whole train, train.length_m / V) or group (the four wheelsets of train.group_positions_m)",
+            ))
+        })
+}
+
+/// Levels at every study speed (or `--speed-kmh`): `(speed_kmh, levels per receiver)`.
+pub fn noise_levels(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    opts: &ExportOptions,
+    set: usize,
+) -> Result<Vec<(f64, Vec<crate::study::noise::nodes::ReceiverLevels>)>, ExportError> {
+    let speeds = match opts.speed_kmh {
+        Some(_) => vec![study_speed(study, opts, "noise is")?],
+        None => study.config.study.speeds_kmh.clone(),
+    };
+    speeds
+        .iter()
+        .map(|v| {
+            let a = artifact(graph, store, &crate::study::ids::PerSpeed::Noise.at(*v))?;
+            Ok((
+                *v,
+                crate::study::noise::nodes::levels(&a.payload, set).map_err(st)?,
+            ))
+        })
+        .collect()
+}
+
+pub(crate) fn noise_table(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    name: &str,
+    opts: &ExportOptions,
+) -> Result<Table, ExportError> {
+    let set = passby_set(study, opts)?;
+    let all = noise_levels(study, graph, store, opts, set)?;
+    let cols = |c: &[&str]| c.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let mut rows = vec![];
+    match name {
+        "noise.bands" => {
+            for (v, recs) in &all {
+                for (r, l) in recs.iter().enumerate() {
+                    for (b, f) in l.bands_hz.iter().enumerate() {
+                        let mut row = vec![r as f64, *v, *f];
+                        row.extend(l.bands_dba.iter().map(|x| x[b]));
+                        rows.push(row);
+                    }
+                }
+            }
+            Ok(Table {
+                columns: cols(&[
+                    "receiver",
+                    "speed_kmh",
+                    "band_hz",
+                    "total_dba",
+                    "wheel_dba",
+                    "rail_dba",
+                    "slab_dba",
+                ]),
+                rows,
+            })
+        }
+        "noise.overall" => {
+            for (v, recs) in &all {
+                for (r, l) in recs.iter().enumerate() {
+                    let mut row = vec![r as f64, *v];
+                    row.extend(l.overall_dba);
+                    rows.push(row);
+                }
+            }
+            Ok(Table {
+                columns: cols(&[
+                    "receiver",
+                    "speed_kmh",
+                    "total_dba",
+                    "wheel_dba",
+                    "rail_dba",
+                    "slab_dba",
+                ]),
+                rows,
+            })
+        }
+        _ => {
+            if all.len() < 2 {
+                return Err(ExportError::Usage(usage_error(
+                    "study.speeds_kmh",
+                    &format!("{:?}", study.config.study.speeds_kmh),
+                    "noise.fit needs at least two speeds (and no --speed-kmh)",
+                )));
+            }
+            let speeds: Vec<f64> = all.iter().map(|x| x.0).collect();
+            for r in 0..all[0].1.len() {
+                for q in 0..4 {
+                    let l: Vec<f64> = all.iter().map(|x| x.1[r].overall_dba[q]).collect();
+                    let (a, b) = rnpipe_noise::levels::fit_log_speed(&speeds, &l);
+                    rows.push(vec![r as f64, q as f64, a, b]);
+                }
+            }
+            Ok(Table {
+                columns: cols(&["receiver", "source", "a", "b"]),
+                rows,
+            })
+        }
+    }
+}

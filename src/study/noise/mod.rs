@@ -1,0 +1,90 @@
+//! Stage 6, rolling noise (Section II.F): `rnpipe-noise` bound to the runner. This file is the
+//! stage's part of the DAG, its nodes' parameters from the configuration.
+
+pub mod config;
+pub mod export;
+pub mod figures;
+pub mod nodes;
+
+use crate::runner::Node;
+use crate::study::config::StudyConfig;
+use crate::study::track::nodes::TrackModel;
+use crate::study::{ids, outline, receivers, track, track_radiation, LoadedStudy};
+use nodes::*;
+
+/// Stage 6's nodes: each receiver's transfer table, the pass-by energies of each speed and
+/// receiver, and their merges.
+pub fn add_nodes(study: &LoadedStudy, model: &TrackModel, nodes: &mut Vec<Node>) {
+    let slab_inputs = track::slab_inputs(model);
+    use receivers::{merge_node, part_id};
+    use track_radiation::nodes::{RSTF, SSTF};
+    let c = &study.config;
+    let tp = noise_transfer_params(c, model);
+    let receivers = track_radiation::receiver_points(study);
+    // A receiver's tables: its rail and slab transfer functions, and the slab's modes.
+    let tables = |name: &str| -> Vec<String> {
+        let mut v = slab_inputs.to_vec();
+        v.extend([part_id(RSTF, name), part_id(SSTF, name)]);
+        v
+    };
+    for r in &receivers {
+        nodes.push(Node::typed(
+            part_id(NOISE_TRANSFER, &r.name),
+            TransferStage,
+            &tp,
+            tables(&r.name),
+        ));
+    }
+    let height = c.wheelset.running_radius_m
+        + c.track.rail_height_above_slab_m
+        + outline::height(&study.rail_outline);
+    for v in &c.study.speeds_kmh {
+        let p = NoiseParams {
+            transfer: tp.clone(),
+            speed_m_per_s: v / 3.6,
+            static_wheel_load_n: c.wheelset.static_wheel_load_n,
+            passby_lengths_m: [c.train.length_m, group_extent(c)],
+            wheel_source_m: [0.5 * c.track.rail_centre_distance_m, height],
+            left_wheels: c.noise.sides == crate::study::config::RailSide::Both,
+            ground: c.radiation.ground == crate::study::config::SlabGround::Rigid,
+            static_rel_tol: 1e-3,
+        };
+        let id = ids::PerSpeed::Noise.at(*v);
+        for r in &receivers {
+            let mut inputs = vec![
+                part_id(NOISE_TRANSFER, &r.name),
+                ids::PerSpeed::Forces.at(*v),
+                ids::PerSpeed::WheelPower.at(*v),
+            ];
+            inputs.extend(tables(&r.name));
+            nodes.push(Node::typed(part_id(&id, &r.name), NoiseStage, &p, inputs));
+        }
+        nodes.push(merge_node(&id, &receivers));
+    }
+}
+
+/// Parameters of `track.noise_transfer`.
+pub fn noise_transfer_params(c: &StudyConfig, model: &TrackModel) -> nodes::TransferParams {
+    let n = &c.noise;
+    nodes::TransferParams {
+        model: model.clone(),
+        space_harmonics: c.track.numerics.space_harmonics,
+        f_min_hz: c.study.frequency_min_hz,
+        f_max_hz: c.study.frequency_max_hz,
+        frequencies_per_band: n.frequencies_per_band,
+        beta_step_per_m: n.beta_step_per_m,
+        beta_min_per_m: n.beta_min_per_m,
+        beta_bending_factor: n.beta_bending_factor,
+        rails: n.sides,
+        air: rnpipe_noise::track_field::Air {
+            rho0: c.air.density_kg_per_m3,
+            c0: c.air.sound_speed_m_per_s,
+        },
+    }
+}
+
+/// The group's extent (m): its passing time is this over the speed (9.5 m in the paper).
+pub fn group_extent(c: &StudyConfig) -> f64 {
+    let g = &c.train.group_positions_m;
+    g.iter().copied().fold(f64::MIN, f64::max) - g.iter().copied().fold(f64::MAX, f64::min)
+}

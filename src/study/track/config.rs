@@ -1,0 +1,221 @@
+//! `[track]` and `[track.numerics]` of `pipeline.toml` (stage 2, Table 1): the schema and its checks.
+
+use crate::config::Validator;
+use crate::study::config::StudyConfig;
+pub use rnpipe_track::folded::MovingLoadIntegral;
+pub use rnpipe_track::periodic::Foundation;
+use serde::{Deserialize, Serialize};
+
+/// `[track]` (Table 1).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackConfig {
+    /// `slab`, `rigid` or `continuous`.
+    pub foundation: Foundation,
+    /// Rail Young's modulus (Pa).
+    pub rail_youngs_modulus_pa: f64,
+    /// Rail Poisson's ratio.
+    pub rail_poisson_ratio: f64,
+    /// Rail density (kg/m³).
+    pub rail_density_kg_per_m3: f64,
+    /// Rail cross-section area (m²).
+    pub rail_area_m2: f64,
+    /// Rail second moment of area, vertical bending (m⁴).
+    pub rail_second_moment_m4: f64,
+    /// Timoshenko shear coefficient.
+    pub rail_shear_coefficient: f64,
+    /// Rail loss factor (not in Table 1; see the README).
+    pub rail_loss_factor: f64,
+    /// Distance between the rail foot and the slab surface (m).
+    pub rail_height_above_slab_m: f64,
+    /// Distance between the two rail centres (m).
+    pub rail_centre_distance_m: f64,
+    /// Vertical pad stiffness k_p (N/m).
+    pub pad_stiffness_n_per_m: f64,
+    /// Pad loss factor η_p.
+    pub pad_loss_factor: f64,
+    /// Fastener spacing d (m).
+    pub fastener_spacing_m: f64,
+    /// Track period L (m); must hold a whole number of fastener spacings.
+    pub bay_length_m: f64,
+    /// Position of the first fastener in the bay, from the slab joint (m).
+    pub first_fastener_m: f64,
+    /// Slab length L_s (m).
+    pub slab_length_m: f64,
+    /// Slab width b_s (m).
+    pub slab_width_m: f64,
+    /// Slab thickness h_s (m).
+    pub slab_thickness_m: f64,
+    /// Slab Young's modulus (Pa).
+    pub slab_youngs_modulus_pa: f64,
+    /// Slab Poisson's ratio.
+    pub slab_poisson_ratio: f64,
+    /// Slab density (kg/m³).
+    pub slab_density_kg_per_m3: f64,
+    /// Slab concrete loss factor.
+    pub slab_loss_factor: f64,
+    /// CA layer stiffness per unit area (N/m³).
+    pub ca_stiffness_n_per_m3: f64,
+    /// CA layer loss factor.
+    pub ca_loss_factor: f64,
+    /// Numerical controls.
+    pub numerics: TrackNumerics,
+}
+
+/// `[track.numerics]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackNumerics {
+    /// Slab modes up to this free-plate frequency are dynamic, higher ones quasi-static (Hz).
+    pub slab_mode_max_hz: f64,
+    /// Legendre polynomials along the slab.
+    pub ritz_along: usize,
+    /// Legendre polynomials across the slab.
+    pub ritz_across: usize,
+    /// Highest space-harmonic order J of Q̃_j, j = −J..J.
+    pub space_harmonics: usize,
+    /// Relative tolerance of the β quadrature.
+    pub beta_rel_tol: f64,
+    /// How `track.receptance` integrates over β: "folded" (onto the first Brillouin zone,
+    /// shared between load frequencies) or "line" (one integral per load frequency).
+    #[serde(default = "default_moving_load_integral")]
+    pub moving_load_integral: MovingLoadIntegral,
+    /// Panel width of the β quadrature in the core (rad/m).
+    pub beta_core_panel_per_m: f64,
+    /// Truncation of the β integral (rad/m).
+    pub beta_max_per_m: f64,
+    /// Speeds for the exact point-receptance plots (km/h, 0 = stationary).
+    pub plot_speeds_kmh: Vec<f64>,
+    /// Log-spaced frequencies of those plots.
+    pub plot_points: usize,
+    /// Frequencies per 1/3-octave band for the decay rate.
+    pub decay_points_per_band: usize,
+}
+
+fn default_moving_load_integral() -> MovingLoadIntegral {
+    MovingLoadIntegral::Folded
+}
+
+/// `[track]` and `[track.numerics]` (Table 1; stage 2).
+pub(crate) fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
+    let t = &c.track;
+    for (f, x) in [
+        ("track.rail_youngs_modulus_pa", t.rail_youngs_modulus_pa),
+        ("track.rail_density_kg_per_m3", t.rail_density_kg_per_m3),
+        ("track.rail_area_m2", t.rail_area_m2),
+        ("track.rail_second_moment_m4", t.rail_second_moment_m4),
+        ("track.rail_shear_coefficient", t.rail_shear_coefficient),
+        ("track.rail_centre_distance_m", t.rail_centre_distance_m),
+        ("track.pad_stiffness_n_per_m", t.pad_stiffness_n_per_m),
+        ("track.fastener_spacing_m", t.fastener_spacing_m),
+        ("track.bay_length_m", t.bay_length_m),
+        ("track.slab_length_m", t.slab_length_m),
+        ("track.slab_width_m", t.slab_width_m),
+        ("track.slab_thickness_m", t.slab_thickness_m),
+        ("track.slab_youngs_modulus_pa", t.slab_youngs_modulus_pa),
+        ("track.slab_density_kg_per_m3", t.slab_density_kg_per_m3),
+        ("track.ca_stiffness_n_per_m3", t.ca_stiffness_n_per_m3),
+    ] {
+        v.positive(f, x);
+    }
+    v.non_negative("track.rail_height_above_slab_m", t.rail_height_above_slab_m);
+    for (f, x) in [
+        ("track.rail_loss_factor", t.rail_loss_factor),
+        ("track.pad_loss_factor", t.pad_loss_factor),
+        ("track.slab_loss_factor", t.slab_loss_factor),
+        ("track.ca_loss_factor", t.ca_loss_factor),
+    ] {
+        v.within(f, x, 0.0, 1.0);
+    }
+    v.within("track.rail_poisson_ratio", t.rail_poisson_ratio, 0.0, 0.499);
+    v.within("track.slab_poisson_ratio", t.slab_poisson_ratio, 0.0, 0.499);
+    if t.fastener_spacing_m > 0.0 && t.bay_length_m > 0.0 {
+        let s_count = t.bay_length_m / t.fastener_spacing_m;
+        v.check(
+            (s_count - s_count.round()).abs() < 1e-9 * s_count && s_count.round() >= 1.0,
+            "track.bay_length_m",
+            t.bay_length_m,
+            &format!(
+                "must be a whole number of fastener spacings ({} m)",
+                t.fastener_spacing_m
+            ),
+        );
+        v.check(
+            t.first_fastener_m >= 0.0 && t.first_fastener_m < t.fastener_spacing_m,
+            "track.first_fastener_m",
+            t.first_fastener_m,
+            "must lie in [0, fastener_spacing_m)",
+        );
+        v.check(
+            t.slab_length_m <= t.bay_length_m,
+            "track.slab_length_m",
+            t.slab_length_m,
+            "must not exceed track.bay_length_m",
+        );
+        let gap = 0.5 * (t.bay_length_m - t.slab_length_m);
+        let last = t.first_fastener_m + (s_count.round() - 1.0) * t.fastener_spacing_m;
+        v.check(
+            t.first_fastener_m > gap && last < t.bay_length_m - gap,
+            "track.first_fastener_m",
+            t.first_fastener_m,
+            "every fastener must sit on the slab (not in the joint gap)",
+        );
+    }
+    v.check(
+        t.rail_centre_distance_m < t.slab_width_m,
+        "track.rail_centre_distance_m",
+        t.rail_centre_distance_m,
+        "rails must sit on the slab (less than track.slab_width_m)",
+    );
+    let n = &t.numerics;
+    v.positive("track.numerics.slab_mode_max_hz", n.slab_mode_max_hz);
+    v.check(
+        (2..=60).contains(&n.ritz_along),
+        "track.numerics.ritz_along",
+        n.ritz_along,
+        "must be an integer in [2, 60]",
+    );
+    v.check(
+        (2..=40).contains(&n.ritz_across),
+        "track.numerics.ritz_across",
+        n.ritz_across,
+        "must be an integer in [2, 40]",
+    );
+    v.check(
+        n.space_harmonics <= 200,
+        "track.numerics.space_harmonics",
+        n.space_harmonics,
+        "must be ≤ 200",
+    );
+    v.check(
+        n.beta_rel_tol > 0.0 && n.beta_rel_tol < 0.1,
+        "track.numerics.beta_rel_tol",
+        n.beta_rel_tol,
+        "must lie in (0, 0.1)",
+    );
+    v.positive(
+        "track.numerics.beta_core_panel_per_m",
+        n.beta_core_panel_per_m,
+    );
+    v.positive("track.numerics.beta_max_per_m", n.beta_max_per_m);
+    for (i, sp) in n.plot_speeds_kmh.iter().enumerate() {
+        v.check(
+            sp.is_finite() && *sp >= 0.0 && *sp <= 600.0,
+            &format!("track.numerics.plot_speeds_kmh[{i}]"),
+            sp,
+            "must be in [0, 600] km/h",
+        );
+    }
+    v.check(
+        n.plot_points >= 2,
+        "track.numerics.plot_points",
+        n.plot_points,
+        "must be ≥ 2",
+    );
+    v.check(
+        n.decay_points_per_band >= 1,
+        "track.numerics.decay_points_per_band",
+        n.decay_points_per_band,
+        "must be ≥ 1",
+    );
+}

@@ -1,0 +1,69 @@
+//! Stage 4, wheel radiation (Section II.D): the wheel part of `rnpipe-radiation` bound to the
+//! runner. This file is the stage's part of the DAG, its nodes' parameters from the
+//! configuration.
+
+pub mod config;
+pub mod export;
+pub mod figures;
+pub mod nodes;
+
+use crate::runner::Node;
+use crate::study::{ids, outline, wheelset, LoadedStudy};
+use nodes::*;
+use rnpipe_numerics::bands::upper_edge_base2;
+use rnpipe_numerics::grid::log_grid;
+
+/// Stage 4's nodes: the wheel's radiation (BEM model) and its power at each speed.
+pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
+    let c = &study.config;
+    let w = &c.wheel_radiation;
+    let f0 = c.study.frequency_min_hz;
+    let f1 = upper_edge_base2(c.study.frequency_max_hz);
+    let n = ((f1 / f0).log2() * w.frequencies_per_octave as f64).ceil() as usize + 1;
+    let p = RadiationParams {
+        frequencies_hz: log_grid(f0, f1, n),
+        panels_per_wavelength: w.panels_per_wavelength,
+        max_panel_m: w.max_panel_m,
+        close_bore: w.close_bore,
+        chief_points: w.chief_points,
+        rho0: c.air.density_kg_per_m3,
+        c0: c.air.sound_speed_m_per_s,
+    };
+    let bem = w.model == crate::study::config::WheelRadiationModel::Bem;
+    if bem {
+        nodes.push(Node::typed(
+            RADIATION,
+            RadiationStage,
+            &p,
+            vec![wheelset::nodes::MODEL.into()],
+        ));
+    }
+    let height = c.wheelset.running_radius_m
+        + c.track.rail_height_above_slab_m
+        + outline::height(&study.rail_outline);
+    for v in &c.study.speeds_kmh {
+        let pp = PowerParams {
+            speed_m_per_s: v / 3.6,
+            running_radius_m: c.wheelset.running_radius_m,
+            f_min_hz: c.study.frequency_min_hz,
+            f_max_hz: c.study.frequency_max_hz,
+            points: c.wheelset.receptance_points,
+            ground_height_m: (w.ground == crate::study::config::WheelGround::Image)
+                .then_some(height),
+            rho0: c.air.density_kg_per_m3,
+            c0: c.air.sound_speed_m_per_s,
+            model: w.model,
+            surface: p.clone(),
+        };
+        let mut inputs = vec![wheelset::nodes::MODEL.to_string()];
+        if bem {
+            inputs.insert(0, RADIATION.into());
+        }
+        nodes.push(Node::typed(
+            ids::PerSpeed::WheelPower.at(*v),
+            PowerStage,
+            &pp,
+            inputs,
+        ));
+    }
+}
