@@ -778,7 +778,11 @@ fn track_radiation_library_exports_and_outlines() {
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("frequency_hz,beta_per_m,receiver,re,im"));
     let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
         .collect();
     // 1/3-octave centres 20..250 Hz, three receivers, finite values, nonzero below k0.
     let freqs: std::collections::BTreeSet<u64> = rows.iter().map(|r| r[0] as u64).collect();
@@ -794,14 +798,10 @@ fn track_radiation_library_exports_and_outlines() {
         &[],
         &["export", "track.rstf", "--rail", "left"],
     ));
+    // The first receiver's row (receivers by name, in [[receivers]] order).
     let at = |t: &str| -> f64 {
-        t.lines()
-            .skip(1)
-            .map(|l| {
-                l.split(',')
-                    .map(|x| x.parse::<f64>().unwrap())
-                    .collect::<Vec<_>>()
-            })
+        let (_, rows) = csv_table(t);
+        rows.into_iter()
             .find(|r| r[0] == 250.0 && r[1] == 0.0 && r[2] == 0.0)
             .map(|r| r[3].hypot(r[4]))
             .unwrap()
@@ -1043,7 +1043,11 @@ fn noise_far_field_exports_and_report() {
         Some("receiver,speed_kmh,total_dba,wheel_dba,rail_dba,slab_dba")
     );
     let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
         .collect();
     assert_eq!(rows.len(), 4);
     for q in 3..6 {
@@ -1069,7 +1073,7 @@ fn noise_far_field_exports_and_report() {
         .nth(1)
         .unwrap()
         .split(',')
-        .map(|x| x.parse().unwrap())
+        .map(|x| x.parse().unwrap_or(f64::NAN))
         .collect();
     let expect = 10.0 * (209.0f64 / 9.5).log10() - 10.0 * 8.0f64.log10();
     let d = rows[0][2] - t0[2];
@@ -1083,7 +1087,10 @@ fn noise_far_field_exports_and_report() {
     // Total = wheel ⊕ track ≥ the wheel in every band (rail and slab add coherently in the
     // track, so the total may be below the rail alone where they interfere).
     for l in bands.lines().skip(1) {
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        let v: Vec<f64> = l
+            .split(',')
+            .map(|x| x.parse().unwrap_or(f64::NAN))
+            .collect();
         assert!(v[3] >= v[4] - 1e-9, "{l}");
     }
     // One speed: no fit.
@@ -1101,17 +1108,33 @@ fn noise_far_field_exports_and_report() {
     assert!(out.join("index.html").exists() && out.join("noise_group_overall.svg").exists());
 }
 
-/// Parsed CSV export: header and numeric rows.
+/// Parsed CSV export: header and rows, a named cell (`receiver`, `source`) as the index of its
+/// name in the order the names first appear (the receivers' order, the sources' order).
 fn csv_table(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     let mut lines = text.lines();
-    let header = lines
+    let header: Vec<String> = lines
         .next()
         .expect("header")
         .split(',')
         .map(String::from)
         .collect();
+    let mut names: Vec<Vec<String>> = vec![vec![]; header.len()];
     let rows = lines
-        .map(|l| l.split(',').map(|x| x.parse().expect("number")).collect())
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .map(|(c, x)| {
+                    x.parse().unwrap_or_else(|_| {
+                        let seen = &mut names[c];
+                        let i = seen.iter().position(|n| n == x).unwrap_or_else(|| {
+                            seen.push(x.to_string());
+                            seen.len() - 1
+                        });
+                        i as f64
+                    })
+                })
+                .collect()
+        })
         .collect();
     (header, rows)
 }
@@ -1192,4 +1215,154 @@ fn export_help_lists_every_public_table() {
             "{name} missing from export --help:\n{help}"
         );
     }
+}
+
+#[test]
+fn noise_fit_uses_the_fit_range_or_the_given_speeds() {
+    // Three speeds; the fit over two of them is the two-point slope of noise.overall.
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let sets = [
+        "--set=study.speeds_kmh=[250.0, 300.0, 350.0]",
+        "--set=study.bays_per_roughness_period=[1, 1, 1]",
+    ];
+    ok(&tiny(&store, &sets, &["build", "--no-plots"]));
+    let (_, overall) = csv_table(&ok(&tiny(&store, &sets, &["export", "noise.overall"])));
+    // rows: receiver, speed_kmh, total, wheel, rail, slab.
+    let level = |r: f64, v: f64, q: usize| {
+        overall
+            .iter()
+            .find(|row| row[0] == r && row[1] == v)
+            .map(|row| row[2 + q])
+            .unwrap()
+    };
+    let slope = |r: f64, q: usize, v0: f64, v1: f64| {
+        (level(r, v1, q) - level(r, v0, q)) / (v1.log10() - v0.log10())
+    };
+    let fit = |extra: &[&str], args: &[&str]| {
+        let mut s: Vec<&str> = sets.to_vec();
+        s.extend_from_slice(extra);
+        csv_table(&ok(&tiny(&store, &s, args))).1
+    };
+    for (extra, args, (v0, v1)) in [
+        (
+            &[][..],
+            &["export", "noise.fit", "--speeds", "250,350"][..],
+            (250.0, 350.0),
+        ),
+        (
+            &[],
+            &["export", "noise.fit", "--speeds", "280..400"],
+            (300.0, 350.0),
+        ),
+        (
+            &["--set=noise.fit_range_kmh=[200.0, 310.0]"],
+            &["export", "noise.fit"],
+            (250.0, 300.0),
+        ),
+    ] {
+        for row in fit(extra, args) {
+            let (r, q, a) = (row[0], row[1] as usize, row[2]);
+            let want = slope(r, q, v0, v1);
+            assert!(
+                (a - want).abs() < 1e-9 * want.abs().max(1.0),
+                "{args:?}: {a} vs {want}"
+            );
+        }
+    }
+    // The default range (200-400) takes all three: the least-squares slope over lg V.
+    let x: Vec<f64> = [250.0f64, 300.0, 350.0].iter().map(|v| v.log10()).collect();
+    let xm = x.iter().sum::<f64>() / 3.0;
+    for row in fit(&[], &["export", "noise.fit"]) {
+        let (r, q, a) = (row[0], row[1] as usize, row[2]);
+        let y: Vec<f64> = [250.0, 300.0, 350.0]
+            .iter()
+            .map(|v| level(r, *v, q))
+            .collect();
+        let ym = y.iter().sum::<f64>() / 3.0;
+        let num: f64 = x.iter().zip(&y).map(|(a, b)| (a - xm) * (b - ym)).sum();
+        let den: f64 = x.iter().map(|a| (a - xm) * (a - xm)).sum();
+        assert!(
+            (a - num / den).abs() < 1e-9 * a.abs().max(1.0),
+            "{a} vs {}",
+            num / den
+        );
+    }
+    // A listed speed that is not a study speed, a bad range, and --speeds elsewhere: exit 2.
+    for args in [
+        &["export", "noise.fit", "--speeds", "250,275"][..],
+        &["export", "noise.fit", "--speeds", "400..300"],
+        &["export", "noise.fit", "--speeds", "fast"],
+        &["export", "noise.bands", "--speeds", "250,350"],
+        &["export", "noise.fit", "--speeds", "350"],
+    ] {
+        let e = tiny(&store, &sets, args);
+        assert_eq!(e.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&e.stderr);
+        assert!(err.contains("--speeds"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn exports_name_receivers_and_sources() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    ok(&tiny(&store, &[], &["build", "--no-plots"]));
+    let names = ["7.5m_3.5m", "25m_3.5m", "25m_1.2m"];
+    // CSV: the receiver column holds the names, in [[receivers]] order.
+    let csv = ok(&tiny(&store, &[], &["export", "noise.overall"]));
+    let firsts: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(firsts, names, "{csv}");
+    let rstf = ok(&tiny(&store, &[], &["export", "track.rstf"]));
+    assert!(rstf
+        .lines()
+        .skip(1)
+        .all(|l| names.contains(&l.split(',').nth(2).unwrap())));
+    // JSON: strings where CSV has names, numbers elsewhere.
+    let json = ok(&tiny(
+        &store,
+        &[],
+        &["export", "noise.overall", "--format", "json"],
+    ));
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let row = &v["rows"][1];
+    assert_eq!(row[0], "25m_3.5m");
+    assert!(row[1].is_f64() && row[2].is_f64(), "{row}");
+    // NPY: a fixed-width unicode field of the longest name, UTF-32 little-endian.
+    let npy = dir.path().join("overall.npy");
+    ok(&tiny(
+        &store,
+        &[],
+        &[
+            "export",
+            "noise.overall",
+            "--format",
+            "npy",
+            "-o",
+            npy.to_str().unwrap(),
+        ],
+    ));
+    let bytes = std::fs::read(&npy).unwrap();
+    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+    assert!(
+        header.contains("('receiver', '<U9'), ('speed_kmh', '<f8')"),
+        "{header}"
+    );
+    let record = 9 * 4 + 5 * 8;
+    let data = &bytes[10 + header_len..];
+    assert_eq!(data.len(), 3 * record);
+    let name: String = data[record..record + 36]
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+        .filter(|u| *u != 0)
+        .map(|u| char::from_u32(u).unwrap())
+        .collect();
+    assert_eq!(name, "25m_3.5m");
+    let speed = f64::from_le_bytes(data[record + 36..record + 44].try_into().unwrap());
+    assert_eq!(speed, 350.0);
 }

@@ -242,6 +242,10 @@ pub struct ExportArgs {
     /// (wheelsets 3-6), train (all, the paper's strategy) or extraN.
     #[arg(long)]
     pub group: Option<String>,
+    /// noise.fit: the speeds of the fit, a list (200,250,300) or a range (200..400) of study
+    /// speeds (default: noise.fit_range_kmh, the paper's 200..400 for Table 2).
+    #[arg(long, value_name = "LIST|LO..HI")]
+    pub speeds: Option<String>,
     /// Export this raw array of node NAME instead of a table (npy keeps its shape and dtype).
     #[arg(long, value_name = "ARRAY")]
     pub array: Option<String>,

@@ -39,7 +39,11 @@ pub fn npy_header(descr: &str, shape: &[usize]) -> Vec<u8> {
     out
 }
 
-/// Write a table.
+fn invalid(e: String) -> std::io::Error {
+    std::io::Error::new(std::io::ErrorKind::InvalidData, e)
+}
+
+/// Write a table: named columns as strings (CSV, JSON) or fixed-width unicode fields (NPY).
 pub fn write_table(t: &Table, format: ExportFormat, path: Option<&Path>) -> std::io::Result<()> {
     match format {
         ExportFormat::Msh => Err(std::io::Error::new(
@@ -49,21 +53,36 @@ pub fn write_table(t: &Table, format: ExportFormat, path: Option<&Path>) -> std:
         ExportFormat::Csv => {
             let mut w = sink(path)?;
             writeln!(w, "{}", t.columns.join(","))?;
-            for r in &t.rows {
-                writeln!(
-                    w,
-                    "{}",
-                    r.iter()
-                        .map(|v| format!("{v:e}"))
-                        .collect::<Vec<_>>()
-                        .join(",")
-                )?;
+            for (i, r) in t.rows.iter().enumerate() {
+                let cells = r
+                    .iter()
+                    .enumerate()
+                    .map(|(c, v)| {
+                        Ok(t.label(i, c)?
+                            .map_or_else(|| format!("{v:e}"), String::from))
+                    })
+                    .collect::<Result<Vec<_>, String>>()
+                    .map_err(invalid)?;
+                writeln!(w, "{}", cells.join(","))?;
             }
             w.flush()
         }
         ExportFormat::Json => {
             let mut w = sink(path)?;
-            let v = serde_json::json!({"columns": t.columns, "rows": t.rows});
+            let rows = (0..t.rows.len())
+                .map(|i| {
+                    (0..t.columns.len())
+                        .map(|c| {
+                            Ok(match t.label(i, c)? {
+                                Some(name) => serde_json::json!(name),
+                                None => serde_json::json!(t.rows[i][c]),
+                            })
+                        })
+                        .collect::<Result<Vec<_>, String>>()
+                })
+                .collect::<Result<Vec<_>, String>>()
+                .map_err(invalid)?;
+            let v = serde_json::json!({"columns": t.columns, "rows": rows});
             writeln!(w, "{v}")?;
             w.flush()
         }
@@ -74,24 +93,55 @@ pub fn write_table(t: &Table, format: ExportFormat, path: Option<&Path>) -> std:
                     "npy needs -o FILE",
                 ));
             };
-            let descr = format!(
-                "[{}]",
-                t.columns
-                    .iter()
-                    .map(|c| format!("('{c}', '<f8')"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-            let mut w = sink(Some(p))?;
-            w.write_all(&npy_header(&descr, &[t.rows.len()]))?;
-            for r in &t.rows {
-                for v in r {
-                    w.write_all(&v.to_le_bytes())?;
-                }
-            }
-            w.flush()
+            write_npy_table(t, p)
         }
     }
+}
+
+/// A structured array with one field per column: `<f8`, or `<U{n}` (n UTF-32 code units, the
+/// longest name) for a named column.
+fn write_npy_table(t: &Table, p: &Path) -> std::io::Result<()> {
+    let width: Vec<Option<usize>> = (0..t.columns.len())
+        .map(|c| {
+            t.labels.get(&c).map(|names| {
+                names
+                    .iter()
+                    .map(|n| n.chars().count())
+                    .max()
+                    .unwrap_or(0)
+                    .max(1)
+            })
+        })
+        .collect();
+    let descr = format!(
+        "[{}]",
+        t.columns
+            .iter()
+            .zip(&width)
+            .map(|(c, w)| match w {
+                Some(n) => format!("('{c}', '<U{n}')"),
+                None => format!("('{c}', '<f8')"),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let mut w = sink(Some(p))?;
+    w.write_all(&npy_header(&descr, &[t.rows.len()]))?;
+    for (i, r) in t.rows.iter().enumerate() {
+        for (c, v) in r.iter().enumerate() {
+            match (t.label(i, c).map_err(invalid)?, width[c]) {
+                (Some(name), Some(n)) => {
+                    let mut units: Vec<u32> = name.chars().map(u32::from).collect();
+                    units.resize(n, 0);
+                    for u in units {
+                        w.write_all(&u.to_le_bytes())?;
+                    }
+                }
+                _ => w.write_all(&v.to_le_bytes())?,
+            }
+        }
+    }
+    w.flush()
 }
 
 /// Write one raw array (npy keeps dtype and shape; CSV/JSON flatten to `index…,value` rows).
@@ -162,7 +212,15 @@ pub fn write_array(a: &Array, format: ExportFormat, path: Option<&Path>) -> std:
                 idx.extend(v);
                 rows.push(idx);
             }
-            write_table(&Table { columns, rows }, format, path)
+            write_table(
+                &Table {
+                    columns,
+                    rows,
+                    labels: Default::default(),
+                },
+                format,
+                path,
+            )
         }
     }
 }
@@ -189,6 +247,7 @@ pub fn write_mesh(
                     .enumerate()
                     .map(|(i, p)| vec![i as f64, p[0], p[1]])
                     .collect(),
+                labels: Default::default(),
             };
             write_table(&t, other, path)
         }

@@ -10,7 +10,7 @@
 //!   `--loading sym|anti` and `--group single|group|lead|block|train|extraN`; `wheelset` is the
 //!   position (m) at t = 0.
 //! - `track.rstf`, `track.sstf`: `frequency_hz,beta_per_m,receiver,re,im` (Pa per m/s of the
-//!   travelling wave's vertical velocity amplitude, Eqs. 22 and 24), `receiver` the index in
+//!   travelling wave's vertical velocity amplitude, Eqs. 22 and 24), `receiver` its name in
 //!   `[[receivers]]`; the rail with `--rail right|left` (right: the near rail, the paper's), the
 //!   slab's lateral function Φ_j with `--order j` (default 0). On the 1/3-octave centres and
 //!   β from 0 to √(k₀² + κ_max²) in 0.25 rad/m steps, or with `--frequency-hz` one frequency on
@@ -32,12 +32,13 @@
 //!   order (`v(θ) = Σ_n v_n e^{in(θ − θ_c)}`), for unit symmetric or antisymmetric contact
 //!   forces, with `--speed-kmh`, `--frequency-hz` and optionally `--order`.
 //! - `noise.bands`: `receiver,speed_kmh,band_hz,total_dba,wheel_dba,rail_dba,slab_dba`: the
-//!   A-weighted 1/3-octave band levels L_Aeq,T at each receiver (index in `[[receivers]]`) and
+//!   A-weighted 1/3-octave band levels L_Aeq,T at each receiver (by name) and
 //!   study speed (or `--speed-kmh`), over the passing time of `--group train|group` (default
 //!   `noise.passby`); total = wheel + track (rail and slab coherently).
 //! - `noise.overall`: `receiver,speed_kmh,total_dba,wheel_dba,rail_dba,slab_dba`.
-//! - `noise.fit`: `receiver,source,a,b`: `L = a lg V + b` (V in km/h) over the study speeds by
-//!   least squares (Table 2); source 0 total, 1 wheel, 2 rail, 3 slab.
+//! - `noise.fit`: `receiver,source,a,b`: `L = a lg V + b` (V in km/h) by least squares over the
+//!   study speeds in `noise.fit_range_kmh` (Table 2: 200–400) or those of `--speeds LIST|LO..HI`;
+//!   source `total`, `wheel`, `rail` or `slab`.
 
 use super::interaction::export::*;
 use super::noise::export::*;

@@ -228,11 +228,18 @@ pub fn write(
 /// Table 2: the slopes a of the group's levels against lg V, with the paper's beside them.
 fn table2(c: &StudyConfig, group: &Option<Sweep>) -> String {
     let mut md = String::new();
+    let [lo, hi] = c.noise.fit_range_kmh;
     let _ = writeln!(
         md,
-        "## Table 2: a in L = a lg V + b (four-wheelset group, L_Aeq over 9.5 m / V)\n"
+        "## Table 2: a in L = a lg V + b (four-wheelset group, L_Aeq over 9.5 m / V, the study speeds in {lo}-{hi} km/h)\n"
     );
-    match group {
+    let in_range: Option<Sweep> = group.as_ref().map(|sw| {
+        sw.iter()
+            .filter(|s| s.0 >= lo - 1e-9 && s.0 <= hi + 1e-9)
+            .cloned()
+            .collect()
+    });
+    match &in_range {
         Some(sw) if sw.len() >= 2 => {
             let a = slopes(sw);
             let _ = writeln!(md, "| receiver | | total | wheel | rail | slab |");
@@ -260,7 +267,7 @@ fn table2(c: &StudyConfig, group: &Option<Sweep>) -> String {
         _ => {
             let _ = writeln!(
                 md,
-                "Not available: build `noise@<v>kmh` for at least two speeds."
+                "Not available: build `noise@<v>kmh` for at least two speeds in noise.fit_range_kmh."
             );
         }
     }

@@ -6,13 +6,43 @@ use crate::config::ConfigErrors;
 use crate::runner::Graph;
 use crate::store::{Artifact, Store};
 
-/// A table of named real columns.
-#[derive(Clone, Debug, PartialEq)]
+/// A table of named columns: real values, or names (a column with labels holds indices into
+/// them, and the writers write the names: `receiver = 7.5m_3.5m`, `source = wheel`).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Table {
     /// Column names.
     pub columns: Vec<String>,
     /// Rows.
     pub rows: Vec<Vec<f64>>,
+    /// The names of the named columns, by column index.
+    pub labels: std::collections::BTreeMap<usize, Vec<String>>,
+}
+
+impl Table {
+    /// Column `column` holds indices into `names`: write the names.
+    pub fn with_labels(mut self, column: &str, names: Vec<String>) -> Table {
+        let i = self
+            .columns
+            .iter()
+            .position(|c| c == column)
+            .expect("a column of the table");
+        self.labels.insert(i, names);
+        self
+    }
+
+    /// The name in row `r`, column `c`, if the column is named; an index outside its names is
+    /// an error naming the place.
+    pub fn label(&self, r: usize, c: usize) -> Result<Option<&str>, String> {
+        let Some(names) = self.labels.get(&c) else {
+            return Ok(None);
+        };
+        let v = self.rows[r][c];
+        names
+            .get(v as usize)
+            .filter(|_| v >= 0.0 && v.fract() == 0.0)
+            .map(|s| Some(s.as_str()))
+            .ok_or_else(|| format!("row {r}, column {}: no name {v}", self.columns[c]))
+    }
 }
 
 /// The loading case of `--loading`.
@@ -54,6 +84,64 @@ pub struct ExportOptions {
     pub group: Option<String>,
     /// Vibrating rail (default right).
     pub rail: Option<RailChoice>,
+    /// The speeds of a fit (`noise.fit`).
+    pub speeds: Option<SpeedSelection>,
+}
+
+/// Which study speeds a fit uses: a list, or every study speed in a closed range.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SpeedSelection {
+    /// These speeds (km/h), each a study speed.
+    List(Vec<f64>),
+    /// The study speeds in `[lo, hi]` (km/h).
+    Range(f64, f64),
+}
+
+impl SpeedSelection {
+    /// Parse `200,250,300` or `200..400` (km/h).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let num = |s: &str| -> Result<f64, String> {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0)
+                .ok_or_else(|| format!("`{s}` is not a speed in km/h"))
+        };
+        if let Some((lo, hi)) = text.split_once("..") {
+            let (lo, hi) = (num(lo)?, num(hi)?);
+            if lo >= hi {
+                return Err(format!("the range {lo}..{hi} is empty"));
+            }
+            return Ok(SpeedSelection::Range(lo, hi));
+        }
+        let v = text.split(',').map(num).collect::<Result<Vec<_>, _>>()?;
+        Ok(SpeedSelection::List(v))
+    }
+
+    /// The study speeds it selects, in study order; a listed speed that is not a study speed is
+    /// an error naming it.
+    pub fn select(&self, study_speeds: &[f64]) -> Result<Vec<f64>, String> {
+        let is_study = |v: f64| study_speeds.iter().any(|s| (s - v).abs() < 1e-9);
+        match self {
+            SpeedSelection::List(v) => {
+                if let Some(x) = v.iter().find(|x| !is_study(**x)) {
+                    return Err(format!(
+                        "{x} km/h is not a study speed (study.speeds_kmh = {study_speeds:?})"
+                    ));
+                }
+                Ok(study_speeds
+                    .iter()
+                    .copied()
+                    .filter(|s| v.iter().any(|x| (s - x).abs() < 1e-9))
+                    .collect())
+            }
+            SpeedSelection::Range(lo, hi) => Ok(study_speeds
+                .iter()
+                .copied()
+                .filter(|s| *s >= lo - 1e-9 && *s <= hi + 1e-9)
+                .collect()),
+        }
+    }
 }
 
 /// Why an export failed.

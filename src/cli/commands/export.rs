@@ -4,6 +4,7 @@ use super::{failed, input, load, open_store};
 use crate::cli::flags::{ExportArgs, ExportFormat};
 use crate::cli::{output, Cli, CliError};
 use crate::study::export::{self, ExportError, ExportOptions};
+use crate::study::table::SpeedSelection;
 
 /// A public table, the wheelset's mesh, or (with `--array`) one raw array of a node.
 pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
@@ -35,6 +36,12 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
         order: a.order,
         group: a.group.clone(),
         rail: a.rail,
+        speeds: a
+            .speeds
+            .as_deref()
+            .map(SpeedSelection::parse)
+            .transpose()
+            .map_err(|e| input(format!("--speeds: {e}")))?,
     };
     let t = export::table(&s, &g, &store, &a.name, &opts).map_err(usage_or_failed)?;
     output::write_table(&t, a.format, out).map_err(failed)

@@ -45,5 +45,6 @@ pub(crate) fn forces_table(
             .map(|s| s.to_string())
             .collect(),
         rows,
+        labels: Default::default(),
     })
 }

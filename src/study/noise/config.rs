@@ -49,6 +49,14 @@ pub struct NoiseConfig {
     pub beta_bending_factor: f64,
     /// Speeds of the per-speed figures (km/h; those among study.speeds_kmh).
     pub plot_speeds_kmh: Vec<f64>,
+    /// `noise.fit` and the report's Table 2 fit `L = a lg V + b` over the study speeds in this
+    /// range (km/h): the paper's Table 2 and Fig. 17 use 200–400 km/h (Section III.E.2).
+    #[serde(default = "default_fit_range")]
+    pub fit_range_kmh: [f64; 2],
+}
+
+fn default_fit_range() -> [f64; 2] {
+    [200.0, 400.0]
 }
 
 /// `[[receivers]]`.
@@ -90,6 +98,13 @@ pub(crate) fn check_noise(v: &mut Validator<'_>, c: &StudyConfig) {
         "noise.beta_bending_factor",
         n.beta_bending_factor,
         "must lie in [1, 20]",
+    );
+    let [lo, hi] = n.fit_range_kmh;
+    v.check(
+        lo.is_finite() && hi.is_finite() && lo < hi,
+        "noise.fit_range_kmh",
+        format!("{:?}", n.fit_range_kmh),
+        "must be [lo, hi] km/h with lo < hi",
     );
     v.check(
         c.train.group_positions_m.len() >= 2,

@@ -2,7 +2,10 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
-use crate::study::table::{artifact, st, study_speed, ExportError, ExportOptions, Table};
+use crate::study::config::StudyConfig;
+use crate::study::table::{
+    artifact, st, study_speed, ExportError, ExportOptions, SpeedSelection, Table,
+};
 use crate::study::{usage_error, LoadedStudy};
 
 /// `--group train|group` of the noise tables (default `noise.passby`) as the set index.
@@ -47,6 +50,14 @@ pub fn noise_levels(
         .collect()
 }
 
+/// The speeds `noise.fit` and Table 2 use by default: the study speeds in
+/// `noise.fit_range_kmh`.
+pub fn fit_selection(c: &StudyConfig) -> SpeedSelection {
+    let [lo, hi] = c.noise.fit_range_kmh;
+    SpeedSelection::Range(lo, hi)
+}
+
+/// `noise.bands`, `noise.overall` and `noise.fit`, the receivers and sources by name.
 pub(crate) fn noise_table(
     study: &LoadedStudy,
     graph: &Graph,
@@ -54,6 +65,31 @@ pub(crate) fn noise_table(
     name: &str,
     opts: &ExportOptions,
 ) -> Result<Table, ExportError> {
+    let receivers = study.config.receivers.iter().map(|r| r.name.clone());
+    let t =
+        noise_rows(study, graph, store, name, opts)?.with_labels("receiver", receivers.collect());
+    Ok(if name == "noise.fit" {
+        let sources = crate::study::noise::nodes::LEVEL_SOURCES.map(String::from);
+        t.with_labels("source", sources.to_vec())
+    } else {
+        t
+    })
+}
+
+fn noise_rows(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    name: &str,
+    opts: &ExportOptions,
+) -> Result<Table, ExportError> {
+    if opts.speeds.is_some() && name != "noise.fit" {
+        return Err(ExportError::Usage(usage_error(
+            "--speeds",
+            name,
+            "only for noise.fit (the other tables take --speed-kmh)",
+        )));
+    }
     let set = passby_set(study, opts)?;
     let all = noise_levels(study, graph, store, opts, set)?;
     let cols = |c: &[&str]| c.iter().map(|s| s.to_string()).collect::<Vec<_>>();
@@ -80,6 +116,7 @@ pub(crate) fn noise_table(
                     "slab_dba",
                 ]),
                 rows,
+                labels: Default::default(),
             })
         }
         "noise.overall" => {
@@ -100,14 +137,31 @@ pub(crate) fn noise_table(
                     "slab_dba",
                 ]),
                 rows,
+                labels: Default::default(),
             })
         }
         _ => {
+            let (field, selection) = match &opts.speeds {
+                Some(s) => ("--speeds", s.clone()),
+                None => ("noise.fit_range_kmh", fit_selection(&study.config)),
+            };
+            let chosen = selection
+                .select(&study.config.study.speeds_kmh)
+                .map_err(|e| {
+                    ExportError::Usage(usage_error(field, &format!("{selection:?}"), &e))
+                })?;
+            let all: Vec<_> = all
+                .into_iter()
+                .filter(|(v, _)| chosen.iter().any(|c| (c - v).abs() < 1e-9))
+                .collect();
             if all.len() < 2 {
                 return Err(ExportError::Usage(usage_error(
-                    "study.speeds_kmh",
-                    &format!("{:?}", study.config.study.speeds_kmh),
-                    "noise.fit needs at least two speeds (and no --speed-kmh)",
+                    field,
+                    &format!("{selection:?}"),
+                    &format!(
+                        "noise.fit needs at least two speeds (and no --speed-kmh); the study speeds {:?} give {:?}",
+                        study.config.study.speeds_kmh, chosen
+                    ),
                 )));
             }
             let speeds: Vec<f64> = all.iter().map(|x| x.0).collect();
@@ -121,6 +175,7 @@ pub(crate) fn noise_table(
             Ok(Table {
                 columns: cols(&["receiver", "source", "a", "b"]),
                 rows,
+                labels: Default::default(),
             })
         }
     }

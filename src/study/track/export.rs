@@ -15,6 +15,7 @@ pub(crate) fn decay_table(graph: &Graph, store: &Store) -> Result<Table, ExportE
     Ok(Table {
         columns: vec!["band_hz".into(), "decay_db_per_m".into()],
         rows: b.iter().zip(&d).map(|(x, y)| vec![*x, *y]).collect(),
+        labels: Default::default(),
     })
 }
 
@@ -35,6 +36,7 @@ pub(crate) fn slab_modes_table(graph: &Graph, store: &Store) -> Result<Table, Ex
             .enumerate()
             .map(|(i, (a, b))| vec![i as f64, *a, *b])
             .collect(),
+        labels: Default::default(),
     })
 }
 
@@ -105,6 +107,7 @@ pub(crate) fn receptance_table(
         return Ok(Table {
             columns: cols,
             rows,
+            labels: Default::default(),
         });
     }
     let study_speed = c.study.speeds_kmh.iter().any(|v| (v - speed).abs() < 1e-9);
@@ -161,5 +164,6 @@ pub(crate) fn receptance_table(
     Ok(Table {
         columns: cols,
         rows,
+        labels: Default::default(),
     })
 }

@@ -87,10 +87,13 @@ pub(crate) fn transfer_table(
             }
         }
     }
+    let names = t.receivers.iter().map(|r| r.name.clone()).collect();
     Ok(Table {
         columns: ["frequency_hz", "beta_per_m", "receiver", "re", "im"]
             .map(String::from)
             .to_vec(),
         rows,
-    })
+        labels: Default::default(),
+    }
+    .with_labels("receiver", names))
 }

@@ -47,5 +47,6 @@ pub(crate) fn wheel_power_table(
         rows: (0..nf)
             .map(|i| vec![f[i], power[i], sigma[li * nf + i]])
             .collect(),
+        labels: Default::default(),
     })
 }

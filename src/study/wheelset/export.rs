@@ -76,6 +76,7 @@ pub(crate) fn wheelset_receptance_table(
                 ]
             })
             .collect(),
+        labels: Default::default(),
     })
 }
 
@@ -164,6 +165,7 @@ pub(crate) fn wheelset_modes_table(
             .iter()
             .flat_map(|v| mode_rows(&model, *v, study.config.wheelset.running_radius_m))
             .collect(),
+        labels: Default::default(),
     })
 }
 
@@ -239,5 +241,6 @@ pub(crate) fn surface_velocity_table(
     Ok(Table {
         columns: cols.iter().map(|s| s.to_string()).collect(),
         rows,
+        labels: Default::default(),
     })
 }
