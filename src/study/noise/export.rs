@@ -3,6 +3,7 @@
 use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::config::StudyConfig;
+use crate::study::noise::nodes::ReceiverLevels;
 use crate::study::table::{
     artifact, st, study_speed, ExportError, ExportOptions, SpeedSelection, Table,
 };
@@ -65,24 +66,6 @@ pub(crate) fn noise_table(
     name: &str,
     opts: &ExportOptions,
 ) -> Result<Table, ExportError> {
-    let receivers = study.config.receivers.iter().map(|r| r.name.clone());
-    let t =
-        noise_rows(study, graph, store, name, opts)?.with_labels("receiver", receivers.collect());
-    Ok(if name == "noise.fit" {
-        let sources = crate::study::noise::nodes::LEVEL_SOURCES.map(String::from);
-        t.with_labels("source", sources.to_vec())
-    } else {
-        t
-    })
-}
-
-fn noise_rows(
-    study: &LoadedStudy,
-    graph: &Graph,
-    store: &Store,
-    name: &str,
-    opts: &ExportOptions,
-) -> Result<Table, ExportError> {
     if opts.speeds.is_some() && name != "noise.fit" {
         return Err(ExportError::Usage(usage_error(
             "--speeds",
@@ -92,6 +75,23 @@ fn noise_rows(
     }
     let set = passby_set(study, opts)?;
     let all = noise_levels(study, graph, store, opts, set)?;
+    let receivers = study.config.receivers.iter().map(|r| r.name.clone());
+    let t = noise_rows(study, all, name, opts)?.with_labels("receiver", receivers.collect());
+    Ok(if name == "noise.fit" {
+        let sources = crate::study::noise::nodes::LEVEL_SOURCES.map(String::from);
+        t.with_labels("source", sources.to_vec())
+    } else {
+        t
+    })
+}
+
+/// The rows of a noise table from the levels at each speed (receivers by index).
+fn noise_rows(
+    study: &LoadedStudy,
+    all: Vec<(f64, Vec<ReceiverLevels>)>,
+    name: &str,
+    opts: &ExportOptions,
+) -> Result<Table, ExportError> {
     let cols = |c: &[&str]| c.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let mut rows = vec![];
     match name {
