@@ -687,6 +687,36 @@ fn wheelset_exports_and_user_mesh() {
         &["status"],
     );
     assert_eq!(o.status.code(), Some(2));
+    // Two bodies (the wheelset and a copy of it 0.5 m further out): named, not a failed solve.
+    let mut two = rnpipe_wheelset::gmsh::parse(&std::fs::read_to_string(&msh).unwrap()).unwrap();
+    let (nn, ne) = (two.nodes.len(), two.elements.len());
+    let copy: Vec<[f64; 2]> = two.nodes.iter().map(|p| [p[0] + 0.5, p[1]]).collect();
+    two.nodes.extend(copy);
+    let shifted: Vec<_> = two
+        .elements
+        .iter()
+        .map(|e| {
+            let mut e = e.clone();
+            e.nodes.iter_mut().for_each(|n| *n += nn);
+            e
+        })
+        .collect();
+    two.elements.extend(shifted);
+    let two_msh = dir.path().join("two.msh");
+    std::fs::write(&two_msh, rnpipe_wheelset::gmsh::write(&two)).unwrap();
+    let o = tiny(
+        &store,
+        &[&format!("--set=wheelset.mesh=\"{}\"", two_msh.display())],
+        &["status"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("wheelset.mesh")
+            && err.contains("2 disconnected bodies")
+            && err.contains(&format!("[0, {ne}]")),
+        "{err}"
+    );
     let o = tiny(
         &store,
         &["--set=wheelset.shape.rim_thickness_m=0.5"],

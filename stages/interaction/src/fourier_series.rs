@@ -298,7 +298,7 @@ mod tests {
         }
         assert!(close(&rows[4], &f(3.0), |_| 1.0));
         assert!(close(&rows[5], &f(4.0), |_| 1.0));
-        let alternating = |q: usize| if q % 2 == 0 { 1.0 } else { -1.0 };
+        let alternating = |q: usize| if q.is_multiple_of(2) { 1.0 } else { -1.0 };
         assert!(close(&rows[6], &f(3.0), alternating));
         // Without a block the lead is repeated; with neither, further wheelsets are an error.
         let rows = train_forces(lead, (&[], &[]), &[1.0 - period], period).unwrap();

@@ -54,6 +54,15 @@ pub enum MeshError {
         /// Element index.
         element: usize,
     },
+    /// Elements that share no node with the rest: a loose body has rigid-body modes of its own
+    /// (it is free to slide axially), so the model's solves are singular.
+    #[error("the mesh is {bodies} disconnected bodies (their first elements: {first:?}); a wheelset is one body: join them by shared nodes, or mesh one of them")]
+    Disconnected {
+        /// Number of bodies.
+        bodies: usize,
+        /// The first element of each body.
+        first: Vec<usize>,
+    },
     /// A group names a missing node.
     #[error("node group `{group}` refers to node {node}, which is not in the mesh")]
     Group {
@@ -100,6 +109,13 @@ impl Mesh {
                 return Err(MeshError::Distorted { element: e });
             }
         }
+        let first = self.bodies();
+        if first.len() > 1 {
+            return Err(MeshError::Disconnected {
+                bodies: first.len(),
+                first,
+            });
+        }
         for (g, nodes) in &self.groups {
             if let Some(&node) = nodes.iter().find(|&&n| n >= count) {
                 return Err(MeshError::Group {
@@ -109,6 +125,35 @@ impl Mesh {
             }
         }
         Ok(())
+    }
+
+    /// The connected bodies (elements joined through shared nodes), each by its first element,
+    /// in element order.
+    pub fn bodies(&self) -> Vec<usize> {
+        // Union-find over nodes: every element joins its nodes.
+        let mut parent: Vec<usize> = (0..self.nodes.len()).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        for el in &self.elements {
+            let a = root(&mut parent, el.nodes[0]);
+            for &n in &el.nodes[1..] {
+                let b = root(&mut parent, n);
+                parent[b] = a;
+            }
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        let mut first = vec![];
+        for (e, el) in self.elements.iter().enumerate() {
+            if seen.insert(root(&mut parent, el.nodes[0])) {
+                first.push(e);
+            }
+        }
+        first
     }
 
     /// Area of the half cross-section (m²).
@@ -342,6 +387,58 @@ pub fn rectangle(r: [f64; 2], y: [f64; 2], nr: usize, ny: usize) -> Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `b` appended to `a` as a second body (its nodes renumbered after a's).
+    fn two_bodies(a: &Mesh, b: &Mesh) -> Mesh {
+        let mut m = a.clone();
+        let off = m.nodes.len();
+        m.nodes.extend(&b.nodes);
+        m.elements.extend(b.elements.iter().map(|e| {
+            let mut e = e.clone();
+            e.nodes.iter_mut().for_each(|n| *n += off);
+            e
+        }));
+        m
+    }
+
+    #[test]
+    fn disconnected_bodies_are_named_and_refused() {
+        let a = rectangle([0.1, 0.2], [0.0, 0.05], 2, 2);
+        let b = rectangle([0.3, 0.4], [0.0, 0.05], 3, 1);
+        assert_eq!(a.bodies(), vec![0]);
+        let mut two = two_bodies(&a, &b);
+        assert_eq!(two.bodies(), vec![0, a.elements.len()]);
+        assert_eq!(
+            two.validate(),
+            Err(MeshError::Disconnected {
+                bodies: 2,
+                first: vec![0, 4]
+            })
+        );
+        // Touching at one corner node is one body (joined through that node).
+        let c = rectangle([0.2, 0.3], [0.05, 0.1], 1, 1);
+        let mut touching = a.clone();
+        let off = touching.nodes.len();
+        touching.nodes.extend(&c.nodes);
+        let corner = touching
+            .nodes
+            .iter()
+            .position(|p| (p[0] - 0.2).abs() < 1e-12 && (p[1] - 0.05).abs() < 1e-12)
+            .unwrap();
+        let c_corner = c
+            .nodes
+            .iter()
+            .position(|p| (p[0] - 0.2).abs() < 1e-12 && (p[1] - 0.05).abs() < 1e-12)
+            .unwrap();
+        touching.elements.extend(c.elements.iter().map(|e| {
+            let mut e = e.clone();
+            e.nodes
+                .iter_mut()
+                .for_each(|n| *n = if *n == c_corner { corner } else { *n + off });
+            e
+        }));
+        assert_eq!(touching.bodies().len(), 1);
+    }
 
     #[test]
     fn blocks_share_edges_and_cover_the_area() {
