@@ -472,7 +472,20 @@ fn exports_dag_and_figures() {
     ));
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("frequency_hz,re,im"));
-    assert_eq!(lines.count(), 6);
+    // The 6 plot points, refined where the curve is steep: ascending, 1 dB at most between
+    // neighbours.
+    let (_, rows) = csv_table(&csv);
+    assert!(rows.len() > 6, "{}", rows.len());
+    assert!(rows.windows(2).all(|w| w[0][0] < w[1][0]));
+    let db: Vec<f64> = rows
+        .iter()
+        .map(|r| 20.0 * r[1].hypot(r[2]).log10())
+        .collect();
+    let step = db
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max);
+    assert!(step <= 1.0 + 1e-9, "{step} dB between neighbours");
     let csv = ok(&tiny(
         &store,
         &[],

@@ -16,7 +16,7 @@ use crate::store::Payload;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_numerics::bands::bands_between;
-use rnpipe_numerics::grid::log_grid;
+use rnpipe_numerics::grid::{log_grid, refine_where_steep};
 use rnpipe_track::decay::{band_frequencies, decay_rate, single_rail_receptances};
 use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid, MovingLoadIntegral};
 use rnpipe_track::moving::{receptance_at, BetaQuadrature, ReceptanceAt, ReceptanceRequest};
@@ -128,6 +128,11 @@ fn seat_modes(ctx: &Ctx<'_>, model: &TrackModel) -> Result<Option<SeatModes>, St
 
 const LOADINGS: [Loading; 2] = [Loading::Symmetric, Loading::Antisymmetric];
 
+/// The point receptances' refinement: neighbouring samples of every curve within this (dB).
+const REFINE_DB: f64 = 1.0;
+/// At most this many halvings of the plot grid's steps.
+const REFINE_ROUNDS: usize = 5;
+
 /// `track.slab_modes`.
 pub struct SlabModesStage;
 impl TypedStage for SlabModesStage {
@@ -175,37 +180,64 @@ impl TypedStage for PointReceptanceStage {
         "track.point_receptance"
     }
     fn version(&self) -> u32 {
-        1
+        // 2: the log grid refined where the curves are steep or peak (every resonance drawn).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>, p: PointReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
-        let freqs = log_grid(p.f_min_hz, p.f_max_hz, p.points);
         let probes: Vec<(f64, f64)> = p.positions.iter().map(|(_, x)| (0.0, *x)).collect();
-        ctx.progress.set_total((freqs.len() * 2) as u64);
-        let mut q = vec![C64::new(0.0, 0.0); 2 * probes.len() * freqs.len()];
-        for (li, loading) in LOADINGS.iter().enumerate() {
-            let req = ReceptanceRequest {
-                track: &p.model.track,
-                seats: seats.as_ref(),
-                speed: p.speed_m_per_s,
-                loading: *loading,
-                x_primes: &[],
-                j_max: 0,
-                probes: &probes,
-                quadrature: p.model.quadrature,
-            };
-            let rows: Vec<Vec<C64>> = freqs
-                .par_iter()
-                .map(|f| {
-                    let r = receptance_at(&req, 2.0 * PI * f);
-                    ctx.progress.inc(1);
-                    r.probes
+        // rows[f] = [loading][position], for every frequency evaluated.
+        let mut rows: Vec<(f64, Vec<C64>)> = vec![];
+        let eval = |fs: &[f64]| -> Result<Vec<Vec<f64>>, StageError> {
+            ctx.progress.set_total(((rows.len() + fs.len()) * 2) as u64);
+            let mut new: Vec<Vec<C64>> = vec![vec![]; fs.len()];
+            for loading in LOADINGS {
+                let req = ReceptanceRequest {
+                    track: &p.model.track,
+                    seats: seats.as_ref(),
+                    speed: p.speed_m_per_s,
+                    loading,
+                    x_primes: &[],
+                    j_max: 0,
+                    probes: &probes,
+                    quadrature: p.model.quadrature,
+                };
+                let at: Vec<Vec<C64>> = fs
+                    .par_iter()
+                    .map(|f| {
+                        let r = receptance_at(&req, 2.0 * PI * f);
+                        ctx.progress.inc(1);
+                        r.probes
+                    })
+                    .collect();
+                for (row, a) in new.iter_mut().zip(at) {
+                    row.extend(a);
+                }
+            }
+            let db = new
+                .iter()
+                .map(|row| {
+                    row.iter()
+                        .map(|q| 20.0 * q.norm().max(1e-300).log10())
+                        .collect()
                 })
                 .collect();
-            for (fi, row) in rows.iter().enumerate() {
-                for (pi, v) in row.iter().enumerate() {
-                    q[(li * probes.len() + pi) * freqs.len() + fi] = *v;
-                }
+            rows.extend(fs.iter().copied().zip(new));
+            Ok(db)
+        };
+        // Every resonance resolved: neighbouring samples within 1 dB, peaks to a quarter of it.
+        let (freqs, _) = refine_where_steep(
+            log_grid(p.f_min_hz, p.f_max_hz, p.points),
+            REFINE_DB,
+            REFINE_ROUNDS,
+            eval,
+        )?;
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let np = probes.len();
+        let mut q = vec![C64::new(0.0, 0.0); 2 * np * freqs.len()];
+        for (fi, (_, row)) in rows.iter().enumerate() {
+            for (k, v) in row.iter().enumerate() {
+                q[k * freqs.len() + fi] = *v;
             }
         }
         let mut out = Payload::new();
