@@ -233,11 +233,18 @@ fn table2(c: &StudyConfig, group: &Option<Sweep>) -> String {
         md,
         "## Table 2: a in L = a lg V + b (four-wheelset group, L_Aeq over 9.5 m / V, the study speeds in {lo}-{hi} km/h)\n"
     );
-    let in_range: Option<Sweep> = group.as_ref().map(|sw| {
-        sw.iter()
-            .filter(|s| s.0 >= lo - 1e-9 && s.0 <= hi + 1e-9)
-            .cloned()
-            .collect()
+    // The speeds noise.fit uses by default (a range selects, so it cannot fail).
+    let in_range: Option<Sweep> = group.as_ref().and_then(|sw| {
+        let speeds: Vec<f64> = sw.iter().map(|s| s.0).collect();
+        let chosen = super::noise::export::fit_selection(c)
+            .select(&speeds)
+            .ok()?;
+        Some(
+            sw.iter()
+                .filter(|s| chosen.contains(&s.0))
+                .cloned()
+                .collect(),
+        )
     });
     match &in_range {
         Some(sw) if sw.len() >= 2 => {
