@@ -984,7 +984,13 @@ fn wheel_power_exports_and_models() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
-    assert!(rows.len() > 100);
+    // At the force harmonics k f₀ (f₀ = 350 km/h / 6.5 m, N = 1) to the source reach, 465 Hz
+    // (281.8 Hz + c β_cut / 2π + J f_sp with the smoke profile's J).
+    let f0 = 350.0 / 3.6 / 6.5;
+    assert_eq!(rows.len(), 32);
+    for (k, r) in rows.iter().enumerate() {
+        assert!((r[0] / ((k + 1) as f64 * f0) - 1.0).abs() < 1e-12, "{r:?}");
+    }
     assert!(rows
         .iter()
         .all(|r| r[1] > 0.0 && r[1].is_finite() && r[2] >= 0.0));
@@ -1408,4 +1414,73 @@ fn exports_name_receivers_and_sources() {
     assert_eq!(name, "25m_3.5m");
     let speed = f64::from_le_bytes(data[record + 36..record + 44].try_into().unwrap());
     assert_eq!(speed, 350.0);
+}
+
+/// `noise.slope_bands` splits each slope of `noise.fit` over the bands, and the report's
+/// "Differences from the paper" lists every hypothesis: not built, then, after
+/// `sweep --differences`, with its slopes.
+#[test]
+fn slope_bands_and_the_differences_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let out = dir.path().join("out");
+    let sets = [
+        "--set=study.speeds_kmh=[250.0, 350.0]",
+        "--set=study.bays_per_roughness_period=[1, 1]",
+    ];
+    ok(&tiny(
+        &store,
+        &sets,
+        &["build", "--out", out.to_str().unwrap()],
+    ));
+    let (cols, rows) = csv_table(&ok(&tiny(&store, &sets, &["export", "noise.slope_bands"])));
+    assert_eq!(
+        cols,
+        [
+            "receiver",
+            "source",
+            "band_hz",
+            "share",
+            "band_slope",
+            "contribution"
+        ]
+    );
+    let (_, fit) = csv_table(&ok(&tiny(&store, &sets, &["export", "noise.fit"])));
+    for f in &fit {
+        let part: Vec<&Vec<f64>> = rows
+            .iter()
+            .filter(|r| r[0] == f[0] && r[1] == f[1])
+            .collect();
+        let share: f64 = part.iter().map(|r| r[3]).sum();
+        let sum: f64 = part.iter().map(|r| r[5]).sum();
+        assert!((share - 1.0).abs() < 1e-9, "{f:?}: shares {share}");
+        assert!(
+            (sum - f[2]).abs() < 2.0,
+            "{f:?}: contributions {sum} vs a {}",
+            f[2]
+        );
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let section = &md[md
+        .find("## Differences from the paper")
+        .expect("the section")..];
+    assert_eq!(section.matches("| not built |").count(), 6, "{section}");
+    assert!(out.join("noise_slope_bands.svg").exists());
+    ok(&tiny(
+        &store,
+        &sets,
+        &["sweep", "--differences", "--out", out.to_str().unwrap()],
+    ));
+    ok(&tiny(
+        &store,
+        &sets,
+        &["report", "--out", out.to_str().unwrap()],
+    ));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let section = &md[md.find("## Differences from the paper").unwrap()..];
+    assert!(!section.contains("not built"), "{section}");
+    assert!(
+        section.contains("| slab damping 0.02 | `track.slab_loss_factor=0.02` |"),
+        "{section}"
+    );
 }

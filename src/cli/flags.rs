@@ -137,6 +137,7 @@ pub enum Command {
     ///
     /// Examples:
     ///   rnpipe sweep                                         # the embedded [sweep]
+    ///   rnpipe sweep --differences                           # the report's hypotheses
     ///   rnpipe --set track.pad_stiffness_n_per_m=5e7,8e7 --set roughness.seed=1,2,3 sweep
     ///   rnpipe sweep --study 'track.pad_stiffness_n_per_m=2.7e7;track.pad_loss_factor=0.25'
     ///   rnpipe --store /shared/rnpipe sweep --emit slurm --sbatch=--partition=short
@@ -242,7 +243,7 @@ pub struct ExportArgs {
     /// (wheelsets 3-6), train (all, the paper's strategy) or extraN.
     #[arg(long)]
     pub group: Option<String>,
-    /// noise.fit: the speeds of the fit, a list (200,250,300) or a range (200..400) of study
+    /// noise.fit, noise.slope_bands: the speeds of the fit, a list (200,250,300) or a range (200..400) of study
     /// speeds (default: noise.fit_range_kmh, the paper's 200..400 for Table 2).
     #[arg(long, value_name = "LIST|LO..HI")]
     pub speeds: Option<String>,
@@ -293,6 +294,11 @@ pub struct SweepArgs {
     /// A listed study: its overrides, `KEY=VALUE;KEY=VALUE` (repeatable).
     #[arg(long = "study", value_name = "KEY=VALUE;...")]
     pub studies: Vec<String>,
+    /// List the report's "Differences from the paper" hypotheses (slab damping, slab modes,
+    /// wheel ground, wheel radiation model, rail ground, both sides) as studies, with any
+    /// --study: build them here, then `rnpipe report` compares their Table 2.
+    #[arg(long)]
+    pub differences: bool,
     /// Write batch scripts for a cluster instead of building here.
     #[arg(long, value_enum, value_name = "SCHEDULER", conflicts_with = "collect")]
     pub emit: Option<Emit>,

@@ -98,8 +98,10 @@ pub struct Study {
     pub name: String,
     /// Lowest frequency of interest (Hz).
     pub frequency_min_hz: f64,
-    /// Highest frequency of interest (Hz).
+    /// Highest frequency of interest (Hz): the nominal frequency of the top band.
     pub frequency_max_hz: f64,
+    /// Highest source frequency: `"auto"` (each speed's Doppler reach of the top band) or Hz.
+    pub source_frequency_max_hz: super::frequencies::SourceReach,
     /// Train speeds (km/h).
     pub speeds_kmh: Vec<f64>,
     /// N per speed: the roughness period is N bays (Eq. 10), force harmonics `(σ + n/N) f_sp`.
@@ -134,6 +136,7 @@ pub fn validate(
     check_wheel_radiation(&mut v, c);
     check_noise(&mut v, c);
     check_roughness_cover(&mut v, c, roughness_range);
+    super::frequencies::check_source_reach(&mut v, c);
     v.finish()
 }
 

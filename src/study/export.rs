@@ -18,7 +18,7 @@
 //! - `wheel.power`: `frequency_hz,power_w,radiation_efficiency` (W per N² of contact force: one
 //!   wheel, half the wheelset), with `--speed-kmh` (a study speed), `--loading sym|anti` and
 //!   `--order n` (signed; the contact-frame order n alone, whose efficiency column is then the
-//!   total's).
+//!   total's), at the speed's force harmonics.
 //! - `wheelset.receptance`: `frequency_hz,a11_re,a11_im,a21_re,a21_im,sym_re,sym_im,anti_re,
 //!   anti_im` (m/N; right-wheel force, vertical at the contacts; sym = a11 + a21, anti = a11 −
 //!   a21), with `--speed-kmh` (0 = not rotating).
@@ -39,6 +39,10 @@
 //! - `noise.fit`: `receiver,source,a,b`: `L = a lg V + b` (V in km/h) by least squares over the
 //!   study speeds in `noise.fit_range_kmh` (Table 2: 200–400) or those of `--speeds LIST|LO..HI`;
 //!   source `total`, `wheel`, `rail` or `slab`.
+//! - `noise.slope_bands`: `receiver,source,band_hz,share,band_slope,contribution`: which bands
+//!   carry each slope of `noise.fit` (same speeds): the band's mean energy share w̄ over the
+//!   speeds, its own slope a_b and w̄ a_b, whose sum over the bands is the source's slope to
+//!   first order (`rnpipe_noise::levels::slope_contributions`).
 
 use super::interaction::export::*;
 use super::noise::export::*;
@@ -52,10 +56,11 @@ use crate::runner::Graph;
 use crate::store::Store;
 
 /// Names of the public tables.
-pub const PUBLIC: [&str; 13] = [
+pub const PUBLIC: [&str; 14] = [
     "noise.bands",
     "noise.overall",
     "noise.fit",
+    "noise.slope_bands",
     "forces",
     "wheel.power",
     "track.rstf",
@@ -84,7 +89,7 @@ pub fn table(
         "forces" => forces_table(study, graph, store, opts),
         "track.rstf" | "track.sstf" => transfer_table(study, graph, store, name, opts),
         "wheel.power" => wheel_power_table(study, graph, store, opts),
-        "noise.bands" | "noise.overall" | "noise.fit" => noise_table(study, graph, store, name, opts),
+        "noise.bands" | "noise.overall" | "noise.fit" | "noise.slope_bands" => noise_table(study, graph, store, name, opts),
         "wheelset.modes" => wheelset_modes_table(study, graph, store, opts),
         "wheelset.surface_velocity" => surface_velocity_table(study, graph, store, opts),
         other => Err(ExportError::Usage(usage_error("NODE", other, &format!("no public table of that name; public tables: {}; any node's raw arrays: --array NAME", PUBLIC.join(", "))))),

@@ -3,7 +3,9 @@
 pub mod chart;
 pub mod config;
 pub mod csv;
+pub mod differences;
 pub mod export;
+pub mod frequencies;
 pub mod ids;
 pub mod interaction;
 pub mod noise;

@@ -23,7 +23,7 @@ pub const PAPER_TABLE2: [(f64, f64, [f64; 4]); 2] = [
 pub const PAPER_FIG16: (f64, f64) = (27.9, 27.7);
 
 /// What a figure shows and which nodes it is drawn from (node-id prefixes).
-const FIGURES: [(&str, &str, &[&str]); 16] = [
+const FIGURES: [(&str, &str, &[&str]); 17] = [
     (
         "roughness",
         "Fig. 7: combined roughness and the contact filter",
@@ -104,10 +104,15 @@ const FIGURES: [(&str, &str, &[&str]); 16] = [
         "Fig. 18: the group's band spectra by source",
         &[PerSpeed::Noise.prefix()],
     ),
+    (
+        "noise_slope_bands",
+        "Which bands carry the slopes of Table 2 (noise.slope_bands)",
+        &[PerSpeed::Noise.prefix()],
+    ),
 ];
 
 /// Levels per speed for one pass-by set: `(speed km/h, per receiver)`.
-type Sweep = Vec<(f64, Vec<ReceiverLevels>)>;
+pub(crate) type Sweep = Vec<(f64, Vec<ReceiverLevels>)>;
 
 /// Fitted slopes `[receiver][source]`.
 fn slopes(sweep: &Sweep) -> Vec<[f64; 4]> {
@@ -121,6 +126,21 @@ fn slopes(sweep: &Sweep) -> Vec<[f64; 4]> {
             })
         })
         .collect()
+}
+
+/// Table 2's slopes `[receiver][source]` over the speeds `noise.fit` uses by default (the study
+/// speeds in `noise.fit_range_kmh`), and those speeds; `None` with fewer than two built.
+pub(crate) fn fit_slopes(c: &StudyConfig, sweep: &Sweep) -> Option<(Vec<[f64; 4]>, Vec<f64>)> {
+    let speeds: Vec<f64> = sweep.iter().map(|s| s.0).collect();
+    let chosen = super::noise::export::fit_selection(c)
+        .select(&speeds)
+        .ok()?;
+    let in_range: Sweep = sweep
+        .iter()
+        .filter(|s| chosen.contains(&s.0))
+        .cloned()
+        .collect();
+    (in_range.len() >= 2).then(|| (slopes(&in_range), in_range.iter().map(|s| s.0).collect()))
 }
 
 /// Findings of Section III.E.3 computed from the band levels of one receiver: where the slab
@@ -191,6 +211,7 @@ pub fn write(
     study: &LoadedStudy,
     graph: &Graph,
     store: &Store,
+    variants: &[super::differences::Variant],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, String> {
     let mut files = super::plots::write_figures(study, graph, store, dir)?;
@@ -209,6 +230,7 @@ pub fn write(
     md.push_str(&table2(c, &sweeps[1]));
     md.push_str(&overall_levels(c, &sweeps));
     md.push_str(&findings_section(c, &sweeps[1]));
+    md.push_str(&super::differences::section(study, graph, store, variants));
     let (fig_md, fig_html) = figure_sections(graph, &files);
     md.push_str(&fig_md);
     md.push_str(&artifacts(c, graph, store));
@@ -233,22 +255,8 @@ fn table2(c: &StudyConfig, group: &Option<Sweep>) -> String {
         md,
         "## Table 2: a in L = a lg V + b (four-wheelset group, L_Aeq over 9.5 m / V, the study speeds in {lo}-{hi} km/h)\n"
     );
-    // The speeds noise.fit uses by default (a range selects, so it cannot fail).
-    let in_range: Option<Sweep> = group.as_ref().and_then(|sw| {
-        let speeds: Vec<f64> = sw.iter().map(|s| s.0).collect();
-        let chosen = super::noise::export::fit_selection(c)
-            .select(&speeds)
-            .ok()?;
-        Some(
-            sw.iter()
-                .filter(|s| chosen.contains(&s.0))
-                .cloned()
-                .collect(),
-        )
-    });
-    match &in_range {
-        Some(sw) if sw.len() >= 2 => {
-            let a = slopes(sw);
+    match group.as_ref().and_then(|sw| fit_slopes(c, sw)) {
+        Some((a, speeds)) => {
             let _ = writeln!(md, "| receiver | | total | wheel | rail | slab |");
             let _ = writeln!(md, "|---|---|---|---|---|---|");
             for (r, rec) in c.receivers.iter().enumerate() {
@@ -268,10 +276,10 @@ fn table2(c: &StudyConfig, group: &Option<Sweep>) -> String {
                     );
                 }
             }
-            let speeds: Vec<String> = sw.iter().map(|s| format!("{}", s.0)).collect();
+            let speeds: Vec<String> = speeds.iter().map(|v| format!("{v}")).collect();
             let _ = writeln!(md, "\nSpeeds (km/h): {}.", speeds.join(", "));
         }
-        _ => {
+        None => {
             let _ = writeln!(
                 md,
                 "Not available: build `noise@<v>kmh` for at least two speeds in noise.fit_range_kmh."

@@ -42,7 +42,8 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
     if a.dry_run || a.no_plots {
         return Ok(());
     }
-    let files = study::report::write(&s, &g, &store, &a.out).map_err(failed)?;
+    let files =
+        study::report::write(&s, &g, &store, &super::variants(cli), &a.out).map_err(failed)?;
     if !files.is_empty() {
         let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
         eprintln!("figures: {}", names.join(", "));

@@ -31,6 +31,28 @@ pub fn load(cli: &Cli) -> Result<(LoadedStudy, Graph), CliError> {
     Ok((s, g))
 }
 
+/// The hypotheses of the report's "Differences from the paper", each the command line's study
+/// with its overrides.
+pub fn variants(cli: &Cli) -> Vec<study::differences::Variant> {
+    study::differences::HYPOTHESES
+        .iter()
+        .map(|h| {
+            let mut sets = cli.sets.clone();
+            sets.extend(h.sets.iter().map(|s| s.to_string()));
+            let study = study::load(cli.config.as_deref(), cli.profile.as_deref(), &sets)
+                .map_err(|e| e.to_string())
+                .and_then(|s| {
+                    let g = study::graph(&s).map_err(|e| e.to_string())?;
+                    Ok((s, g))
+                });
+            study::differences::Variant {
+                hypothesis: *h,
+                study,
+            }
+        })
+        .collect()
+}
+
 /// The store of `--store`, with the remote of `--remote` or `RNPIPE_REMOTE` if given.
 pub fn open_store(cli: &Cli) -> Result<Store, CliError> {
     let store = Store::open(&cli.store).map_err(failed)?;

@@ -22,9 +22,17 @@ struct Sweep {
 
 fn define(cli: &Cli, a: &SweepArgs) -> Result<Sweep, CliError> {
     let (axes, fixed) = sw::axes(&cli.sets)?;
-    let from_args = !axes.is_empty() || !a.studies.is_empty();
+    let mut studies = a.studies.clone();
+    if a.differences {
+        studies.extend(
+            study::differences::HYPOTHESES
+                .iter()
+                .map(study::differences::study_arg),
+        );
+    }
+    let from_args = !axes.is_empty() || !studies.is_empty();
     let def = if from_args {
-        Definition::from_args(axes.clone(), &a.studies)?
+        Definition::from_args(axes.clone(), &studies)?
     } else {
         let base = study::load(cli.config.as_deref(), cli.profile.as_deref(), &fixed)?;
         Definition::from_config(&base.config.sweep)?

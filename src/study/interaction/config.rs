@@ -2,6 +2,7 @@
 
 use crate::config::Validator;
 use crate::study::config::StudyConfig;
+use crate::study::frequencies::SourceReach;
 use serde::{Deserialize, Serialize};
 
 /// `[train]` (Fig. 14).
@@ -142,7 +143,8 @@ pub(crate) fn check_contact(v: &mut Validator<'_>, c: &StudyConfig) {
     }
 }
 
-/// The roughness data cover every wavelength V/f met in [f_min, f_max] at every speed.
+/// The roughness data cover every wavelength V/f met by the forces at every speed, from
+/// `frequency_min_hz` to the speed's source reach ([`crate::study::frequencies::source_max_hz`]).
 pub(crate) fn check_roughness_cover(
     v: &mut Validator<'_>,
     c: &StudyConfig,
@@ -152,12 +154,17 @@ pub(crate) fn check_roughness_cover(
     let (lmin, lmax) = roughness_range;
     for sp in &s.speeds_kmh {
         let v_ms = sp / 3.6;
-        if v_ms > 0.0 && s.frequency_max_hz > 0.0 {
+        let f_top = crate::study::frequencies::source_max_hz(c, *sp);
+        let (field, value) = match s.source_frequency_max_hz {
+            SourceReach::Auto => ("study.frequency_max_hz", s.frequency_max_hz),
+            SourceReach::Fixed(f) => ("study.source_frequency_max_hz", f),
+        };
+        if v_ms > 0.0 && f_top > 0.0 {
             v.check(
-                v_ms / s.frequency_max_hz >= lmin * (1.0 - 1e-9),
-                "study.frequency_max_hz",
-                s.frequency_max_hz,
-                &format!("is above the roughness data at {sp} km/h: needs wavelength {:.4} m, the data start at {lmin} m (allowed f_max ≤ {:.0} Hz)", v_ms / s.frequency_max_hz, v_ms / lmin),
+                v_ms / f_top >= lmin * (1.0 - 1e-9),
+                field,
+                value,
+                &format!("is above the roughness data at {sp} km/h: its forces reach {f_top:.0} Hz (the Doppler reach of the top band, study.source_frequency_max_hz), wavelength {:.4} m, the data start at {lmin} m (allowed source reach ≤ {:.0} Hz)", v_ms / f_top, v_ms / lmin),
             );
             v.check(
                 v_ms / s.frequency_min_hz <= lmax * (1.0 + 1e-9),

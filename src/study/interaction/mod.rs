@@ -38,7 +38,7 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
                 .skip(6)
                 .copied()
                 .collect(),
-            f_max_hz: c.study.frequency_max_hz,
+            f_max_hz: crate::study::frequencies::source_max_hz(c, *v),
         };
         nodes.push(Node::typed(
             ids::PerSpeed::Forces.at(*v),

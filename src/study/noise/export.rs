@@ -1,4 +1,4 @@
-//! Stage 6's public tables: `noise.bands`, `noise.overall`, `noise.fit`.
+//! Stage 6's public tables: `noise.bands`, `noise.overall`, `noise.fit`, `noise.slope_bands`.
 
 use crate::runner::Graph;
 use crate::store::Store;
@@ -66,18 +66,19 @@ pub(crate) fn noise_table(
     name: &str,
     opts: &ExportOptions,
 ) -> Result<Table, ExportError> {
-    if opts.speeds.is_some() && name != "noise.fit" {
+    let fits = name == "noise.fit" || name == "noise.slope_bands";
+    if opts.speeds.is_some() && !fits {
         return Err(ExportError::Usage(usage_error(
             "--speeds",
             name,
-            "only for noise.fit (the other tables take --speed-kmh)",
+            "only for noise.fit and noise.slope_bands (the other tables take --speed-kmh)",
         )));
     }
     let set = passby_set(study, opts)?;
     let all = noise_levels(study, graph, store, opts, set)?;
     let receivers = study.config.receivers.iter().map(|r| r.name.clone());
     let t = noise_rows(study, all, name, opts)?.with_labels("receiver", receivers.collect());
-    Ok(if name == "noise.fit" {
+    Ok(if fits {
         let sources = crate::study::noise::nodes::LEVEL_SOURCES.map(String::from);
         t.with_labels("source", sources.to_vec())
     } else {
@@ -140,30 +141,42 @@ fn noise_rows(
                 labels: Default::default(),
             })
         }
-        _ => {
-            let (field, selection) = match &opts.speeds {
-                Some(s) => ("--speeds", s.clone()),
-                None => ("noise.fit_range_kmh", fit_selection(&study.config)),
-            };
-            let chosen = selection
-                .select(&study.config.study.speeds_kmh)
-                .map_err(|e| {
-                    ExportError::Usage(usage_error(field, &format!("{selection:?}"), &e))
-                })?;
-            let all: Vec<_> = all
-                .into_iter()
-                .filter(|(v, _)| chosen.iter().any(|c| (c - v).abs() < 1e-9))
-                .collect();
-            if all.len() < 2 {
-                return Err(ExportError::Usage(usage_error(
-                    field,
-                    &format!("{selection:?}"),
-                    &format!(
-                        "noise.fit needs at least two speeds (and no --speed-kmh); the study speeds {:?} give {:?}",
-                        study.config.study.speeds_kmh, chosen
-                    ),
-                )));
+        "noise.slope_bands" => {
+            let all = fit_speeds(study, all, opts, name)?;
+            let speeds: Vec<f64> = all.iter().map(|x| x.0).collect();
+            for r in 0..all[0].1.len() {
+                for q in 0..4 {
+                    let bands: Vec<Vec<f64>> = (0..all[0].1[r].bands_hz.len())
+                        .map(|b| all.iter().map(|x| x.1[r].bands_dba[q][b]).collect())
+                        .collect();
+                    let c = rnpipe_noise::levels::slope_contributions(&speeds, &bands);
+                    for (f, x) in all[0].1[r].bands_hz.iter().zip(c) {
+                        rows.push(vec![
+                            r as f64,
+                            q as f64,
+                            *f,
+                            x.share,
+                            x.slope,
+                            x.contribution,
+                        ]);
+                    }
+                }
             }
+            Ok(Table {
+                columns: cols(&[
+                    "receiver",
+                    "source",
+                    "band_hz",
+                    "share",
+                    "band_slope",
+                    "contribution",
+                ]),
+                rows,
+                labels: Default::default(),
+            })
+        }
+        _ => {
+            let all = fit_speeds(study, all, opts, name)?;
             let speeds: Vec<f64> = all.iter().map(|x| x.0).collect();
             for r in 0..all[0].1.len() {
                 for q in 0..4 {
@@ -179,4 +192,36 @@ fn noise_rows(
             })
         }
     }
+}
+
+/// The levels at the speeds of a fit: those of `--speeds`, else the study speeds in
+/// `noise.fit_range_kmh`; at least two.
+fn fit_speeds(
+    study: &LoadedStudy,
+    all: Vec<(f64, Vec<ReceiverLevels>)>,
+    opts: &ExportOptions,
+    name: &str,
+) -> Result<Vec<(f64, Vec<ReceiverLevels>)>, ExportError> {
+    let (field, selection) = match &opts.speeds {
+        Some(s) => ("--speeds", s.clone()),
+        None => ("noise.fit_range_kmh", fit_selection(&study.config)),
+    };
+    let chosen = selection
+        .select(&study.config.study.speeds_kmh)
+        .map_err(|e| ExportError::Usage(usage_error(field, &format!("{selection:?}"), &e)))?;
+    let all: Vec<_> = all
+        .into_iter()
+        .filter(|(v, _)| chosen.iter().any(|c| (c - v).abs() < 1e-9))
+        .collect();
+    if all.len() < 2 {
+        return Err(ExportError::Usage(usage_error(
+            field,
+            &format!("{selection:?}"),
+            &format!(
+                "{name} needs at least two speeds (and no --speed-kmh); the study speeds {:?} give {:?}",
+                study.config.study.speeds_kmh, chosen
+            ),
+        )));
+    }
+    Ok(all)
 }

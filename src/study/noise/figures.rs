@@ -149,5 +149,69 @@ pub(crate) fn noise_figures(
             (900, 320 * nr as u32 + 60),
         )?);
     }
+    files.extend(slope_figure(study, &speeds, out)?);
     Ok(files)
+}
+
+/// Which bands carry the group's slopes (`noise.slope_bands`): per receiver, each source's
+/// band contributions `w̄_b a_b` over the fit speeds, labelled with their sum and the slope.
+fn slope_figure(
+    study: &LoadedStudy,
+    speeds: &[(
+        f64,
+        [Option<Vec<crate::study::noise::nodes::ReceiverLevels>>; 2],
+    )],
+    out: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    use crate::study::noise::nodes::LEVEL_SOURCES;
+    use rnpipe_noise::levels::{fit_log_speed, slope_contributions};
+    let c = &study.config;
+    let all: Vec<f64> = speeds.iter().map(|s| s.0).collect();
+    let Ok(chosen) = crate::study::noise::export::fit_selection(c).select(&all) else {
+        return Ok(vec![]);
+    };
+    let fit: Vec<(f64, &Vec<_>)> = speeds
+        .iter()
+        .filter(|s| chosen.contains(&s.0))
+        .filter_map(|s| s.1[1].as_ref().map(|l| (s.0, l)))
+        .collect();
+    if fit.len() < 2 {
+        return Ok(vec![]);
+    }
+    let v: Vec<f64> = fit.iter().map(|x| x.0).collect();
+    let bands_hz = &fit[0].1[0].bands_hz;
+    let panels: Vec<(String, Vec<Curve>)> = (0..c.receivers.len())
+        .map(|r| {
+            let curves = (1..4)
+                .map(|q| {
+                    let bands: Vec<Vec<f64>> = (0..bands_hz.len())
+                        .map(|b| fit.iter().map(|x| x.1[r].bands_dba[q][b]).collect())
+                        .collect();
+                    let parts = slope_contributions(&v, &bands);
+                    let sum: f64 = parts.iter().map(|p| p.contribution).sum();
+                    let overall: Vec<f64> = fit.iter().map(|x| x.1[r].overall_dba[q]).collect();
+                    let a = fit_log_speed(&v, &overall).0;
+                    let pts = bands_hz
+                        .iter()
+                        .zip(&parts)
+                        .map(|(f, p)| (*f, p.contribution))
+                        .collect();
+                    (
+                        format!("{} (sum {sum:.1}, a = {a:.1})", LEVEL_SOURCES[q]),
+                        pts,
+                    )
+                })
+                .collect();
+            (format!("{} dB/decade", c.receivers[r].name), curves)
+        })
+        .collect();
+    let refs = linear_panels(&panels);
+    let [lo, hi] = c.noise.fit_range_kmh;
+    both(
+        out,
+        "noise_slope_bands",
+        &format!("Which bands carry the group's slopes a ({lo}-{hi} km/h): energy share times band slope"),
+        &refs,
+        (900, 320 * c.receivers.len() as u32 + 60),
+    )
 }

@@ -427,6 +427,13 @@ impl Sources {
         let wp = ctx.input(&key(PerSpeed::WheelPower.prefix())?)?;
         let (_, power_hz) = wp.payload.f64s("frequency_hz").map_err(invalid)?;
         let (_, power) = wp.payload.f64s("power_w").map_err(invalid)?;
+        let f_top = f0 * (comb[0][0].power.len().max(comb[1][0].power.len()) - 1) as f64;
+        let reach = power_hz.last().copied().unwrap_or(0.0);
+        if f_top > reach * (1.0 + 1e-9) {
+            return Err(invalid(format!(
+                "wheel.power reaches {reach} Hz, the force harmonics {f_top} Hz"
+            )));
+        }
         Ok(Sources {
             f0,
             comb,

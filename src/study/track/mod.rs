@@ -87,7 +87,7 @@ pub fn add_nodes(study: &LoadedStudy, model: &TrackModel, nodes: &mut Vec<Node>)
             model: model.clone(),
             speed_m_per_s: v / 3.6,
             bays_per_period: *nb,
-            f_max_hz: c.study.frequency_max_hz,
+            f_max_hz: crate::study::frequencies::source_max_hz(c, *v),
             x_primes_m: seps.clone(),
             space_harmonics: n.space_harmonics,
             integral: n.moving_load_integral,

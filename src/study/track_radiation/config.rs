@@ -36,7 +36,6 @@ pub struct RadiationConfig {
 
 /// `[radiation]` (stage 5).
 pub(crate) fn check_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
-    let s = &c.study;
     let r = &c.radiation;
     v.check(
         r.panel_size_m.is_finite() && r.panel_size_m >= 5e-4 && r.panel_size_m <= 0.02,
@@ -45,8 +44,7 @@ pub(crate) fn check_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
         "must lie in [0.0005, 0.02] m (4 mm gives 0.06 dB at 2 kHz; keep below a tenth of the shortest wavelength)",
     );
     if c.air.sound_speed_m_per_s > 0.0 && r.panel_size_m > 0.0 {
-        let lambda = c.air.sound_speed_m_per_s
-            / rnpipe_numerics::bands::upper_edge_base2(s.frequency_max_hz);
+        let lambda = c.air.sound_speed_m_per_s / crate::study::frequencies::band_top_edge_hz(c);
         v.check(
             r.panel_size_m <= lambda / 6.0,
             "radiation.panel_size_m",

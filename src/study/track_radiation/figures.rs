@@ -65,7 +65,11 @@ pub(crate) fn radiation_figures(
         };
         let rec = &t.receivers[0];
         let n = c.radiation.map_points;
-        let (f0, f1) = (c.study.frequency_min_hz, c.study.frequency_max_hz);
+        // To the tables' reach: the top band's upper edge.
+        let (f0, f1) = (
+            c.study.frequency_min_hz,
+            crate::study::frequencies::band_top_edge_hz(c),
+        );
         let kmax = c.radiation.evanescent_kappa_max_per_m;
         let bmax = ((2.0 * std::f64::consts::PI * f1 / c0).powi(2) + kmax * kmax).sqrt();
         let mut cells = vec![];

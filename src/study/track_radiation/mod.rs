@@ -11,7 +11,6 @@ use crate::runner::Node;
 use crate::study::config::StudyConfig;
 use crate::study::{outline, receivers, LoadedStudy};
 use nodes::*;
-use rnpipe_numerics::bands::upper_edge_base2;
 
 /// Stage 5's nodes: the rails' boundary solutions, and each receiver's rail and slab tables
 /// with their merges.
@@ -20,7 +19,9 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     let r = &c.radiation;
     let grid = rnpipe_radiation::transfer::KappaGrid::new(
         r.boundary_step_per_m,
-        k0_max(c) + 2.0 * r.receiver_step_per_m,
+        // The receiver tables' grid (step receiver_step_per_m, two points to spare above k₀)
+        // lies inside it, whatever the two steps.
+        k0_max(c) + 3.0 * r.receiver_step_per_m,
         r.evanescent_kappa_max_per_m,
     );
     let bp = RailBoundaryParams {
@@ -79,7 +80,6 @@ pub fn receiver_points(study: &LoadedStudy) -> Vec<nodes::ReceiverPoint> {
 
 /// Highest acoustic wavenumber the tables cover: the upper edge of the top 1/3-octave band.
 pub fn k0_max(c: &StudyConfig) -> f64 {
-    // ω of the edge: the same factor on the nominal ω.
-    upper_edge_base2(2.0 * std::f64::consts::PI * c.study.frequency_max_hz)
+    2.0 * std::f64::consts::PI * crate::study::frequencies::band_top_edge_hz(c)
         / c.air.sound_speed_m_per_s
 }

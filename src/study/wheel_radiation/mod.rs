@@ -10,18 +10,17 @@ pub mod nodes;
 use crate::runner::Node;
 use crate::study::{ids, outline, wheelset, LoadedStudy};
 use nodes::*;
-use rnpipe_numerics::bands::upper_edge_base2;
-use rnpipe_numerics::grid::log_grid;
+use rnpipe_numerics::grid::octave_grid;
 
 /// Stage 4's nodes: the wheel's radiation (BEM model) and its power at each speed.
 pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     let c = &study.config;
     let w = &c.wheel_radiation;
     let f0 = c.study.frequency_min_hz;
-    let f1 = upper_edge_base2(c.study.frequency_max_hz);
-    let n = ((f1 / f0).log2() * w.frequencies_per_octave as f64).ceil() as usize + 1;
+    let f1 = crate::study::frequencies::source_max_all_hz(c);
     let p = RadiationParams {
-        frequencies_hz: log_grid(f0, f1, n),
+        // Nested: a higher source reach adds frequencies and moves none.
+        frequencies_hz: octave_grid(f0, f1, w.frequencies_per_octave),
         panels_per_wavelength: w.panels_per_wavelength,
         max_panel_m: w.max_panel_m,
         close_bore: w.close_bore,
@@ -41,13 +40,21 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m
         + outline::height(&study.rail_outline);
-    for v in &c.study.speeds_kmh {
+    for (v, nb) in c
+        .study
+        .speeds_kmh
+        .iter()
+        .zip(&c.study.bays_per_roughness_period)
+    {
+        // The harmonics of forces@v: k f₀ up to σ N, σ N ≥ the source reach.
+        let df = v / 3.6 / c.track.bay_length_m / *nb as f64;
+        let f_top = crate::study::frequencies::source_max_hz(c, *v);
+        let harmonics = (f_top / df / *nb as f64).ceil() as usize * *nb as usize;
         let pp = PowerParams {
             speed_m_per_s: v / 3.6,
             running_radius_m: c.wheelset.running_radius_m,
-            f_min_hz: c.study.frequency_min_hz,
-            f_max_hz: c.study.frequency_max_hz,
-            points: c.wheelset.receptance_points,
+            harmonic_spacing_hz: df,
+            harmonics,
             ground_height_m: (w.ground == crate::study::config::WheelGround::Image)
                 .then_some(height),
             rho0: c.air.density_kg_per_m3,

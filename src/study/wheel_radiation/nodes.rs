@@ -18,7 +18,6 @@ pub use crate::study::config::WheelRadiationModel;
 use crate::study::wheelset::nodes::{input_model, MODEL};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
-use rnpipe_numerics::grid::log_grid;
 use rnpipe_radiation::wheel::{modal_radiation, surface, velocity_gram, WheelSurface};
 use rnpipe_wheelset::mesh::Mesh;
 use rnpipe_wheelset::model::{ModelError, WheelsetModel};
@@ -54,12 +53,13 @@ pub struct PowerParams {
     pub speed_m_per_s: f64,
     /// Running radius (m).
     pub running_radius_m: f64,
-    /// Frequency range (Hz).
-    pub f_min_hz: f64,
-    /// Upper frequency (Hz).
-    pub f_max_hz: f64,
-    /// Log-spaced points.
-    pub points: usize,
+    /// The force harmonics' spacing f₀ = c/NL (Hz): the power is computed at exactly the
+    /// harmonics `k f₀`, k = 1..=harmonics, where `noise@v` uses it (the wheel's resonances are
+    /// narrower than any practical grid, η f ≈ 0.6 Hz at 800 Hz, so a power interpolated from
+    /// another grid would misplace their peaks against the forces' dips).
+    pub harmonic_spacing_hz: f64,
+    /// The number of harmonics (the highest force harmonic of `forces@v`).
+    pub harmonics: usize,
     /// Height of the wheel centre above the rigid ground for the monopole-image correction
     /// `1 + sin(2kh)/2kh`, or none (free field, the paper's choice above 150 Hz).
     pub ground_height_m: Option<f64>,
@@ -407,7 +407,8 @@ impl TypedStage for PowerStage {
         "wheel.power"
     }
     fn version(&self) -> u32 {
-        2
+        // 3: at the force harmonics instead of a log grid.
+        3
     }
     fn run(&self, ctx: &Ctx<'_>, p: PowerParams) -> Result<Payload, StageError> {
         let model = input_model(ctx)?;
@@ -426,7 +427,9 @@ impl TypedStage for PowerStage {
                 velocity_gram(&s, &modes(&model))
             }
         };
-        let freqs = log_grid(p.f_min_hz, p.f_max_hz, p.points);
+        let freqs: Vec<f64> = (1..=p.harmonics)
+            .map(|k| k as f64 * p.harmonic_spacing_hz)
+            .collect();
         let spin = p.speed_m_per_s / p.running_radius_m;
         let weights: [&[f64]; 2] = if model.contacts.len() > 1 {
             [&[1.0, 1.0], &[1.0, -1.0]]

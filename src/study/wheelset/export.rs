@@ -80,56 +80,59 @@ pub(crate) fn wheelset_receptance_table(
     })
 }
 
-/// Rows of `wheelset.modes` for one speed (km/h).
+/// Rows of `wheelset.modes` at each speed (km/h), speed by speed: per order n ≥ 0 and elastic
+/// mode j, its frequency at rest, its rotating-frame branches of orders −n and +n followed in spin
+/// ([`rnpipe_wheelset::branches::follow`]; `f_minus` is the branch of +n, lowered by the spin for
+/// a forward wave) and the contact-frame peaks `ω⁻ + nΩ`, `ω⁺ − nΩ`. A mode whose branch has
+/// no real root at a speed has no row there.
 pub fn mode_rows(
     model: &rnpipe_wheelset::model::WheelsetModel,
-    speed_kmh: f64,
+    speeds_kmh: &[f64],
     running_radius_m: f64,
 ) -> Vec<Vec<f64>> {
+    use rayon::prelude::*;
+    use rnpipe_wheelset::branches::follow;
     use std::f64::consts::PI;
-    let spin = speed_kmh / 3.6 / running_radius_m;
+    let spins: Vec<f64> = speeds_kmh
+        .iter()
+        .map(|v| v / 3.6 / running_radius_m)
+        .collect();
+    // per order: (branches of +n, branches of −n), each [mode][speed].
+    let branches: Vec<_> = model
+        .orders
+        .par_iter()
+        .map(|o| {
+            let n = o.order as i32;
+            (follow(model, n, &spins), follow(model, -n, &spins))
+        })
+        .collect();
     let mut rows = vec![];
-    for o in &model.orders {
-        let n = o.order as i32;
-        let (lower, upper) = if spin == 0.0 {
-            (vec![], vec![])
-        } else {
-            (
-                model.rotating_frequencies(n, spin),
-                model.rotating_frequencies(-n, spin),
-            )
-        };
-        let nearest = |list: &[f64], w0: f64| {
-            list.iter()
-                .copied()
-                .min_by(|a, b| (a - w0).abs().total_cmp(&(b - w0).abs()))
-                .unwrap_or(w0)
-        };
-        for (j, l) in o.lambda.iter().enumerate() {
-            let w0 = l.sqrt();
-            if w0 < 2.0 * PI {
-                continue; // rigid-body mode
+    for (i, (v, spin)) in speeds_kmh.iter().zip(&spins).enumerate() {
+        for (o, (lower, upper)) in model.orders.iter().zip(&branches) {
+            let nf = o.order as f64;
+            for (j, l) in o.lambda.iter().enumerate() {
+                let w0 = l.sqrt();
+                if w0 < 2.0 * PI {
+                    continue; // rigid-body mode
+                }
+                let (Some(wm), Some(wp)) = (lower[j][i], upper[j][i]) else {
+                    continue;
+                };
+                let e = o.energy_fractions[j];
+                rows.push(vec![
+                    *v,
+                    nf,
+                    j as f64,
+                    w0 / (2.0 * PI),
+                    wm / (2.0 * PI),
+                    wp / (2.0 * PI),
+                    (wm + nf * spin) / (2.0 * PI),
+                    (wp - nf * spin) / (2.0 * PI),
+                    e[0],
+                    e[1],
+                    e[2],
+                ]);
             }
-            let (wm, wp) = if spin == 0.0 {
-                (w0, w0)
-            } else {
-                (nearest(&lower, w0), nearest(&upper, w0))
-            };
-            let nf = n as f64;
-            let e = o.energy_fractions[j];
-            rows.push(vec![
-                speed_kmh,
-                nf,
-                j as f64,
-                w0 / (2.0 * PI),
-                wm / (2.0 * PI),
-                wp / (2.0 * PI),
-                (wm + nf * spin) / (2.0 * PI),
-                (wp - nf * spin) / (2.0 * PI),
-                e[0],
-                e[1],
-                e[2],
-            ]);
         }
     }
     rows
@@ -161,10 +164,7 @@ pub(crate) fn wheelset_modes_table(
     ];
     Ok(Table {
         columns: cols.iter().map(|s| s.to_string()).collect(),
-        rows: speeds
-            .iter()
-            .flat_map(|v| mode_rows(&model, *v, study.config.wheelset.running_radius_m))
-            .collect(),
+        rows: mode_rows(&model, &speeds, study.config.wheelset.running_radius_m),
         labels: Default::default(),
     })
 }
@@ -243,4 +243,67 @@ pub(crate) fn surface_velocity_table(
         rows,
         labels: Default::default(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mode_rows;
+    use rnpipe_wheelset::axisym::Material;
+    use rnpipe_wheelset::mesh::rectangle;
+    use rnpipe_wheelset::model::{build, Body, LossFactors, MaxOrder, Reduction};
+
+    /// A ring of square section, running radius 0.51 m: its order-2 in-plane (51.0 Hz) and
+    /// out-of-plane (48.5 Hz) modes swap order in the rotating frame by 72 km/h. Each keeps its
+    /// own row: the lower branches of the two are distinct, the in-plane one now the lower.
+    #[test]
+    fn close_modes_keep_their_rows() {
+        let (rm, t) = (0.5, 0.02);
+        let mesh = rectangle([rm - 0.5 * t, rm + 0.5 * t], [-0.5 * t, 0.5 * t], 2, 2);
+        let (contact, _) = mesh.nearest_node(rm + 0.5 * t, 0.0);
+        let body = Body {
+            mesh,
+            material: Material {
+                youngs_modulus: 2.1e11,
+                poisson_ratio: 0.3,
+                density: 7850.0,
+            },
+            contacts: vec![contact],
+            clamped: vec![],
+        };
+        let reduction = Reduction {
+            f_max_hz: 500.0,
+            mode_cutoff_factor: 2.0,
+            max_order: MaxOrder::Fixed(2),
+            max_spin: 0.0,
+            prestress: true,
+            residual_flexibility: false,
+            loss: LossFactors {
+                order0: 0.002,
+                order1: 0.02,
+                other: 0.0008,
+            },
+        };
+        let model = build(&body, &reduction).unwrap();
+        let rows = mode_rows(&model, &[0.0, 72.0], rm + 0.5 * t);
+        // Order 2, modes below 60 Hz: at rest the out-of-plane one is lower.
+        let pick = |v: f64| -> Vec<(f64, f64)> {
+            rows.iter()
+                .filter(|r| r[0] == v && r[1] == 2.0 && r[3] < 60.0)
+                .map(|r| (r[3], r[4]))
+                .collect()
+        };
+        let (rest, moving) = (pick(0.0), pick(72.0));
+        assert_eq!(rest.len(), 2, "{rest:?}");
+        assert_eq!(moving.len(), 2, "{moving:?}");
+        let (op, ip) = (moving[0], moving[1]);
+        assert!(op.0 < ip.0, "rows in mode order: {moving:?}");
+        assert!(
+            ip.1 < op.1 - 2.0,
+            "the in-plane branch has crossed below: {moving:?}"
+        );
+        assert!(
+            (op.1 / op.0 - 1.0).abs() < 0.05 && ip.1 < ip.0 - 3.0,
+            "{moving:?}"
+        );
+    }
 }

@@ -100,18 +100,16 @@ pub(crate) fn wheelset_figures(
         .collect();
     // (order, index) → (low line, high line)
     let mut table: std::collections::BTreeMap<(i64, i64), [Line; 2]> = Default::default();
-    for v in &speeds {
-        for row in
-            crate::study::wheelset::export::mode_rows(&model, *v, c.wheelset.running_radius_m)
-        {
-            let (n, j, f0) = (row[1] as i64, row[2] as i64, row[3]);
-            if n < 1 || f0 > c.study.frequency_max_hz {
-                continue;
-            }
-            let e = table.entry((n, j)).or_default();
-            e[0].push((*v, row[6]));
-            e[1].push((*v, row[7]));
+    for row in
+        crate::study::wheelset::export::mode_rows(&model, &speeds, c.wheelset.running_radius_m)
+    {
+        let (v, n, j, f0) = (row[0], row[1] as i64, row[2] as i64, row[3]);
+        if n < 1 || f0 > c.study.frequency_max_hz {
+            continue;
         }
+        let e = table.entry((n, j)).or_default();
+        e[0].push((v, row[6]));
+        e[1].push((v, row[7]));
     }
     let mut lines: Vec<(i64, Vec<(f64, f64)>)> = vec![];
     for ((n, _), [low, high]) in table {

@@ -64,7 +64,7 @@ pub fn wheelset_model_params(study: &LoadedStudy) -> nodes::ModelParams {
             density: w.density_kg_per_m3,
         },
         reduction: Reduction {
-            f_max_hz: c.study.frequency_max_hz,
+            f_max_hz: crate::study::frequencies::source_max_all_hz(c),
             mode_cutoff_factor: w.mode_cutoff_factor,
             max_order: match &w.max_order {
                 crate::study::config::OrderSetting::Fixed(n) => MaxOrder::Fixed(*n),

@@ -88,6 +88,49 @@ pub fn fit_log_speed(speeds: &[f64], levels: &[f64]) -> (f64, f64) {
     (a, my - a * mx)
 }
 
+/// A band's part in the speed law of an overall level ([`slope_contributions`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlopeShare {
+    /// Mean energy share of the band over the speeds, `w̄_b = mean_v E_b(v)/E(v)`.
+    pub share: f64,
+    /// The band's own slope `a_b` of `L_b = a_b lg V + b_b` ([`fit_log_speed`]); 0 for a band
+    /// without energy.
+    pub slope: f64,
+    /// `w̄_b a_b` (dB per decade of speed).
+    pub contribution: f64,
+}
+
+/// Which bands carry the slope of an overall level `L = 10 lg Σ_b E_b`: for band levels
+/// `bands_db[b][v]` (dB) at `speeds`, each band's mean energy share, its own slope and their
+/// product. Since `dL/d lg V = Σ_b (E_b/E) dL_b/d lg V` exactly, the contributions add up to the
+/// overall slope to first order in how much the shares change over the speeds.
+pub fn slope_contributions(speeds: &[f64], bands_db: &[Vec<f64>]) -> Vec<SlopeShare> {
+    let nv = speeds.len();
+    let total: Vec<f64> = (0..nv)
+        .map(|v| bands_db.iter().map(|b| 10f64.powf(b[v] / 10.0)).sum())
+        .collect();
+    bands_db
+        .iter()
+        .map(|b| {
+            let share = (0..nv)
+                .map(|v| 10f64.powf(b[v] / 10.0) / total[v])
+                .filter(|w| w.is_finite())
+                .sum::<f64>()
+                / nv as f64;
+            let slope = if b.iter().all(|l| l.is_finite()) {
+                fit_log_speed(speeds, b).0
+            } else {
+                0.0
+            };
+            SlopeShare {
+                share,
+                slope,
+                contribution: share * slope,
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -114,5 +157,47 @@ mod tests {
         let e = band_energy(|_| 1.0, 100.0, 101.0, &[]);
         assert!((e - 2.0).abs() < 1e-12);
         assert!((leq_db(e, 1.0) - 10.0 * (2.0f64 / 4e-10).log10()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn band_contributions_add_up_to_the_overall_slope() {
+        // Three bands with their own speed laws.
+        let laws = [(40.0, -50.0), (25.0, 0.0), (10.0, 30.0)];
+        let level = |v: &[f64]| -> Vec<Vec<f64>> {
+            laws.iter()
+                .map(|(a, b)| v.iter().map(|x| a * x.log10() + b).collect())
+                .collect()
+        };
+        let overall = |v: &[f64]| -> Vec<f64> {
+            let b = level(v);
+            (0..v.len())
+                .map(|i| sum_db(&b.iter().map(|l| l[i]).collect::<Vec<_>>()))
+                .collect()
+        };
+        // Over a narrow range the shares hardly change: the sum is the slope.
+        let narrow = [299.0, 300.0, 301.0];
+        let c = slope_contributions(&narrow, &level(&narrow));
+        let a = fit_log_speed(&narrow, &overall(&narrow)).0;
+        let sum: f64 = c.iter().map(|x| x.contribution).sum();
+        assert!((sum - a).abs() < 1e-3, "{sum} vs {a}");
+        assert!((c.iter().map(|x| x.share).sum::<f64>() - 1.0).abs() < 1e-12);
+        for (x, (law, _)) in c.iter().zip(&laws) {
+            assert!((x.slope - law).abs() < 1e-9);
+        }
+        // Bands of one law carry it in proportion to their shares, at any range.
+        let wide = [200.0f64, 250.0, 300.0, 350.0, 400.0];
+        let same: Vec<Vec<f64>> = [0.0, -3.0, -10.0]
+            .iter()
+            .map(|d| wide.iter().map(|x| 30.0 * x.log10() + d).collect())
+            .collect();
+        let c = slope_contributions(&wide, &same);
+        let sum: f64 = c.iter().map(|x| x.contribution).sum();
+        assert!((sum - 30.0).abs() < 1e-9, "{sum}");
+        assert!((c[0].share / c[1].share - 10f64.powf(0.3)).abs() < 1e-9);
+        // A band without energy carries nothing.
+        let mut silent = same.clone();
+        silent[2] = vec![f64::NEG_INFINITY; wide.len()];
+        let c = slope_contributions(&wide, &silent);
+        assert_eq!((c[2].share, c[2].contribution), (0.0, 0.0));
     }
 }

@@ -307,6 +307,24 @@ pub fn static_line_band<E>(
     }
 }
 
+/// The highest source frequency (Hz) whose harmonic reaches a band below `f_top` at a
+/// ground-fixed receiver, for a train at `speed` (m/s), sound speed `c0`, and a track table that
+/// covers `|β*| ≤ beta_cut` (rad/m) at `f_top`; the forces and everything that feeds them must
+/// reach it for the top band to be complete.
+///
+/// - Wheel (Eq. 19): the moving monopole of source frequency F is heard between the Doppler edges
+///   `F/(1 ± M)`, M = c/c₀; it reaches `f ≤ f_top` only if `F ≤ f_top (1 + M)` (receding).
+/// - Track (Eqs. 27–28): harmonic Ω meets the receiver's frequency ω at `β* = (Ω − ω)/c`, so
+///   `F ≤ f_top + c β_cut / 2π` (β_cut grows with f).
+///
+/// Above it a harmonic adds only the wheel's evanescent tail (below `e^{−12}` in amplitude, see
+/// [`wheel_pair_band_integrals`]).
+pub fn source_frequency_ceiling(f_top: f64, speed: f64, c0: f64, beta_cut: f64) -> f64 {
+    let wheel = f_top * (1.0 + speed / c0);
+    let track = f_top + speed * beta_cut / (2.0 * PI);
+    wheel.max(track)
+}
+
 /// `|Q_k|² = S_k W(Ω_k) 8πc₀/(ρ₀Ω_k²)` (Eq. 11): the volume velocity of the monopole that
 /// radiates the power `S_k W(Ω_k)` of harmonic k, W the wheel's power per unit force².
 pub fn monopole_strength(s_k: f64, power_per_n2: f64, omega: f64, rho0: f64, c0: f64) -> f64 {
@@ -370,6 +388,42 @@ mod tests {
         assert_eq!(comb.static_power(), 9.0);
         assert_eq!(comb.density(2.0), 4.0);
         assert_eq!(comb.density(0.5), 0.5);
+    }
+
+    #[test]
+    fn no_harmonic_above_the_ceiling_reaches_the_top_band() {
+        // The 5 kHz band at 7.5 m from a wheel at 400 km/h: harmonics up to the ceiling reach
+        // it (the receding train lowers them by 1 + M), those above it do not.
+        let bands = [rnpipe_numerics::bands::band(7)];
+        let (speed, c0) = (400.0 / 3.6, 343.0);
+        let source = MovingSource {
+            speed,
+            start: [0.0, 0.75, 0.9],
+            ground: true,
+            rho0: 1.21,
+            c0,
+        };
+        let top = source_frequency_ceiling(bands[0].upper_hz, speed, c0, 0.0);
+        assert!((top / bands[0].upper_hz - (1.0 + speed / c0)).abs() < 1e-12);
+        let energy = |f: f64| -> f64 {
+            wheel_pair_band_integrals(source, true, [7.5, 4.4], 2.0 * PI * f, &bands)
+                .iter()
+                .map(|x| x.1)
+                .sum()
+        };
+        let (at_edge, inside, above) = (
+            energy(bands[0].upper_hz * 1.01),
+            energy(0.98 * top),
+            energy(1.01 * top),
+        );
+        assert!(
+            at_edge > 0.0 && inside > 1e-3 * at_edge,
+            "{at_edge} {inside}"
+        );
+        assert!(above < 1e-9 * at_edge, "{above} vs {at_edge}");
+        // The track's reach: f_top + c β_cut / 2π when it is the larger.
+        let t = source_frequency_ceiling(1000.0, 100.0, 343.0, 30.0);
+        assert!((t - (1000.0 + 100.0 * 30.0 / (2.0 * PI))).abs() < 1e-9);
     }
 
     #[test]

@@ -36,12 +36,11 @@ pub fn band(x: i32) -> Band {
     }
 }
 
-/// The upper edge of the band of nominal frequency `f_nominal` in the base-2 approximation
-/// `f_nominal · 2^{1/6}` (the reach of the study's frequency and wavenumber grids). The nominal
-/// frequencies being rounded, it is within 1 % of the exact edge [`Band::upper_hz`], above or
-/// below it (for 5 kHz: 5612 Hz against 5623 Hz).
-pub fn upper_edge_base2(f_nominal: f64) -> f64 {
-    f_nominal * 2f64.powf(1.0 / 6.0)
+/// The exact upper edge of the highest band whose nominal frequency lies in `[f_lo, f_hi]`
+/// (5623.4 Hz for a study up to 5 kHz): the reach of every grid that feeds the bands. `None`
+/// when no band lies in the range.
+pub fn top_edge_hz(f_lo: f64, f_hi: f64) -> Option<f64> {
+    bands_between(f_lo, f_hi).last().map(|b| b.upper_hz)
 }
 
 /// The bands whose nominal frequencies lie in `[f_lo, f_hi]`.
@@ -57,12 +56,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_base2_upper_edge_is_near_the_exact_one() {
-        for x in -20..=13 {
-            let b = band(x);
-            let rel = upper_edge_base2(b.nominal_hz) / b.upper_hz - 1.0;
-            assert!(rel.abs() < 1e-2, "band {x}: {rel}");
-        }
+    fn the_top_edge_is_the_exact_edge_of_the_last_band() {
+        let e = top_edge_hz(20.0, 5000.0).unwrap();
+        assert!((e - 1000.0 * 10f64.powf(0.75)).abs() < 1e-9, "{e}");
+        // A range ending between nominal frequencies stops at the last band inside it.
+        assert_eq!(top_edge_hz(20.0, 4900.0), Some(band(6).upper_hz));
+        assert_eq!(top_edge_hz(6000.0, 6200.0), None);
     }
 
     #[test]

@@ -8,6 +8,17 @@ pub fn log_grid(f0: f64, f1: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The fractional-octave grid `f0 · 2^{i/per_octave}`, i = 0, 1, …, up to the first point at or
+/// above `f1`: nested under a change of `f1` (a higher reach adds points, moves none).
+pub fn octave_grid(f0: f64, f1: f64, per_octave: usize) -> Vec<f64> {
+    let n = ((f1 / f0).log2() * per_octave as f64 - 1e-9)
+        .ceil()
+        .max(0.0) as usize;
+    (0..=n)
+        .map(|i| f0 * 2f64.powf(i as f64 / per_octave as f64))
+        .collect()
+}
+
 /// A log grid refined where curves change fast: curves sampled at `freqs` by `eval` (one
 /// `Vec` of curve values per frequency, in dB, so that a tolerance in dB means the same at every
 /// level) are refined by inserting the geometric midpoint of every interval in which any curve
@@ -84,6 +95,16 @@ fn peak_between(freqs: &[f64], values: &[Vec<f64>], i: usize, tol_db: f64) -> bo
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn octave_grids_nest() {
+        let a = octave_grid(20.0, 5623.4, 12);
+        let b = octave_grid(20.0, 7446.0, 12);
+        assert_eq!(a[..], b[..a.len()]);
+        assert!(*a.last().unwrap() >= 5623.4 && a[a.len() - 2] < 5623.4);
+        assert!((a[12] - 40.0).abs() < 1e-12);
+        assert_eq!(octave_grid(20.0, 40.0, 3).len(), 4);
+    }
 
     /// |H| in dB of a single resonance at f0 with loss factor η.
     fn resonance(f: f64, f0: f64, eta: f64) -> f64 {

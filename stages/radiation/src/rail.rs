@@ -270,11 +270,15 @@ impl RailLibrary {
         Some(b)
     }
 
-    /// The grid of receiver tables with step `step`, inside this library's range.
+    /// The grid of receiver tables with step `step`: the largest inside this library's range
+    /// (every point within reach of the boundary interpolation).
     pub fn receiver_grid(&self, step: f64) -> KappaGrid {
-        let mut g = KappaGrid::new(step, self.grid.gamma_max() - 2.0 * step, 0.0);
-        g.evanescent = (self.grid.kappa_max() / step).floor().max(3.0) as usize;
-        g
+        let within = |reach: f64| (reach / step * (1.0 + 1e-12)).floor() as usize;
+        KappaGrid {
+            step,
+            radiating: within(self.grid.gamma_max()),
+            evanescent: within(self.grid.kappa_max()).max(3),
+        }
     }
 
     /// `RSTF = iωρ₀ Z` tables (`Z = −U`) at each receiver (y, z), for rail 0 and rail 1

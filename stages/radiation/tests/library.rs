@@ -109,3 +109,31 @@ fn slab_tables_match_eq22_between_grid_points() {
     println!("slab tables: worst error {worst:.2e} of the largest value");
     assert!(worst < 5e-3, "{worst}");
 }
+
+/// Every point of the receiver tables' grid is within the boundary library's interpolation
+/// range, for any pair of steps and reaches (a receiver step that does not divide the
+/// library's reach included).
+#[test]
+fn the_receiver_grid_lies_inside_the_boundary_grid() {
+    let rails = RailPair::new(&chn60_outline(0.004), 0.75, 0.1, true);
+    for (boundary_step, gamma, receiver_step) in [
+        (0.125, 103.01, 0.05),
+        (0.125, 102.95, 0.05),
+        (0.5, 21.3, 0.08),
+        (0.25, 7.77, 0.03),
+    ] {
+        let grid = KappaGrid::new(boundary_step, gamma, 4.0);
+        let lib = RailLibrary {
+            rails: rails.clone(),
+            grid,
+            boundaries: vec![],
+        };
+        let r = lib.receiver_grid(receiver_step);
+        assert!(r.gamma_max() <= grid.gamma_max() * (1.0 + 1e-12));
+        assert!(r.gamma_max() > grid.gamma_max() - receiver_step);
+        for k in r.kappas() {
+            let st = grid.stencil(k).expect("inside the radiating range");
+            assert!(st.is_some(), "{k} beyond the evanescent range");
+        }
+    }
+}

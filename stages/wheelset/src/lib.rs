@@ -10,6 +10,7 @@
 //! - [`eigen`]: shift-invert Lanczos for the non-rotating modes of each order;
 //! - [`model`]: the modally reduced rotating wheelset, receptances in the contact-fixed frame,
 //!   rotating-frame natural frequencies, surface normal velocity per order;
+//! - [`branches`]: each mode's rotating-frame frequency followed in spin (the Campbell branches);
 //! - [`closed_form`]: independent solutions used by the tests (Kirchhoff annular plate,
 //!   free-free Timoshenko beam, Bryan's ring factor).
 //!
@@ -19,6 +20,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod axisym;
+pub mod branches;
 pub mod closed_form;
 pub mod eigen;
 pub mod element;

@@ -124,6 +124,92 @@ fn thin_ring_shows_bryans_coriolis_splitting() {
     }
 }
 
+/// A ring of square section (20 mm, mean radius 0.5 m): its in-plane and out-of-plane bending
+/// modes of order 2 are 5 % apart (51 and 48.6 Hz), and the section's mid-plane symmetry keeps
+/// them uncoupled.
+fn square_ring() -> Body {
+    let (rm, t) = (0.5, 0.02);
+    let mesh = rectangle([rm - 0.5 * t, rm + 0.5 * t], [-0.5 * t, 0.5 * t], 2, 2);
+    body(mesh, &[(rm + 0.5 * t, 0.0)], None)
+}
+
+/// Close modes keep their own branches. Spun until the in-plane mode's lower Coriolis branch
+/// (Bryan: `ω − 2nΩ/(n² + 1)`) has crossed the out-of-plane mode, the roots assigned by nearest
+/// frequency give the in-plane row the out-of-plane mode's root, while the branches followed by
+/// continuation (`branches::follow`) keep four distinct roots: the in-plane pair split by Bryan's
+/// factor, the out-of-plane pair unsplit.
+#[test]
+fn close_modes_keep_their_branches_through_a_crossing() {
+    use rnpipe_wheelset::branches::follow;
+    let m = build(&square_ring(), &reduction(500.0, 2)).unwrap();
+    let n = 2;
+    let o = &m.orders[n];
+    let (ip, w_ip) = in_plane_mode(&m, n);
+    let op = (0..o.lambda.len())
+        .find(|&j| o.energy_fractions[j][1] > 0.5 && o.lambda[j].sqrt() > 2.0 * PI)
+        .expect("an out-of-plane mode");
+    let w_op = o.lambda[op].sqrt();
+    println!(
+        "in-plane {:.2} Hz, out-of-plane {:.2} Hz",
+        w_ip / (2.0 * PI),
+        w_op / (2.0 * PI)
+    );
+    assert!(
+        w_op < w_ip && w_op > 0.9 * w_ip,
+        "the modes are close: {w_op} vs {w_ip}"
+    );
+    // Bryan's lower branch crosses ω_op at Ω = (ω_ip − ω_op)/g; spin to twice that.
+    let g = bryan_factor(n as u32);
+    let spin = 2.0 * (w_ip - w_op) / g;
+    let [lower, upper] = [n as i32, -(n as i32)].map(|s| follow(&m, s, &[0.0, spin]));
+    let at = |b: &Vec<Vec<Option<f64>>>, j: usize| b[j][1].expect("a real root");
+    assert_eq!(lower[ip][0], Some(w_ip));
+    let (ip_lo, ip_hi, op_lo, op_hi) = (
+        at(&lower, ip),
+        at(&upper, ip),
+        at(&lower, op),
+        at(&upper, op),
+    );
+    println!(
+        "branches (Hz): in-plane {:.3} {:.3}, out-of-plane {:.3} {:.3}",
+        ip_lo / (2.0 * PI),
+        ip_hi / (2.0 * PI),
+        op_lo / (2.0 * PI),
+        op_hi / (2.0 * PI)
+    );
+    assert!(
+        ip_lo < op_lo,
+        "the in-plane branch has crossed: {ip_lo} vs {op_lo}"
+    );
+    assert!(ip_lo != op_lo && ip_hi != op_hi);
+    let split = (ip_hi - ip_lo) / (2.0 * spin);
+    assert!(
+        (split / g - 1.0).abs() < 0.01,
+        "in-plane split {split} vs Bryan {g}"
+    );
+    // The out-of-plane mode has no Coriolis split (the mid-plane symmetry), only the
+    // centrifugal stiffening common to both signs (3 % here).
+    assert!(
+        (op_hi - op_lo).abs() < 0.01 * (ip_hi - ip_lo),
+        "{op_lo} {op_hi}"
+    );
+    assert!(
+        op_lo > w_op && op_lo < 1.05 * w_op,
+        "out-of-plane branch {op_lo} vs {w_op}"
+    );
+    // Nearest value: the in-plane mode would be given a root nearer its own ω_ip, which for
+    // the lower branch is now the out-of-plane root: the two rows would share it.
+    let roots = m.rotating_frequencies(n as i32, spin);
+    let nearest = |w0: f64| {
+        roots
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - w0).abs().total_cmp(&(b - w0).abs()))
+            .unwrap()
+    };
+    assert_eq!(nearest(w_ip), nearest(w_op), "the case needs continuation");
+}
+
 /// In the contact-fixed frame, the receptance peaks of the rotating ring sit at
 /// `ω⁺ − nΩ` and `ω⁻ + nΩ` (Section III.B), and none is left at the non-rotating ω_n.
 #[test]

@@ -1,0 +1,252 @@
+//! The report's "Differences from the paper": the physical hypotheses for the gaps between the
+//! study's Table 2 and the paper's, each a study of its own (`--set` changes on this one, built
+//! by `rnpipe sweep --differences`), and the section that compares their slopes.
+//!
+//! A hypothesis changes what the paper leaves open or what a model choice fixes; none moves a
+//! default. The section reads the studies' artifacts from the store and says which are missing.
+
+use super::config::StudyConfig;
+use super::noise::export::{fit_selection, noise_levels};
+use super::report::{fit_slopes, PAPER_TABLE2};
+use super::table::ExportOptions;
+use super::LoadedStudy;
+use crate::runner::Graph;
+use crate::store::Store;
+use std::fmt::Write as _;
+
+/// One documented hypothesis: what it changes and on what physical ground.
+#[derive(Clone, Copy, Debug)]
+pub struct Hypothesis {
+    /// Short name (the row of the table).
+    pub id: &'static str,
+    /// The overrides (`KEY=VALUE` in TOML syntax).
+    pub sets: &'static [&'static str],
+    /// The question it answers and why the change is physical.
+    pub basis: &'static str,
+}
+
+/// The hypotheses, in the order the report lists them.
+pub const HYPOTHESES: [Hypothesis; 6] = [
+    Hypothesis {
+        id: "slab damping 0.02",
+        sets: &["track.slab_loss_factor=0.02"],
+        basis: "Table 1 gives no loss factor for the slab itself (the default is 0, the CA layer's 0.1 damps it); concrete's is typically 0.01-0.03. Does the slab's own damping lower its slope?",
+    },
+    Hypothesis {
+        id: "slab modes to 3 kHz",
+        sets: &["track.numerics.slab_mode_max_hz=3000.0"],
+        basis: "Slab modes above 1 kHz enter quasi-statically (residual flexibility). Is the slab's level carried by that cut-off and its residual rather than by the modes?",
+    },
+    Hypothesis {
+        id: "wheel over a rigid ground",
+        sets: &["wheel_radiation.ground=\"image\""],
+        basis: "The paper neglects the ground image of the wheel above about 150 Hz; its interference at the monopole's height (the wheel centre) changes the low-frequency power the wheel radiates.",
+    },
+    Hypothesis {
+        id: "wheel by radiation efficiencies",
+        sets: &["wheel_radiation.model=\"efficiency\""],
+        basis: "The wheelset's low-frequency radiation (rigid-body and axle modes, which dominate 50-500 Hz at 25 m in the paper) by the TWINS-style per-mode efficiencies instead of the axisymmetric BEM.",
+    },
+    Hypothesis {
+        id: "rail in free field",
+        sets: &["radiation.ground=\"none\""],
+        basis: "The rail's directivity over the rigid slab (image sources, Fig. 5) against free field: how much of the rail's distance dependence is the slab's reflection.",
+    },
+    Hypothesis {
+        id: "both rails and wheels",
+        sets: &["noise.sides=\"both\""],
+        basis: "The paper lets the near (right) rail and wheels radiate; the far ones add at the far receiver more than at the near one.",
+    },
+];
+
+/// The `--study` list of a hypothesis: `KEY=VALUE;KEY=VALUE`.
+pub fn study_arg(h: &Hypothesis) -> String {
+    h.sets.join(";")
+}
+
+/// A hypothesis as a study: this study with its overrides, or why it could not be loaded.
+pub struct Variant {
+    /// The hypothesis.
+    pub hypothesis: Hypothesis,
+    /// The study and its graph.
+    pub study: Result<(LoadedStudy, Graph), String>,
+}
+
+/// Slopes `[receiver][total, wheel, rail, slab]` of a study's group over its fit speeds, read
+/// from the store; `None` when its noise nodes are not built.
+fn group_slopes(study: &LoadedStudy, graph: &Graph, store: &Store) -> Option<Vec<[f64; 4]>> {
+    let sweep = noise_levels(study, graph, store, &ExportOptions::default(), 1).ok()?;
+    fit_slopes(&study.config, &sweep).map(|(a, _)| a)
+}
+
+/// The receivers of the paper's Table 2 in this study: (index, paper's slopes).
+fn paper_receivers(c: &StudyConfig) -> Vec<(usize, [f64; 4])> {
+    c.receivers
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| {
+            PAPER_TABLE2
+                .iter()
+                .find(|p| {
+                    (p.0 - r.distance_m).abs() < 1e-6 && (p.1 - r.height_above_rail_m).abs() < 1e-6
+                })
+                .map(|p| (i, p.2))
+        })
+        .collect()
+}
+
+fn row(md: &mut String, name: &str, what: &str, a: &[[f64; 4]], recs: &[(usize, [f64; 4])]) {
+    let _ = write!(md, "| {name} | {what} |");
+    for (i, _) in recs {
+        for q in 0..4 {
+            let _ = write!(md, " {:.1} |", a[*i][q]);
+        }
+    }
+    md.push('\n');
+}
+
+/// The section: the slope table of the paper, this study and each hypothesis, the entries
+/// outside ±3 of the paper, and which bands carry them (`noise.slope_bands`).
+pub fn section(study: &LoadedStudy, graph: &Graph, store: &Store, variants: &[Variant]) -> String {
+    let c = &study.config;
+    let mut md = String::new();
+    let _ = writeln!(md, "\n## Differences from the paper\n");
+    let recs = paper_receivers(c);
+    let Some(base) = group_slopes(study, graph, store) else {
+        let _ = writeln!(
+            md,
+            "Not available: the noise nodes of the fit speeds are not built."
+        );
+        return md;
+    };
+    if recs.is_empty() {
+        let _ = writeln!(
+            md,
+            "No receiver of this study is one of the paper's Table 2."
+        );
+        return md;
+    }
+    let [lo, hi] = c.noise.fit_range_kmh;
+    let _ = writeln!(
+        md,
+        "Slopes a of Table 2 (group, {lo}-{hi} km/h) for each documented hypothesis, a study of its own (`rnpipe sweep --differences` builds them all on this store). None changes a default.\n"
+    );
+    let _ = write!(md, "| study | change |");
+    for (i, _) in &recs {
+        for s in ["total", "wheel", "rail", "slab"] {
+            let _ = write!(md, " {s} {} |", c.receivers[*i].name);
+        }
+    }
+    let _ = write!(md, "\n|---|---|");
+    md.push_str(&"---|".repeat(4 * recs.len()));
+    md.push('\n');
+    let paper: Vec<[f64; 4]> = (0..c.receivers.len())
+        .map(|i| {
+            recs.iter()
+                .find(|r| r.0 == i)
+                .map(|r| r.1)
+                .unwrap_or([0.0; 4])
+        })
+        .collect();
+    row(&mut md, "paper", "Table 2", &paper, &recs);
+    row(&mut md, "this study", "", &base, &recs);
+    for v in variants {
+        let h = &v.hypothesis;
+        let change = format!("`{}`", h.sets.join("`, `"));
+        match &v.study {
+            Ok((s, g)) => match group_slopes(s, g, store) {
+                Some(a) => row(&mut md, h.id, &change, &a, &recs),
+                None => {
+                    let _ = writeln!(md, "| {} | {change} | not built |", h.id);
+                }
+            },
+            Err(e) => {
+                let _ = writeln!(md, "| {} | {change} | cannot load: {e} |", h.id);
+            }
+        }
+    }
+    let _ = writeln!(md, "\nWhy each was tried:\n");
+    for v in variants {
+        let _ = writeln!(md, "- **{}**: {}", v.hypothesis.id, v.hypothesis.basis);
+    }
+    md.push_str(&gaps(c, &base, &recs, graph, store, study));
+    md
+}
+
+/// The entries of this study outside ±3 of the paper's, each with the bands that carry it.
+fn gaps(
+    c: &StudyConfig,
+    base: &[[f64; 4]],
+    recs: &[(usize, [f64; 4])],
+    graph: &Graph,
+    store: &Store,
+    study: &LoadedStudy,
+) -> String {
+    let mut md = String::new();
+    let names = ["total", "wheel", "rail", "slab"];
+    let carriers = band_carriers(study, graph, store);
+    let _ = writeln!(md, "\nEntries of this study more than 3 from the paper's, and the bands that carry them (`rnpipe export noise.slope_bands`, figure noise_slope_bands):\n");
+    let mut any = false;
+    for (i, p) in recs {
+        for q in 0..4 {
+            let d = base[*i][q] - p[q];
+            if d.abs() <= 3.0 {
+                continue;
+            }
+            any = true;
+            let top = carriers
+                .as_ref()
+                .map(|cr| cr[*i][q].clone())
+                .unwrap_or_default();
+            let _ = writeln!(
+                md,
+                "- {} at {}: {:.1} against {} ({d:+.1}); largest band contributions: {}.",
+                names[q], c.receivers[*i].name, base[*i][q], p[q], top
+            );
+        }
+    }
+    if !any {
+        let _ = writeln!(md, "- none.");
+    }
+    md
+}
+
+/// `[receiver][source]`: the three bands of largest contribution, as text.
+fn band_carriers(study: &LoadedStudy, graph: &Graph, store: &Store) -> Option<Vec<[String; 4]>> {
+    let c = &study.config;
+    let sweep = noise_levels(study, graph, store, &ExportOptions::default(), 1).ok()?;
+    let all: Vec<f64> = sweep.iter().map(|s| s.0).collect();
+    let chosen = fit_selection(c).select(&all).ok()?;
+    let fit: Vec<_> = sweep.iter().filter(|s| chosen.contains(&s.0)).collect();
+    let v: Vec<f64> = fit.iter().map(|s| s.0).collect();
+    let first = &fit.first()?.1;
+    Some(
+        (0..first.len())
+            .map(|r| {
+                [0, 1, 2, 3].map(|q| {
+                    let hz = &first[r].bands_hz;
+                    let bands: Vec<Vec<f64>> = (0..hz.len())
+                        .map(|b| fit.iter().map(|s| s.1[r].bands_dba[q][b]).collect())
+                        .collect();
+                    let parts = rnpipe_noise::levels::slope_contributions(&v, &bands);
+                    let mut order: Vec<usize> = (0..hz.len()).collect();
+                    order.sort_by(|a, b| parts[*b].contribution.total_cmp(&parts[*a].contribution));
+                    order
+                        .iter()
+                        .take(3)
+                        .map(|b| {
+                            format!(
+                                "{} Hz {:.1} (share {:.0} %, band slope {:.1})",
+                                hz[*b],
+                                parts[*b].contribution,
+                                100.0 * parts[*b].share,
+                                parts[*b].slope
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                })
+            })
+            .collect(),
+    )
+}
