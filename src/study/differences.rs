@@ -98,8 +98,8 @@ fn paper_receivers(c: &StudyConfig) -> Vec<(usize, [f64; 4])> {
 fn row(md: &mut String, name: &str, what: &str, a: &[[f64; 4]], recs: &[(usize, [f64; 4])]) {
     let _ = write!(md, "| {name} | {what} |");
     for (i, _) in recs {
-        for q in 0..4 {
-            let _ = write!(md, " {:.1} |", a[*i][q]);
+        for x in &a[*i] {
+            let _ = write!(md, " {x:.1} |");
         }
     }
     md.push('\n');
