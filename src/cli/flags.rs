@@ -295,8 +295,9 @@ pub struct SweepArgs {
     #[arg(long = "study", value_name = "KEY=VALUE;...")]
     pub studies: Vec<String>,
     /// List the report's "Differences from the paper" hypotheses (slab damping, slab modes,
-    /// wheel ground, wheel radiation model, rail ground, both sides) as studies, with any
-    /// --study: build them here, then `rnpipe report` compares their Table 2.
+    /// wheel ground, wheel radiation model, rail ground, both sides, another roughness draw, a
+    /// finer force comb) as studies, with any --study: build them here, then `rnpipe report`
+    /// compares their Table 2.
     #[arg(long)]
     pub differences: bool,
     /// Write batch scripts for a cluster instead of building here.

@@ -19,49 +19,90 @@ use std::fmt::Write as _;
 pub struct Hypothesis {
     /// Short name (the row of the table).
     pub id: &'static str,
-    /// The overrides (`KEY=VALUE` in TOML syntax).
-    pub sets: &'static [&'static str],
+    /// The overrides.
+    pub change: Change,
     /// The question it answers and why the change is physical.
     pub basis: &'static str,
 }
 
+/// What a hypothesis overrides.
+#[derive(Clone, Copy, Debug)]
+pub enum Change {
+    /// Fixed overrides (`KEY=VALUE` in TOML syntax).
+    Sets(&'static [&'static str]),
+    /// Every speed's N (`study.bays_per_roughness_period`) times 3/2, rounded: force harmonics
+    /// two thirds as far apart.
+    FinerComb,
+}
+
+impl Hypothesis {
+    /// Its overrides on the study `c`.
+    pub fn sets(&self, c: &StudyConfig) -> Vec<String> {
+        match self.change {
+            Change::Sets(s) => s.iter().map(|x| x.to_string()).collect(),
+            Change::FinerComb => {
+                let n: Vec<String> = c
+                    .study
+                    .bays_per_roughness_period
+                    .iter()
+                    .map(|n| ((*n as f64 * 1.5).round() as u32).to_string())
+                    .collect();
+                vec![format!(
+                    "study.bays_per_roughness_period=[{}]",
+                    n.join(", ")
+                )]
+            }
+        }
+    }
+}
+
 /// The hypotheses, in the order the report lists them.
-pub const HYPOTHESES: [Hypothesis; 6] = [
+pub const HYPOTHESES: [Hypothesis; 8] = [
     Hypothesis {
         id: "slab damping 0.02",
-        sets: &["track.slab_loss_factor=0.02"],
+        change: Change::Sets(&["track.slab_loss_factor=0.02"]),
         basis: "Table 1 gives no loss factor for the slab itself (the default is 0, the CA layer's 0.1 damps it); concrete's is typically 0.01-0.03. Does the slab's own damping lower its slope?",
     },
     Hypothesis {
         id: "slab modes to 3 kHz",
-        sets: &["track.numerics.slab_mode_max_hz=3000.0"],
+        change: Change::Sets(&["track.numerics.slab_mode_max_hz=3000.0"]),
         basis: "Slab modes above 1 kHz enter quasi-statically (residual flexibility). Is the slab's level carried by that cut-off and its residual rather than by the modes?",
     },
     Hypothesis {
         id: "wheel over a rigid ground",
-        sets: &["wheel_radiation.ground=\"image\""],
+        change: Change::Sets(&["wheel_radiation.ground=\"image\""]),
         basis: "The paper neglects the ground image of the wheel above about 150 Hz; its interference at the monopole's height (the wheel centre) changes the low-frequency power the wheel radiates.",
     },
     Hypothesis {
         id: "wheel by radiation efficiencies",
-        sets: &["wheel_radiation.model=\"efficiency\""],
+        change: Change::Sets(&["wheel_radiation.model=\"efficiency\""]),
         basis: "The wheelset's low-frequency radiation (rigid-body and axle modes, which dominate 50-500 Hz at 25 m in the paper) by the TWINS-style per-mode efficiencies instead of the axisymmetric BEM.",
     },
     Hypothesis {
         id: "rail in free field",
-        sets: &["radiation.ground=\"none\""],
+        change: Change::Sets(&["radiation.ground=\"none\""]),
         basis: "The rail's directivity over the rigid slab (image sources, Fig. 5) against free field: how much of the rail's distance dependence is the slab's reflection.",
     },
     Hypothesis {
         id: "both rails and wheels",
-        sets: &["noise.sides=\"both\""],
+        change: Change::Sets(&["noise.sides=\"both\""]),
         basis: "The paper lets the near (right) rail and wheels radiate; the far ones add at the far receiver more than at the near one.",
+    },
+    Hypothesis {
+        id: "roughness phases, seed 2",
+        change: Change::Sets(&["roughness.seed=2"]),
+        basis: "The roughness phases are random (Section III.A): another draw shows how much of each level, and of each slope, is the draw's. A fit over 200-400 km/h turns a level's scatter into 4.2 times as much scatter of a.",
+    },
+    Hypothesis {
+        id: "finer harmonics (N x 1.5)",
+        change: Change::FinerComb,
+        basis: "The force harmonics are f_sp/N apart (1.9 Hz), wider than the wheel's resonances (eta f = 0.6 Hz at 800 Hz), so the comb samples them: a finer comb shows how much of the wheel's levels, and of its slope, is the sampling.",
     },
 ];
 
-/// The `--study` list of a hypothesis: `KEY=VALUE;KEY=VALUE`.
-pub fn study_arg(h: &Hypothesis) -> String {
-    h.sets.join(";")
+/// The `--study` list of a hypothesis on the study `c`: `KEY=VALUE;KEY=VALUE`.
+pub fn study_arg(h: &Hypothesis, c: &StudyConfig) -> String {
+    h.sets(c).join(";")
 }
 
 /// A hypothesis as a study: this study with its overrides, or why it could not be loaded.
@@ -152,7 +193,7 @@ pub fn section(study: &LoadedStudy, graph: &Graph, store: &Store, variants: &[Va
     row(&mut md, "this study", "", &base, &recs);
     for v in variants {
         let h = &v.hypothesis;
-        let change = format!("`{}`", h.sets.join("`, `"));
+        let change = format!("`{}`", h.sets(c).join("`, `"));
         match &v.study {
             Ok((s, g)) => match group_slopes(s, g, store) {
                 Some(a) => row(&mut md, h.id, &change, &a, &recs),
