@@ -27,7 +27,7 @@ pub const MIN_STEPS: usize = 48;
 const MIN_OVERLAP: f64 = 0.3;
 
 /// The rotating-frame frequency (rad/s) of every mode j of order `n` (signed) at each spin of
-/// `spins` (rad/s, any order, ≥ 0): `out[j][i]`, `None` where mode j's branch has no real root
+/// `spins` (rad/s, any order, ≥ 0): `out[j][i]`, `None` where no root matches mode j's branch
 /// (a gyroscopic instability, not met by a wheelset at train speeds).
 pub fn follow(model: &WheelsetModel, n: i32, spins: &[f64]) -> Vec<Vec<Option<f64>>> {
     let o = &model.orders[n.unsigned_abs() as usize];
@@ -43,12 +43,21 @@ pub fn follow(model: &WheelsetModel, n: i32, spins: &[f64]) -> Vec<Vec<Option<f6
         })
         .collect();
     for spin in path {
-        if spin > 0.0 {
-            state = step(model, n, spin, &state);
-        }
+        // A branch without a match at this step has no value here and keeps its last state,
+        // to be matched again at the next.
+        let found = if spin > 0.0 {
+            step(model, n, spin, &state)
+        } else {
+            state.clone()
+        };
         for (i, _) in spins.iter().enumerate().filter(|(_, s)| **s == spin) {
             for j in 0..m {
-                out[j][i] = state[j].as_ref().map(|s| s.0);
+                out[j][i] = found[j].as_ref().map(|s| s.0);
+            }
+        }
+        for (s, f) in state.iter_mut().zip(found) {
+            if f.is_some() {
+                *s = f;
             }
         }
     }
@@ -75,8 +84,7 @@ fn step(
     spin: f64,
     prev: &[Option<(f64, DVector<f64>)>],
 ) -> Vec<Option<(f64, DVector<f64>)>> {
-    let roots: Vec<(f64, DVector<f64>)> = model
-        .rotating_frequencies(n, spin)
+    let roots: Vec<(f64, DVector<f64>)> = positive_roots(model, n, spin)
         .into_iter()
         .map(|w| (w, null_vector(&dynamic_matrix(model, n, w, spin))))
         .collect();
@@ -100,6 +108,20 @@ fn step(
         }
     }
     next
+}
+
+/// The positive roots at `spin`, ascending, a nearly real complex pair (|Im| below 1e-6 of the
+/// root: two close real roots that rounding in the non-symmetric Schur form paired) counted as
+/// two real roots at its real part.
+fn positive_roots(model: &WheelsetModel, n: i32, spin: f64) -> Vec<f64> {
+    let mut w: Vec<f64> = model
+        .rotating_eigenvalues(n, spin)
+        .iter()
+        .filter(|z| z.re > 0.0 && z.im.abs() <= 1e-6 * z.re)
+        .map(|z| z.re)
+        .collect();
+    w.sort_by(f64::total_cmp);
+    w
 }
 
 /// `D(ω, Ω)` of order n (signed), real and undamped.

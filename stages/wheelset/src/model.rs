@@ -666,6 +666,22 @@ impl WheelsetModel {
     /// order n; a root at body frequency ω_b is seen in the contact-fixed frame at `ω_b + nΩ`.
     pub fn rotating_roots(&self, n: i32, spin: f64) -> Vec<f64> {
         let o = &self.orders[n.unsigned_abs() as usize];
+        let scale = o.lambda.last().copied().unwrap_or(1.0).sqrt().max(1.0);
+        let mut w: Vec<f64> = self
+            .rotating_eigenvalues(n, spin)
+            .iter()
+            .filter(|z| z.im.abs() <= 1e-6 * scale)
+            .map(|z| z.re)
+            .collect();
+        w.sort_by(f64::total_cmp);
+        w
+    }
+
+    /// Every eigenvalue ω of the undamped rotating-frame problem of order n (signed), complex as
+    /// the state-space Schur form gives them: real for a stable body, up to rounding, which can
+    /// pair two nearly equal real roots into a complex pair of small imaginary part.
+    pub fn rotating_eigenvalues(&self, n: i32, spin: f64) -> Vec<C64> {
+        let o = &self.orders[n.unsigned_abs() as usize];
         let sg = if n < 0 { -1.0 } else { 1.0 };
         let m = o.lambda.len();
         if m == 0 {
@@ -681,18 +697,14 @@ impl WheelsetModel {
                 a[(m + i, m + j)] = -2.0 * spin * sg * o.g[(i, j)];
             }
         }
-        let scale = o.lambda.last().copied().unwrap_or(1.0).sqrt().max(1.0);
         let Some(schur) = nalgebra::linalg::Schur::try_new(a, 1e-14, 100_000) else {
             return vec![];
         };
-        let mut w: Vec<f64> = schur
+        schur
             .complex_eigenvalues()
             .iter()
-            .filter(|z| z.im.abs() <= 1e-6 * scale)
-            .map(|z| z.re)
-            .collect();
-        w.sort_by(f64::total_cmp);
-        w
+            .map(|z| C64::new(z.re, z.im))
+            .collect()
     }
 
     /// Outward normal velocity of order n (signed) on the boundary nodes, in the contact-fixed
