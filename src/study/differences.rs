@@ -30,9 +30,9 @@ pub struct Hypothesis {
 pub enum Change {
     /// Fixed overrides (`KEY=VALUE` in TOML syntax).
     Sets(&'static [&'static str]),
-    /// Every speed's N (`study.bays_per_roughness_period`) times 3/2, rounded: force harmonics
-    /// two thirds as far apart.
-    FinerComb,
+    /// Every speed's N (`study.bays_per_roughness_period`) times this factor, rounded: force
+    /// harmonics that much closer.
+    FinerComb(f64),
 }
 
 impl Hypothesis {
@@ -40,12 +40,12 @@ impl Hypothesis {
     pub fn sets(&self, c: &StudyConfig) -> Vec<String> {
         match self.change {
             Change::Sets(s) => s.iter().map(|x| x.to_string()).collect(),
-            Change::FinerComb => {
+            Change::FinerComb(factor) => {
                 let n: Vec<String> = c
                     .study
                     .bays_per_roughness_period
                     .iter()
-                    .map(|n| ((*n as f64 * 1.5).round() as u32).to_string())
+                    .map(|n| ((*n as f64 * factor).round() as u32).to_string())
                     .collect();
                 vec![format!(
                     "study.bays_per_roughness_period=[{}]",
@@ -57,7 +57,7 @@ impl Hypothesis {
 }
 
 /// The hypotheses, in the order the report lists them.
-pub const HYPOTHESES: [Hypothesis; 8] = [
+pub const HYPOTHESES: [Hypothesis; 9] = [
     Hypothesis {
         id: "slab damping 0.02",
         change: Change::Sets(&["track.slab_loss_factor=0.02"]),
@@ -95,8 +95,13 @@ pub const HYPOTHESES: [Hypothesis; 8] = [
     },
     Hypothesis {
         id: "finer harmonics (N x 1.5)",
-        change: Change::FinerComb,
+        change: Change::FinerComb(1.5),
         basis: "The force harmonics are f_sp/N apart (1.9 Hz), wider than the wheel's resonances (eta f = 0.6 Hz at 800 Hz), so the comb samples them: a finer comb shows how much of the wheel's levels, and of its slope, is the sampling.",
+    },
+    Hypothesis {
+        id: "finer harmonics (N x 2)",
+        change: Change::FinerComb(2.0),
+        basis: "The same, twice as fine: where N x 1.5 and N x 2 agree, the comb has converged.",
     },
 ];
 

@@ -78,36 +78,76 @@ fn continuation_path(spins: &[f64]) -> Vec<f64> {
 }
 
 /// One continuation step: the positive roots at `spin` matched to the branches of `prev`.
+/// Roots within 1e-6 of each other (a repeated mode, like the two wheels' identical modes) form
+/// one cluster whose vectors span its null space; a branch matched to a cluster keeps the part of
+/// its vector in that space.
 fn step(
     model: &WheelsetModel,
     n: i32,
     spin: f64,
     prev: &[Option<(f64, DVector<f64>)>],
 ) -> Vec<Option<(f64, DVector<f64>)>> {
-    let roots: Vec<(f64, DVector<f64>)> = positive_roots(model, n, spin)
+    let clusters: Vec<(Vec<f64>, DMatrix<f64>)> = clusters(&positive_roots(model, n, spin))
         .into_iter()
-        .map(|w| (w, null_vector(&dynamic_matrix(model, n, w, spin))))
+        .map(|ws| {
+            let mean = ws.iter().sum::<f64>() / ws.len() as f64;
+            let basis = null_space(&dynamic_matrix(model, n, mean, spin), ws.len());
+            (ws, basis)
+        })
         .collect();
     let mut pairs: Vec<(f64, usize, usize)> = vec![];
     for (j, p) in prev.iter().enumerate() {
         if let Some((w0, x0)) = p {
-            for (r, (w, x)) in roots.iter().enumerate() {
+            for (c, (ws, basis)) in clusters.iter().enumerate() {
                 // Overlap first; of equal overlaps, the nearer frequency.
-                let key = x0.dot(x).abs() - 1e-9 * (w - w0).abs() / w0.max(1.0);
-                pairs.push((key, j, r));
+                let key = (basis.transpose() * x0).norm() - 1e-9 * (ws[0] - w0).abs() / w0.max(1.0);
+                pairs.push((key, j, c));
             }
         }
     }
     pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
     let mut next: Vec<Option<(f64, DVector<f64>)>> = vec![None; prev.len()];
-    let mut used = vec![false; roots.len()];
-    for (key, j, r) in pairs {
-        if key >= MIN_OVERLAP && next[j].is_none() && !used[r] {
-            used[r] = true;
-            next[j] = Some(roots[r].clone());
+    let mut taken = vec![0usize; clusters.len()];
+    for (key, j, c) in pairs {
+        let (ws, basis) = &clusters[c];
+        if key >= MIN_OVERLAP && next[j].is_none() && taken[c] < ws.len() {
+            let x0 = &prev[j].as_ref().expect("paired").1;
+            let x = basis * (basis.transpose() * x0);
+            next[j] = Some((ws[taken[c]], &x / x.norm()));
+            taken[c] += 1;
         }
     }
     next
+}
+
+/// Ascending roots grouped where neighbours are within 1e-6 (relative).
+fn clusters(roots: &[f64]) -> Vec<Vec<f64>> {
+    let mut out: Vec<Vec<f64>> = vec![];
+    for w in roots {
+        match out.last_mut() {
+            Some(c) if (w - c[c.len() - 1]).abs() <= 1e-6 * w.abs() => c.push(*w),
+            _ => out.push(vec![*w]),
+        }
+    }
+    out
+}
+
+/// An orthonormal basis (columns) of the `k`-dimensional null space of a numerically singular
+/// matrix: the inverse-iteration vector for k = 1, else the last k right singular vectors.
+fn null_space(d: &DMatrix<f64>, k: usize) -> DMatrix<f64> {
+    if k == 1 {
+        let x = null_vector(d);
+        return DMatrix::from_column_slice(x.len(), 1, x.as_slice());
+    }
+    let svd = d.clone().svd(false, true);
+    let v_t = svd.v_t.expect("requested");
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|a, b| svd.singular_values[*a].total_cmp(&svd.singular_values[*b]));
+    // A cluster of more roots than the matrix has dimensions (rigid-body roots near zero) spans
+    // the whole space.
+    let k = k.min(order.len());
+    let cols: Vec<DVector<f64>> = order[..k].iter().map(|i| v_t.row(*i).transpose()).collect();
+    DMatrix::from_columns(&cols)
 }
 
 /// The positive roots at `spin`, ascending, a nearly real complex pair (|Im| below 1e-6 of the
@@ -181,6 +221,20 @@ mod tests {
         assert!(p
             .windows(2)
             .all(|w| w[1] > w[0] && w[1] - w[0] <= 30.0 / 48.0 + 1e-12));
+    }
+
+    #[test]
+    fn repeated_roots_share_a_null_space() {
+        assert_eq!(
+            clusters(&[1.0, 2.0, 2.0 + 1e-9, 3.0]),
+            vec![vec![1.0], vec![2.0, 2.0 + 1e-9], vec![3.0]]
+        );
+        // diag(0, 0, 2): the null space is span(e₁, e₂).
+        let d = DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, 1e-14, 2.0]));
+        let b = null_space(&d, 2);
+        assert!(
+            b.row(2).norm() < 1e-9 && (b.transpose() * &b - DMatrix::identity(2, 2)).norm() < 1e-9
+        );
     }
 
     #[test]
