@@ -6,8 +6,8 @@
 //! default. The section reads the studies' artifacts from the store and says which are missing.
 
 use super::config::StudyConfig;
-use super::noise::export::{fit_selection, noise_levels};
-use super::report::{fit_slopes, PAPER_TABLE2};
+use super::noise::export::noise_levels;
+use super::report::{fit_slopes, fit_sweep, paper_slopes};
 use super::table::ExportOptions;
 use super::LoadedStudy;
 use crate::runner::Graph;
@@ -130,14 +130,7 @@ fn paper_receivers(c: &StudyConfig) -> Vec<(usize, [f64; 4])> {
     c.receivers
         .iter()
         .enumerate()
-        .filter_map(|(i, r)| {
-            PAPER_TABLE2
-                .iter()
-                .find(|p| {
-                    (p.0 - r.distance_m).abs() < 1e-6 && (p.1 - r.height_above_rail_m).abs() < 1e-6
-                })
-                .map(|p| (i, p.2))
-        })
+        .filter_map(|(i, r)| paper_slopes(r).map(|p| (i, p)))
         .collect()
 }
 
@@ -261,9 +254,7 @@ fn gaps(
 fn band_carriers(study: &LoadedStudy, graph: &Graph, store: &Store) -> Option<Vec<[String; 4]>> {
     let c = &study.config;
     let sweep = noise_levels(study, graph, store, &ExportOptions::default(), 1).ok()?;
-    let all: Vec<f64> = sweep.iter().map(|s| s.0).collect();
-    let chosen = fit_selection(c).select(&all).ok()?;
-    let fit: Vec<_> = sweep.iter().filter(|s| chosen.contains(&s.0)).collect();
+    let fit = fit_sweep(c, &sweep)?;
     let v: Vec<f64> = fit.iter().map(|s| s.0).collect();
     let first = &fit.first()?.1;
     Some(

@@ -19,6 +19,15 @@ pub const PAPER_TABLE2: [(f64, f64, [f64; 4]); 2] = [
     (25.0, 3.5, [27.9, 32.4, 20.2, 14.1]),
 ];
 
+/// The paper's Table 2 slopes `[total, wheel, rail, slab]` for a receiver at its place, if it
+/// is one of the paper's.
+pub fn paper_slopes(r: &super::config::Receiver) -> Option<[f64; 4]> {
+    PAPER_TABLE2
+        .iter()
+        .find(|p| (p.0 - r.distance_m).abs() < 1e-6 && (p.1 - r.height_above_rail_m).abs() < 1e-6)
+        .map(|p| p.2)
+}
+
 /// The paper's Fig. 16 slope (whole train, 25 m, 1.2 m above the rail): prediction, measurement.
 pub const PAPER_FIG16: (f64, f64) = (27.9, 27.7);
 
@@ -131,6 +140,12 @@ fn slopes(sweep: &Sweep) -> Vec<[f64; 4]> {
 /// Table 2's slopes `[receiver][source]` over the speeds `noise.fit` uses by default (the study
 /// speeds in `noise.fit_range_kmh`), and those speeds; `None` with fewer than two built.
 pub(crate) fn fit_slopes(c: &StudyConfig, sweep: &Sweep) -> Option<(Vec<[f64; 4]>, Vec<f64>)> {
+    let in_range = fit_sweep(c, sweep)?;
+    Some((slopes(&in_range), in_range.iter().map(|s| s.0).collect()))
+}
+
+/// The levels at the speeds `noise.fit` uses by default; `None` with fewer than two built.
+pub(crate) fn fit_sweep(c: &StudyConfig, sweep: &Sweep) -> Option<Sweep> {
     let speeds: Vec<f64> = sweep.iter().map(|s| s.0).collect();
     let chosen = super::noise::export::fit_selection(c)
         .select(&speeds)
@@ -140,7 +155,7 @@ pub(crate) fn fit_slopes(c: &StudyConfig, sweep: &Sweep) -> Option<(Vec<[f64; 4]
         .filter(|s| chosen.contains(&s.0))
         .cloned()
         .collect();
-    (in_range.len() >= 2).then(|| (slopes(&in_range), in_range.iter().map(|s| s.0).collect()))
+    (in_range.len() >= 2).then_some(in_range)
 }
 
 /// Findings of Section III.E.3 computed from the band levels of one receiver: where the slab
@@ -265,14 +280,11 @@ fn table2(c: &StudyConfig, group: &Option<Sweep>) -> String {
                     "| {} | rnpipe | {:.1} | {:.1} | {:.1} | {:.1} |",
                     rec.name, a[r][0], a[r][1], a[r][2], a[r][3]
                 );
-                if let Some(p) = PAPER_TABLE2.iter().find(|p| {
-                    (p.0 - rec.distance_m).abs() < 1e-6
-                        && (p.1 - rec.height_above_rail_m).abs() < 1e-6
-                }) {
+                if let Some(p) = paper_slopes(rec) {
                     let _ = writeln!(
                         md,
                         "| {} | paper | {} | {} | {} | {} |",
-                        rec.name, p.2[0], p.2[1], p.2[2], p.2[3]
+                        rec.name, p[0], p[1], p[2], p[3]
                     );
                 }
             }
