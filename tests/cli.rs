@@ -1484,3 +1484,26 @@ fn slope_bands_and_the_differences_section() {
         "{section}"
     );
 }
+
+/// `study.source_frequency_max_hz` is "auto" or a frequency from the top band up: anything else
+/// is an input error naming the field.
+#[test]
+fn the_source_reach_is_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    for bad in ["100.0", "\"fast\"", "nan"] {
+        let set = format!("--set=study.source_frequency_max_hz={bad}");
+        let o = rnpipe(&store, &[&set], &["status"]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("study.source_frequency_max_hz"),
+            "{bad}: {err}"
+        );
+    }
+    ok(&rnpipe(
+        &store,
+        &["--set=study.source_frequency_max_hz=6000"],
+        &["status"],
+    ));
+}
