@@ -189,12 +189,17 @@ pub fn section(study: &LoadedStudy, graph: &Graph, store: &Store, variants: &[Va
         .collect();
     row(&mut md, "paper", "Table 2", &paper, &recs);
     row(&mut md, "this study", "", &base, &recs);
+    // Each hypothesis's slopes, when its study loads and is built.
+    let mut tried: Vec<(&str, Vec<[f64; 4]>)> = vec![];
     for v in variants {
         let h = &v.hypothesis;
         let change = format!("`{}`", h.sets(c).join("`, `"));
         match &v.study {
             Ok((s, g)) => match group_slopes(s, g, store) {
-                Some(a) => row(&mut md, h.id, &change, &a, &recs),
+                Some(a) => {
+                    row(&mut md, h.id, &change, &a, &recs);
+                    tried.push((h.id, a));
+                }
                 None => {
                     let _ = writeln!(md, "| {} | {change} | not built |", h.id);
                 }
@@ -208,23 +213,25 @@ pub fn section(study: &LoadedStudy, graph: &Graph, store: &Store, variants: &[Va
     for v in variants {
         let _ = writeln!(md, "- **{}**: {}", v.hypothesis.id, v.hypothesis.basis);
     }
-    md.push_str(&gaps(c, &base, &recs, graph, store, study));
+    md.push_str(&gaps(study, graph, store, &base, &recs, &tried));
     md
 }
 
-/// The entries of this study outside ±3 of the paper's, each with the bands that carry it.
+/// The entries of this study outside ±3 of the paper's, each with the bands that carry it and
+/// the hypotheses (of those built) that bring it within ±3.
 fn gaps(
-    c: &StudyConfig,
-    base: &[[f64; 4]],
-    recs: &[(usize, [f64; 4])],
+    study: &LoadedStudy,
     graph: &Graph,
     store: &Store,
-    study: &LoadedStudy,
+    base: &[[f64; 4]],
+    recs: &[(usize, [f64; 4])],
+    tried: &[(&str, Vec<[f64; 4]>)],
 ) -> String {
+    let c = &study.config;
     let mut md = String::new();
     let names = ["total", "wheel", "rail", "slab"];
     let carriers = band_carriers(study, graph, store);
-    let _ = writeln!(md, "\nEntries of this study more than 3 from the paper's, and the bands that carry them (`rnpipe export noise.slope_bands`, figure noise_slope_bands):\n");
+    let _ = writeln!(md, "\nEntries of this study more than 3 from the paper's, the bands that carry them (`rnpipe export noise.slope_bands`, figure noise_slope_bands) and the hypotheses above that bring them within 3:\n");
     let mut any = false;
     for (i, p) in recs {
         for q in 0..4 {
@@ -237,10 +244,20 @@ fn gaps(
                 .as_ref()
                 .map(|cr| cr[*i][q].clone())
                 .unwrap_or_default();
+            let closing: Vec<String> = tried
+                .iter()
+                .filter(|(_, a)| (a[*i][q] - p[q]).abs() <= 3.0)
+                .map(|(id, a)| format!("{id} ({:.1})", a[*i][q]))
+                .collect();
+            let closing = if closing.is_empty() {
+                "none of those built".to_string()
+            } else {
+                closing.join(", ")
+            };
             let _ = writeln!(
                 md,
-                "- {} at {}: {:.1} against {} ({d:+.1}); largest band contributions: {}.",
-                names[q], c.receivers[*i].name, base[*i][q], p[q], top
+                "- {} at {}: {:.1} against {} ({d:+.1}); largest band contributions: {top}; within 3 under: {closing}.",
+                names[q], c.receivers[*i].name, base[*i][q], p[q]
             );
         }
     }
