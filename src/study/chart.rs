@@ -26,6 +26,16 @@ pub fn ensure_font() -> bool {
     })
 }
 
+/// [`ensure_font`] as the error every figure reports when no font is installed (text layout,
+/// SVG and PNG alike, needs a TrueType font; Debian: fonts-dejavu-core).
+pub fn require_font() -> Result<(), String> {
+    if ensure_font() {
+        Ok(())
+    } else {
+        Err(format!("no font found for the figures (looked for {}); install fonts-dejavu-core or use --no-plots", FONT_PATHS.join(", ")))
+    }
+}
+
 /// A named curve: (label, points).
 pub type Curve = (String, Vec<(f64, f64)>);
 /// Points of a curve.
@@ -177,10 +187,7 @@ pub fn both_x(
     panels: &[(&str, bool, Vec<Curve>)],
     size: (u32, u32),
 ) -> Result<Vec<PathBuf>, String> {
-    // Text layout (SVG and PNG alike) needs a TrueType font (Debian: fonts-dejavu-core).
-    if !ensure_font() {
-        return Err(format!("no font found for the figures (looked for {}); install fonts-dejavu-core or use --no-plots", FONT_PATHS.join(", ")));
-    }
+    require_font()?;
     let svg = out.join(format!("{stem}.svg"));
     draw(
         SVGBackend::new(&svg, size).into_drawing_area(),

@@ -2,7 +2,7 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
-use crate::study::chart::{both, ensure_font, Line};
+use crate::study::chart::{both, require_font, Line};
 use crate::study::LoadedStudy;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -89,11 +89,7 @@ pub(crate) fn radiation_figures(
             "{what} at receiver {} (y = {:.2} m, z = {:.2} m), dB re 1 Pa/(m/s)",
             rec.name, rec.y_m, rec.z_m
         );
-        if !ensure_font() {
-            return Err(
-                "no font found for the figures; install fonts-dejavu-core or use --no-plots".into(),
-            );
-        }
+        require_font()?;
         let svg = out.join(format!("{stem}.svg"));
         draw_map(
             SVGBackend::new(&svg, (900, 700)).into_drawing_area(),

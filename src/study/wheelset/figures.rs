@@ -2,7 +2,7 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
-use crate::study::chart::{both, ensure_font, Line};
+use crate::study::chart::{both, require_font, Line};
 use crate::study::LoadedStudy;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -152,11 +152,7 @@ pub(crate) fn draw_mesh<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    if !ensure_font() {
-        return Err(
-            "no font found for the figures; install fonts-dejavu-core or use --no-plots".into(),
-        );
-    }
+    require_font()?;
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (mut y0, mut y1, mut r1) = (f64::MAX, f64::MIN, 0.0f64);
     for p in &mesh.nodes {
@@ -220,11 +216,7 @@ pub(crate) fn draw_campbell<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    if !ensure_font() {
-        return Err(
-            "no font found for the figures; install fonts-dejavu-core or use --no-plots".into(),
-        );
-    }
+    require_font()?;
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let v1 = lines
         .iter()
