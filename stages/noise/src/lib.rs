@@ -5,10 +5,13 @@
 //! - [`track_field`]: `H(β*, ω)` of Eqs. 27–28, speed-independent (rail and slab parts);
 //! - [`passby`]: Eqs. 29–31 band by band: the force comb, its density limit for the track, the
 //!   exact comb of moving monopoles for the wheel, the static line;
+//! - [`history`]: the pass-by time history by band (moving monopoles in the time domain, the
+//!   track's moving pattern on stationary radiators) and the ISO 3095 quantities of a history;
 //! - [`weighting`]: the A frequency weighting of IEC 61672-1;
 //! - [`levels`]: band energies of a pressure spectrum, equivalent levels over the passing time
 //!   (Parseval), incoherent sums (Eqs. 30–31), and the speed fit `L = a log10 V + b` (Table 2).
 
+pub mod history;
 pub mod levels;
 pub mod passby;
 pub mod track_field;
