@@ -215,7 +215,8 @@ pub struct ExportArgs {
     /// Output file (default: standard output; required for npy).
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
-    /// track.receptance: load speed in km/h (0 = stationary).
+    /// track.receptance: load speed in km/h (0 = stationary); the per-speed tables (forces,
+    /// wheel.power, noise.history, ...): a study speed.
     #[arg(long)]
     pub speed_kmh: Option<f64>,
     /// track.receptance, forces, noise tables: the loading case (single: one rail loaded, the
@@ -247,6 +248,10 @@ pub struct ExportArgs {
     /// speeds (default: noise.fit_range_kmh, the paper's 200..400 for Table 2).
     #[arg(long, value_name = "LIST|LO..HI")]
     pub speeds: Option<String>,
+    /// noise.history, noise.history_bands: the receiver, by its name in [[receivers]]
+    /// (default: the first).
+    #[arg(long, value_name = "NAME")]
+    pub receiver: Option<String>,
     /// Export this raw array of node NAME instead of a table (npy keeps its shape and dtype).
     #[arg(long, value_name = "ARRAY")]
     pub array: Option<String>,

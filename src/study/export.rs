@@ -35,7 +35,18 @@
 //!   A-weighted 1/3-octave band levels L_Aeq,T at each receiver (by name) and
 //!   study speed (or `--speed-kmh`), over the passing time of `--group train|group` (default
 //!   `noise.passby`); total = wheel + track (rail and slab coherently).
-//! - `noise.overall`: `receiver,speed_kmh,total_dba,wheel_dba,rail_dba,slab_dba`.
+//! - `noise.overall`: `receiver,speed_kmh,total_dba,wheel_dba,rail_dba,slab_dba` (L_Aeq over the
+//!   passing time of the whole pass-by's energy, as the paper), then from the time history
+//!   `<source>_lpafmax_dba`, `<source>_lpaeq_tp_dba` and `<source>_tel_dba` for each source
+//!   (ISO 3095:2013: the maximum F-weighted level, the equivalent level over the pass-by time Tp
+//!   from the front to the end passing the receiver, and the transit exposure level, the
+//!   history's energy over Tp).
+//! - `noise.history`: `time_s,total_dba,wheel_dba,rail_dba,slab_dba`: the F-weighted L_pAF(t)
+//!   at `--receiver NAME` (default the first) and `--speed-kmh` (a study speed), for `--group`;
+//!   t = 0 when the front passes the receiver.
+//! - `noise.history_bands`: `time_s,band_hz,total_dba`: the A-weighted 1/3-octave band levels
+//!   of the total (mean square over one time step, no time weighting) at every time: the band
+//!   spectrum at any instant.
 //! - `noise.fit`: `receiver,source,a,b`: `L = a lg V + b` (V in km/h) by least squares over the
 //!   study speeds in `noise.fit_range_kmh` (Table 2: 200–400) or those of `--speeds LIST|LO..HI`;
 //!   source `total`, `wheel`, `rail` or `slab`.
@@ -56,9 +67,11 @@ use crate::runner::Graph;
 use crate::store::Store;
 
 /// Names of the public tables.
-pub const PUBLIC: [&str; 14] = [
+pub const PUBLIC: [&str; 16] = [
     "noise.bands",
     "noise.overall",
+    "noise.history",
+    "noise.history_bands",
     "noise.fit",
     "noise.slope_bands",
     "forces",
@@ -90,6 +103,7 @@ pub fn table(
         "track.rstf" | "track.sstf" => transfer_table(study, graph, store, name, opts),
         "wheel.power" => wheel_power_table(study, graph, store, opts),
         "noise.bands" | "noise.overall" | "noise.fit" | "noise.slope_bands" => noise_table(study, graph, store, name, opts),
+        "noise.history" | "noise.history_bands" => history_table(study, graph, store, name, opts),
         "wheelset.modes" => wheelset_modes_table(study, graph, store, opts),
         "wheelset.surface_velocity" => surface_velocity_table(study, graph, store, opts),
         other => Err(ExportError::Usage(usage_error("NODE", other, &format!("no public table of that name; public tables: {}; any node's raw arrays: --array NAME", PUBLIC.join(", "))))),

@@ -26,6 +26,8 @@ pub enum PerSpeed {
     WheelPower,
     /// `noise@v`: the pass-by band energies (and `noise@v/<receiver>`, its parts).
     Noise,
+    /// `noise.history@v/<receiver>`: the pass-by time history by band.
+    History,
 }
 
 impl PerSpeed {
@@ -38,6 +40,7 @@ impl PerSpeed {
             PerSpeed::Forces => "forces@",
             PerSpeed::WheelPower => "wheel.power@",
             PerSpeed::Noise => "noise@",
+            PerSpeed::History => "noise.history@",
         }
     }
 

@@ -3,7 +3,7 @@
 
 use super::chart::{both_x, linear_panels, Curve};
 use super::interaction::figures::force_figures;
-use super::noise::figures::noise_figures;
+use super::noise::figures::{history_figures, noise_figures};
 use super::track::figures::track_figures;
 use super::track_radiation::figures::radiation_figures;
 use super::wheel_radiation::figures::wheel_figures;
@@ -27,6 +27,7 @@ pub fn write_figures(
     files.extend(radiation_figures(study, graph, store, out)?);
     files.extend(wheel_figures(study, graph, store, out)?);
     files.extend(noise_figures(study, graph, store, out)?);
+    files.extend(history_figures(study, graph, store, out)?);
     Ok(files)
 }
 

@@ -32,7 +32,7 @@ pub fn paper_slopes(r: &super::config::Receiver) -> Option<[f64; 4]> {
 pub const PAPER_FIG16: (f64, f64) = (27.9, 27.7);
 
 /// What a figure shows and which nodes it is drawn from (node-id prefixes).
-const FIGURES: [(&str, &str, &[&str]); 17] = [
+const FIGURES: [(&str, &str, &[&str]); 19] = [
     (
         "roughness",
         "Fig. 7: combined roughness and the contact filter",
@@ -117,6 +117,16 @@ const FIGURES: [(&str, &str, &[&str]); 17] = [
         "noise_slope_bands",
         "Which bands carry the slopes of Table 2 (noise.slope_bands)",
         &[PerSpeed::Noise.prefix()],
+    ),
+    (
+        "noise_history",
+        "Pass-by time history of the whole train (ISO 3095: L_pAF(t), F weighting) by source",
+        &[PerSpeed::History.prefix()],
+    ),
+    (
+        "noise_spectrogram",
+        "The whole train's A-weighted band levels against time (F weighting)",
+        &[PerSpeed::History.prefix()],
     ),
 ];
 
@@ -245,6 +255,7 @@ pub fn write(
     md.push_str(&table2(c, &sweeps[1]));
     md.push_str(&overall_levels(c, &sweeps));
     md.push_str(&findings_section(c, &sweeps[1]));
+    md.push_str(&passby_section(c, graph, store, &sweeps[0]));
     md.push_str(&super::differences::section(study, graph, store, variants));
     let (fig_md, fig_html) = figure_sections(graph, &files);
     md.push_str(&fig_md);
@@ -335,6 +346,60 @@ fn overall_levels(c: &StudyConfig, sweeps: &[Option<Sweep>]) -> String {
     md
 }
 
+/// The ISO 3095 quantities of the whole train's pass-by at every speed and receiver, from the
+/// time histories, beside the paper's L_Aeq over the passing time.
+fn passby_section(c: &StudyConfig, graph: &Graph, store: &Store, train: &Option<Sweep>) -> String {
+    use super::noise::export::receiver_history;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "\n## Pass-by of the whole train (ISO 3095:2013), dB(A)\n\n\
+         From the time histories `noise.history@<v>kmh/<receiver>` (t = 0 when the front passes; \
+         Tp = train.length_m / V): L_pAFmax, the maximum of the F-weighted level; L_pAeq,Tp, over \
+         Tp from the front to the end passing the receiver; TEL, the history's whole energy over \
+         Tp; and L_Aeq,T, the pass-by spectrum's energy over Tp (the tables above), which TEL \
+         equals but for the energy outside the history's window.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| receiver | speed (km/h) | L_pAFmax total | wheel | rail | slab | L_pAeq,Tp | TEL | L_Aeq,T |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+    let mut rows = 0;
+    for v in &c.study.speeds_kmh {
+        for (r, rec) in c.receivers.iter().enumerate() {
+            let Ok(h) = receiver_history(graph, store, *v, &rec.name, 0) else {
+                continue;
+            };
+            let q = &h.quantities;
+            let leq = train
+                .as_ref()
+                .and_then(|sw| sw.iter().find(|x| x.0 == *v))
+                .map(|x| format!("{:.1}", x.1[r].overall_dba[0]))
+                .unwrap_or_else(|| "-".into());
+            let _ = writeln!(
+                md,
+                "| {} | {v} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {leq} |",
+                rec.name,
+                q[0].lpafmax,
+                q[1].lpafmax,
+                q[2].lpafmax,
+                q[3].lpafmax,
+                q[0].lpaeq_tp,
+                q[0].tel
+            );
+            rows += 1;
+        }
+    }
+    if rows == 0 {
+        let _ = writeln!(
+            md,
+            "\nNot available: build `noise.history@<v>kmh/<receiver>`."
+        );
+    }
+    md
+}
+
 /// Section III.E.3's findings at the highest plot speed.
 fn findings_section(c: &StudyConfig, group: &Option<Sweep>) -> String {
     let mut md = String::new();
@@ -387,8 +452,12 @@ fn figure_sections(graph: &Graph, files: &[PathBuf]) -> (String, String) {
         let keys: Vec<String> = graph
             .nodes()
             .iter()
-            // Whole-study nodes only: a per-receiver part is in its merge's key.
-            .filter(|n| !n.id.contains('/') && prefixes.iter().any(|p| n.id.starts_with(p)))
+            // Whole-study nodes, and the parts of those without a merge (the histories): any
+            // other per-receiver part is in its merge's key.
+            .filter(|n| {
+                (!n.id.contains('/') || n.id.starts_with(PerSpeed::History.prefix()))
+                    && prefixes.iter().any(|p| n.id.starts_with(p))
+            })
             .filter_map(|n| {
                 graph
                     .key(&n.id)

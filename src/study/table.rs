@@ -86,6 +86,8 @@ pub struct ExportOptions {
     pub rail: Option<RailChoice>,
     /// The speeds of a fit (`noise.fit`).
     pub speeds: Option<SpeedSelection>,
+    /// A receiver by name (`noise.history`, `noise.history_bands`).
+    pub receiver: Option<String>,
 }
 
 /// Which study speeds a fit uses: a list, or every study speed in a closed range.

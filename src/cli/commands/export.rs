@@ -42,6 +42,7 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
             .map(SpeedSelection::parse)
             .transpose()
             .map_err(|e| input(format!("--speeds: {e}")))?,
+        receiver: a.receiver.clone(),
     };
     let t = export::table(&s, &g, &store, &a.name, &opts).map_err(usage_or_failed)?;
     output::write_table(&t, a.format, out).map_err(failed)

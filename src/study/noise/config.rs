@@ -53,6 +53,21 @@ pub struct NoiseConfig {
     /// range (km/h): the paper's Table 2 and Fig. 17 use 200–400 km/h (Section III.E.2).
     #[serde(default = "default_fit_range")]
     pub fit_range_kmh: [f64; 2],
+    /// The time histories (`noise.history@v`) run from the train's front this many train lengths
+    /// before the receiver to its end as many lengths past.
+    #[serde(default = "default_history_lengths")]
+    pub history_train_lengths: f64,
+    /// Largest time step of the histories (s): at most 10 ms, for the F time weighting (125 ms).
+    #[serde(default = "default_history_step")]
+    pub history_step_s: f64,
+}
+
+fn default_history_lengths() -> f64 {
+    3.0
+}
+
+fn default_history_step() -> f64 {
+    0.01
 }
 
 fn default_fit_range() -> [f64; 2] {
@@ -105,6 +120,18 @@ pub(crate) fn check_noise(v: &mut Validator<'_>, c: &StudyConfig) {
         "noise.fit_range_kmh",
         format!("{:?}", n.fit_range_kmh),
         "must be [lo, hi] km/h with lo < hi",
+    );
+    v.check(
+        n.history_train_lengths.is_finite() && (0.5..=10.0).contains(&n.history_train_lengths),
+        "noise.history_train_lengths",
+        n.history_train_lengths,
+        "must lie in [0.5, 10] train lengths (before the front and after the end)",
+    );
+    v.check(
+        n.history_step_s.is_finite() && (0.001..=0.01).contains(&n.history_step_s),
+        "noise.history_step_s",
+        n.history_step_s,
+        "must lie in [0.001, 0.01] s (the F time weighting's 125 ms needs at most 10 ms)",
     );
     v.check(
         c.train.group_positions_m.len() >= 2,

@@ -1,13 +1,19 @@
-//! Stage 6's public tables: `noise.bands`, `noise.overall`, `noise.fit`, `noise.slope_bands`.
+//! Stage 6's public tables: `noise.bands`, `noise.overall`, `noise.fit`, `noise.slope_bands`,
+//! `noise.history`, `noise.history_bands`.
 
 use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::config::StudyConfig;
+use crate::study::ids::PerSpeed;
+use crate::study::noise::history::{histories, level_db, ReceiverHistory};
 use crate::study::noise::nodes::ReceiverLevels;
+use crate::study::noise::nodes::LEVEL_SOURCES;
+use crate::study::receivers::part_id;
 use crate::study::table::{
     artifact, st, study_speed, ExportError, ExportOptions, SpeedSelection, Table,
 };
 use crate::study::{usage_error, LoadedStudy};
+use rnpipe_noise::history::f_weighted;
 
 /// `--group train|group` of the noise tables (default `noise.passby`) as the set index.
 pub fn passby_set(study: &LoadedStudy, opts: &ExportOptions) -> Result<usize, ExportError> {
@@ -77,7 +83,12 @@ pub(crate) fn noise_table(
     let set = passby_set(study, opts)?;
     let all = noise_levels(study, graph, store, opts, set)?;
     let receivers = study.config.receivers.iter().map(|r| r.name.clone());
-    let t = noise_rows(study, all, name, opts)?.with_labels("receiver", receivers.collect());
+    let speeds: Vec<f64> = all.iter().map(|x| x.0).collect();
+    let mut t = noise_rows(study, all, name, opts)?;
+    if name == "noise.overall" {
+        add_passby_quantities(&mut t, study, graph, store, &speeds, set)?;
+    }
+    let t = t.with_labels("receiver", receivers.collect());
     Ok(if fits {
         let sources = crate::study::noise::nodes::LEVEL_SOURCES.map(String::from);
         t.with_labels("source", sources.to_vec())
@@ -192,6 +203,107 @@ fn noise_rows(
             })
         }
     }
+}
+
+/// The history of one speed and receiver (`noise.history@v/<receiver>`) for pass-by set `set`.
+pub fn receiver_history(
+    graph: &Graph,
+    store: &Store,
+    speed_kmh: f64,
+    receiver: &str,
+    set: usize,
+) -> Result<ReceiverHistory, ExportError> {
+    let id = part_id(&PerSpeed::History.at(speed_kmh), receiver);
+    let a = artifact(graph, store, &id)?;
+    histories(&a.payload, set).map_err(st)
+}
+
+/// `noise.overall`'s ISO 3095 columns: L_pAFmax, L_pAeq,Tp and TEL of each source, from the
+/// histories of each row's speed and receiver (rows by speed, then receiver).
+fn add_passby_quantities(
+    t: &mut Table,
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    speeds: &[f64],
+    set: usize,
+) -> Result<(), ExportError> {
+    let receivers = &study.config.receivers;
+    for what in ["lpafmax", "lpaeq_tp", "tel"] {
+        for source in LEVEL_SOURCES {
+            t.columns.push(format!("{source}_{what}_dba"));
+        }
+    }
+    let mut i = 0;
+    for v in speeds {
+        for r in receivers {
+            let h = receiver_history(graph, store, *v, &r.name, set)?;
+            let row = &mut t.rows[i];
+            row.extend(h.quantities.iter().map(|q| q.lpafmax));
+            row.extend(h.quantities.iter().map(|q| q.lpaeq_tp));
+            row.extend(h.quantities.iter().map(|q| q.tel));
+            i += 1;
+        }
+    }
+    Ok(())
+}
+
+/// `noise.history` (the F-weighted L_pAF(t) of each source) and `noise.history_bands` (the
+/// total's A-weighted band levels at every time) at one speed and receiver.
+pub(crate) fn history_table(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    name: &str,
+    opts: &ExportOptions,
+) -> Result<Table, ExportError> {
+    let set = passby_set(study, opts)?;
+    let v = study_speed(study, opts, "the histories are")?;
+    let names: Vec<&str> = study
+        .config
+        .receivers
+        .iter()
+        .map(|r| r.name.as_str())
+        .collect();
+    let receiver = opts.receiver.as_deref().unwrap_or(names[0]);
+    if !names.contains(&receiver) {
+        return Err(ExportError::Usage(usage_error(
+            "--receiver",
+            receiver,
+            &format!("the study's receivers are {}", names.join(", ")),
+        )));
+    }
+    let h = receiver_history(graph, store, v, receiver, set)?;
+    let times = h.axis.times();
+    let cols = |c: &[&str]| c.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    if name == "noise.history" {
+        let fast = h.mean_square_a.clone().map(|m| f_weighted(&m, h.axis));
+        let rows = times
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let mut row = vec![*t];
+                row.extend(fast.iter().map(|f| level_db(f[i])));
+                row
+            })
+            .collect();
+        return Ok(Table {
+            columns: cols(&["time_s", "total_dba", "wheel_dba", "rail_dba", "slab_dba"]),
+            rows,
+            labels: Default::default(),
+        });
+    }
+    let mut rows = vec![];
+    for (i, t) in times.iter().enumerate() {
+        for (b, f) in h.bands_hz.iter().enumerate() {
+            rows.push(vec![*t, *f, level_db(h.total_bands_a[b][i])]);
+        }
+    }
+    Ok(Table {
+        columns: cols(&["time_s", "band_hz", "total_dba"]),
+        rows,
+        labels: Default::default(),
+    })
 }
 
 /// The levels at the speeds of a fit: those of `--speeds`, else the study speeds in

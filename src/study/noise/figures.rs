@@ -215,3 +215,222 @@ fn slope_figure(
         (900, 320 * c.receivers.len() as u32 + 60),
     )
 }
+
+/// The pass-by time histories (`noise.history@v`): per receiver, the whole train's F-weighted
+/// L_pAF(t) of each source at every plot speed (a panel each); and the total's band levels
+/// against time at the first 7.5 m receiver at 350 km/h (or the first plot speed).
+pub(crate) fn history_figures(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    out: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    use crate::study::noise::export::receiver_history;
+    use crate::study::noise::history::level_db;
+    use crate::study::noise::nodes::LEVEL_SOURCES;
+    use rnpipe_noise::history::f_weighted;
+    let c = &study.config;
+    let train = 0;
+    let mut files = vec![];
+    let built = |v: f64, r: &str| receiver_history(graph, store, v, r, train).ok();
+    for r in &c.receivers {
+        let panels: Vec<(String, Vec<Curve>)> = c
+            .noise
+            .plot_speeds_kmh
+            .iter()
+            .filter_map(|v| built(*v, &r.name).map(|h| (*v, h)))
+            .map(|(v, h)| {
+                let t = h.axis.times();
+                let levels: Vec<Vec<f64>> = h
+                    .mean_square_a
+                    .iter()
+                    .map(|m| f_weighted(m, h.axis).into_iter().map(level_db).collect())
+                    .collect();
+                // Down to 40 dB below the maximum, where the train is far.
+                let floor = levels[0].iter().copied().fold(f64::MIN, f64::max) - 40.0;
+                let curves = LEVEL_SOURCES
+                    .iter()
+                    .zip(&levels)
+                    .map(|(name, l)| {
+                        let pts = t.iter().zip(l).map(|(t, x)| (*t, x.max(floor))).collect();
+                        (name.to_string(), pts)
+                    })
+                    .collect();
+                (format!("{v} km/h, L_pAF dB(A)"), curves)
+            })
+            .collect();
+        if panels.is_empty() {
+            continue;
+        }
+        let refs = linear_panels(&panels);
+        files.extend(both_x(
+            out,
+            &format!("noise_history_{}", r.name),
+            &format!(
+                "Pass-by of the whole train at {} (F weighting; t = 0: the front passes)",
+                r.name
+            ),
+            ("time t (s)", false),
+            &refs,
+            (900, 300 * panels.len() as u32 + 60),
+        )?);
+    }
+    let near = c
+        .receivers
+        .iter()
+        .find(|r| (r.distance_m - 7.5).abs() < 1e-9)
+        .or(c.receivers.first());
+    let speed = [350.0]
+        .into_iter()
+        .chain(c.noise.plot_speeds_kmh.iter().copied())
+        .find(|v| c.study.speeds_kmh.contains(v));
+    if let (Some(r), Some(v)) = (near, speed) {
+        if let Some(h) = built(v, &r.name) {
+            files.extend(spectrogram(&h, v, out)?);
+        }
+    }
+    Ok(files)
+}
+
+/// The total's A-weighted, F-weighted band levels against time and band (a colour map).
+fn spectrogram(
+    h: &crate::study::noise::history::ReceiverHistory,
+    speed_kmh: f64,
+    out: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    use crate::study::chart::require_font;
+    use crate::study::noise::history::level_db;
+    use plotters::prelude::*;
+    use rnpipe_noise::history::f_weighted;
+    let levels: Vec<Vec<f64>> = h
+        .total_bands_a
+        .iter()
+        .map(|m| f_weighted(m, h.axis).into_iter().map(level_db).collect())
+        .collect();
+    let top = levels.iter().flatten().copied().fold(f64::MIN, f64::max);
+    let (t0, t1) = (h.axis.start, h.axis.at(h.axis.len - 1));
+    // The time span where the total is within 30 dB of its maximum, plus a margin.
+    let total: Vec<f64> = (0..h.axis.len)
+        .map(|i| h.total_bands_a.iter().map(|b| b[i]).sum::<f64>())
+        .map(level_db)
+        .collect();
+    let tmax = total.iter().copied().fold(f64::MIN, f64::max);
+    let inside: Vec<f64> = (0..h.axis.len)
+        .filter(|i| total[*i] > tmax - 30.0)
+        .map(|i| h.axis.at(i))
+        .collect();
+    let (a, b) = (
+        inside.first().copied().unwrap_or(t0),
+        inside.last().copied().unwrap_or(t1),
+    );
+    let pad = 0.1 * (b - a);
+    let (a, b) = ((a - pad).max(t0), (b + pad).min(t1));
+    let edges: Vec<(f64, f64)> = h
+        .bands_exact_hz
+        .iter()
+        .map(|f| (f * 10f64.powf(-0.05), f * 10f64.powf(0.05)))
+        .collect();
+    let title = format!(
+        "Band levels L_pAF of the whole train at {}, {speed_kmh} km/h (dB(A))",
+        h.receiver.name
+    );
+    let map = Spectrogram {
+        title,
+        levels,
+        edges,
+        span: (a, b),
+        top,
+        axis: h.axis,
+    };
+    require_font()?;
+    let svg = out.join("noise_spectrogram.svg");
+    map.draw(SVGBackend::new(&svg, (900, 600)).into_drawing_area())?;
+    let png = out.join("noise_spectrogram.png");
+    map.draw(BitMapBackend::new(&png, (900, 600)).into_drawing_area())?;
+    Ok(vec![svg, png])
+}
+
+/// A colour map of band levels against time.
+struct Spectrogram {
+    title: String,
+    /// `[band][time]` dB.
+    levels: Vec<Vec<f64>>,
+    /// Band edges (Hz).
+    edges: Vec<(f64, f64)>,
+    /// The time span drawn (s).
+    span: (f64, f64),
+    /// The top of the colour scale (dB).
+    top: f64,
+    axis: rnpipe_noise::history::TimeAxis,
+}
+
+impl Spectrogram {
+    fn draw<DB: plotters::prelude::DrawingBackend>(
+        &self,
+        root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        use plotters::prelude::*;
+        use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (plot, bar) = root.split_horizontally(800);
+        let floor = self.top - 50.0;
+        let colour = |db: f64| ViridisRGB.get_color(((db - floor) / 50.0).clamp(0.0, 1.0) as f32);
+        let f_lo = self.edges.first().map(|e| e.0).unwrap_or(10.0);
+        let f_hi = self.edges.last().map(|e| e.1).unwrap_or(10_000.0);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(&self.title, ("sans-serif", 15))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(56)
+            .build_cartesian_2d(self.span.0..self.span.1, (f_lo..f_hi).log_scale())
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("time t (s), t = 0: the front passes")
+            .y_desc("1/3-octave band (Hz)")
+            .y_label_formatter(&|f| format!("{f:.0}"))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let step = self.axis.step;
+        let cells = (0..self.axis.len)
+            .filter(|i| (self.span.0..=self.span.1).contains(&self.axis.at(*i)))
+            .flat_map(|i| {
+                let t = self.axis.at(i);
+                self.edges.iter().enumerate().map(move |(k, e)| (t, k, *e))
+            });
+        chart
+            .draw_series(cells.map(|(t, k, (lo, hi))| {
+                let i = ((t - self.axis.start) / step).round() as usize;
+                Rectangle::new(
+                    [(t, lo), (t + step, hi)],
+                    colour(self.levels[k][i]).filled(),
+                )
+            }))
+            .map_err(|e| e.to_string())?;
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(40)
+            .margin_bottom(52)
+            .margin_left(4)
+            .set_label_area_size(LabelAreaPosition::Right, 56)
+            .build_cartesian_2d(0.0..1.0, floor..self.top)
+            .map_err(|e| e.to_string())?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_labels(6)
+            .y_label_formatter(&|v| format!("{v:.0} dB"))
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        cb.draw_series((0..50).map(|k| {
+            let x = floor + k as f64;
+            Rectangle::new([(0.0, x), (1.0, x + 1.0)], colour(x + 0.5).filled())
+        }))
+        .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())
+    }
+}

@@ -4,6 +4,7 @@
 pub mod config;
 pub mod export;
 pub mod figures;
+pub mod history;
 pub mod nodes;
 
 use crate::runner::Node;
@@ -13,7 +14,7 @@ use crate::study::{ids, outline, receivers, track, track_radiation, LoadedStudy}
 use nodes::*;
 
 /// Stage 6's nodes: each receiver's transfer table, the pass-by energies of each speed and
-/// receiver, and their merges.
+/// receiver, their merges, and each speed's and receiver's time history.
 pub fn add_nodes(study: &LoadedStudy, model: &TrackModel, nodes: &mut Vec<Node>) {
     let slab_inputs = track::slab_inputs(model);
     use receivers::{merge_node, part_id};
@@ -60,6 +61,37 @@ pub fn add_nodes(study: &LoadedStudy, model: &TrackModel, nodes: &mut Vec<Node>)
             nodes.push(Node::typed(part_id(&id, &r.name), NoiseStage, &p, inputs));
         }
         nodes.push(merge_node(&id, &receivers));
+        let hp = history::HistoryParams {
+            f_min_hz: c.study.frequency_min_hz,
+            f_max_hz: c.study.frequency_max_hz,
+            speed_m_per_s: v / 3.6,
+            lengths_m: [c.train.length_m, group_extent(c)],
+            window_train_lengths: c.noise.history_train_lengths,
+            max_step_s: c.noise.history_step_s,
+            wheel_source_m: p.wheel_source_m,
+            left_wheels: p.left_wheels,
+            ground: p.ground,
+            rail_m: [
+                0.5 * c.track.rail_centre_distance_m,
+                c.track.rail_height_above_slab_m + outline::height(&study.rail_outline),
+            ],
+            air: p.transfer.air,
+        };
+        let hid = ids::PerSpeed::History.at(*v);
+        for r in &receivers {
+            let inputs = vec![
+                part_id(&id, &r.name),
+                ids::PerSpeed::Forces.at(*v),
+                ids::PerSpeed::WheelPower.at(*v),
+                track::nodes::DECAY.to_string(),
+            ];
+            nodes.push(Node::typed(
+                part_id(&hid, &r.name),
+                history::HistoryStage,
+                &hp,
+                inputs,
+            ));
+        }
     }
 }
 

@@ -310,7 +310,7 @@ fn combs(forces: &Artifact) -> Result<(f64, Combs, [f64; 2]), StageError> {
 }
 
 /// Linear interpolation of the wheel power (W per N²) on its log grid, clamped at the ends.
-fn interp(fs: &[f64], v: &[f64], f: f64) -> f64 {
+pub(crate) fn interp(fs: &[f64], v: &[f64], f: f64) -> f64 {
     if f <= fs[0] {
         return v[0];
     }

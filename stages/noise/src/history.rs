@@ -132,10 +132,7 @@ impl Retarded {
 /// retarded-time solution of a uniformly moving monopole in closed form (see the module docs).
 pub fn monopole_amplitude(g: &Retarded, omega: f64, motion: Motion) -> C64 {
     let rs2 = g.r_star * g.r_star;
-    C64::new(
-        motion.speed * g.x / (rs2 * g.r_star),
-        omega * g.r / rs2,
-    ) * (motion.rho0 / (4.0 * PI))
+    C64::new(motion.speed * g.x / (rs2 * g.r_star), omega * g.r / rs2) * (motion.rho0 / (4.0 * PI))
 }
 
 /// One wheelset's monopoles for the history: its position at t = 0 (m) and `|Q_k|²` of its
@@ -195,7 +192,9 @@ pub fn wheel_history(
             }
             // e^{iΩ_k(τ_d − τ_i)} by rotation in k.
             let rot = gi.map(|g| C64::from_polar(1.0, w0 * (gd.tau - g.tau)));
-            let mut phase = rot.map(|r| r.powu(k_lo as u32)).unwrap_or(C64::new(1.0, 0.0));
+            let mut phase = rot
+                .map(|r| r.powu(k_lo as u32))
+                .unwrap_or(C64::new(1.0, 0.0));
             let mut b = bands.partition_point(|x| x.upper_hz <= k_lo as f64 * fd);
             for k in k_lo..=k_hi {
                 let f = k as f64 * fd;
@@ -297,7 +296,9 @@ pub fn track_history(
     let h = (0.25 / a2).min(d_min / 8.0).min(0.25);
     let n = (((hi - lo) + 2.0 * reach) / h).ceil() as usize + 1;
     let xi0 = lo - reach;
-    let q: Vec<f64> = (0..n).map(|j| pattern.strength(xi0 + j as f64 * h)).collect();
+    let q: Vec<f64> = (0..n)
+        .map(|j| pattern.strength(xi0 + j as f64 * h))
+        .collect();
     let scale = energy / total;
     for (i, o) in out.iter_mut().enumerate() {
         let ct = motion.speed * axis.at(i);
@@ -305,8 +306,8 @@ pub fn track_history(
         for (j, qj) in q.iter().enumerate() {
             // The element x heard now with the pattern at ξ: x + M R(x) = a, a = ξ + ct.
             let a = xi0 + j as f64 * h + ct;
-            let x = (a - m * (a * a + (1.0 - m * m) * line.distance.powi(2)).sqrt())
-                / (1.0 - m * m);
+            let x =
+                (a - m * (a * a + (1.0 - m * m) * line.distance.powi(2)).sqrt()) / (1.0 - m * m);
             let r = x.hypot(line.distance);
             let w = if j == 0 || j + 1 == n { 0.5 } else { 1.0 };
             s += w * qj * line.spreading(x) / (1.0 + m * x / r);
@@ -317,8 +318,8 @@ pub fn track_history(
 }
 
 /// F time weighting (τ = 125 ms) of mean-square samples on `axis`:
-/// `y(t) = (1/τ) ∫_{−∞}^t ms(s) e^{−(t−s)/τ} ds`, exact for ms linear between samples and zero
-/// before the first.
+/// `y(t) = (1/τ) ∫_{−∞}^t ms(s) e^{−(t−s)/τ} ds`, exact for ms linear between samples and
+/// constant before the first (a meter settled on the level the window starts with).
 pub fn f_weighted(ms: &[f64], axis: TimeAxis) -> Vec<f64> {
     exponential_weighted(ms, axis.step, TAU_FAST_S)
 }
@@ -328,8 +329,8 @@ pub fn exponential_weighted(ms: &[f64], step: f64, tau: f64) -> Vec<f64> {
     let a = (-step / tau).exp();
     let r = tau / step * (1.0 - a);
     let (c0, c1) = (r - a, 1.0 - r);
-    let mut y = 0.0;
-    let mut prev = 0.0;
+    let first = ms.first().copied().unwrap_or(0.0);
+    let (mut y, mut prev) = (first, first);
     ms.iter()
         .map(|&m| {
             y = a * y + c0 * prev + c1 * m;
@@ -464,6 +465,12 @@ mod tests {
 
     #[test]
     fn wheel_history_carries_the_spectral_band_energies() {
+        for (y, z, window) in [(7.5, 4.4, 12.0), (25.0, 4.4, 60.0), (25.0, 2.1, 60.0)] {
+            wheel_energies_at(y, z, window);
+        }
+    }
+
+    fn wheel_energies_at(y: f64, z: f64, window: f64) {
         // ∫⟨p_b²⟩dt against Eq. 19's band energies (wheel_band_integrals): the same harmonics,
         // frequency against time domain.
         let f0 = 7.3;
@@ -471,10 +478,10 @@ mod tests {
         let bands = bands_between(100.0, 5000.0);
         let geometry = WheelGeometry {
             source: [0.75, 0.9],
-            receiver: [7.5, 4.4],
+            receiver: [y, z],
             ground: true,
         };
-        let axis = TimeAxis::covering(-12.0, 12.0, 0.002);
+        let axis = TimeAxis::covering(-window, window, 0.002);
         let h = wheel_history(&[ws.clone()], f0, geometry, AIR, &bands, axis);
         let source = MovingSource {
             speed: AIR.speed,
@@ -486,22 +493,24 @@ mod tests {
         let mut spectral = vec![0.0; bands.len()];
         for (k, q2) in ws.q2.iter().enumerate() {
             let omega = 2.0 * PI * f0 * (k + 1) as f64;
-            for (b, e) in wheel_band_integrals(&source, [0.0, 7.5, 4.4], omega, &bands, 12.0 / 7.0)
-            {
+            let dist = (y - 0.75f64).hypot(z - 0.9);
+            for (b, e) in wheel_band_integrals(&source, [0.0, y, z], omega, &bands, 12.0 / dist) {
                 spectral[b] += q2 * e;
             }
         }
         let (mut ta, mut sa) = (0.0, 0.0);
         for (b, band) in bands.iter().enumerate() {
-            let e = integral(&h[b * axis.len..(b + 1) * axis.len], axis, -12.0, 12.0);
+            let e = integral(&h[b * axis.len..(b + 1) * axis.len], axis, -window, window);
             let ratio = 10.0 * (e / spectral[b]).log10();
+            eprintln!("{y} {z} {} Hz: {ratio:.3} dB", band.nominal_hz);
             assert!(ratio.abs() < 0.3, "{} Hz: {ratio:.3} dB", band.nominal_hz);
             let a = 10f64.powf(a_weighting_db(band.exact_hz) / 10.0);
             ta += a * e;
             sa += a * spectral[b];
         }
-        // The window ±12 s holds all but the far tails (d/πX ≈ 0.2 % each side).
+        // The window holds all but the far tails (d/πX ≈ 0.2 % each side).
         let total = 10.0 * (ta / sa).log10();
+        eprintln!("{y} {z} total {total:.3}");
         assert!(total.abs() < 0.05, "A-weighted total {total:.3} dB");
     }
 
@@ -580,14 +589,20 @@ mod tests {
         // A ramp from 0 to 1 over the first step, then 1: after the ramp,
         // y = y₁ e^{−(t−h)/τ} + 1 − e^{−(t−h)/τ}, y₁ = 1 − (τ/h)(1 − e^{−h/τ}).
         let axis = TimeAxis::covering(0.0, 2.0, 0.01);
-        let ms: Vec<f64> = (0..axis.len).map(|i| if i == 0 { 0.0 } else { 1.0 }).collect();
+        let ms: Vec<f64> = (0..axis.len)
+            .map(|i| if i == 0 { 0.0 } else { 1.0 })
+            .collect();
         let y = f_weighted(&ms, axis);
         let h = axis.step;
         let y1 = 1.0 - TAU_FAST_S / h * (1.0 - (-h / TAU_FAST_S).exp());
         for (i, v) in y.iter().enumerate().skip(1) {
             let e = (-(axis.at(i) - h) / TAU_FAST_S).exp();
             let exact = y1 * e + 1.0 - e;
-            assert!((v - exact).abs() < 1e-12, "t {}: {v} vs {exact}", axis.at(i));
+            assert!(
+                (v - exact).abs() < 1e-12,
+                "t {}: {v} vs {exact}",
+                axis.at(i)
+            );
         }
         // A pulse's area survives the weighting (its tail decays inside the axis).
         let pulse: Vec<f64> = (0..axis.len)
@@ -610,7 +625,13 @@ mod tests {
         let ms: Vec<f64> = axis
             .times()
             .iter()
-            .map(|t| if (tf..=tf + tp).contains(t) { 4e-4 } else { 0.0 })
+            .map(|t| {
+                if (tf..=tf + tp).contains(t) {
+                    4e-4
+                } else {
+                    0.0
+                }
+            })
             .collect();
         let q = passby_quantities(&ms, axis, tf, tp);
         let l = 10.0 * (4e-4 / 4e-10f64).log10();
@@ -641,7 +662,9 @@ mod tests {
         let tail = 2.0 * 7.35 / (PI * motion.speed * 30.0);
         assert!((e / 1e-3 - (1.0 - tail)).abs() < 2e-3, "{e}");
         // The maximum is heard a little after the pattern passes (retardation: d/c₀ ≈ 21 ms).
-        let i = (0..axis.len).max_by(|a, b| h[*a].total_cmp(&h[*b])).unwrap();
+        let i = (0..axis.len)
+            .max_by(|a, b| h[*a].total_cmp(&h[*b]))
+            .unwrap();
         assert!(axis.at(i) > 0.0 && axis.at(i) < 0.05, "{}", axis.at(i));
         // A compact pattern heard from elements ±40 m away: the approach is louder than the
         // recession by the Jacobian (1 + M x/R)/(1 − M x/R) (its energy arrives compressed in
@@ -688,7 +711,10 @@ mod tests {
             let ms: Vec<f64> = (0..axis.len)
                 .map(|i| (0..bands.len()).map(|b| h[b * axis.len + i]).sum())
                 .collect();
-            let l: Vec<f64> = f_weighted(&ms, axis).iter().map(|x| 10.0 * x.log10()).collect();
+            let l: Vec<f64> = f_weighted(&ms, axis)
+                .iter()
+                .map(|x| 10.0 * x.log10())
+                .collect();
             // The middle third, away from the train's ends.
             let mid = &l[axis.len / 3..2 * axis.len / 3];
             let (lo, hi) = mid
@@ -698,8 +724,8 @@ mod tests {
             let peaks: Vec<usize> = (1..mid.len() - 1)
                 .filter(|i| mid[*i] > mid[i - 1] && mid[*i] >= mid[i + 1])
                 .collect();
-            let period = (peaks[peaks.len() - 1] - peaks[0]) as f64 * axis.step
-                / (peaks.len() - 1) as f64;
+            let period =
+                (peaks[peaks.len() - 1] - peaks[0]) as f64 * axis.step / (peaks.len() - 1) as f64;
             (hi - lo, period)
         };
         let want = spacing / AIR.speed;
@@ -708,6 +734,9 @@ mod tests {
         let (far, _) = depth_and_period(25.0);
         assert!((p_near / want - 1.0).abs() < 0.02, "{p_near} vs {want}");
         assert!((p_mid / want - 1.0).abs() < 0.02, "{p_mid} vs {want}");
-        assert!(near > 1.0 && near > 3.0 * mid && mid > 1.5 * far, "{near} {mid} {far}");
+        assert!(
+            near > 1.0 && near > 3.0 * mid && mid > 1.5 * far,
+            "{near} {mid} {far}"
+        );
     }
 }
