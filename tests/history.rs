@@ -102,19 +102,21 @@ fn histories_carry_the_spectrum_energy_and_export_by_name() {
             assert!(lp < tel && fmax > lp, "{r} {s}: {lp} {tel} {fmax}");
         }
     }
-    // A window of 10 train lengths brings 25 m within 0.1 dB too.
+    // What the window misses lies in the far tails, d/πX each side (the approaching wheels'
+    // amplified by the convection, 1/(1 − M)²): 10 train lengths instead of 3 leave less than
+    // half the gap, and 25 m within 0.15 dB.
+    let narrow: Vec<(String, Vec<(String, f64)>)> = overall(&store, &[]);
     let wide = ["--set=noise.history_train_lengths=10.0"];
     ok(&rnpipe(&store, &wide, &["build", "--no-plots"]));
-    for (r, row) in overall(&store, &wide) {
+    for ((r, row), (_, before)) in overall(&store, &wide).iter().zip(&narrow) {
         for s in sources {
-            let (tel, leq) = (
-                get(&row, &format!("{s}_tel_dba")),
-                get(&row, &format!("{s}_dba")),
-            );
-            assert!(
-                (tel - leq).abs() < 0.1,
-                "{r} {s}: TEL {tel} vs L_Aeq,T {leq}"
-            );
+            let leq = get(row, &format!("{s}_dba"));
+            let gap = (get(row, &format!("{s}_tel_dba")) - leq).abs();
+            let was = (get(before, &format!("{s}_tel_dba")) - leq).abs();
+            assert!(gap < 0.15, "{r} {s}: TEL {gap} dB from L_Aeq,T");
+            if r.starts_with("25m") {
+                assert!(gap < 0.5 * was, "{r} {s}: {was} → {gap} dB");
+            }
         }
     }
     // The exported history: F-weighted levels on ≤ 10 ms steps over the window, whose maximum

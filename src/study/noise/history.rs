@@ -30,6 +30,10 @@ fn invalid(e: impl std::fmt::Display) -> StageError {
     StageError::Invalid(e.to_string())
 }
 
+/// How far beyond the end wheelsets the track's vibration pattern is followed (m): where the
+/// rail decays by less than 40 dB over it (below 0.04 dB/m), the pattern is cut here.
+const MAX_REACH_M: f64 = 1000.0;
+
 /// Parameters of `noise.history@v/<receiver>`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct HistoryParams {
@@ -281,7 +285,7 @@ fn track(
                     wheelsets,
                     energy_decay_per_m: decay[b],
                 };
-                track_history(&pattern, line, motion, e, axis, 300.0)
+                track_history(&pattern, line, motion, e, axis, MAX_REACH_M)
             };
             let (hr, hs) = (part(1, rail), part(2, slab));
             // The track (rail and slab coherently): its own energy on their joint shape.

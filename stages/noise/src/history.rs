@@ -31,7 +31,8 @@
 //!
 //! `⟨p_b²⟩(t) = A_b ∫ q_b(ξ) D(x) dξ / (1 + M x/R)`, where `x + M R(x) = ξ + ct`,
 //!
-//! and A_b is fixed by `∫⟨p_b²⟩ dt = E_b` over all time (`= A_b ∫q_b dξ ∫D dx / c`). The element's
+//! and A_b is fixed by `∫⟨p_b²⟩ dt = E_b` over all time (`= A_b ∫q_b dξ ∫D dx / c`, the
+//! retarded time changes only when, not how much, is heard). The element's
 //! axial directivity is neglected (each radiates as a point into the half-space).
 
 use num_complex::Complex64 as C64;
@@ -261,17 +262,12 @@ impl Pattern {
             .map(|(x, w)| w * (-self.energy_decay_per_m * (xi - x).abs()).exp())
             .sum()
     }
-
-    /// `∫ q_b dξ = Σ_l w_lb · 2/(2α_b)`.
-    pub fn integral(&self) -> f64 {
-        2.0 * self.wheelsets.iter().map(|w| w.1).sum::<f64>() / self.energy_decay_per_m
-    }
 }
 
 /// `⟨p_b²⟩(t)` (Pa²) of the track in one band on `axis`, normalised to the band energy
 /// `energy` (Pa² s) over all time (see the module docs). The pattern is integrated over ξ
 /// from 40 dB below each end wheelset's peak (at most `max_reach` m beyond it) with a step
-/// resolving both the decay and the spreading.
+/// resolving both the decay and the spreading; the normalisation uses the pattern so cut.
 pub fn track_history(
     pattern: &Pattern,
     line: LineGeometry,
@@ -281,8 +277,7 @@ pub fn track_history(
     max_reach: f64,
 ) -> Vec<f64> {
     let mut out = vec![0.0; axis.len];
-    let total = pattern.integral() * line.spreading_integral() / motion.speed;
-    if energy <= 0.0 || pattern.wheelsets.is_empty() || !(total > 0.0) {
+    if energy <= 0.0 || pattern.wheelsets.is_empty() {
         return out;
     }
     let m = motion.mach();
@@ -299,6 +294,12 @@ pub fn track_history(
     let q: Vec<f64> = (0..n)
         .map(|j| pattern.strength(xi0 + j as f64 * h))
         .collect();
+    // The pattern as integrated (cut at its reach), so that the energy is E whatever the cut.
+    let q_integral = h * (q.iter().sum::<f64>() - 0.5 * (q[0] + q[n - 1]));
+    let total = q_integral * line.spreading_integral() / motion.speed;
+    if total.is_nan() || total <= 0.0 {
+        return out;
+    }
     let scale = energy / total;
     for (i, o) in out.iter_mut().enumerate() {
         let ct = motion.speed * axis.at(i);
@@ -482,7 +483,7 @@ mod tests {
             ground: true,
         };
         let axis = TimeAxis::covering(-window, window, 0.002);
-        let h = wheel_history(&[ws.clone()], f0, geometry, AIR, &bands, axis);
+        let h = wheel_history(std::slice::from_ref(&ws), f0, geometry, AIR, &bands, axis);
         let source = MovingSource {
             speed: AIR.speed,
             start: [0.0, 0.75, 0.9],
@@ -529,7 +530,7 @@ mod tests {
             ground: true,
         };
         let axis = TimeAxis::covering(-4.0, 4.0, 0.01);
-        let h = wheel_history(&[ws.clone()], f0, geometry, AIR, &bands, axis);
+        let h = wheel_history(std::slice::from_ref(&ws), f0, geometry, AIR, &bands, axis);
         let a: Vec<f64> = bands
             .iter()
             .map(|b| 10f64.powf(a_weighting_db(b.exact_hz) / 10.0))
