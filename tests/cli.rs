@@ -70,12 +70,13 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         ))
     };
     let before = bands(&[]);
-    let four =
+    let five =
         "--set=receivers=[{name = \"7.5m_3.5m\", distance_m = 7.5, height_above_rail_m = 3.5}, \
+        {name = \"7.5m_1.2m\", distance_m = 7.5, height_above_rail_m = 1.2}, \
         {name = \"25m_3.5m\", distance_m = 25.0, height_above_rail_m = 3.5}, \
         {name = \"25m_1.2m\", distance_m = 25.0, height_above_rail_m = 1.2}, \
         {name = \"x\", distance_m = 12.0, height_above_rail_m = 2.0}]";
-    let r = report(&store, &[four]);
+    let r = report(&store, &[five]);
     let merges = ["track.rstf", "track.sstf", "noise@350kmh"];
     for (n, a, _) in &r {
         let want = if n.ends_with("/x") || merges.contains(&n.as_str()) {
@@ -85,15 +86,16 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         };
         assert_eq!(a, want, "{n}");
     }
-    assert_eq!(r.iter().filter(|(n, _, _)| n.ends_with("/x")).count(), 4);
-    let after = bands(&[four]);
-    // Receiver-major rows: the three receivers' rows first, then x's.
+    // x's rstf, sstf, noise transfer, noise@v and history.
+    assert_eq!(r.iter().filter(|(n, _, _)| n.ends_with("/x")).count(), 5);
+    let after = bands(&[five]);
+    // Receiver-major rows: the study's receivers' rows first, then x's.
     let n = before.lines().count();
     assert!(
         before.lines().eq(after.lines().take(n)),
         "{before}\n{after}"
     );
-    assert_eq!(after.lines().count() - 1, 4 * (n - 1) / 3, "{after}");
+    assert_eq!(after.lines().count() - 1, 5 * (n - 1) / 4, "{after}");
     // x alone: its parts are there; only the merges, over one part now, are new.
     let r = report(
         &store,
@@ -113,6 +115,7 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
             || n.starts_with("forces@")
             || n.starts_with("wheel.")
             || n.starts_with("noise@")
+            || n.starts_with("noise.history@")
         {
             "built"
         } else {
@@ -1060,6 +1063,29 @@ fn wheel_power_exports_and_models() {
 /// and the wheel each lose 3 dB per doubling of distance over the passing time (a line of
 /// incoherent sources, or a moving point source, over a fixed time); the exports carry the
 /// columns the issue names; the report is written.
+/// `noise.overall`'s first six columns from `noise.bands` (the energetic sum over the bands), for
+/// a store that holds `noise@v` but not the time histories.
+fn overall_of_bands(bands: &str) -> String {
+    let mut out = String::from("receiver,speed_kmh,total_dba,wheel_dba,rail_dba,slab_dba\n");
+    let mut rows: Vec<(String, String, [f64; 4])> = vec![];
+    for l in bands.lines().skip(1) {
+        let c: Vec<&str> = l.split(',').collect();
+        let v: Vec<f64> = c[3..7]
+            .iter()
+            .map(|x| 10f64.powf(x.parse::<f64>().unwrap() / 10.0))
+            .collect();
+        match rows.iter_mut().find(|r| r.0 == c[0] && r.1 == c[1]) {
+            Some(r) => (0..4).for_each(|q| r.2[q] += v[q]),
+            None => rows.push((c[0].into(), c[1].into(), [v[0], v[1], v[2], v[3]])),
+        }
+    }
+    for (r, v, e) in rows {
+        let db: Vec<String> = e.iter().map(|x| (10.0 * x.log10()).to_string()).collect();
+        out.push_str(&format!("{r},{v},{}\n", db.join(",")));
+    }
+    out
+}
+
 #[test]
 fn noise_far_field_exports_and_report() {
     let dir = tempfile::tempdir().unwrap();
@@ -1084,8 +1110,9 @@ fn noise_far_field_exports_and_report() {
     let csv = ok(&tiny(
         &store,
         &sets,
-        &["export", "noise.overall", "--group", "group"],
+        &["export", "noise.bands", "--group", "group"],
     ));
+    let csv = overall_of_bands(&csv);
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
@@ -1112,11 +1139,11 @@ fn noise_far_field_exports_and_report() {
     // The train's passing time is 209/9.5 times the group's: its Leq is lower by at least
     // 10 lg 22 minus the 10 lg(32/4) of its eight times as many wheelsets, and within a few dB
     // of that (its wheelsets carry different forces).
-    let train = ok(&tiny(
+    let train = overall_of_bands(&ok(&tiny(
         &store,
         &sets,
-        &["export", "noise.overall", "--group", "train"],
-    ));
+        &["export", "noise.bands", "--group", "train"],
+    )));
     let t0: Vec<f64> = train
         .lines()
         .nth(1)
@@ -1357,7 +1384,7 @@ fn exports_name_receivers_and_sources() {
     let dir = tempfile::tempdir().unwrap();
     let store = dir.path().join("store");
     ok(&tiny(&store, &[], &["build", "--no-plots"]));
-    let names = ["7.5m_3.5m", "25m_3.5m", "25m_1.2m"];
+    let names = ["7.5m_3.5m", "7.5m_1.2m", "25m_3.5m", "25m_1.2m"];
     // CSV: the receiver column holds the names, in [[receivers]] order.
     let csv = ok(&tiny(&store, &[], &["export", "noise.overall"]));
     let firsts: Vec<&str> = csv
@@ -1378,7 +1405,7 @@ fn exports_name_receivers_and_sources() {
         &["export", "noise.overall", "--format", "json"],
     ));
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    let row = &v["rows"][1];
+    let row = &v["rows"][2];
     assert_eq!(row[0], "25m_3.5m");
     assert!(row[1].is_f64() && row[2].is_f64(), "{row}");
     // NPY: a fixed-width unicode field of the longest name, UTF-32 little-endian.
@@ -1402,10 +1429,11 @@ fn exports_name_receivers_and_sources() {
         header.contains("('receiver', '<U9'), ('speed_kmh', '<f8')"),
         "{header}"
     );
-    let record = 9 * 4 + 5 * 8;
+    // The name, then speed, four L_Aeq,T and twelve ISO 3095 columns.
+    let record = 9 * 4 + 17 * 8;
     let data = &bytes[10 + header_len..];
-    assert_eq!(data.len(), 3 * record);
-    let name: String = data[record..record + 36]
+    assert_eq!(data.len(), 4 * record);
+    let name: String = data[2 * record..2 * record + 36]
         .chunks_exact(4)
         .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
         .filter(|u| *u != 0)

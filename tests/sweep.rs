@@ -50,7 +50,7 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
         "--dry-run",
     ]);
     assert!(
-        dry.contains("6 studies, 67 distinct nodes, 0 not in the store"),
+        dry.contains("6 studies, 101 distinct nodes, 0 not in the store"),
         "{dry}"
     );
     assert_eq!(
