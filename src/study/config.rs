@@ -106,6 +106,16 @@ pub struct Study {
     pub speeds_kmh: Vec<f64>,
     /// N per speed: the roughness period is N bays (Eq. 10), force harmonics `(σ + n/N) f_sp`.
     pub bays_per_roughness_period: Vec<u32>,
+    /// M: the forces' comb is refined M times (roughness period M N bays, harmonics
+    /// `f_sp/(M N)` apart) on the track's coefficients computed at N and interpolated between
+    /// (`rnpipe_interaction::fourier_series::refine`): the wheel's resonances are narrower than
+    /// the paper's 1.8 Hz spacing, the track's response is not.
+    #[serde(default = "one")]
+    pub comb_refinement: u32,
+}
+
+fn one() -> u32 {
+    1
 }
 
 /// `[air]`.
@@ -185,6 +195,12 @@ fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
             "must be an integer in [1, 64]",
         );
     }
+    v.check(
+        (1..=16).contains(&s.comb_refinement),
+        "study.comb_refinement",
+        s.comb_refinement,
+        "must be an integer in [1, 16] (the forces, the wheel's power and its harmonics cost M times as much)",
+    );
 }
 
 /// `[air]`.

@@ -23,6 +23,7 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
             speed_m_per_s: v / 3.6,
             running_radius_m: c.wheelset.running_radius_m,
             bays_per_period: *nb,
+            comb_refinement: c.study.comb_refinement,
             bay_length_m: c.track.bay_length_m,
             static_wheel_load_n: c.wheelset.static_wheel_load_n,
             contact: contact_geometry(c),

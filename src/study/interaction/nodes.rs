@@ -46,8 +46,13 @@ pub struct ForcesParams {
     pub speed_m_per_s: f64,
     /// Running radius (m): spin V/R.
     pub running_radius_m: f64,
-    /// N.
+    /// N of the track's coefficients (`track.receptance@v`).
     pub bays_per_period: u32,
+    /// M: the comb refined M times (roughness period M N bays), the track's coefficients
+    /// interpolated ([`TrackCoefficients::refine`]). Not serialised at 1, so that the paper's
+    /// comb keeps its keys.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub comb_refinement: u32,
     /// Bay length L (m).
     pub bay_length_m: f64,
     /// Static wheel load P₀ (N).
@@ -70,6 +75,14 @@ pub struct ForcesParams {
     pub f_max_hz: f64,
 }
 
+fn one() -> u32 {
+    1
+}
+
+fn is_one(m: &u32) -> bool {
+    *m == 1
+}
+
 /// `forces@v`.
 pub struct ForcesStage;
 impl TypedStage for ForcesStage {
@@ -85,8 +98,9 @@ impl TypedStage for ForcesStage {
     fn run(&self, ctx: &Ctx<'_>, p: ForcesParams) -> Result<Payload, StageError> {
         let inv = |e: String| StageError::Invalid(e);
         let track = TrackInput::read(ctx)?;
-        let q_max = track.nf - 1;
-        let nb = p.bays_per_period;
+        let m = p.comb_refinement.max(1);
+        let q_max = (track.nf - 1) * m as usize;
+        let nb = p.bays_per_period * m;
         let df = p.speed_m_per_s / p.bay_length_m / nb as f64;
         let sigma = sigma_for(q_max, nb).min((p.f_max_hz / df / nb as f64).ceil() as usize);
         ctx.progress
@@ -120,7 +134,7 @@ impl TypedStage for ForcesStage {
                 if positions.is_empty() {
                     continue;
                 }
-                let t = track.coefficients(&p, li);
+                let t = track.coefficients(&p, li).refine(m);
                 let f = solve(&Problem {
                     track: &t,
                     bays_per_period: nb,

@@ -30,6 +30,10 @@ fn invalid(e: impl std::fmt::Display) -> StageError {
     StageError::Invalid(e.to_string())
 }
 
+/// The finest harmonic spacing the wheels' histories resolve (Hz): a finer comb is heard in
+/// bins of this width at most (a time history cannot tell harmonics this close apart).
+const HISTORY_BIN_HZ: f64 = 1.5;
+
 /// How far beyond the end wheelsets the track's vibration pattern is followed (m): where the
 /// rail decays by less than 40 dB over it (below 0.04 dB/m), the pattern is cut here.
 const MAX_REACH_M: f64 = 1000.0;
@@ -164,25 +168,32 @@ fn wheels(
 ) -> Result<Vec<f64>, StageError> {
     let air = p.air;
     let k_max = set.harmonics.saturating_sub(1);
+    // A refined comb (f₀ below 1.5 Hz) is heard in bins of `bin` harmonics at the bin's top
+    // frequency: |p|² ∝ Ω²|Q|², so each harmonic's |Q|² is scaled by (Ω_k/Ω_bin)², which keeps
+    // its energy; only its Doppler sweep moves by less than 1.5 Hz.
+    let bin = ((HISTORY_BIN_HZ / f0).floor() as usize).max(1);
     let mut sources = vec![];
     for (l, x) in set.positions.iter().enumerate() {
-        let q2 = (1..=k_max)
-            .map(|k| {
-                let omega = 2.0 * PI * k as f64 * f0;
-                (0..2)
+        let mut q2 = vec![0.0; k_max / bin];
+        for k in 1..=bin * q2.len() {
+            let omega = 2.0 * PI * k as f64 * f0;
+            let b = k.div_ceil(bin);
+            let scale = (k as f64 / (b * bin) as f64).powi(2);
+            q2[b - 1] += scale
+                * (0..2)
                     .map(|li| {
                         let s = set.at(li, l, k).norm_sqr();
                         let w = power.at(li, k as f64 * f0);
                         monopole_strength(s, w, omega, air.rho0, air.c0)
                     })
-                    .sum()
-            })
-            .collect();
+                    .sum::<f64>();
+        }
         sources.push(WheelsetSource {
             x0: x - x_front,
             q2,
         });
     }
+    let f0_heard = f0 * bin as f64;
     if power.reach() * (1.0 + 1e-9) < k_max as f64 * f0 {
         return Err(invalid(format!(
             "wheel.power reaches {} Hz, the force harmonics {} Hz",
@@ -206,7 +217,14 @@ fn wheels(
                 receiver: [receiver.y_m, receiver.z_m],
                 ground: p.ground,
             };
-            wheel_history(std::slice::from_ref(ws), f0, geometry, motion, bands, axis)
+            wheel_history(
+                std::slice::from_ref(ws),
+                f0_heard,
+                geometry,
+                motion,
+                bands,
+                axis,
+            )
         })
         .collect();
     let mut out = vec![0.0; bands.len() * axis.len];

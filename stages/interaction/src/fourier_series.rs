@@ -66,6 +66,54 @@ impl TrackCoefficients {
             at(-q, -j).conj()
         }
     }
+
+    /// The coefficients at `Ω_{q/M}` for q = 0..=M·q_max: the comb refined M times, each
+    /// (x', j) series interpolated in Ω by the cubic through its four nearest stored
+    /// frequencies (exact at the stored ones). The track's response is smooth on the stored
+    /// spacing (its resonances are damped by the pads, η ≈ 0.25, and the pinned-pinned peak is
+    /// tens of Hz wide), so the refined comb serves the wheel, whose resonances are not.
+    pub fn refine(&self, m: u32) -> TrackCoefficients {
+        let m = m.max(1) as usize;
+        let (nx, nj) = (self.x_primes_m.len(), 2 * self.j_max + 1);
+        let row = nx * nj;
+        let q_max = self.q_max();
+        let fine = m * q_max;
+        let mut data = Vec::with_capacity((fine + 1) * row);
+        for qf in 0..=fine {
+            let t = qf as f64 / m as f64;
+            if qf % m == 0 {
+                let q = qf / m;
+                data.extend_from_slice(&self.data[q * row..(q + 1) * row]);
+                continue;
+            }
+            // The four stored points around t, kept inside 0..=q_max.
+            let i0 = (t.floor() as usize)
+                .saturating_sub(1)
+                .min(q_max.saturating_sub(3));
+            let pts: Vec<usize> = (i0..(i0 + 4).min(q_max + 1)).collect();
+            let w: Vec<f64> = pts
+                .iter()
+                .map(|&a| {
+                    pts.iter()
+                        .filter(|&&b| b != a)
+                        .map(|&b| (t - b as f64) / (a as f64 - b as f64))
+                        .product()
+                })
+                .collect();
+            for e in 0..row {
+                data.push(
+                    pts.iter()
+                        .zip(&w)
+                        .map(|(&a, wa)| self.data[a * row + e] * wa)
+                        .sum(),
+                );
+            }
+        }
+        TrackCoefficients {
+            data,
+            ..self.clone()
+        }
+    }
 }
 
 /// One Fourier-series problem (one loading case, one group of wheelsets).
@@ -277,6 +325,51 @@ pub fn train_forces(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_refined_comb_keeps_the_stored_coefficients_and_interpolates_cubics_exactly() {
+        // Two x', J = 1: every series a complex cubic in q; refined four times, the stored
+        // frequencies are unchanged and the ones between equal the cubic.
+        let (nx, nj, q_max) = (2, 3, 9);
+        let cubic = |q: f64, e: usize| {
+            let a = e as f64;
+            C64::new(
+                1.0 + a * q - 0.3 * q * q + 0.01 * a * q * q * q,
+                a - 0.5 * q * q,
+            )
+        };
+        let mut data = vec![];
+        for q in 0..=q_max {
+            for e in 0..nx * nj {
+                data.push(cubic(q as f64, e));
+            }
+        }
+        let t = TrackCoefficients {
+            bay_length_m: 0.65,
+            x_primes_m: vec![0.0, 2.5],
+            j_max: 1,
+            data,
+        };
+        let r = t.refine(4);
+        assert_eq!(r.q_max(), 4 * q_max);
+        for qf in 0..=4 * q_max {
+            for k in 0..nx {
+                for j in -1..=1 {
+                    let e = k * nj + (j + 1) as usize;
+                    let want = cubic(qf as f64 / 4.0, e);
+                    let got = r.get(qf as i64, k, j);
+                    assert!(
+                        (got - want).norm() < 1e-12 * want.norm().max(1.0),
+                        "{qf} {e}"
+                    );
+                    if qf % 4 == 0 {
+                        assert_eq!(got, t.get(qf as i64 / 4, k, j));
+                    }
+                }
+            }
+        }
+        assert_eq!(t.refine(1).data, t.data);
+    }
 
     #[test]
     fn a_train_repeats_its_groups_with_the_roughness_phase() {
