@@ -1,6 +1,7 @@
 //! Shared by the integration tests: the tiny grid every CLI test runs on.
 
 /// The smoke profile, shrunk further so that each cold build takes seconds.
+#[allow(dead_code)]
 pub const TINY: [&str; 7] = [
     "--profile=smoke",
     "--set=study.frequency_max_hz=300.0",
