@@ -188,6 +188,22 @@ pub fn both_x(
     size: (u32, u32),
 ) -> Result<Vec<PathBuf>, String> {
     require_font()?;
+    // Only panels with a finite point: a figure with none is skipped (an empty axis has no
+    // range to draw).
+    let panels: Vec<(&str, bool, Vec<Curve>)> = panels
+        .iter()
+        .filter(|p| {
+            p.2.iter()
+                .flat_map(|c| &c.1)
+                .any(|(x, y)| x.is_finite() && y.is_finite() && (!xlabel.1 || *x > 0.0))
+        })
+        .cloned()
+        .collect();
+    if panels.is_empty() {
+        eprintln!("figure {stem}: no data, skipped");
+        return Ok(vec![]);
+    }
+    let panels = panels.as_slice();
     let svg = out.join(format!("{stem}.svg"));
     draw(
         SVGBackend::new(&svg, size).into_drawing_area(),

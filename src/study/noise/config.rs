@@ -121,6 +121,21 @@ pub(crate) fn check_noise(v: &mut Validator<'_>, c: &StudyConfig) {
         format!("{:?}", n.fit_range_kmh),
         "must be [lo, hi] km/h with lo < hi",
     );
+    // The figures draw the listed speeds that are study speeds; a list that names some but
+    // none of them draws nothing and is a mistake.
+    v.check(
+        n.plot_speeds_kmh.is_empty()
+            || n
+                .plot_speeds_kmh
+                .iter()
+                .any(|sp| c.study.speeds_kmh.iter().any(|s| (s - sp).abs() < 1e-9)),
+        "noise.plot_speeds_kmh",
+        format!("{:?}", n.plot_speeds_kmh),
+        &format!(
+            "names none of the study speeds {:?} (the noise is computed there only; [] draws no per-speed figure)",
+            c.study.speeds_kmh
+        ),
+    );
     v.check(
         n.history_train_lengths.is_finite() && (0.5..=10.0).contains(&n.history_train_lengths),
         "noise.history_train_lengths",

@@ -50,6 +50,21 @@ pub struct WheelRadiationConfig {
 /// `[wheel_radiation]` (stage 4).
 pub(crate) fn check_wheel_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
     let w = &c.wheel_radiation;
+    // The figures draw the listed speeds that are study speeds; a list that names some but
+    // none of them draws nothing and is a mistake.
+    v.check(
+        w.plot_speeds_kmh.is_empty()
+            || w
+                .plot_speeds_kmh
+                .iter()
+                .any(|sp| c.study.speeds_kmh.iter().any(|s| (s - sp).abs() < 1e-9)),
+        "wheel_radiation.plot_speeds_kmh",
+        format!("{:?}", w.plot_speeds_kmh),
+        &format!(
+            "names none of the study speeds {:?} (the wheel's power is computed there only; [] draws no per-speed figure)",
+            c.study.speeds_kmh
+        ),
+    );
     v.check(
         (1..=48).contains(&w.frequencies_per_octave),
         "wheel_radiation.frequencies_per_octave",

@@ -55,6 +55,19 @@ impl<'a> Lines<'a> {
             ),
         }
     }
+    /// A block's entry count from the file: not negative, and no more entries than the lines
+    /// left (each entry takes at least one), so that no allocation or loop is driven by a count
+    /// the file cannot hold.
+    fn count(&self, value: i64, line: usize, what: &str) -> Result<usize, MshError> {
+        let left = self.lines.len() - self.pos;
+        match usize::try_from(value) {
+            Ok(c) if c <= left => Ok(c),
+            _ => err(
+                Some(line),
+                format!("{what} = {value}: must be a count of entries between 0 and the {left} lines left in the file"),
+            ),
+        }
+    }
     fn skip_section(&mut self, name: &str) -> Result<(), MshError> {
         let end = format!("$End{name}");
         loop {
@@ -97,8 +110,8 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                 lines.skip_section("MeshFormat")?;
             }
             "$PhysicalNames" => {
-                let (_, c) = lines.numbers::<usize>(1)?;
-                for _ in 0..c[0] {
+                let (cn, c) = lines.numbers::<i64>(1)?;
+                for _ in 0..lines.count(c[0], cn, "the number of physical names")? {
                     let (n, l) = lines.next()?;
                     let mut it = l.splitn(3, char::is_whitespace);
                     let dim = it.next().and_then(|s| s.parse::<i32>().ok());
@@ -114,9 +127,9 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                 lines.skip_section("PhysicalNames")?;
             }
             "$Entities" => {
-                let (_, c) = lines.numbers::<usize>(4)?;
+                let (cn, c) = lines.numbers::<i64>(4)?;
                 for dim in 0..4 {
-                    for _ in 0..c[dim] {
+                    for _ in 0..lines.count(c[dim], cn, "the number of entities")? {
                         let (n, v) = lines.numbers::<f64>(1)?;
                         let tag = v[0] as i32;
                         // Points: tag x y z nphys ...; others: tag 6 box values nphys ...
@@ -138,10 +151,12 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                 lines.skip_section("Entities")?;
             }
             "$Nodes" => {
-                let (_, h) = lines.numbers::<u64>(4)?;
-                for _ in 0..h[0] {
+                let (hn, h) = lines.numbers::<i64>(4)?;
+                let blocks = lines.count(h[0], hn, "the number of node blocks")?;
+                for _ in 0..blocks {
                     let (n, b) = lines.numbers::<i64>(4)?;
-                    let (parametric, count) = (b[2] != 0, b[3] as usize);
+                    let parametric = b[2] != 0;
+                    let count = lines.count(b[3], n, "the number of nodes in the block")?;
                     let mut tags = Vec::with_capacity(count);
                     for _ in 0..count {
                         let (_, t) = lines.numbers::<u64>(1)?;
@@ -162,10 +177,13 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                 lines.skip_section("Nodes")?;
             }
             "$Elements" => {
-                let (_, h) = lines.numbers::<u64>(4)?;
-                for _ in 0..h[0] {
+                let (hn, h) = lines.numbers::<i64>(4)?;
+                let blocks = lines.count(h[0], hn, "the number of element blocks")?;
+                for _ in 0..blocks {
                     let (n, b) = lines.numbers::<i32>(4)?;
-                    let (dim, tag, ty, count) = (b[0], b[1], b[2], b[3] as usize);
+                    let (dim, tag, ty) = (b[0], b[1], b[2]);
+                    let count =
+                        lines.count(b[3] as i64, n, "the number of elements in the block")?;
                     for _ in 0..count {
                         let (ln, v) = lines.numbers::<u64>(2)?;
                         pending.push((ln.max(n), dim, tag, ty, v[1..].to_vec()));
@@ -417,5 +435,26 @@ $EndElements
         assert!(parse(&z).unwrap_err().message.contains("z = 0"));
         let missing = SMALL.replace("3 9 1 3 5 6 10", "3 9 1 3 5 6 99");
         assert!(parse(&missing).unwrap_err().message.contains("node 99"));
+        // Counts the file cannot hold: refused at their line, before any allocation.
+        let nodes_at = SMALL.find("$Nodes\n").unwrap() + "$Nodes\n".len();
+        let header_end = nodes_at + SMALL[nodes_at..].find('\n').unwrap() + 1;
+        let block_end = header_end + SMALL[header_end..].find('\n').unwrap();
+        let block: Vec<&str> = SMALL[header_end..block_end].split_whitespace().collect();
+        for bad in ["-1", "100000000000"] {
+            let text = format!(
+                "{}{} {} {} {bad}{}",
+                &SMALL[..header_end],
+                block[0],
+                block[1],
+                block[2],
+                &SMALL[block_end..]
+            );
+            let e = parse(&text).unwrap_err();
+            assert!(
+                e.message.contains("number of nodes in the block") && e.message.contains(bad),
+                "{e:?}"
+            );
+            assert!(e.line.is_some());
+        }
     }
 }
