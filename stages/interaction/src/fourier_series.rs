@@ -28,6 +28,7 @@
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use num_complex::Complex64 as C64;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use thiserror::Error;
@@ -224,7 +225,8 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
     let ns = (2 * sig + 1) as usize;
     let dim = ns * m;
     let idx = |s: i64, l: usize| ((s + sig) as usize) * m + l;
-    for n in 0..nb {
+    // Family n: the unknowns F_l[σN + n]; each family is its own system.
+    let family = |n: i64| -> Result<Vec<C64>, FourierError> {
         let mut t: Vec<Triplet<usize, usize, C64>> = vec![];
         let mut rhs = vec![C64::new(0.0, 0.0); dim];
         for s in -sig..=sig {
@@ -274,8 +276,15 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
         if rhs.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(FourierError::Singular(n as u32));
         }
+        Ok(rhs)
+    };
+    let solved: Vec<Vec<C64>> = (0..nb)
+        .into_par_iter()
+        .map(family)
+        .collect::<Result<_, _>>()?;
+    for (n, rhs) in solved.iter().enumerate() {
         for s in -sig..=sig {
-            let pq = s * nb + n;
+            let pq = s * nb + n as i64;
             if pq.unsigned_abs() as usize > q_off {
                 continue;
             }
