@@ -62,3 +62,40 @@ fn plot_speeds_outside_the_study_are_refused_and_empty_ones_draw_nothing() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("no data, skipped"), "{err}");
 }
+
+#[test]
+fn force_names_a_stage_or_node_and_roughness_wavelengths_are_unique() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let minute = Duration::from_secs(60);
+    let o = bounded(&store, &["build", "--dry-run", "--force", "nosuch"], minute);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--force nosuch") && err.contains("noise.history"),
+        "{err}"
+    );
+    // A stage name and a node id are both accepted.
+    for f in ["forces", "forces@350kmh"] {
+        ok(&bounded(
+            &store,
+            &["build", "--dry-run", "--force", f],
+            minute,
+        ));
+    }
+    // A roughness table that gives one wavelength twice: exit 2, naming the file and both lines.
+    let csv = dir.path().join("rough.csv");
+    std::fs::write(
+        &csv,
+        "wavelength_m,rail_db,wheel_db\n0.1,0.0,0.0\n0.05,-3.0,-3.0\n0.1,1.0,1.0\n",
+    )
+    .unwrap();
+    let set = format!("--set=roughness.table=\"{}\"", csv.display());
+    let o = bounded(&store, &[&set, "status"], minute);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("rough.csv") && err.contains(":4") && err.contains("line 2"),
+        "{err}"
+    );
+}

@@ -51,6 +51,11 @@ fn spectra(r: &RoughnessConfig, config_dir: &Path) -> Result<Spectra, String> {
                 "roughness.wavelengths_m[{i}] = {l}: must be a positive wavelength in metres"
             ));
         }
+        if let Some(j) = r.wavelengths_m[..i].iter().position(|o| o == l) {
+            return Err(format!(
+                "roughness.wavelengths_m[{i}] = {l}: the same wavelength as [{j}] (one level per wavelength)"
+            ));
+        }
     }
     if r.rail_db.iter().chain(&r.wheel_db).any(|v| !v.is_finite()) {
         return Err("inline roughness levels must be finite (dB re 1 µm)".into());
@@ -76,13 +81,25 @@ fn read_rows(
     what: &str,
 ) -> Result<Vec<Vec<f64>>, String> {
     let rows = super::csv::rows(path, width, columns, what)?;
-    for (line, nums) in &rows {
+    for (i, (line, nums)) in rows.iter().enumerate() {
         if nums[0] <= 0.0 {
             return Err(super::csv::error(
                 path,
                 *line,
                 columns,
                 &format!("wavelength {} must be > 0", nums[0]),
+            ));
+        }
+        // One level per wavelength: a repeated wavelength would be two values of one band.
+        if let Some((first, _)) = rows[..i].iter().find(|(_, o)| o[0] == nums[0]) {
+            return Err(super::csv::error(
+                path,
+                *line,
+                columns,
+                &format!(
+                    "wavelength {} is given twice (first on line {first}): one row per wavelength",
+                    nums[0]
+                ),
             ));
         }
     }

@@ -13,6 +13,17 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
     for n in &a.only {
         g.node(n).map_err(input)?;
     }
+    for f in &a.force {
+        if !g.nodes().iter().any(|n| &n.id == f || n.stage.name() == f) {
+            let mut stages: Vec<&str> = g.nodes().iter().map(|n| n.stage.name()).collect();
+            stages.sort_unstable();
+            stages.dedup();
+            return Err(input(format!(
+                "--force {f}: no stage or node of that name in this study; stages: {}",
+                stages.join(", ")
+            )));
+        }
+    }
     let store = open_store_for(cli, &s)?;
     let opts = BuildOptions {
         jobs: cli.jobs,
