@@ -30,28 +30,13 @@ pub struct Hypothesis {
 pub enum Change {
     /// Fixed overrides (`KEY=VALUE` in TOML syntax).
     Sets(&'static [&'static str]),
-    /// Every speed's N (`study.bays_per_roughness_period`) times this factor, rounded: force
-    /// harmonics that much closer.
-    FinerComb(f64),
 }
 
 impl Hypothesis {
-    /// Its overrides on the study `c`.
-    pub fn sets(&self, c: &StudyConfig) -> Vec<String> {
+    /// Its overrides.
+    pub fn sets(&self) -> Vec<String> {
         match self.change {
             Change::Sets(s) => s.iter().map(|x| x.to_string()).collect(),
-            Change::FinerComb(factor) => {
-                let n: Vec<String> = c
-                    .study
-                    .bays_per_roughness_period
-                    .iter()
-                    .map(|n| ((*n as f64 * factor).round() as u32).to_string())
-                    .collect();
-                vec![format!(
-                    "study.bays_per_roughness_period=[{}]",
-                    n.join(", ")
-                )]
-            }
         }
     }
 }
@@ -94,20 +79,20 @@ pub const HYPOTHESES: [Hypothesis; 9] = [
         basis: "The roughness phases are random (Section III.A): another draw shows how much of each level, and of each slope, is the draw's. A fit over 200-400 km/h turns a level's scatter into 4.2 times as much scatter of a.",
     },
     Hypothesis {
-        id: "finer harmonics (N x 1.5)",
-        change: Change::FinerComb(1.5),
-        basis: "The force harmonics are f_sp/N apart (1.9 Hz), wider than the wheel's resonances (eta f = 0.6 Hz at 800 Hz), so the comb samples them: a finer comb shows how much of the wheel's levels, and of its slope, is the sampling.",
+        id: "the paper's comb (M = 1)",
+        change: Change::Sets(&["study.comb_refinement=1"]),
+        basis: "The paper's force harmonics, f_sp/N apart (1.9 Hz), wider than the wheel's resonances (eta f = 0.6 Hz at 800 Hz): the comb samples them. How much of the wheel's levels, and of its slope, is that sampling?",
     },
     Hypothesis {
-        id: "finer harmonics (N x 2)",
-        change: Change::FinerComb(2.0),
-        basis: "The same, twice as fine: where N x 1.5 and N x 2 agree, the comb has converged.",
+        id: "a finer comb (M = 8)",
+        change: Change::Sets(&["study.comb_refinement=8"]),
+        basis: "The comb twice as fine as the default's: where M = 4 and M = 8 agree, the wheel has converged in the comb.",
     },
 ];
 
 /// The `--study` list of a hypothesis on the study `c`: `KEY=VALUE;KEY=VALUE`.
-pub fn study_arg(h: &Hypothesis, c: &StudyConfig) -> String {
-    h.sets(c).join(";")
+pub fn study_arg(h: &Hypothesis) -> String {
+    h.sets().join(";")
 }
 
 /// A hypothesis as a study: this study with its overrides, or why it could not be loaded.
@@ -193,7 +178,7 @@ pub fn section(study: &LoadedStudy, graph: &Graph, store: &Store, variants: &[Va
     let mut tried: Vec<(&str, Vec<[f64; 4]>)> = vec![];
     for v in variants {
         let h = &v.hypothesis;
-        let change = format!("`{}`", h.sets(c).join("`, `"));
+        let change = format!("`{}`", h.sets().join("`, `"));
         match &v.study {
             Ok((s, g)) => match group_slopes(s, g, store) {
                 Some(a) => {

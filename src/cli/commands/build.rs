@@ -54,7 +54,7 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
         return Ok(());
     }
     let files =
-        study::report::write(&s, &g, &store, &super::variants(cli, &s), &a.out).map_err(failed)?;
+        study::report::write(&s, &g, &store, &super::variants(cli), &a.out).map_err(failed)?;
     if !files.is_empty() {
         let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
         eprintln!("figures: {}", names.join(", "));

@@ -10,7 +10,7 @@ pub fn report(cli: &Cli, a: &ReportArgs) -> Result<(), CliError> {
     let (s, g) = load(cli)?;
     let store = open_store(cli)?;
     let files =
-        study::report::write(&s, &g, &store, &super::variants(cli, &s), &a.out).map_err(failed)?;
+        study::report::write(&s, &g, &store, &super::variants(cli), &a.out).map_err(failed)?;
     eprintln!("report: {}", a.out.join("index.html").display());
     for f in files {
         println!("{}", f.display());

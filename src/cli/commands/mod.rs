@@ -33,12 +33,12 @@ pub fn load(cli: &Cli) -> Result<(LoadedStudy, Graph), CliError> {
 
 /// The hypotheses of the report's "Differences from the paper", each the command line's study
 /// with its overrides.
-pub fn variants(cli: &Cli, base: &LoadedStudy) -> Vec<study::differences::Variant> {
+pub fn variants(cli: &Cli) -> Vec<study::differences::Variant> {
     study::differences::HYPOTHESES
         .iter()
         .map(|h| {
             let mut sets = cli.sets.clone();
-            sets.extend(h.sets(&base.config));
+            sets.extend(h.sets());
             let study = study::load(cli.config.as_deref(), cli.profile.as_deref(), &sets)
                 .map_err(|e| e.to_string())
                 .and_then(|s| {

@@ -24,9 +24,11 @@ fn define(cli: &Cli, a: &SweepArgs) -> Result<Sweep, CliError> {
     let (axes, fixed) = sw::axes(&cli.sets)?;
     let mut studies = a.studies.clone();
     if a.differences {
-        let base = study::load(cli.config.as_deref(), cli.profile.as_deref(), &fixed)?;
-        let arg = |h| study::differences::study_arg(h, &base.config);
-        studies.extend(study::differences::HYPOTHESES.iter().map(arg));
+        studies.extend(
+            study::differences::HYPOTHESES
+                .iter()
+                .map(study::differences::study_arg),
+        );
     }
     let from_args = !axes.is_empty() || !studies.is_empty();
     let def = if from_args {
