@@ -1492,7 +1492,8 @@ fn slope_bands_and_the_differences_section() {
     let section = &md[md
         .find("## Differences from the paper")
         .expect("the section")..];
-    assert_eq!(section.matches("| not built |").count(), 9, "{section}");
+    // The smoke profile has the paper's comb already: that hypothesis is this study, built.
+    assert_eq!(section.matches("| not built |").count(), 8, "{section}");
     assert!(out.join("noise_slope_bands.svg").exists());
     ok(&tiny(
         &store,

@@ -216,7 +216,7 @@ fn gaps(
     let mut md = String::new();
     let names = ["total", "wheel", "rail", "slab"];
     let carriers = band_carriers(study, graph, store);
-    let _ = writeln!(md, "\nEntries of this study more than 3 from the paper's, the bands that carry them (`rnpipe export noise.slope_bands`, figure noise_slope_bands) and the hypotheses above that bring them within 3:\n");
+    let _ = writeln!(md, "\nEntries of this study more than 3 from the paper's, the bands that carry them (`rnpipe export noise.slope_bands`, figure noise_slope_bands; with each band the slope of the combined roughness that excites it, its level at λ = V/f, unfiltered) and the hypotheses above that bring them within 3:\n");
     let mut any = false;
     for (i, p) in recs {
         for q in 0..4 {
@@ -252,13 +252,30 @@ fn gaps(
     md
 }
 
-/// `[receiver][source]`: the three bands of largest contribution, as text.
+/// The slope (dB per decade of V, over the fit speeds `v` in km/h) of the combined roughness
+/// that excites band f: its level at λ = V/f. A band's slope is this plus what the speed does
+/// to the response and the radiation.
+fn roughness_slope(
+    roughness: &rnpipe_interaction::roughness::BandSpectrum,
+    v: &[f64],
+    f: f64,
+) -> f64 {
+    let levels: Vec<f64> = v
+        .iter()
+        .map(|kmh| roughness.level_db(kmh / 3.6 / f))
+        .collect();
+    rnpipe_noise::levels::fit_log_speed(v, &levels).0
+}
+
+/// `[receiver][source]`: the three bands of largest contribution, as text (each with the
+/// slope of the roughness that excites it).
 fn band_carriers(study: &LoadedStudy, graph: &Graph, store: &Store) -> Option<Vec<[String; 4]>> {
     let c = &study.config;
     let sweep = noise_levels(study, graph, store, &ExportOptions::default(), 1).ok()?;
     let fit = fit_sweep(c, &sweep)?;
     let v: Vec<f64> = fit.iter().map(|s| s.0).collect();
     let first = &fit.first()?.1;
+    let roughness = study.roughness.combined();
     Some(
         (0..first.len())
             .map(|r| {
@@ -275,11 +292,12 @@ fn band_carriers(study: &LoadedStudy, graph: &Graph, store: &Store) -> Option<Ve
                         .take(3)
                         .map(|b| {
                             format!(
-                                "{} Hz {:.1} (share {:.0} %, band slope {:.1})",
+                                "{} Hz {:.1} (share {:.0} %, band slope {:.1}, roughness's {:.1})",
                                 hz[*b],
                                 parts[*b].contribution,
                                 100.0 * parts[*b].share,
-                                parts[*b].slope
+                                parts[*b].slope,
+                                roughness_slope(&roughness, &v, hz[*b])
                             )
                         })
                         .collect::<Vec<_>>()
@@ -288,4 +306,29 @@ fn band_carriers(study: &LoadedStudy, graph: &Graph, store: &Store) -> Option<Ve
             })
             .collect(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rnpipe_interaction::roughness::BandSpectrum;
+
+    #[test]
+    fn a_roughness_rising_k_db_per_decade_of_wavelength_gives_a_band_slope_k() {
+        // L(λ) = 12 lg(λ / 1 m) + 3: at λ = V/f the level rises 12 dB per decade of V.
+        let wavelengths_m: Vec<f64> = (0..30)
+            .map(|i| 0.005 * 10f64.powf(i as f64 / 10.0))
+            .collect();
+        let levels_db = wavelengths_m
+            .iter()
+            .map(|l| 12.0 * l.log10() + 3.0)
+            .collect();
+        let r = BandSpectrum {
+            wavelengths_m,
+            levels_db,
+        };
+        assert!((r.level_db(0.1) - (3.0 - 12.0)).abs() < 1e-9);
+        let a = roughness_slope(&r, &[200.0, 250.0, 300.0, 350.0, 400.0], 800.0);
+        assert!((a - 12.0).abs() < 1e-9, "{a}");
+    }
 }

@@ -88,6 +88,26 @@ pub const CNOSSOS_DISC_WHEEL: [(f64, f64); 24] = [
 ];
 
 /// Exact 1/3-octave (base-10) band centre `10^{k/10}` m nearest to a nominal wavelength.
+impl BandSpectrum {
+    /// The level (dB re 1 µm) at wavelength λ (m): linear in lg λ between the band centres,
+    /// flat beyond the ends (the interpolation [`harmonic_amplitudes`] uses).
+    pub fn level_db(&self, lambda_m: f64) -> f64 {
+        interp(&self.log_table(), lambda_m.log10())
+    }
+
+    /// `(lg λ, level)` in ascending λ.
+    fn log_table(&self) -> Vec<(f64, f64)> {
+        let mut t: Vec<(f64, f64)> = self
+            .wavelengths_m
+            .iter()
+            .map(|l| l.log10())
+            .zip(self.levels_db.iter().copied())
+            .collect();
+        t.sort_by(|a, b| a.0.total_cmp(&b.0));
+        t
+    }
+}
+
 fn exact(nominal_m: f64) -> f64 {
     10f64.powf((10.0 * nominal_m.log10()).round() / 10.0)
 }
@@ -304,13 +324,7 @@ pub fn harmonic_amplitudes(
     q_max: usize,
     filter: &ContactFilter,
 ) -> Vec<f64> {
-    let mut t: Vec<(f64, f64)> = spec
-        .wavelengths_m
-        .iter()
-        .map(|l| l.log10())
-        .zip(spec.levels_db.iter().copied())
-        .collect();
-    t.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let t = spec.log_table();
     let dln = 0.1 * std::f64::consts::LN_10;
     let ms = |db: f64| (1e-6 * 10f64.powf(db / 20.0)).powi(2);
     // Smooth density share: 2|z_q|² = G(ln k_q) ln((q + ½)/(q − ½)).
