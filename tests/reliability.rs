@@ -99,3 +99,64 @@ fn force_names_a_stage_or_node_and_roughness_wavelengths_are_unique() {
         "{err}"
     );
 }
+
+#[test]
+fn sizes_beyond_any_physical_need_are_refused_before_work() {
+    // The values that passed validation and then allocated gigabytes or ran for hours.
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let cases = [
+        (
+            "track.numerics.plot_points=1000000000",
+            "track.numerics.plot_points",
+        ),
+        (
+            "track.numerics.decay_points_per_band=1000000000",
+            "track.numerics.decay_points_per_band",
+        ),
+        ("wheelset.mesh_size_m=1e-6", "wheelset.mesh_size_m"),
+        ("noise.beta_step_per_m=1e-9", "noise.beta_step_per_m"),
+        (
+            "track.numerics.beta_core_panel_per_m=1e-12",
+            "track.numerics.beta_core_panel_per_m",
+        ),
+        (
+            "radiation.receiver_step_per_m=1e-12",
+            "radiation.receiver_step_per_m",
+        ),
+        (
+            "radiation.evanescent_kappa_max_per_m=1e12",
+            "radiation.evanescent_kappa_max_per_m",
+        ),
+        (
+            "wheel_radiation.max_panel_m=1e-9",
+            "wheel_radiation.max_panel_m",
+        ),
+        (
+            "track.numerics.beta_max_per_m=1e12",
+            "track.numerics.beta_max_per_m",
+        ),
+        (
+            "track.numerics.beta_rel_tol=1e-300",
+            "track.numerics.beta_rel_tol",
+        ),
+    ];
+    for (set, field) in cases {
+        let o = bounded(
+            &store,
+            &[&format!("--set={set}"), "status"],
+            Duration::from_secs(60),
+        );
+        assert_eq!(o.status.code(), Some(2), "{set}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(field), "{set}: {err}");
+    }
+    let many: Vec<String> = (0..500).map(|i| format!("{}.0", -20 - 3 * i)).collect();
+    let set = format!("--set=train.wheelset_positions_m=[{}]", many.join(","));
+    let o = bounded(&store, &[&set, "status"], Duration::from_secs(60));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("train.wheelset_positions_m"));
+    let o = bounded(&store, &["-j", "100000", "status"], Duration::from_secs(60));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--jobs"));
+}

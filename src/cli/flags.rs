@@ -52,8 +52,9 @@ pub struct Cli {
     /// Default: `[store] remote` of the configuration.
     #[arg(long, global = true, env = "RNPIPE_REMOTE", value_name = "URL")]
     pub remote: Option<String>,
-    /// Worker threads (default: all cores).
-    #[arg(long, short = 'j', global = true, default_value_t = 0)]
+    /// Worker threads, at most 1024 (default 0: all cores).
+    #[arg(long, short = 'j', global = true, default_value_t = 0,
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(0..=1024))]
     pub jobs: usize,
     /// Command.
     #[command(subcommand)]

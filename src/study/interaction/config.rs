@@ -90,12 +90,24 @@ pub(crate) fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
         .collect();
     for (i, g) in c.forces.extra_groups_m.iter().enumerate() {
         v.check(
-            !g.is_empty(),
+            !g.is_empty() && g.len() <= 16,
             &format!("forces.extra_groups_m[{i}]"),
-            "[]",
-            "a group needs at least one wheelset",
+            format!("{} wheelsets", g.len()),
+            "a group needs 1 to 16 wheelsets (its system grows with the square of them)",
         );
     }
+    v.check(
+        c.forces.extra_groups_m.len() <= 16,
+        "forces.extra_groups_m",
+        format!("{} groups", c.forces.extra_groups_m.len()),
+        "at most 16 extra groups",
+    );
+    v.check(
+        c.train.wheelset_positions_m.len() <= 256,
+        "train.wheelset_positions_m",
+        format!("{} wheelsets", c.train.wheelset_positions_m.len()),
+        "at most 256 wheelsets (a 400 m train has 64)",
+    );
     let named = [
         (
             "train.wheelset_positions_m".to_string(),

@@ -97,10 +97,10 @@ pub(crate) fn check_noise(v: &mut Validator<'_>, c: &StudyConfig) {
         "must be an integer in [1, 64]",
     );
     v.check(
-        n.beta_step_per_m.is_finite() && n.beta_step_per_m > 0.0 && n.beta_step_per_m <= 0.1,
+        n.beta_step_per_m.is_finite() && n.beta_step_per_m >= 0.002 && n.beta_step_per_m <= 0.1,
         "noise.beta_step_per_m",
         n.beta_step_per_m,
-        "must lie in (0, 0.1] rad/m (the rail's resonances in beta are about 0.1 rad/m wide)",
+        "must lie in [0.002, 0.1] rad/m (the rail's resonances in beta are about 0.1 rad/m wide; 0.02 already changes no band by 0.002 dB)",
     );
     v.check(
         n.beta_min_per_m.is_finite() && n.beta_min_per_m >= 2.0 && n.beta_min_per_m <= 200.0,
@@ -229,10 +229,11 @@ pub fn validate_receivers(
         .fold(f64::MAX, f64::min);
     v.check(
         r.evanescent_kappa_max_per_m.is_finite()
-            && r.evanescent_kappa_max_per_m * nearest >= 20.0,
+            && r.evanescent_kappa_max_per_m * nearest >= 20.0
+            && r.evanescent_kappa_max_per_m <= 100.0,
         "radiation.evanescent_kappa_max_per_m",
         r.evanescent_kappa_max_per_m,
-        &format!("must be at least 20/r for the nearest receiver (r = {nearest:.2} m from the rail: ≥ {:.2} rad/m), so that the waves left out decay below e^-20", 20.0 / nearest),
+        &format!("must lie between 20/r for the nearest receiver (r = {nearest:.2} m from the rail: {:.2} rad/m), so that the waves left out decay below e^-20, and 100 rad/m", 20.0 / nearest),
     );
     v.finish()
 }

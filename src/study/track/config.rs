@@ -187,17 +187,26 @@ pub(crate) fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
         n.space_harmonics,
         "must be ≤ 200",
     );
+    // Bounds on work and memory: beyond them a build runs for hours or allocates gigabytes
+    // without a physical gain.
     v.check(
-        n.beta_rel_tol > 0.0 && n.beta_rel_tol < 0.1,
+        n.beta_rel_tol >= 1e-10 && n.beta_rel_tol < 0.1,
         "track.numerics.beta_rel_tol",
         n.beta_rel_tol,
-        "must lie in (0, 0.1)",
+        "must lie in [1e-10, 0.1) (double precision ends near 1e-12)",
     );
-    v.positive(
+    v.check(
+        n.beta_core_panel_per_m.is_finite() && (0.01..=10.0).contains(&n.beta_core_panel_per_m),
         "track.numerics.beta_core_panel_per_m",
         n.beta_core_panel_per_m,
+        "must lie in [0.01, 10] rad/m",
     );
-    v.positive("track.numerics.beta_max_per_m", n.beta_max_per_m);
+    v.check(
+        n.beta_max_per_m.is_finite() && (10.0..=3000.0).contains(&n.beta_max_per_m),
+        "track.numerics.beta_max_per_m",
+        n.beta_max_per_m,
+        "must lie in [10, 3000] rad/m (the free-rail asymptote is added analytically beyond)",
+    );
     for (i, sp) in n.plot_speeds_kmh.iter().enumerate() {
         v.check(
             sp.is_finite() && *sp >= 0.0 && *sp <= 600.0,
@@ -207,15 +216,15 @@ pub(crate) fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
         );
     }
     v.check(
-        n.plot_points >= 2,
+        (2..=20_000).contains(&n.plot_points),
         "track.numerics.plot_points",
         n.plot_points,
-        "must be ≥ 2",
+        "must be an integer in [2, 20000] (the grid is refined near peaks anyway)",
     );
     v.check(
-        n.decay_points_per_band >= 1,
+        (1..=200).contains(&n.decay_points_per_band),
         "track.numerics.decay_points_per_band",
         n.decay_points_per_band,
-        "must be ≥ 1",
+        "must be an integer in [1, 200]",
     );
 }

@@ -62,11 +62,11 @@ pub(crate) fn check_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
     );
     v.check(
         r.receiver_step_per_m.is_finite()
-            && r.receiver_step_per_m > 0.0
+            && r.receiver_step_per_m >= 1e-3
             && r.receiver_step_per_m <= r.boundary_step_per_m,
         "radiation.receiver_step_per_m",
         r.receiver_step_per_m,
-        "must be positive and at most radiation.boundary_step_per_m",
+        "must be at least 0.001 rad/m and at most radiation.boundary_step_per_m",
     );
     let far_receiver = c
         .receivers

@@ -78,10 +78,10 @@ pub(crate) fn check_wheel_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
         "must lie in [4, 20] (8 is 0.1 dB; below 4 the BEM cannot resolve the wave)",
     );
     v.check(
-        w.max_panel_m.is_finite() && w.max_panel_m > 0.0 && w.max_panel_m <= 0.2,
+        w.max_panel_m.is_finite() && w.max_panel_m >= 0.002 && w.max_panel_m <= 0.2,
         "wheel_radiation.max_panel_m",
         w.max_panel_m,
-        "must lie in (0, 0.2] m",
+        "must lie in [0.002, 0.2] m (panels_per_wavelength sets the panels at high frequency)",
     );
     v.check(
         (1..=100).contains(&w.chief_points),

@@ -116,10 +116,10 @@ pub(crate) fn check_wheelset(v: &mut Validator<'_>, c: &StudyConfig) {
         v.within(f, x, 0.0, 1.0);
     }
     v.check(
-        w.mesh_size_m.is_finite() && w.mesh_size_m > 0.0 && w.mesh_size_m <= 0.1,
+        w.mesh_size_m.is_finite() && w.mesh_size_m >= 0.002 && w.mesh_size_m <= 0.1,
         "wheelset.mesh_size_m",
         w.mesh_size_m,
-        "must lie in (0, 0.1] m",
+        "must lie in [0.002, 0.1] m (10 mm gives the natural frequencies to 5 kHz within 0.32 %; 2 mm is about a million unknowns per order)",
     );
     if let OrderSetting::Fixed(n) = &w.max_order {
         v.check(*n <= 64, "wheelset.max_order", n, "must be ≤ 64");
