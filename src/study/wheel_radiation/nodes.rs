@@ -321,77 +321,103 @@ pub fn powers(
     w: &[f64],
     air: Option<(f64, f64, f64)>,
 ) -> Result<Powers, ModelError> {
+    let mut p = powers_of(model, rad, gram, f, spin, &[w], air)?;
+    Ok(p.pop().expect("one load case in, one out"))
+}
+
+/// [`powers`] for several load cases at one frequency, each order's response factorised once.
+pub fn powers_of(
+    model: &WheelsetModel,
+    rad: Option<&Radiation>,
+    gram: &[Vec<f64>],
+    f: f64,
+    spin: f64,
+    loads: &[&[f64]],
+    air: Option<(f64, f64, f64)>,
+) -> Result<Vec<Powers>, ModelError> {
     let omega = 2.0 * PI * f;
     let nmax = model.max_order() as i32;
-    let mut out = Powers {
-        bem: vec![],
-        model: vec![],
-        v2: 0.0,
-        by_type: [0.0; 2],
-    };
-    let mut raw = [0.0f64; 2];
+    let mut all: Vec<(Powers, [f64; 2])> = loads
+        .iter()
+        .map(|_| {
+            let p = Powers {
+                bem: vec![],
+                model: vec![],
+                v2: 0.0,
+                by_type: [0.0; 2],
+            };
+            (p, [0.0f64; 2])
+        })
+        .collect();
     for n in -nmax..=nmax {
         let o = n.unsigned_abs() as usize;
-        let resp = model.order_response(n, omega - n as f64 * spin, spin, w)?;
-        let nu: Vec<C64> = resp.q.iter().map(|q| C64::new(0.0, omega) * q).collect();
-        let m = nu.len();
-        let mut e = 0.0;
-        for a in 0..m {
-            for b in 0..m {
-                e += (nu[a].conj() * nu[b]).re * gram[o][a * m + b];
-            }
-        }
-        // Half the wheelset: one wheel.
-        out.v2 += 0.25 * e;
-        let fr = &model.orders[o].energy_fractions;
-        if let Some(rad) = rad {
-            let r = rad.at(o, f);
-            let mut pw = C64::new(0.0, 0.0);
-            let mut part = [C64::new(0.0, 0.0); 2];
+        let resps = model.order_responses(n, omega - n as f64 * spin, spin, loads)?;
+        let r_bem = rad.map(|rad| rad.at(o, f));
+        for (resp, (out, raw)) in resps.iter().zip(all.iter_mut()) {
+            let nu: Vec<C64> = resp.q.iter().map(|q| C64::new(0.0, omega) * q).collect();
+            let m = nu.len();
+            let mut e = 0.0;
             for a in 0..m {
                 for b in 0..m {
-                    let x = nu[a].conj() * r[a * m + b] * nu[b];
-                    pw += x;
-                    let (ta, tb) = (is_axial(fr[a]), is_axial(fr[b]));
-                    if ta == tb {
-                        part[usize::from(!ta)] += x;
-                    }
+                    e += (nu[a].conj() * nu[b]).re * gram[o][a * m + b];
                 }
             }
-            out.bem.push(0.5 * pw.re);
-            raw[0] += 0.5 * part[0].re;
-            raw[1] += 0.5 * part[1].re;
-        }
-        if let Some((rho0, c0, radius)) = air {
-            let k = omega / c0;
-            let mode = |a: usize| {
-                efficiency_model(o, fr[a], k, radius)
-                    * rho0
-                    * c0
-                    * 0.25
-                    * nu[a].norm_sqr()
-                    * gram[o][a * m + a]
-            };
-            out.model.push((0..m).map(mode).sum());
-            if rad.is_none() {
+            // Half the wheelset: one wheel.
+            out.v2 += 0.25 * e;
+            let fr = &model.orders[o].energy_fractions;
+            if let Some(r) = &r_bem {
+                let mut pw = C64::new(0.0, 0.0);
+                let mut part = [C64::new(0.0, 0.0); 2];
                 for a in 0..m {
-                    raw[usize::from(!is_axial(fr[a]))] += mode(a);
+                    for b in 0..m {
+                        let x = nu[a].conj() * r[a * m + b] * nu[b];
+                        pw += x;
+                        let (ta, tb) = (is_axial(fr[a]), is_axial(fr[b]));
+                        if ta == tb {
+                            part[usize::from(!ta)] += x;
+                        }
+                    }
+                }
+                out.bem.push(0.5 * pw.re);
+                raw[0] += 0.5 * part[0].re;
+                raw[1] += 0.5 * part[1].re;
+            }
+            if let Some((rho0, c0, radius)) = air {
+                let k = omega / c0;
+                let mode = |a: usize| {
+                    efficiency_model(o, fr[a], k, radius)
+                        * rho0
+                        * c0
+                        * 0.25
+                        * nu[a].norm_sqr()
+                        * gram[o][a * m + a]
+                };
+                out.model.push((0..m).map(mode).sum());
+                if rad.is_none() {
+                    for a in 0..m {
+                        raw[usize::from(!is_axial(fr[a]))] += mode(a);
+                    }
                 }
             }
         }
     }
-    let total: f64 = if rad.is_some() {
-        out.bem.iter().sum()
-    } else {
-        out.model.iter().sum()
-    };
-    let sum = raw[0] + raw[1];
-    out.by_type = if sum > 0.0 {
-        [total * raw[0] / sum, total * raw[1] / sum]
-    } else {
-        [0.0, total]
-    };
-    Ok(out)
+    Ok(all
+        .into_iter()
+        .map(|(mut out, raw)| {
+            let total: f64 = if rad.is_some() {
+                out.bem.iter().sum()
+            } else {
+                out.model.iter().sum()
+            };
+            let sum = raw[0] + raw[1];
+            out.by_type = if sum > 0.0 {
+                [total * raw[0] / sum, total * raw[1] / sum]
+            } else {
+                [0.0, total]
+            };
+            out
+        })
+        .collect())
 }
 
 /// One frequency and loading: total, per signed order, `∫½|v|²dS`, efficiency-model total,
@@ -448,9 +474,10 @@ impl TypedStage for PowerStage {
                     }
                     None => 1.0,
                 };
-                let [sym, anti] = weights.map(|w| -> Result<Row, StageError> {
-                    let pw = powers(&model, rad.as_ref(), &gram, *f, spin, w, air)
-                        .map_err(|e| StageError::Failed(format!("{e} at {f} Hz")))?;
+                let both = powers_of(&model, rad.as_ref(), &gram, *f, spin, &weights, air)
+                    .map_err(|e| StageError::Failed(format!("{e} at {f} Hz")))?;
+                let [sym, anti] = [0, 1].map(|li| -> Result<Row, StageError> {
+                    let pw = &both[li];
                     let per = if rad.is_some() { &pw.bem } else { &pw.model };
                     let per: Vec<f64> = per.iter().map(|x| g * x).collect();
                     let mt = g * pw.model.iter().sum::<f64>();

@@ -585,49 +585,80 @@ impl WheelsetModel {
         spin: f64,
         weights: &[f64],
     ) -> Result<OrderResponse, ModelError> {
+        let mut r = self.order_responses(n, omega_b, spin, &[weights])?;
+        Ok(r.pop().expect("one load case in, one response out"))
+    }
+
+    /// [`Self::order_response`] for several load cases at once: the modal dynamic stiffness is
+    /// factorised once (its LU is most of the cost when the wheelset spins) and solved for each.
+    pub fn order_responses(
+        &self,
+        n: i32,
+        omega_b: f64,
+        spin: f64,
+        loads: &[&[f64]],
+    ) -> Result<Vec<OrderResponse>, ModelError> {
         let o = &self.orders[n.unsigned_abs() as usize];
         let m = o.lambda.len();
         let s = if omega_b >= 0.0 { 1.0 } else { -1.0 };
-        let rhs = DVector::<C64>::from_iterator(
-            m,
-            (0..m).map(|j| {
-                C64::new(
-                    (0..weights.len())
-                        .map(|c| o.contact[(j, c)] * weights[c])
-                        .sum::<f64>()
-                        / (2.0 * PI),
-                    0.0,
-                )
-            }),
-        );
-        let singular = ModelError::Singular { order: n, omega_b };
-        let q = if spin == 0.0 {
+        let singular = || ModelError::Singular { order: n, omega_b };
+        let rhs = |weights: &[f64]| {
+            DVector::<C64>::from_iterator(
+                m,
+                (0..m).map(|j| {
+                    C64::new(
+                        (0..weights.len())
+                            .map(|c| o.contact[(j, c)] * weights[c])
+                            .sum::<f64>()
+                            / (2.0 * PI),
+                        0.0,
+                    )
+                }),
+            )
+        };
+        let qs: Vec<DVector<C64>> = if spin == 0.0 {
             let a = self.modal_dynamic_stiffness(n, omega_b, 0.0);
             if (0..m).any(|j| a[(j, j)] == C64::new(0.0, 0.0)) {
-                return Err(singular);
+                return Err(singular());
             }
-            DVector::from_iterator(m, (0..m).map(|j| rhs[j] / a[(j, j)]))
+            loads
+                .iter()
+                .map(|w| {
+                    let b = rhs(w);
+                    DVector::from_iterator(m, (0..m).map(|j| b[j] / a[(j, j)]))
+                })
+                .collect()
         } else if m == 0 {
-            DVector::zeros(0)
+            loads.iter().map(|_| DVector::zeros(0)).collect()
         } else {
-            let a = self.modal_dynamic_stiffness(n, omega_b, spin);
-            a.lu().solve(&rhs).ok_or(singular)?
+            let lu = self.modal_dynamic_stiffness(n, omega_b, spin).lu();
+            loads
+                .iter()
+                .map(|w| lu.solve(&rhs(w)).ok_or_else(singular))
+                .collect::<Result<_, _>>()?
         };
         let damp = C64::new(1.0, o.loss_factor * s);
-        let contact = (0..weights.len())
-            .map(|c| {
-                let modal: C64 = (0..m).map(|j| q[j] * o.contact[(j, c)]).sum();
-                let (r0, r1) = (0..weights.len()).fold((0.0, 0.0), |(a, b), d| {
-                    (
-                        a + o.residual[(c, d)] * weights[d],
-                        b + o.residual_mass[(c, d)] * weights[d],
-                    )
-                });
-                modal
-                    + (r0 / damp + (omega_b * omega_b - o.shift) * r1 / (damp * damp)) / (2.0 * PI)
+        Ok(loads
+            .iter()
+            .zip(qs)
+            .map(|(weights, q)| {
+                let contact = (0..weights.len())
+                    .map(|c| {
+                        let modal: C64 = (0..m).map(|j| q[j] * o.contact[(j, c)]).sum();
+                        let (r0, r1) = (0..weights.len()).fold((0.0, 0.0), |(a, b), d| {
+                            (
+                                a + o.residual[(c, d)] * weights[d],
+                                b + o.residual_mass[(c, d)] * weights[d],
+                            )
+                        });
+                        modal
+                            + (r0 / damp + (omega_b * omega_b - o.shift) * r1 / (damp * damp))
+                                / (2.0 * PI)
+                    })
+                    .collect();
+                OrderResponse { q, contact }
             })
-            .collect();
-        Ok(OrderResponse { q, contact })
+            .collect())
     }
 
     /// Receptance matrix `α_ij(ω)` (m/N) between the contacts in the contact-fixed frame, with
@@ -636,15 +667,17 @@ impl WheelsetModel {
         let nc = self.contacts.len();
         let mut out = DMatrix::<C64>::zeros(nc, nc);
         let nmax = self.max_order() as i32;
-        for j in 0..nc {
-            let mut w = vec![0.0; nc];
-            w[j] = 1.0;
-            for n in -nmax..=nmax {
-                if spin == 0.0 && n < 0 {
-                    continue;
-                }
-                let mult = if spin == 0.0 && n > 0 { 2.0 } else { 1.0 };
-                let r = self.order_response(n, omega - n as f64 * spin, spin, &w)?;
+        let units: Vec<Vec<f64>> = (0..nc)
+            .map(|j| (0..nc).map(|i| if i == j { 1.0 } else { 0.0 }).collect())
+            .collect();
+        let loads: Vec<&[f64]> = units.iter().map(Vec::as_slice).collect();
+        for n in -nmax..=nmax {
+            if spin == 0.0 && n < 0 {
+                continue;
+            }
+            let mult = if spin == 0.0 && n > 0 { 2.0 } else { 1.0 };
+            let rs = self.order_responses(n, omega - n as f64 * spin, spin, &loads)?;
+            for (j, r) in rs.iter().enumerate() {
                 for i in 0..nc {
                     out[(i, j)] += mult * r.contact[i];
                 }
