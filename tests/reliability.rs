@@ -160,3 +160,29 @@ fn sizes_beyond_any_physical_need_are_refused_before_work() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--jobs"));
 }
+
+#[test]
+fn set_errors_blame_the_set_and_out_of_range_numbers_are_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let minute = Duration::from_secs(60);
+    let o = bounded(&store, &["--set=foo.bar=1", "status"], minute);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--set foo.bar=1") && !err.contains("pipeline.toml"),
+        "{err}"
+    );
+    for set in [
+        "study.frequency_max_hz=1e400",
+        "roughness.seed=123456789012345678901",
+    ] {
+        let o = bounded(&store, &[&format!("--set={set}"), "status"], minute);
+        assert_eq!(o.status.code(), Some(2), "{set}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("out of range") && !err.contains("string"),
+            "{set}: {err}"
+        );
+    }
+}

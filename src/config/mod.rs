@@ -267,10 +267,25 @@ impl Layered {
                 ));
             };
             let path = path.trim();
-            let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+            let parsed = toml::from_str::<toml::Table>(&format!("v = {raw}"))
                 .ok()
-                .and_then(|mut t| t.remove("v"))
-                .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+                .and_then(|mut t| t.remove("v"));
+            // A bare word is taken as a string (`--set roughness.table=r.csv`), but a number
+            // TOML cannot hold is an error, not the string "1e400".
+            let numeric = raw
+                .trim()
+                .chars()
+                .all(|c| c.is_ascii_digit() || "+-.eE_".contains(c))
+                && raw.chars().any(|c| c.is_ascii_digit());
+            if parsed.is_none() && numeric {
+                return Err(one(
+                    Some(Origin::Override(s.clone())),
+                    path,
+                    raw,
+                    "is a number out of range: TOML floats must be finite doubles and integers must fit in 64 bits".into(),
+                ));
+            }
+            let value = parsed.unwrap_or_else(|| toml::Value::String(raw.to_string()));
             let parts: Vec<&str> = path.split('.').collect();
             let mut cur = &mut table;
             for (i, part) in parts.iter().enumerate() {
@@ -313,8 +328,23 @@ impl Layered {
         })
     }
 
-    /// Where the value at `path` came from (the nearest enclosing table if the leaf is absent).
+    /// Where the value at `path` came from (the nearest enclosing table if the leaf is absent;
+    /// for a table that only a `--set` of one of its keys created, that `--set`).
     pub fn origin(&self, path: &str) -> Option<Origin> {
+        if !self.origins.contains_key(path) {
+            let child = self
+                .origins
+                .iter()
+                .find(|(k, o)| {
+                    matches!(o, Origin::Override(_))
+                        && (k.starts_with(&format!("{path}."))
+                            || k.starts_with(&format!("{path}[")))
+                })
+                .map(|(_, o)| o.clone());
+            if child.is_some() {
+                return child;
+            }
+        }
         let mut p = path.to_string();
         loop {
             if let Some(o) = self.origins.get(&p) {
