@@ -70,7 +70,21 @@ pub fn self_intersection(p: &[[f64; 2]]) -> Option<(usize, usize)> {
             let (c, d) = (p[j], p[(j + 1) % n]);
             let (d1, d2) = (cross(a, b, c), cross(a, b, d));
             let (d3, d4) = (cross(c, d, a), cross(c, d, b));
-            if d1 * d2 <= 0.0 && d3 * d4 <= 0.0 {
+            // Collinear to rounding (the cross products scale with the edge's length squared).
+            let tol = 1e-12 * ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2));
+            if d1.abs() <= tol && d2.abs() <= tol {
+                // On one line: they meet only if their extents along it overlap.
+                let axis = if (b[0] - a[0]).abs() >= (b[1] - a[1]).abs() {
+                    0
+                } else {
+                    1
+                };
+                let span = |u: [f64; 2], v: [f64; 2]| (u[axis].min(v[axis]), u[axis].max(v[axis]));
+                let ((lo1, hi1), (lo2, hi2)) = (span(a, b), span(c, d));
+                if lo1 <= hi2 && lo2 <= hi1 {
+                    return Some((i, j));
+                }
+            } else if d1 * d2 <= 0.0 && d3 * d4 <= 0.0 {
                 return Some((i, j));
             }
         }
@@ -89,6 +103,34 @@ pub fn polygon_area(p: &[[f64; 2]]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn collinear_edges_cross_only_where_they_overlap() {
+        // A foot with a notch in its underside: the two bottom edges lie on z = 0, apart.
+        let notched = [
+            [0.0, 0.0],
+            [0.04, 0.0],
+            [0.05, 0.01],
+            [0.06, 0.0],
+            [0.1, 0.0],
+            [0.1, 0.05],
+            [0.0, 0.05],
+        ];
+        assert_eq!(self_intersection(&notched), None);
+        // A figure eight and an edge doubling back over another do cross.
+        let eight = [[0.0, 0.0], [0.1, 0.1], [0.1, 0.0], [0.0, 0.1]];
+        assert!(self_intersection(&eight).is_some());
+        let back = [
+            [0.0, 0.0],
+            [0.1, 0.0],
+            [0.1, 0.05],
+            [0.05, 0.05],
+            [0.05, 0.0],
+            [0.02, 0.0],
+            [0.02, -0.05],
+        ];
+        assert!(self_intersection(&back).is_some());
+    }
 
     #[test]
     fn chn60_outline_has_table1_area_and_is_counter_clockwise() {
