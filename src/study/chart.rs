@@ -1,5 +1,6 @@
 //! Line charts: stacked panels of named curves, linear or logarithmic axes, drawn once as SVG
-//! and once as PNG with the same layout. The figures of every stage are built on these.
+//! and once as PNG with the same layout; and the colour scale of the maps. The figures of every
+//! stage are built on these.
 
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -227,4 +228,46 @@ pub fn linear_panels(panels: &[(String, Vec<Curve>)]) -> Vec<(&str, bool, Vec<Cu
         .iter()
         .map(|(n, cv)| (n.as_str(), false, cv.clone()))
         .collect()
+}
+
+/// The colour of `db` on a Viridis scale from `top − range` (dark) to `top` (bright), clamped.
+pub fn viridis(db: f64, top: f64, range: f64) -> RGBColor {
+    use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
+    ViridisRGB.get_color(((db - (top - range)) / range).clamp(0.0, 1.0) as f32)
+}
+
+/// The colour bar of [`viridis`] in 1 dB steps, labelled every 10 dB, on `area`.
+pub fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    top: f64,
+    range: f64,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let floor = top - range;
+    let mut cb = ChartBuilder::on(area)
+        .margin_top(40)
+        .margin_bottom(52)
+        .margin_left(4)
+        .set_label_area_size(LabelAreaPosition::Right, 56)
+        .build_cartesian_2d(0.0..1.0, floor..top)
+        .map_err(|e| e.to_string())?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels((range / 10.0) as usize + 1)
+        .y_label_formatter(&|v| format!("{v:.0} dB"))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    cb.draw_series((0..range as usize).map(|k| {
+        let a = floor + k as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, a + 1.0)],
+            viridis(a + 0.5, top, range).filled(),
+        )
+    }))
+    .map_err(|e| e.to_string())?;
+    Ok(())
 }

@@ -373,11 +373,10 @@ impl Spectrogram {
         DB::ErrorType: 'static,
     {
         use plotters::prelude::*;
-        use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (plot, bar) = root.split_horizontally(800);
-        let floor = self.top - 50.0;
-        let colour = |db: f64| ViridisRGB.get_color(((db - floor) / 50.0).clamp(0.0, 1.0) as f32);
+
+        let colour = |db: f64| crate::study::chart::viridis(db, self.top, 50.0);
         let f_lo = self.edges.first().map(|e| e.0).unwrap_or(10.0);
         let f_hi = self.edges.last().map(|e| e.1).unwrap_or(10_000.0);
         let mut chart = ChartBuilder::on(&plot)
@@ -411,26 +410,7 @@ impl Spectrogram {
                 )
             }))
             .map_err(|e| e.to_string())?;
-        let mut cb = ChartBuilder::on(&bar)
-            .margin_top(40)
-            .margin_bottom(52)
-            .margin_left(4)
-            .set_label_area_size(LabelAreaPosition::Right, 56)
-            .build_cartesian_2d(0.0..1.0, floor..self.top)
-            .map_err(|e| e.to_string())?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_labels(6)
-            .y_label_formatter(&|v| format!("{v:.0} dB"))
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        cb.draw_series((0..50).map(|k| {
-            let x = floor + k as f64;
-            Rectangle::new([(0.0, x), (1.0, x + 1.0)], colour(x + 0.5).filled())
-        }))
-        .map_err(|e| e.to_string())?;
+        crate::study::chart::colour_bar(&bar, self.top, 50.0)?;
         root.present().map_err(|e| e.to_string())
     }
 }

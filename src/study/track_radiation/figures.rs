@@ -124,11 +124,10 @@ pub(crate) fn draw_map<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (plot, bar) = root.split_horizontally(800);
     let top = cells.iter().map(|c| c.1).fold(f64::MIN, f64::max);
-    let floor = top - 60.0;
+
     let mut chart = ChartBuilder::on(&plot)
         .caption(title, ("sans-serif", 15))
         .margin(12)
@@ -143,7 +142,7 @@ where
         .y_desc("wavenumber beta (rad/m)")
         .draw()
         .map_err(|e| e.to_string())?;
-    let colour = |db: f64| ViridisRGB.get_color(((db - floor) / 60.0).clamp(0.0, 1.0) as f32);
+    let colour = |db: f64| crate::study::chart::viridis(db, top, 60.0);
     chart
         .draw_series(cells.iter().map(|((fa, fb, ba, bb), db)| {
             Rectangle::new([(*fa, *ba), (*fb, *bb)], colour(*db).filled())
@@ -169,26 +168,6 @@ where
         .border_style(BLACK)
         .draw()
         .map_err(|e| e.to_string())?;
-    // Colour bar.
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_top(40)
-        .margin_bottom(52)
-        .margin_left(4)
-        .set_label_area_size(LabelAreaPosition::Right, 56)
-        .build_cartesian_2d(0.0..1.0, floor..top)
-        .map_err(|e| e.to_string())?;
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_labels(7)
-        .y_label_formatter(&|v| format!("{v:.0} dB"))
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    cb.draw_series((0..60).map(|k| {
-        let a = floor + k as f64;
-        Rectangle::new([(0.0, a), (1.0, a + 1.0)], colour(a + 0.5).filled())
-    }))
-    .map_err(|e| e.to_string())?;
+    crate::study::chart::colour_bar(&bar, top, 60.0)?;
     root.present().map_err(|e| e.to_string())
 }
