@@ -150,32 +150,7 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                 }
                 lines.skip_section("Entities")?;
             }
-            "$Nodes" => {
-                let (hn, h) = lines.numbers::<i64>(4)?;
-                let blocks = lines.count(h[0], hn, "the number of node blocks")?;
-                for _ in 0..blocks {
-                    let (n, b) = lines.numbers::<i64>(4)?;
-                    let parametric = b[2] != 0;
-                    let count = lines.count(b[3], n, "the number of nodes in the block")?;
-                    let mut tags = Vec::with_capacity(count);
-                    for _ in 0..count {
-                        let (_, t) = lines.numbers::<u64>(1)?;
-                        tags.push(t[0]);
-                    }
-                    for t in tags {
-                        let (ln, x) = lines.numbers::<f64>(3)?;
-                        if x[2].abs() > 1e-12 {
-                            return err(Some(ln), format!("node {t} has z = {}: the cross-section must lie in the plane z = 0 (x = radius, y = axial)", x[2]));
-                        }
-                        if parametric && x.len() < 4 {
-                            return err(Some(n), "parametric coordinates missing");
-                        }
-                        node_index.insert(t, mesh.nodes.len());
-                        mesh.nodes.push([x[0], x[1]]);
-                    }
-                }
-                lines.skip_section("Nodes")?;
-            }
+            "$Nodes" => read_nodes(&mut lines, &mut mesh, &mut node_index)?,
             "$Elements" => {
                 let (hn, h) = lines.numbers::<i64>(4)?;
                 let blocks = lines.count(h[0], hn, "the number of element blocks")?;
@@ -248,6 +223,38 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
     }
     mesh.groups = groups;
     Ok(mesh)
+}
+
+/// The `$Nodes` section (v4: blocks of tags, then coordinates), after its header line.
+fn read_nodes(
+    lines: &mut Lines<'_>,
+    mesh: &mut Mesh,
+    node_index: &mut HashMap<u64, usize>,
+) -> Result<(), MshError> {
+    let (hn, h) = lines.numbers::<i64>(4)?;
+    let blocks = lines.count(h[0], hn, "the number of node blocks")?;
+    for _ in 0..blocks {
+        let (n, b) = lines.numbers::<i64>(4)?;
+        let parametric = b[2] != 0;
+        let count = lines.count(b[3], n, "the number of nodes in the block")?;
+        let mut tags = Vec::with_capacity(count);
+        for _ in 0..count {
+            let (_, t) = lines.numbers::<u64>(1)?;
+            tags.push(t[0]);
+        }
+        for t in tags {
+            let (ln, x) = lines.numbers::<f64>(3)?;
+            if x[2].abs() > 1e-12 {
+                return err(Some(ln), format!("node {t} has z = {}: the cross-section must lie in the plane z = 0 (x = radius, y = axial)", x[2]));
+            }
+            if parametric && x.len() < 4 {
+                return err(Some(n), "parametric coordinates missing");
+            }
+            node_index.insert(t, mesh.nodes.len());
+            mesh.nodes.push([x[0], x[1]]);
+        }
+    }
+    lines.skip_section("Nodes")
 }
 
 /// Write a mesh as `.msh` 4.1 ASCII (all nodes in one surface entity, groups as physical points).
