@@ -168,6 +168,13 @@ fn wheels(
 ) -> Result<Vec<f64>, StageError> {
     let air = p.air;
     let k_max = set.harmonics.saturating_sub(1);
+    if power.reach() * (1.0 + 1e-9) < k_max as f64 * f0 {
+        return Err(invalid(format!(
+            "wheel.power reaches {} Hz, the force harmonics {} Hz",
+            power.reach(),
+            k_max as f64 * f0
+        )));
+    }
     // A refined comb (f₀ below 1.5 Hz) is heard in bins of `bin` harmonics at the bin's top
     // frequency: |p|² ∝ Ω²|Q|², so each harmonic's |Q|² is scaled by (Ω_k/Ω_bin)², which keeps
     // its energy; only its Doppler sweep moves by less than 1.5 Hz.
@@ -194,13 +201,6 @@ fn wheels(
         });
     }
     let f0_heard = f0 * bin as f64;
-    if power.reach() * (1.0 + 1e-9) < k_max as f64 * f0 {
-        return Err(invalid(format!(
-            "wheel.power reaches {} Hz, the force harmonics {} Hz",
-            power.reach(),
-            k_max as f64 * f0
-        )));
-    }
     let motion = Motion {
         speed: p.speed_m_per_s,
         c0: air.c0,

@@ -412,17 +412,31 @@ mod tests {
         rho0: 1.21,
     };
 
+    /// The right wheel's monopole (y = 0.75 m, z = 0.9 m) over a rigid ground, at x₀ at t = 0.
+    fn wheel_source(x0: f64) -> MovingSource {
+        MovingSource {
+            speed: AIR.speed,
+            start: [x0, 0.75, 0.9],
+            ground: true,
+            rho0: AIR.rho0,
+            c0: AIR.c0,
+        }
+    }
+
+    /// The same monopole as heard at `receiver` (y, z).
+    fn wheel_at(receiver: [f64; 2]) -> WheelGeometry {
+        WheelGeometry {
+            source: [0.75, 0.9],
+            receiver,
+            ground: true,
+        }
+    }
+
     #[test]
     fn closed_form_is_the_retarded_time_solution() {
         // The closed form against Newton on τ + R(τ)/c₀ = t with the derivative taken on
         // (MovingSource::time_signal), source and image, over ±3 s.
-        let src = MovingSource {
-            speed: AIR.speed,
-            start: [-40.0, 0.75, 0.9],
-            ground: true,
-            rho0: AIR.rho0,
-            c0: AIR.c0,
-        };
+        let src = wheel_source(-40.0);
         let rec = [0.0, 7.5, 4.4];
         let omega = 2.0 * PI * 800.0;
         let (d, di) = (
@@ -477,20 +491,10 @@ mod tests {
         let f0 = 7.3;
         let ws = flat_comb(f0);
         let bands = bands_between(100.0, 5000.0);
-        let geometry = WheelGeometry {
-            source: [0.75, 0.9],
-            receiver: [y, z],
-            ground: true,
-        };
+        let geometry = wheel_at([y, z]);
         let axis = TimeAxis::covering(-window, window, 0.002);
         let h = wheel_history(std::slice::from_ref(&ws), f0, geometry, AIR, &bands, axis);
-        let source = MovingSource {
-            speed: AIR.speed,
-            start: [0.0, 0.75, 0.9],
-            ground: true,
-            rho0: AIR.rho0,
-            c0: AIR.c0,
-        };
+        let source = wheel_source(0.0);
         let mut spectral = vec![0.0; bands.len()];
         for (k, q2) in ws.q2.iter().enumerate() {
             let omega = 2.0 * PI * f0 * (k + 1) as f64;
@@ -503,16 +507,21 @@ mod tests {
         for (b, band) in bands.iter().enumerate() {
             let e = integral(&h[b * axis.len..(b + 1) * axis.len], axis, -window, window);
             let ratio = 10.0 * (e / spectral[b]).log10();
-            eprintln!("{y} {z} {} Hz: {ratio:.3} dB", band.nominal_hz);
-            assert!(ratio.abs() < 0.3, "{} Hz: {ratio:.3} dB", band.nominal_hz);
+            assert!(
+                ratio.abs() < 0.3,
+                "({y}, {z}) {} Hz: {ratio:.3} dB",
+                band.nominal_hz
+            );
             let a = 10f64.powf(a_weighting_db(band.exact_hz) / 10.0);
             ta += a * e;
             sa += a * spectral[b];
         }
         // The window holds all but the far tails (d/πX ≈ 0.2 % each side).
         let total = 10.0 * (ta / sa).log10();
-        eprintln!("{y} {z} total {total:.3}");
-        assert!(total.abs() < 0.05, "A-weighted total {total:.3} dB");
+        assert!(
+            total.abs() < 0.05,
+            "({y}, {z}) A-weighted total {total:.3} dB"
+        );
     }
 
     #[test]
@@ -524,11 +533,7 @@ mod tests {
         let f0 = 3.1;
         let ws = flat_comb(f0);
         let bands = bands_between(50.0, 5000.0);
-        let geometry = WheelGeometry {
-            source: [0.75, 0.9],
-            receiver: [7.5, 4.4],
-            ground: true,
-        };
+        let geometry = wheel_at([7.5, 4.4]);
         let axis = TimeAxis::covering(-4.0, 4.0, 0.01);
         let h = wheel_history(std::slice::from_ref(&ws), f0, geometry, AIR, &bands, axis);
         let a: Vec<f64> = bands
@@ -538,13 +543,7 @@ mod tests {
         let banded: Vec<f64> = (0..axis.len)
             .map(|i| (0..bands.len()).map(|b| a[b] * h[b * axis.len + i]).sum())
             .collect();
-        let source = MovingSource {
-            speed: AIR.speed,
-            start: [0.0, 0.75, 0.9],
-            ground: true,
-            rho0: AIR.rho0,
-            c0: AIR.c0,
-        };
+        let source = wheel_source(0.0);
         let (lo, hi) = (bands[0].lower_hz, bands.last().unwrap().upper_hz);
         let rec = [0.0, 7.5, 4.4];
         let d = 6.75f64.hypot(3.5);
