@@ -125,12 +125,40 @@ fn share_and_corrupt(
         first.len() - 1,
         "{out}"
     );
+    // Pushing again verifies what is there and replaces the corrupt object alone; a fresh
+    // machine then pulls every node.
+    let repair = ok(&cmd(&a, remote, env, &["store", "push"]));
+    for l in repair.lines() {
+        let want = if l.contains(" track.decay ") {
+            "replaced a corrupt remote object"
+        } else {
+            "already on the remote"
+        };
+        assert!(l.ends_with(want), "{repair}");
+    }
+    let e = build(&dir.join("machine-e"), remote, env);
+    assert!(e.iter().all(|n| n.1 == "pulled"), "{e:?}");
+}
+
+#[test]
+fn a_missing_shared_folder_is_an_error_not_a_new_library() {
+    let dir = tempfile::tempdir().unwrap();
+    let remote = format!("file://{}", dir.path().join("typo").display());
+    let o = cmd(&dir.path().join("s"), &remote, &[], &["store", "push"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("typo") && err.contains("does not exist"),
+        "{err}"
+    );
+    assert!(!dir.path().join("typo").exists());
 }
 
 #[test]
 fn shared_folder_remote() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path().join("team-library");
+    std::fs::create_dir(&root).unwrap();
     let remote = format!("file://{}", root.display());
     share_and_corrupt(dir.path(), &remote, &[], |key| {
         root.join("objects")
@@ -145,6 +173,7 @@ fn shared_folder_remote() {
 fn concurrent_pushes_to_a_shared_folder() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path().join("team-library");
+    std::fs::create_dir(&root).unwrap();
     let remote = format!("file://{}", root.display());
     let a = dir.path().join("a");
     let b = dir.path().join("b");

@@ -37,6 +37,9 @@ impl fmt::Display for Origin {
     }
 }
 
+/// The name the embedded default configuration goes by in messages.
+pub const EMBEDDED: &str = "<embedded pipeline.toml>";
+
 /// A configuration error (exit code 2 at the CLI).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConfigError {
@@ -437,6 +440,15 @@ impl<'a> Validator<'a> {
                 message: allowed.into(),
             });
         }
+    }
+
+    /// Whether the value at `field` is the embedded default's (not written by the user in a
+    /// file of theirs or a `--set`).
+    pub fn is_embedded_default(&self, field: &str) -> bool {
+        matches!(
+            self.layered.origin(field),
+            Some(Origin::File { file, .. }) if file == EMBEDDED
+        )
     }
 
     /// A string field that must be one of `allowed` (the value is shown quoted).

@@ -174,6 +174,9 @@ pub enum GraphError {
     /// A requested node does not exist.
     #[error("no node named {0} (see `rnpipe dag`)")]
     NoSuchNode(String),
+    /// The store cannot be locked for the build.
+    #[error("{0}")]
+    Store(#[from] StoreError),
     /// The worker pool could not start.
     #[error("cannot start worker threads: {0}")]
     Pool(String),
@@ -517,6 +520,13 @@ pub fn build(
     obs: &dyn Observer,
 ) -> Result<BuildReport, GraphError> {
     let t0 = Instant::now();
+    let _shared = if opts.dry_run {
+        None
+    } else {
+        store.lock(false, || {
+            obs.warn("waiting for a garbage collection of this store to finish")
+        })?
+    };
     let wanted: HashSet<String> = if opts.only.is_empty() {
         graph.nodes.iter().map(|n| n.id.clone()).collect()
     } else {
@@ -671,6 +681,14 @@ fn run_node(
         seconds: t.elapsed().as_secs_f64(),
         message,
     };
+    let _building = if dry_run {
+        None
+    } else {
+        match store.build_lock(&key) {
+            Ok(l) => l,
+            Err(e) => return mk(Action::Failed, Some(e.to_string()), &t),
+        }
+    };
     if !force {
         match load_valid(store, &key, &n.id, obs) {
             Ok(f @ (Found::Local | Found::Pulled)) => {
@@ -699,7 +717,16 @@ fn run_node(
             Ok(a) => {
                 inputs.insert(inp.clone(), a);
             }
-            Err(e) => return mk(Action::Failed, Some(format!("input {inp}: {e}")), &t),
+            Err(e) => {
+                let mut msg = format!("input {inp}: {e}");
+                if matches!(e, StoreError::Corrupt { .. }) {
+                    msg += &match store.quarantine(k) {
+                        Ok(()) => "; moved to quarantine, the next build rebuilds it".into(),
+                        Err(q) => format!("; it could not be quarantined: {q}"),
+                    };
+                }
+                return mk(Action::Failed, Some(msg), &t);
+            }
         }
     }
     let progress = obs.started(&n.id, n.stage.name());

@@ -84,6 +84,9 @@ pub enum StoreError {
     /// A remote operation without a remote store.
     #[error("no remote store configured: give --remote URL or `[store] remote`")]
     NoRemote,
+    /// A write to a store that opened read-only.
+    #[error("the store {} is read-only: it can be read and exported, not written", .0.display())]
+    ReadOnly(PathBuf),
     /// The remote store failed (network, permissions).
     #[error("{0}")]
     Remote(#[from] remote::RemoteError),
@@ -109,6 +112,7 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
 pub struct Store {
     root: PathBuf,
     remote: Option<std::sync::Arc<remote::Remote>>,
+    read_only: bool,
 }
 
 /// One object in the store, for gc and listings.
@@ -137,14 +141,42 @@ fn sanitize(node: &str) -> String {
 }
 
 impl Store {
-    /// Open (and create if needed) a store.
+    /// Open (and create if needed) a store. A store that exists but cannot be written (a
+    /// read-only mount, another user's folder) opens read-only: every artifact can be verified,
+    /// read and exported, no lock file is created, and a write fails with [`StoreError::ReadOnly`].
     pub fn open(root: impl Into<PathBuf>) -> Result<Self, StoreError> {
         let root = root.into();
+        let exists = ["objects", "refs", "quarantine"]
+            .iter()
+            .all(|sub| root.join(sub).is_dir());
+        if exists && !writable(&root) {
+            return Ok(Store {
+                root,
+                remote: None,
+                read_only: true,
+            });
+        }
         for sub in ["objects", "refs", "quarantine"] {
             let p = root.join(sub);
             fs::create_dir_all(&p).map_err(io(&p))?;
         }
-        Ok(Store { root, remote: None })
+        Ok(Store {
+            root,
+            remote: None,
+            read_only: false,
+        })
+    }
+
+    /// Whether the store opened read-only.
+    pub fn is_read_only(&self) -> bool {
+        self.read_only
+    }
+
+    fn refuse_if_read_only(&self) -> Result<(), StoreError> {
+        if self.read_only {
+            return Err(StoreError::ReadOnly(self.root.clone()));
+        }
+        Ok(())
     }
 
     /// The same store with a remote behind it.
@@ -171,34 +203,84 @@ impl Store {
         }
     }
 
-    /// Upload the local artifact of `key` (verified first) unless the remote has it.
+    /// Upload the local artifact of `key` (verified first) unless the remote has it. An object
+    /// already there is downloaded and verified like a pull; one that fails is replaced, so a
+    /// push both resumes an interrupted push and repairs a damaged remote.
     pub fn push(&self, key: &str) -> Result<remote::Upload, StoreError> {
         let Some(r) = self.remote() else {
             return Err(StoreError::NoRemote);
         };
-        self.read(key)?;
         let bytes = self.checked_bytes(key)?;
-        Ok(r.put_if_absent(key, bytes)?)
+        Self::decode_verified(key, &bytes)?;
+        match r.put_if_absent(key, bytes.clone())? {
+            remote::Upload::AlreadyThere => {
+                let intact = r
+                    .get(key)?
+                    .is_some_and(|there| Self::decode_verified(key, &there).is_ok());
+                if intact {
+                    return Ok(remote::Upload::AlreadyThere);
+                }
+                r.replace(key, bytes)?;
+                Ok(remote::Upload::Replaced)
+            }
+            written => Ok(written),
+        }
     }
 
     /// Write the bytes of an artifact from elsewhere (a remote, a teammate's file) under `key`
     /// after the checks of [`Store::read`]: it decodes, its metadata names `key` and its payload
     /// hash matches. Nothing is written otherwise.
     pub fn import(&self, key: &str, bytes: &[u8]) -> Result<PathBuf, StoreError> {
-        let corrupt = |reason: String| StoreError::Corrupt {
-            key: key.into(),
-            reason,
-        };
-        let (meta, payload) = mcap_format::decode(bytes).map_err(|e| corrupt(e.to_string()))?;
-        if meta.key != key {
-            return Err(corrupt(format!("metadata names key {}", meta.key)));
-        }
-        if payload.hash() != meta.payload_blake3 {
-            return Err(corrupt(
-                "payload hash does not match the recorded one".into(),
-            ));
-        }
+        Self::decode_verified(key, bytes)?;
         self.write_bytes(key, bytes)
+    }
+
+    /// Hold the key's build lock: a second build that reaches the same node waits here, then
+    /// finds the first one's artifact and reuses it instead of computing it again. `None` on a
+    /// read-only store, where nothing is built.
+    pub fn build_lock(&self, key: &str) -> Result<Option<BuildLock>, StoreError> {
+        if self.read_only {
+            return Ok(None);
+        }
+        let dir = self.shard(key);
+        fs::create_dir_all(&dir).map_err(io(&dir))?;
+        let path = dir.join(format!(".{key}.build"));
+        let file = lock_file(&path)?;
+        KeyLock::flock(file, &path, true).map(|l| Some(BuildLock { _lock: l }))
+    }
+
+    /// Lock the whole store: shared by every build (any number at once), exclusive for `gc`
+    /// and `clean`, which therefore never remove an object a running build needs. `waiting` is
+    /// called once if the lock is held elsewhere, before blocking. `None` on a read-only store.
+    pub fn lock(
+        &self,
+        exclusive: bool,
+        waiting: impl FnOnce(),
+    ) -> Result<Option<StoreLock>, StoreError> {
+        if self.read_only {
+            return Ok(None);
+        }
+        let path = self.root.join(".lock");
+        let file = lock_file(&path)?;
+        use std::os::unix::io::AsRawFd;
+        let op = if exclusive {
+            libc::LOCK_EX
+        } else {
+            libc::LOCK_SH
+        };
+        // SAFETY: flock on a descriptor we own; released when `file` is closed.
+        if unsafe { libc::flock(file.as_raw_fd(), op | libc::LOCK_NB) } != 0 {
+            waiting();
+            KeyLock::flock(file, &path, exclusive).map(|l| Some(StoreLock { _lock: l }))
+        } else {
+            Ok(Some(StoreLock {
+                _lock: KeyLock { _file: file },
+            }))
+        }
+    }
+
+    fn shard(&self, key: &str) -> PathBuf {
+        self.root.join("objects").join(&key[..2.min(key.len())])
     }
 
     /// The store root.
@@ -239,6 +321,7 @@ impl Store {
 
     /// Write an encoded artifact atomically with its checksum sidecar, under the key's lock.
     fn write_bytes(&self, key: &str, bytes: &[u8]) -> Result<PathBuf, StoreError> {
+        self.refuse_if_read_only()?;
         let path = self.object_path(key);
         let dir = path
             .parent()
@@ -262,7 +345,9 @@ impl Store {
             .parent()
             .expect("object path has a parent")
             .to_path_buf();
-        let _lock = if dir.is_dir() {
+        let _lock = if self.read_only {
+            KeyLock::shared_if_present(&dir, key)?
+        } else if dir.is_dir() {
             Some(KeyLock::acquire(&dir, key, false)?)
         } else {
             None
@@ -288,11 +373,12 @@ impl Store {
         Ok(bytes)
     }
 
-    /// Cheap verification: the object exists and its whole-file checksum matches. `build` and
-    /// `status` use it to decide reuse; decoding and the metadata/payload hashes are checked on
-    /// every [`Store::read`], i.e. whenever an artifact's content is used.
+    /// Verify the artifact of `key` as [`Store::read`] does (whole-file checksum, decoding, the
+    /// key named in its metadata, the metadata and payload hashes) without keeping it. `build` and
+    /// `status` call it before reuse, so that an artifact whose sidecar was recomputed after a
+    /// change, or one key's file copied over another's, is never trusted.
     pub fn verify(&self, key: &str) -> Result<(), StoreError> {
-        self.checked_bytes(key).map(|_| ())
+        self.read(key).map(|_| ())
     }
 
     /// Read and verify an artifact: the whole-file checksum before anything is parsed (so a
@@ -300,11 +386,17 @@ impl Store {
     /// payload hashes.
     pub fn read(&self, key: &str) -> Result<Artifact, StoreError> {
         let bytes = self.checked_bytes(key)?;
+        Self::decode_verified(key, &bytes)
+    }
+
+    /// Decode `bytes` as the artifact of `key`: it decodes, its metadata names `key`, and the
+    /// metadata and payload hashes match.
+    fn decode_verified(key: &str, bytes: &[u8]) -> Result<Artifact, StoreError> {
         let corrupt = |reason: String| StoreError::Corrupt {
             key: key.into(),
             reason,
         };
-        let (meta, payload) = mcap_format::decode(&bytes).map_err(|e| corrupt(e.to_string()))?;
+        let (meta, payload) = mcap_format::decode(bytes).map_err(|e| corrupt(e.to_string()))?;
         if meta.key != key {
             return Err(corrupt(format!("metadata names key {}", meta.key)));
         }
@@ -321,6 +413,7 @@ impl Store {
 
     /// Move a corrupt artifact out of the way (to `quarantine/`), so it is rebuilt and never read.
     pub fn quarantine(&self, key: &str) -> Result<(), StoreError> {
+        self.refuse_if_read_only()?;
         let from = self.object_path(key);
         let to = self
             .root
@@ -337,8 +430,12 @@ impl Store {
         }
     }
 
-    /// Record that `node` was last built with `key`.
+    /// Record that `node` was last built with `key` (nothing on a read-only store, whose
+    /// references stay those of its last writer).
     pub fn set_ref(&self, node: &str, key: &str) -> Result<(), StoreError> {
+        if self.read_only {
+            return Ok(());
+        }
         let dir = self.root.join("refs");
         atomic_write(&dir, &dir.join(sanitize(node)), key.as_bytes())
     }
@@ -398,14 +495,35 @@ impl Store {
 
     /// Delete one object (with its checksum and lock files).
     pub fn remove(&self, info: &ObjectInfo) -> Result<(), StoreError> {
+        self.refuse_if_read_only()?;
         if let Some(key) = &info.key {
             let _ = fs::remove_file(self.checksum_path(key));
             if let Some(dir) = info.path.parent() {
                 let _ = fs::remove_file(dir.join(format!(".{key}.lock")));
+                let _ = fs::remove_file(dir.join(format!(".{key}.build")));
             }
         }
         fs::remove_file(&info.path).map_err(io(&info.path))
     }
+}
+
+/// The build lock of one key ([`Store::build_lock`]), released on drop.
+pub struct BuildLock {
+    _lock: KeyLock,
+}
+
+/// A lock on the whole store ([`Store::lock`]), released on drop.
+pub struct StoreLock {
+    _lock: KeyLock,
+}
+
+fn lock_file(path: &Path) -> Result<fs::File, StoreError> {
+    fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(path)
+        .map_err(io(path))
 }
 
 /// An advisory `flock` on `.<key>.lock` (exclusive for writers, shared for readers), released on
@@ -415,14 +533,24 @@ struct KeyLock {
 }
 
 impl KeyLock {
+    /// A shared lock on a read-only store: on the key's lock file if a writer left one (it is
+    /// opened for reading, which `flock` allows), else none, since no writer can be at work.
+    fn shared_if_present(dir: &Path, key: &str) -> Result<Option<Self>, StoreError> {
+        let path = dir.join(format!(".{key}.lock"));
+        let file = match fs::File::open(&path) {
+            Ok(f) => f,
+            Err(_) => return Ok(None),
+        };
+        Self::flock(file, &path, false).map(Some)
+    }
+
     fn acquire(dir: &Path, key: &str, exclusive: bool) -> Result<Self, StoreError> {
         let path = dir.join(format!(".{key}.lock"));
-        let file = fs::OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&path)
-            .map_err(io(&path))?;
+        let file = lock_file(&path)?;
+        Self::flock(file, &path, exclusive)
+    }
+
+    fn flock(file: fs::File, path: &Path, exclusive: bool) -> Result<Self, StoreError> {
         use std::os::unix::io::AsRawFd;
         let op = if exclusive {
             libc::LOCK_EX
@@ -433,12 +561,23 @@ impl KeyLock {
         let rc = unsafe { libc::flock(file.as_raw_fd(), op) };
         if rc != 0 {
             return Err(StoreError::Io {
-                path,
+                path: path.to_path_buf(),
                 source: std::io::Error::last_os_error(),
             });
         }
         Ok(KeyLock { _file: file })
     }
+}
+
+/// Whether this process may create files in `dir` (`access(2)` with `W_OK`, which also
+/// answers "no" on a read-only mount, for root too).
+fn writable(dir: &Path) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else {
+        return false;
+    };
+    // SAFETY: `c` is a valid NUL-terminated path for the duration of the call.
+    unsafe { libc::access(c.as_ptr(), libc::W_OK) == 0 }
 }
 
 /// Write `bytes` to the file `path` atomically (a temporary file beside it, renamed): readers

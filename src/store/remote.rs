@@ -5,7 +5,9 @@
 //! Layout: `<prefix>/objects/<k[..2]>/<key>.mcap`, the same bytes as the local store's file.
 //! Uploads are put-if-absent (`PutMode::Create`; a conditional put on S3): the key names the
 //! inputs and the content is checked on every download, so a second upload of a key is
-//! redundant and concurrent pushes of the same key are safe whichever wins. Downloads are never
+//! redundant and concurrent pushes of the same key are safe whichever wins. An object already
+//! there is downloaded and verified, and replaced if it fails, so a damaged library is repaired
+//! by pushing again. Downloads are never
 //! trusted: [`crate::store::Store::import`] verifies the metadata's key, the payload hash and the
 //! decoding before the object enters the local store.
 //!
@@ -48,8 +50,10 @@ pub enum RemoteError {
 pub enum Upload {
     /// The object was written.
     Written,
-    /// An object of that key was already there (put-if-absent refused).
+    /// An object of that key was already there (put-if-absent refused) and it verifies.
     AlreadyThere,
+    /// The object there failed verification and was replaced by the local one.
+    Replaced,
 }
 
 /// A remote store.
@@ -80,12 +84,16 @@ impl Remote {
             ))
         })?;
         if parsed.scheme() == "file" {
-            // The folder must exist: the local backend does not create its root.
+            // The folder must exist: a mistyped path is an error, not a new empty library.
             let p = parsed
                 .to_file_path()
                 .map_err(|_| err("not a local path".into()))?;
-            std::fs::create_dir_all(&p)
-                .map_err(|e| err(format!("cannot create the folder: {e}")))?;
+            if !p.is_dir() {
+                return Err(err(format!(
+                    "the folder {} does not exist; create it (mkdir -p) to start a new shared library",
+                    p.display()
+                )));
+            }
         }
         let options: Vec<(String, String)> = std::env::vars()
             .filter(|(k, _)| {
@@ -188,8 +196,9 @@ impl Remote {
         }
     }
 
-    /// Overwrite the object of `key` (tests of corruption only: shared stores never overwrite).
-    pub fn overwrite_for_tests(&self, key: &str, bytes: Vec<u8>) -> Result<(), RemoteError> {
+    /// Replace the object of `key` with `bytes`: only to repair an object that failed
+    /// verification ([`crate::store::Store::push`]); every other upload is put-if-absent.
+    pub fn replace(&self, key: &str, bytes: Vec<u8>) -> Result<(), RemoteError> {
         let path = self.path(key);
         self.rt
             .block_on(self.store.put(&path, PutPayload::from(bytes)))

@@ -70,7 +70,7 @@ pub fn load(
             )
         }
         None => (
-            "<embedded pipeline.toml>".to_string(),
+            crate::config::EMBEDDED.to_string(),
             EMBEDDED_PIPELINE.to_string(),
             PathBuf::from("."),
         ),

@@ -239,12 +239,18 @@ pub fn write(
     variants: &[super::differences::Variant],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, String> {
+    refuse_unreadable(graph, store)?;
     let mut files = super::plots::write_figures(study, graph, store, dir)?;
     let c = &study.config;
     let opts = ExportOptions::default();
-    let sweeps: Vec<Option<Sweep>> = (0..2)
-        .map(|set| noise_levels(study, graph, store, &opts, set).ok())
-        .collect();
+    let mut sweeps: Vec<Option<Sweep>> = vec![];
+    for set in 0..2 {
+        sweeps.push(match noise_levels(study, graph, store, &opts, set) {
+            Ok(sw) => Some(sw),
+            Err(super::table::ExportError::NotBuilt(_)) => None,
+            Err(e) => return Err(format!("the report cannot read the noise levels: {e}")),
+        });
+    }
     let mut md = String::new();
     let _ = writeln!(md, "# rnpipe report: {}\n", c.study.name);
     let _ = writeln!(
@@ -271,6 +277,28 @@ pub fn write(
     files.push(index);
     files.push(summary);
     Ok(files)
+}
+
+/// Every artifact of the graph that is present must verify: a section is left out only when its
+/// nodes are not built, never because an artifact is unreadable. A corrupt one is quarantined
+/// (the next build rebuilds it) and the report fails naming it.
+fn refuse_unreadable(graph: &Graph, store: &Store) -> Result<(), String> {
+    for n in graph.nodes() {
+        let Ok(key) = graph.key(&n.id) else { continue };
+        if !store.exists(key) {
+            continue;
+        }
+        if let Err(e) = store.verify(key) {
+            if matches!(e, crate::store::StoreError::Corrupt { .. }) {
+                let _ = store.quarantine(key);
+            }
+            return Err(format!(
+                "{}: {e}; moved to quarantine, run `rnpipe build` to rebuild it",
+                n.id
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Table 2: the slopes a of the group's levels against lg V, with the paper's beside them.

@@ -59,6 +59,7 @@ fn push_one(store: &Store, key: &str) -> Result<String, String> {
     match store.push(key).map_err(|e| e.to_string())? {
         Upload::Written => Ok("pushed".into()),
         Upload::AlreadyThere => Ok("already on the remote".into()),
+        Upload::Replaced => Ok("replaced a corrupt remote object".into()),
     }
 }
 
@@ -94,6 +95,15 @@ pub fn gc(cli: &Cli, a: &GcArgs) -> Result<(), CliError> {
                 .insert(g.key(&n.id).map_err(failed)?.to_string());
         }
     }
+    let _exclusive = if a.dry_run {
+        None
+    } else {
+        store
+            .lock(true, || {
+                eprintln!("waiting for the builds running on this store to finish")
+            })
+            .map_err(failed)?
+    };
     let objects = store.list().map_err(failed)?;
     let remove = gc::select(&objects, &policy);
     let verb = if a.dry_run { "would remove" } else { "removed" };
@@ -115,6 +125,15 @@ pub fn gc(cli: &Cli, a: &GcArgs) -> Result<(), CliError> {
 /// `rnpipe clean`: remove every artifact.
 pub fn clean(cli: &Cli, a: &CleanArgs) -> Result<(), CliError> {
     let store = open_store(cli)?;
+    let _exclusive = if a.dry_run {
+        None
+    } else {
+        store
+            .lock(true, || {
+                eprintln!("waiting for the builds running on this store to finish")
+            })
+            .map_err(failed)?
+    };
     let objects = store.list().map_err(failed)?;
     let bytes: u64 = objects.iter().map(|o| o.bytes).sum();
     if !a.dry_run {

@@ -121,9 +121,12 @@ pub(crate) fn check_noise(v: &mut Validator<'_>, c: &StudyConfig) {
         format!("{:?}", n.fit_range_kmh),
         "must be [lo, hi] km/h with lo < hi",
     );
-    // The figures draw the listed speeds that are study speeds; a list that names some but
-    // none of them draws nothing and is a mistake.
+    // The figures draw the listed speeds that are study speeds; a list of the user's that
+    // names some but none of them draws nothing and is a mistake. The embedded default's list
+    // is not the user's: with other study speeds its figures are skipped, saying so.
+    let embedded = v.is_embedded_default("noise.plot_speeds_kmh");
     v.check(
+        embedded ||
         n.plot_speeds_kmh.is_empty()
             || n
                 .plot_speeds_kmh

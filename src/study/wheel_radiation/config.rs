@@ -50,9 +50,12 @@ pub struct WheelRadiationConfig {
 /// `[wheel_radiation]` (stage 4).
 pub(crate) fn check_wheel_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
     let w = &c.wheel_radiation;
-    // The figures draw the listed speeds that are study speeds; a list that names some but
-    // none of them draws nothing and is a mistake.
+    // The figures draw the listed speeds that are study speeds; a list of the user's that
+    // names some but none of them draws nothing and is a mistake. The embedded default's list
+    // is not the user's: with other study speeds its figures are skipped, saying so.
+    let embedded = v.is_embedded_default("wheel_radiation.plot_speeds_kmh");
     v.check(
+        embedded ||
         w.plot_speeds_kmh.is_empty()
             || w
                 .plot_speeds_kmh
