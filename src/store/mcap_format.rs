@@ -104,27 +104,28 @@ pub fn encode(meta: &Meta, payload: &Payload) -> Result<Vec<u8>, FormatError> {
     Ok(buf.into_inner())
 }
 
-/// Decode MCAP bytes into metadata and payload (structure only; the caller verifies the hash).
-pub fn decode(bytes: &[u8]) -> Result<(Meta, Payload), FormatError> {
-    let bad = |s: &str| FormatError::Invalid(s.to_string());
-    let reader = mcap::read::ChunkFlattener::new_with_options(
-        bytes,
-        mcap::read::Options::ValidateChunkCrcs.into(),
-    )?;
-    let mut meta_map: Option<BTreeMap<String, String>> = None;
-    let mut channels: BTreeMap<u16, mcap::records::Channel> = BTreeMap::new();
-    let mut arrays: Vec<(u32, Array)> = vec![];
-    let mut saw_footer = false;
-    for rec in reader {
-        match rec? {
+/// What [`decode`] gathers from the records.
+#[derive(Default)]
+struct Gathered {
+    meta: Option<BTreeMap<String, String>>,
+    channels: BTreeMap<u16, mcap::records::Channel>,
+    arrays: Vec<(u32, Array)>,
+    saw_footer: bool,
+}
+
+impl Gathered {
+    fn record(&mut self, rec: mcap::records::Record<'_>) -> Result<(), FormatError> {
+        let bad = |s: &str| FormatError::Invalid(s.to_string());
+        match rec {
             mcap::records::Record::Metadata(m) if m.name == META_NAME => {
-                meta_map = Some(m.metadata)
+                self.meta = Some(m.metadata)
             }
             mcap::records::Record::Channel(c) => {
-                channels.insert(c.id, c);
+                self.channels.insert(c.id, c);
             }
             mcap::records::Record::Message { header, data } => {
-                let c = channels
+                let c = self
+                    .channels
                     .get(&header.channel_id)
                     .ok_or_else(|| bad("message on an unknown channel"))?;
                 let dtype =
@@ -136,12 +137,14 @@ pub fn decode(bytes: &[u8]) -> Result<(Meta, Payload), FormatError> {
                 let axes: Vec<String> =
                     serde_json::from_str(c.metadata.get("axes").ok_or_else(|| bad("no axes"))?)
                         .map_err(|e| FormatError::Invalid(e.to_string()))?;
-                let n: usize = shape.iter().product::<usize>() * dtype.size();
-                if n != data.len() {
+                let n = shape
+                    .iter()
+                    .try_fold(dtype.size(), |acc, &d| acc.checked_mul(d));
+                if n != Some(data.len()) {
                     return Err(bad("array size does not match its shape"));
                 }
                 let unit = c.metadata.get("unit").cloned().unwrap_or_default();
-                arrays.push((
+                self.arrays.push((
                     header.sequence,
                     Array {
                         name: c.topic.clone(),
@@ -153,10 +156,69 @@ pub fn decode(bytes: &[u8]) -> Result<(Meta, Payload), FormatError> {
                     },
                 ));
             }
-            mcap::records::Record::Footer(_) => saw_footer = true,
+            mcap::records::Record::Chunk { header, data } => {
+                let records = inflate(&header, &data)?;
+                super::mcap_lengths::check_records(&records)?;
+                for rec in mcap::read::LinearReader::sans_magic(&records) {
+                    self.record(rec?)?;
+                }
+            }
+            mcap::records::Record::Footer(_) => self.saw_footer = true,
             _ => {}
         }
+        Ok(())
     }
+}
+
+/// The records of a chunk, decompressed by a stream whose output grows with the data actually
+/// decoded (never reserved from the header's size), then checked against the header's size and
+/// CRC.
+fn inflate(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<Vec<u8>, FormatError> {
+    use std::io::Read;
+    let bad = |s: String| FormatError::Invalid(s);
+    let want = header.uncompressed_size;
+    let mut out = vec![];
+    match header.compression.as_str() {
+        "" => out.extend_from_slice(data),
+        "zstd" => {
+            let dec =
+                zstd::stream::read::Decoder::new(data).map_err(|e| bad(format!("chunk: {e}")))?;
+            // One byte past the declared size tells a longer stream from an exact one.
+            dec.take(want.saturating_add(1))
+                .read_to_end(&mut out)
+                .map_err(|e| bad(format!("chunk: {e}")))?;
+        }
+        other => return Err(bad(format!("chunk compression `{other}` is not rnpipe's"))),
+    }
+    if out.len() as u64 != want {
+        return Err(bad(format!(
+            "chunk holds {} bytes, its header says {want}",
+            out.len()
+        )));
+    }
+    if header.uncompressed_crc != 0 && crc32fast::hash(&out) != header.uncompressed_crc {
+        return Err(bad("chunk CRC mismatch".into()));
+    }
+    Ok(out)
+}
+
+/// Decode MCAP bytes into metadata and payload (structure only; the caller verifies the hash).
+///
+/// Every length is bounded by the bytes present: the top-level records by the file's size (the
+/// reader's record length limit), a chunk's records by its decompressed bytes.
+pub fn decode(bytes: &[u8]) -> Result<(Meta, Payload), FormatError> {
+    let bad = |s: &str| FormatError::Invalid(s.to_string());
+    super::mcap_lengths::check_records(super::mcap_lengths::records_of_file(bytes)?)?;
+    let mut g = Gathered::default();
+    for rec in mcap::read::LinearReader::new(bytes)? {
+        g.record(rec?)?;
+    }
+    let Gathered {
+        meta: meta_map,
+        mut arrays,
+        saw_footer,
+        ..
+    } = g;
     if !saw_footer {
         return Err(bad("truncated: no footer"));
     }

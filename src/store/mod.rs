@@ -15,13 +15,16 @@
 //! A store may have a [`remote::Remote`] behind it (a team's shared library): a key missing
 //! locally is looked up there, verified, and copied in ([`Store::pull`]); [`Store::push`] uploads.
 
+pub mod faults;
 pub mod gc;
 pub mod mcap_format;
+mod mcap_lengths;
 pub mod payload;
 pub mod remote;
 
 pub use payload::{Array, DType, Payload, PayloadError};
 
+use faults::{FaultPlan, Op};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs;
@@ -113,6 +116,7 @@ pub struct Store {
     root: PathBuf,
     remote: Option<std::sync::Arc<remote::Remote>>,
     read_only: bool,
+    faults: Option<std::sync::Arc<FaultPlan>>,
 }
 
 /// One object in the store, for gc and listings.
@@ -154,6 +158,7 @@ impl Store {
                 root,
                 remote: None,
                 read_only: true,
+                faults: None,
             });
         }
         for sub in ["objects", "refs", "quarantine"] {
@@ -164,7 +169,18 @@ impl Store {
             root,
             remote: None,
             read_only: false,
+            faults: None,
         })
+    }
+
+    /// The same store with injected faults ([`faults`]; tests of the write path only).
+    pub fn with_faults(mut self, plan: std::sync::Arc<FaultPlan>) -> Self {
+        self.faults = Some(plan);
+        self
+    }
+
+    fn faults(&self) -> Option<&FaultPlan> {
+        self.faults.as_deref()
     }
 
     /// Whether the store opened read-only.
@@ -246,7 +262,7 @@ impl Store {
         fs::create_dir_all(&dir).map_err(io(&dir))?;
         let path = dir.join(format!(".{key}.build"));
         let file = lock_file(&path)?;
-        KeyLock::flock(file, &path, true).map(|l| Some(BuildLock { _lock: l }))
+        KeyLock::flock(file, &path, true, self.faults()).map(|l| Some(BuildLock { _lock: l }))
     }
 
     /// Lock the whole store: shared by every build (any number at once), exclusive for `gc`
@@ -262,6 +278,7 @@ impl Store {
         }
         let path = self.root.join(".lock");
         let file = lock_file(&path)?;
+        faults::check(self.faults(), Op::Lock).map_err(io(&path))?;
         use std::os::unix::io::AsRawFd;
         let op = if exclusive {
             libc::LOCK_EX
@@ -271,7 +288,7 @@ impl Store {
         // SAFETY: flock on a descriptor we own; released when `file` is closed.
         if unsafe { libc::flock(file.as_raw_fd(), op | libc::LOCK_NB) } != 0 {
             waiting();
-            KeyLock::flock(file, &path, exclusive).map(|l| Some(StoreLock { _lock: l }))
+            KeyLock::flock(file, &path, exclusive, None).map(|l| Some(StoreLock { _lock: l }))
         } else {
             Ok(Some(StoreLock {
                 _lock: KeyLock { _file: file },
@@ -328,13 +345,14 @@ impl Store {
             .expect("object path has a parent")
             .to_path_buf();
         fs::create_dir_all(&dir).map_err(io(&dir))?;
-        let _lock = KeyLock::acquire(&dir, key, true)?;
+        let _lock = KeyLock::acquire(&dir, key, true, self.faults())?;
         atomic_write(
+            self.faults(),
             &dir,
             &self.checksum_path(key),
             blake3::hash(bytes).to_hex().as_bytes(),
         )?;
-        atomic_write(&dir, &path, bytes)?;
+        atomic_write(self.faults(), &dir, &path, bytes)?;
         Ok(path)
     }
 
@@ -346,9 +364,9 @@ impl Store {
             .expect("object path has a parent")
             .to_path_buf();
         let _lock = if self.read_only {
-            KeyLock::shared_if_present(&dir, key)?
+            KeyLock::shared_if_present(&dir, key, self.faults())?
         } else if dir.is_dir() {
-            Some(KeyLock::acquire(&dir, key, false)?)
+            Some(KeyLock::acquire(&dir, key, false, self.faults())?)
         } else {
             None
         };
@@ -437,7 +455,12 @@ impl Store {
             return Ok(());
         }
         let dir = self.root.join("refs");
-        atomic_write(&dir, &dir.join(sanitize(node)), key.as_bytes())
+        atomic_write(
+            self.faults(),
+            &dir,
+            &dir.join(sanitize(node)),
+            key.as_bytes(),
+        )
     }
 
     /// The key last recorded for `node`.
@@ -535,22 +558,37 @@ struct KeyLock {
 impl KeyLock {
     /// A shared lock on a read-only store: on the key's lock file if a writer left one (it is
     /// opened for reading, which `flock` allows), else none, since no writer can be at work.
-    fn shared_if_present(dir: &Path, key: &str) -> Result<Option<Self>, StoreError> {
+    fn shared_if_present(
+        dir: &Path,
+        key: &str,
+        faults: Option<&FaultPlan>,
+    ) -> Result<Option<Self>, StoreError> {
         let path = dir.join(format!(".{key}.lock"));
         let file = match fs::File::open(&path) {
             Ok(f) => f,
             Err(_) => return Ok(None),
         };
-        Self::flock(file, &path, false).map(Some)
+        Self::flock(file, &path, false, faults).map(Some)
     }
 
-    fn acquire(dir: &Path, key: &str, exclusive: bool) -> Result<Self, StoreError> {
+    fn acquire(
+        dir: &Path,
+        key: &str,
+        exclusive: bool,
+        faults: Option<&FaultPlan>,
+    ) -> Result<Self, StoreError> {
         let path = dir.join(format!(".{key}.lock"));
         let file = lock_file(&path)?;
-        Self::flock(file, &path, exclusive)
+        Self::flock(file, &path, exclusive, faults)
     }
 
-    fn flock(file: fs::File, path: &Path, exclusive: bool) -> Result<Self, StoreError> {
+    fn flock(
+        file: fs::File,
+        path: &Path,
+        exclusive: bool,
+        faults: Option<&FaultPlan>,
+    ) -> Result<Self, StoreError> {
+        faults::check(faults, Op::Lock).map_err(io(path))?;
         use std::os::unix::io::AsRawFd;
         let op = if exclusive {
             libc::LOCK_EX
@@ -587,11 +625,17 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    atomic_write(&dir, path, bytes)
+    atomic_write(None, &dir, path, bytes)
 }
 
 /// Write `bytes` to `path` through a unique temporary file in `dir`, fsync, rename, fsync dir.
-fn atomic_write(dir: &Path, path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+/// On any failure the temporary file is removed, so nothing partial is left.
+fn atomic_write(
+    faults: Option<&FaultPlan>,
+    dir: &Path,
+    path: &Path,
+    bytes: &[u8],
+) -> Result<(), StoreError> {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -606,16 +650,28 @@ fn atomic_write(dir: &Path, path: &Path, bytes: &[u8]) -> Result<(), StoreError>
         n,
         nanos
     ));
-    {
+    let publish = || -> Result<(), StoreError> {
+        faults::check(faults, Op::Write).map_err(io(&tmp))?;
         let mut f = fs::File::create(&tmp).map_err(io(&tmp))?;
         f.write_all(bytes).map_err(io(&tmp))?;
+        faults::check(faults, Op::Fsync).map_err(io(&tmp))?;
         f.sync_all().map_err(io(&tmp))?;
+        drop(f);
+        faults::check(faults, Op::Rename).map_err(io(path))?;
+        fs::rename(&tmp, path).map_err(io(path))
+    };
+    if let Err(e) = publish() {
+        let _ = fs::remove_file(&tmp);
+        return Err(e);
     }
-    fs::rename(&tmp, path).map_err(io(path))?;
-    if let Ok(d) = fs::File::open(dir) {
-        let _ = d.sync_all();
+    // The rename is durable once the directory is synced: a failure there is reported (the
+    // file under its real name is complete either way), except from a file system that cannot
+    // sync directories at all (EINVAL).
+    faults::check(faults, Op::Fsync).map_err(io(dir))?;
+    match fs::File::open(dir).and_then(|d| d.sync_all()) {
+        Err(e) if e.raw_os_error() != Some(libc::EINVAL) => Err(io(dir)(e)),
+        _ => Ok(()),
     }
-    Ok(())
 }
 
 #[cfg(test)]

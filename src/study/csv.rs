@@ -12,8 +12,7 @@ pub fn rows(
     columns: &str,
     what: &str,
 ) -> Result<Vec<(usize, Vec<f64>)>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {what} {}: {e}", path.display()))?;
+    let text = read_text(path, what)?;
     let mut out = vec![];
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -39,6 +38,29 @@ pub fn rows(
         out.push((i + 1, nums));
     }
     Ok(out)
+}
+
+/// The text of a user's file: a read failure names the file, bytes that are not UTF-8 name the
+/// file and the line.
+pub fn read_text(path: &Path, what: &str) -> Result<String, String> {
+    let bytes =
+        std::fs::read(path).map_err(|e| format!("cannot read {what} {}: {e}", path.display()))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let b = e.as_bytes();
+        let line = b[..at].iter().filter(|&&c| c == b'\n').count() + 1;
+        let column = at
+            - b[..at]
+                .iter()
+                .rposition(|&c| c == b'\n')
+                .map_or(0, |p| p + 1)
+            + 1;
+        format!(
+            "{}:{line}: byte 0x{:02x} at column {column} is not UTF-8 text (save {what} as UTF-8)",
+            path.display(),
+            b[at]
+        )
+    })
 }
 
 fn count(n: usize) -> String {

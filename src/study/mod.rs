@@ -55,12 +55,12 @@ pub fn load(
 ) -> Result<LoadedStudy, ConfigErrors> {
     let (name, text, dir) = match file {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| {
+            let text = csv::read_text(p, "the configuration").map_err(|message| {
                 ConfigErrors(vec![ConfigError {
                     origin: None,
                     field: "--config".into(),
                     value: p.display().to_string(),
-                    message: format!("cannot read the file: {e}"),
+                    message,
                 }])
             })?;
             (
@@ -106,39 +106,46 @@ pub fn load(
                 message,
             }])
         };
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            err(format!(
-                "cannot read {}: {e} (\"default\" or a Gmsh .msh v4 ASCII file)",
-                path.display()
-            ))
-        })?;
-        let mut mesh = rnpipe_wheelset::gmsh::parse(&text)
-            .map_err(|e| err(format!("{}: {e}", path.display())))?;
+        let text = csv::read_text(&path, "the wheelset mesh")
+            .map_err(|e| err(format!("{e} (\"default\" or a Gmsh .msh v4 ASCII file)")))?;
+        let file = path.display();
+        let (mut mesh, sources) = rnpipe_wheelset::gmsh::parse_with_sources(&text)
+            .map_err(|e| err(format!("{file}: {e}")))?;
         mesh.validate()
-            .map_err(|e| err(format!("{}: {e}", path.display())))?;
+            .map_err(|e| err(format!("{file}: {}", sources.describe(&e))))?;
+        // The line naming a group (the file's last line for a group it lacks).
+        let at = |name: &str| {
+            sources
+                .groups
+                .get(name)
+                .copied()
+                .unwrap_or(sources.last_line)
+        };
         let one = |name: &str| -> Result<Option<[f64; 2]>, ConfigErrors> {
             match mesh.groups.get(name).map(|g| g.as_slice()) {
                 None => Ok(None),
                 Some([k]) => Ok(Some(mesh.nodes[*k])),
                 Some(g) => Err(err(format!(
-                    "physical group {name} must hold exactly one node, it has {}",
+                    "{file}:{}: physical group {name} must hold exactly one node, it has {}",
+                    at(name),
                     g.len()
                 ))),
             }
         };
         let right = one("contact_right")?.ok_or_else(|| {
-            err("the mesh has no physical point contact_right (the node under the right-hand contact force)".into())
+            err(format!("{file}:{}: the mesh has no physical point contact_right (the node under the right-hand contact force)", at("contact_right")))
         })?;
         if (right[0] - w.running_radius_m).abs() > 1e-3 {
             return Err(err(format!(
-                "contact_right is at r = {} m but wheelset.running_radius_m = {} m (they must agree within 1 mm)",
-                right[0], w.running_radius_m
+                "{file}:{}: contact_right is at r = {} m but wheelset.running_radius_m = {} m (they must agree within 1 mm)",
+                at("contact_right"), right[0], w.running_radius_m
             )));
         }
         if let Some(left) = one("contact_left")? {
             if ((right[1] - left[1]).abs() - w.contact_spacing_m).abs() > 1e-3 {
                 return Err(err(format!(
-                    "contact_left and contact_right are {} m apart but wheelset.contact_spacing_m = {} m",
+                    "{file}:{}: contact_left and contact_right are {} m apart but wheelset.contact_spacing_m = {} m",
+                    at("contact_left"),
                     (right[1] - left[1]).abs(),
                     w.contact_spacing_m
                 )));

@@ -2,6 +2,7 @@
 //! `y_m,z_m` or a Gmsh `.msh` (x = y_m, y = z_m; line elements or a surface mesh, whose boundary
 //! is taken), checked like any file a user hands in.
 
+use rnpipe_radiation::gmsh_outline::Corner;
 use rnpipe_radiation::rail_section::{chn60_outline, polygon_area, self_intersection, subdivide};
 use std::path::Path;
 
@@ -19,8 +20,7 @@ pub fn rail_outline(
     }
     let path = config_dir.join(value);
     let pts = if value.ends_with(".msh") {
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| format!("cannot read the rail outline {}: {e}", path.display()))?;
+        let text = super::csv::read_text(&path, "the rail outline")?;
         rnpipe_radiation::gmsh_outline::parse_outline(&text)
             .map_err(|e| format!("{}: {e}", path.display()))?
     } else {
@@ -29,46 +29,64 @@ pub fn rail_outline(
     checked(pts, &path, panel_size, half_gauge)
 }
 
-fn csv_points(path: &Path) -> Result<Vec<[f64; 2]>, String> {
-    let mut pts: Vec<[f64; 2]> = super::csv::rows(path, 2, "y_m,z_m", "the rail outline")?
+fn csv_points(path: &Path) -> Result<Vec<Corner>, String> {
+    let mut pts: Vec<Corner> = super::csv::rows(path, 2, "y_m,z_m", "the rail outline")?
         .into_iter()
-        .map(|(_, v)| [v[0], v[1]])
+        .map(|(line, v)| ([v[0], v[1]], line))
         .collect();
     // A repeated first point closes the polygon explicitly.
-    if pts.len() > 1 && pts.first() == pts.last() {
+    if pts.len() > 1 && pts.first().map(|c| c.0) == pts.last().map(|c| c.0) {
         pts.pop();
     }
     Ok(pts)
 }
 
+/// The lines `a-b` of the file the corners come from, for messages about the whole outline.
+fn span(corners: &[Corner]) -> String {
+    let lo = corners.iter().map(|c| c.1).min().unwrap_or(1);
+    let hi = corners.iter().map(|c| c.1).max().unwrap_or(1);
+    if lo == hi {
+        format!("{lo}")
+    } else {
+        format!("{lo}-{hi}")
+    }
+}
+
 fn checked(
-    mut pts: Vec<[f64; 2]>,
+    corners: Vec<Corner>,
     path: &Path,
     panel_size: f64,
     half_gauge: f64,
 ) -> Result<Vec<[f64; 2]>, String> {
     let file = path.display();
-    if pts.len() < 3 {
+    let lines = span(&corners);
+    if corners.len() < 3 {
         return Err(format!(
-            "{file}: the outline needs at least three corners, it has {}",
-            pts.len()
+            "{file}:{lines}: the outline needs at least three corners, it has {}",
+            corners.len()
         ));
     }
-    for w in 0..pts.len() {
-        let (a, b) = (pts[w], pts[(w + 1) % pts.len()]);
+    let n = corners.len();
+    let line = |k: usize| corners[k % n].1;
+    let mut pts: Vec<[f64; 2]> = corners.iter().map(|c| c.0).collect();
+    for w in 0..n {
+        let (a, b) = (pts[w], pts[(w + 1) % n]);
         if (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-6 {
             return Err(format!(
-                "{file}: corners {} and {} coincide (closer than 1 µm)",
-                w + 1,
-                (w + 1) % pts.len() + 1
+                "{file}:{}: the corner coincides with the next one, on line {} (closer than 1 µm)",
+                line(w),
+                line(w + 1)
             ));
         }
     }
     if let Some((i, j)) = self_intersection(&pts) {
         return Err(format!(
-            "{file}: the outline crosses itself (segments {} and {})",
-            i + 1,
-            j + 1
+            "{file}:{}: the outline crosses itself: the edge from line {} to line {} crosses the edge from line {} to line {}",
+            line(i),
+            line(i),
+            line(i + 1),
+            line(j),
+            line(j + 1)
         ));
     }
     let area = polygon_area(&pts);
@@ -78,7 +96,7 @@ fn checked(
     let area = area.abs();
     if !(1e-4..=0.05).contains(&area) {
         return Err(format!(
-            "{file}: the outline encloses {area:.3e} m²; a rail section is between 1e-4 and 0.05 m² (are the coordinates in metres?)"
+            "{file}:{lines}: the outline encloses {area:.3e} m²; a rail section is between 1e-4 and 0.05 m² (are the coordinates in metres?)"
         ));
     }
     let zmin = pts.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
@@ -88,7 +106,7 @@ fn checked(
     let inward = pts.iter().map(|p| -p[0]).fold(f64::MIN, f64::max);
     if inward >= half_gauge {
         return Err(format!(
-            "{file}: the outline reaches {inward:.3} m towards the track centre, more than half the rail spacing ({half_gauge} m): the two rails would overlap"
+            "{file}:{lines}: the outline reaches {inward:.3} m towards the track centre, more than half the rail spacing ({half_gauge} m): the two rails would overlap"
         ));
     }
     Ok(subdivide(&pts, panel_size))

@@ -81,7 +81,8 @@ fn read_rows(
     what: &str,
 ) -> Result<Vec<Vec<f64>>, String> {
     let rows = super::csv::rows(path, width, columns, what)?;
-    for (i, (line, nums)) in rows.iter().enumerate() {
+    let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
+    for (line, nums) in &rows {
         if nums[0] <= 0.0 {
             return Err(super::csv::error(
                 path,
@@ -91,7 +92,7 @@ fn read_rows(
             ));
         }
         // One level per wavelength: a repeated wavelength would be two values of one band.
-        if let Some((first, _)) = rows[..i].iter().find(|(_, o)| o[0] == nums[0]) {
+        if let Some(first) = seen.insert(nums[0].to_bits(), *line) {
             return Err(super::csv::error(
                 path,
                 *line,
@@ -104,7 +105,13 @@ fn read_rows(
         }
     }
     if rows.len() < 2 {
-        return Err(format!("{}: needs at least two rows", path.display()));
+        let line = rows.last().map_or(1, |r| r.0);
+        return Err(super::csv::error(
+            path,
+            line,
+            columns,
+            &format!("needs at least two data rows, it has {}", rows.len()),
+        ));
     }
     Ok(rows.into_iter().map(|r| r.1).collect())
 }

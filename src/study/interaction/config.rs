@@ -164,6 +164,10 @@ pub(crate) fn check_roughness_cover(
 ) {
     let s = &c.study;
     let (lmin, lmax) = roughness_range;
+    let data = match c.roughness.table.as_str() {
+        "default" | "inline" => "the roughness data".to_string(),
+        file => format!("the roughness data of \"{file}\""),
+    };
     for sp in &s.speeds_kmh {
         let v_ms = sp / 3.6;
         let f_top = crate::study::frequencies::source_max_hz(c, *sp);
@@ -176,13 +180,13 @@ pub(crate) fn check_roughness_cover(
                 v_ms / f_top >= lmin * (1.0 - 1e-9),
                 field,
                 value,
-                &format!("is above the roughness data at {sp} km/h: its forces reach {f_top:.0} Hz (the Doppler reach of the top band, study.source_frequency_max_hz), wavelength {:.4} m, the data start at {lmin} m (allowed source reach ≤ {:.0} Hz)", v_ms / f_top, v_ms / lmin),
+                &format!("is above {data} at {sp} km/h: its forces reach {f_top:.0} Hz (the Doppler reach of the top band, study.source_frequency_max_hz), wavelength {:.4} m, the data start at {lmin} m (allowed source reach ≤ {:.0} Hz)", v_ms / f_top, v_ms / lmin),
             );
             v.check(
                 v_ms / s.frequency_min_hz <= lmax * (1.0 + 1e-9),
                 "study.frequency_min_hz",
                 s.frequency_min_hz,
-                &format!("is below the roughness data at {sp} km/h: needs wavelength {:.2} m, the data end at {lmax} m", v_ms / s.frequency_min_hz),
+                &format!("is below {data} at {sp} km/h: needs wavelength {:.2} m, the data end at {lmax} m", v_ms / s.frequency_min_hz),
             );
         }
     }

@@ -5,8 +5,12 @@
 
 use std::collections::HashMap;
 
-/// A 2D element edge (sorted corner tags) → (how many elements share it, its pieces).
-type EdgeMap = HashMap<(u64, u64), (usize, Vec<[u64; 2]>)>;
+/// A 2D element edge (sorted corner tags) → (how many elements share it, its pieces, the line of
+/// the first element that has it).
+type EdgeMap = HashMap<(u64, u64), (usize, Vec<[u64; 2]>, usize)>;
+
+/// A corner of the outline: `[y, z]` and the line of the file that defines its node.
+pub type Corner = ([f64; 2], usize);
 
 fn numbers<T: std::str::FromStr>(line: &str, n: usize, at: usize) -> Result<Vec<T>, String> {
     let v: Vec<T> = line
@@ -23,17 +27,18 @@ fn numbers<T: std::str::FromStr>(line: &str, n: usize, at: usize) -> Result<Vec<
 }
 
 /// The outline's corners in loop order (orientation as found), or a message with the line.
-pub fn parse_outline(text: &str) -> Result<Vec<[f64; 2]>, String> {
+pub fn parse_outline(text: &str) -> Result<Vec<Corner>, String> {
     let lines: Vec<&str> = text.lines().map(str::trim).collect();
+    let last = lines.len().max(1);
     let mut i = 0;
-    let mut nodes: HashMap<u64, [f64; 2]> = HashMap::new();
-    let mut segs_1d: Vec<[u64; 2]> = vec![];
+    let mut nodes: HashMap<u64, Corner> = HashMap::new();
+    let mut segs_1d: Vec<([u64; 2], usize)> = vec![];
     let mut edges_2d: EdgeMap = HashMap::new();
     let mut format = false;
     let next = |i: &mut usize| -> Result<(usize, &str), String> {
         let l = lines
             .get(*i)
-            .ok_or_else(|| "unexpected end of file".to_string())?;
+            .ok_or_else(|| format!("line {last}: unexpected end of file"))?;
         *i += 1;
         Ok((*i, l))
     };
@@ -74,7 +79,7 @@ pub fn parse_outline(text: &str) -> Result<Vec<[f64; 2]>, String> {
                         if x[2].abs() > 1e-9 {
                             return Err(format!("line {n}: node {t} has z = {}: the outline must lie in the plane z = 0 (x = lateral, y = height)", x[2]));
                         }
-                        nodes.insert(t, [x[0], x[1]]);
+                        nodes.insert(t, ([x[0], x[1]], n));
                     }
                 }
             }
@@ -112,10 +117,10 @@ pub fn parse_outline(text: &str) -> Result<Vec<[f64; 2]>, String> {
                                 None => vec![[a, b]],
                             };
                             if dim == 1 {
-                                segs_1d.extend(pieces);
+                                segs_1d.extend(pieces.into_iter().map(|p| (p, n)));
                             } else {
                                 let key = (a.min(b), a.max(b));
-                                let entry = edges_2d.entry(key).or_insert((0, pieces));
+                                let entry = edges_2d.entry(key).or_insert((0, pieces, n));
                                 entry.0 += 1;
                             }
                         }
@@ -131,40 +136,45 @@ pub fn parse_outline(text: &str) -> Result<Vec<[f64; 2]>, String> {
         }
     }
     if !format {
-        return Err("not a Gmsh .msh file (no $MeshFormat section)".into());
+        return Err("line 1: not a Gmsh .msh file (the file has no $MeshFormat section)".into());
     }
-    let segs: Vec<[u64; 2]> = if !segs_1d.is_empty() {
+    let segs: Vec<([u64; 2], usize)> = if !segs_1d.is_empty() {
         segs_1d
     } else {
         let mut v: Vec<_> = edges_2d
             .into_iter()
-            .filter(|(_, (c, _))| *c == 1)
-            .map(|(k, (_, p))| (k, p))
+            .filter(|(_, (c, _, _))| *c == 1)
+            .map(|(k, (_, p, n))| (k, p, n))
             .collect();
-        v.sort_by_key(|(k, _)| *k);
-        v.into_iter().flat_map(|(_, p)| p).collect()
+        v.sort_by_key(|(k, _, _)| *k);
+        v.into_iter()
+            .flat_map(|(_, p, n)| p.into_iter().map(move |q| (q, n)))
+            .collect()
     };
     if segs.is_empty() {
-        return Err(
-            "no line or surface elements: mesh the outline (1D) or the section (2D)".into(),
-        );
+        return Err(format!(
+            "line {last}: no line or surface elements in the file: mesh the outline (1D) or the section (2D)"
+        ));
     }
     // Chain the segments into one loop.
     let mut adj: HashMap<u64, Vec<u64>> = HashMap::new();
-    for [a, b] in &segs {
+    for ([a, b], n) in &segs {
         for t in [a, b] {
             if !nodes.contains_key(t) {
                 return Err(format!(
-                    "an element refers to node {t}, which is not defined"
+                    "line {n}: the element refers to node {t}, which is not defined"
                 ));
             }
         }
         adj.entry(*a).or_default().push(*b);
         adj.entry(*b).or_default().push(*a);
     }
-    if let Some((t, n)) = adj.iter().find(|(_, n)| n.len() != 2) {
+    let mut ends: Vec<(&u64, &Vec<u64>)> = adj.iter().filter(|(_, n)| n.len() != 2).collect();
+    ends.sort_by_key(|(t, _)| **t);
+    if let Some((t, n)) = ends.first() {
         return Err(format!(
-            "node {t} ends {} outline segments (every outline node must join exactly two: one closed loop without branches or gaps)",
+            "line {}: node {t} ends {} outline segments (every outline node must join exactly two: one closed loop without branches or gaps)",
+            nodes[t].1,
             n.len()
         ));
     }
@@ -184,7 +194,8 @@ pub fn parse_outline(text: &str) -> Result<Vec<[f64; 2]>, String> {
     }
     if order.len() != adj.len() {
         return Err(format!(
-            "the outline segments form more than one loop ({} of {} nodes in the first): give the outer outline only",
+            "line {}: the outline segments form more than one loop ({} of {} nodes in the loop of node {start}): give the outer outline only",
+            nodes[&start].1,
             order.len(),
             adj.len()
         ));
@@ -203,14 +214,23 @@ mod tests {
     #[test]
     fn line_elements_form_the_loop() {
         let p = parse_outline(&square_lines()).unwrap();
-        assert_eq!(p, vec![[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]);
+        // Each corner with the line of its node: nodes 1-4 are on lines 11-14.
+        assert_eq!(
+            p,
+            vec![
+                ([0.0, 0.0], 11),
+                ([0.1, 0.0], 12),
+                ([0.1, 0.1], 13),
+                ([0.0, 0.1], 14)
+            ]
+        );
     }
 
     #[test]
     fn boundary_of_a_surface_mesh() {
         // Two triangles of the unit square: the diagonal is interior.
         let t = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n0.1 0 0\n0.1 0.1 0\n0 0.1 0\n$EndNodes\n$Elements\n1 2 1 2\n2 1 2 2\n1 1 2 3\n2 1 3 4\n$EndElements\n";
-        let p = parse_outline(t).unwrap();
+        let p: Vec<[f64; 2]> = parse_outline(t).unwrap().into_iter().map(|c| c.0).collect();
         assert_eq!(p.len(), 4);
         assert!(p.contains(&[0.1, 0.1]) && p.contains(&[0.0, 0.1]));
     }
@@ -224,7 +244,11 @@ mod tests {
             )
             .replace("1 4 1 4\n1 1 1", "1 3 1 3\n1 1 1");
         let e = parse_outline(&open).unwrap_err();
-        assert!(e.contains("exactly two"), "{e}");
+        // Node 1, defined on line 11, ends one segment only.
+        assert!(
+            e.contains("exactly two") && e.starts_with("line 11: node 1"),
+            "{e}"
+        );
         assert!(parse_outline("hello").unwrap_err().contains("not a Gmsh"));
         let bin = square_lines().replace("4.1 0 8", "4.1 1 8");
         assert!(parse_outline(&bin).unwrap_err().contains("binary"));

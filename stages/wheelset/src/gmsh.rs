@@ -7,7 +7,7 @@
 //! `contact_right` (and, for a wheelset, `contact_left`) name the contact nodes. When a file has
 //! physical groups Gmsh saves only their elements, so give the surface a physical group too.
 
-use crate::mesh::{Element, ElementKind, Mesh};
+use crate::mesh::{Element, ElementKind, Mesh, MeshError};
 use std::collections::{BTreeMap, HashMap};
 use thiserror::Error;
 
@@ -42,7 +42,10 @@ impl<'a> Lines<'a> {
                 return Ok((n, l.trim()));
             }
         }
-        err(None, "unexpected end of file")
+        err(
+            Some(self.lines.last().map_or(1, |l| l.0)),
+            "unexpected end of file",
+        )
     }
     fn numbers<T: std::str::FromStr>(&mut self, want: usize) -> Result<(usize, Vec<T>), MshError> {
         let (n, l) = self.next()?;
@@ -79,8 +82,77 @@ impl<'a> Lines<'a> {
     }
 }
 
+/// Where the nodes, elements and physical groups of a parsed mesh are defined in the file: its
+/// tags and 1-based lines, so that messages about the mesh point into the file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Sources {
+    /// `(tag, line)` of each node, by node index.
+    pub nodes: Vec<(u64, usize)>,
+    /// `(tag, line)` of each 2D element, by element index.
+    pub elements: Vec<(u64, usize)>,
+    /// The line naming each physical group.
+    pub groups: BTreeMap<String, usize>,
+    /// The file's last line.
+    pub last_line: usize,
+}
+
+impl Sources {
+    /// A mesh check's failure told by the file's lines and tags rather than by indices.
+    pub fn describe(&self, e: &MeshError) -> String {
+        let node = |k: usize| {
+            self.nodes
+                .get(k)
+                .copied()
+                .unwrap_or((k as u64, self.last_line))
+        };
+        let element = |k: usize| {
+            self.elements
+                .get(k)
+                .copied()
+                .unwrap_or((k as u64, self.last_line))
+        };
+        match e {
+            MeshError::Coordinates { node: k, r, y } => {
+                let (tag, line) = node(*k);
+                format!("line {line}: node {tag} at (r, y) = ({r}, {y}) m: coordinates must be finite with r ≥ 0 (the half-plane containing the axis)")
+            }
+            MeshError::Distorted { element: k } => {
+                let (tag, line) = element(*k);
+                format!("line {line}: element {tag} is degenerate or tangled (its Jacobian changes sign); check the mid-side nodes")
+            }
+            MeshError::Disconnected { bodies, first } => {
+                let at: Vec<String> = first
+                    .iter()
+                    .map(|&k| {
+                        let (tag, line) = element(k);
+                        format!("element {tag} on line {line}")
+                    })
+                    .collect();
+                let line = first.get(1).map_or(self.last_line, |&k| element(k).1);
+                format!("line {line}: the mesh is {bodies} disconnected bodies (their first elements: {}); a wheelset is one body: join them by shared nodes, or mesh one of them", at.join(", "))
+            }
+            MeshError::Group { group, .. } => {
+                let line = self.groups.get(group).copied().unwrap_or(self.last_line);
+                format!("line {line}: {e}")
+            }
+            MeshError::Empty | MeshError::NodeIndex { .. } => {
+                format!("line {}: {e}", self.last_line)
+            }
+        }
+    }
+}
+
 /// Parse a `.msh` v4 ASCII file.
 pub fn parse(text: &str) -> Result<Mesh, MshError> {
+    parse_with_sources(text).map(|(mesh, _)| mesh)
+}
+
+/// Parse a `.msh` v4 ASCII file, with where each node, element and group is defined.
+pub fn parse_with_sources(text: &str) -> Result<(Mesh, Sources), MshError> {
+    let mut sources = Sources {
+        last_line: text.lines().count().max(1),
+        ..Sources::default()
+    };
     let mut lines = Lines {
         lines: text.lines().enumerate().map(|(i, l)| (i + 1, l)).collect(),
         pos: 0,
@@ -119,6 +191,7 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                     let name = it.next().map(|s| s.trim().trim_matches('"').to_string());
                     match (dim, tag, name) {
                         (Some(d), Some(t), Some(nm)) => {
+                            sources.groups.insert(nm.clone(), n);
                             names.insert((d, t), nm);
                         }
                         _ => return err(Some(n), format!("bad physical name line `{l}`")),
@@ -150,7 +223,7 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                 }
                 lines.skip_section("Entities")?;
             }
-            "$Nodes" => read_nodes(&mut lines, &mut mesh, &mut node_index)?,
+            "$Nodes" => read_nodes(&mut lines, &mut mesh, &mut node_index, &mut sources)?,
             "$Elements" => {
                 let (hn, h) = lines.numbers::<i64>(4)?;
                 let blocks = lines.count(h[0], hn, "the number of element blocks")?;
@@ -161,7 +234,7 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                         lines.count(b[3] as i64, n, "the number of elements in the block")?;
                     for _ in 0..count {
                         let (ln, v) = lines.numbers::<u64>(2)?;
-                        pending.push((ln.max(n), dim, tag, ty, v[1..].to_vec()));
+                        pending.push((ln.max(n), dim, tag, ty, v.to_vec()));
                     }
                 }
                 lines.skip_section("Elements")?;
@@ -174,7 +247,10 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
         }
     }
     if !seen_format {
-        return err(None, "not a Gmsh .msh file (no $MeshFormat section)");
+        return err(
+            Some(1),
+            "not a Gmsh .msh file (the file has no $MeshFormat section)",
+        );
     }
     let node = |t: u64, line: usize| -> Result<usize, MshError> {
         node_index.get(&t).copied().ok_or(MshError {
@@ -182,7 +258,8 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
             message: format!("element refers to node {t}, which is not defined"),
         })
     };
-    for (line, dim, tag, ty, tags) in pending {
+    for (line, dim, tag, ty, tagged) in pending {
+        let (element_tag, tags) = (tagged[0], &tagged[1..]);
         let kind = match ty {
             9 => Some(ElementKind::Tri6),
             16 => Some(ElementKind::Quad8),
@@ -207,11 +284,12 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
                 .map(|&t| node(t, line))
                 .collect::<Result<_, _>>()?;
             mesh.elements.push(Element { kind, nodes });
+            sources.elements.push((element_tag, line));
         } else if dim < 2 {
             for p in entity_phys.get(&(dim, tag)).into_iter().flatten() {
                 if let Some(name) = names.get(&(dim, *p)) {
                     let g = groups.entry(name.clone()).or_default();
-                    for &t in &tags {
+                    for &t in tags {
                         let k = node(t, line)?;
                         if !g.contains(&k) {
                             g.push(k);
@@ -222,7 +300,7 @@ pub fn parse(text: &str) -> Result<Mesh, MshError> {
         }
     }
     mesh.groups = groups;
-    Ok(mesh)
+    Ok((mesh, sources))
 }
 
 /// The `$Nodes` section (v4: blocks of tags, then coordinates), after its header line.
@@ -230,6 +308,7 @@ fn read_nodes(
     lines: &mut Lines<'_>,
     mesh: &mut Mesh,
     node_index: &mut HashMap<u64, usize>,
+    sources: &mut Sources,
 ) -> Result<(), MshError> {
     let (hn, h) = lines.numbers::<i64>(4)?;
     let blocks = lines.count(h[0], hn, "the number of node blocks")?;
@@ -252,6 +331,7 @@ fn read_nodes(
             }
             node_index.insert(t, mesh.nodes.len());
             mesh.nodes.push([x[0], x[1]]);
+            sources.nodes.push((t, ln));
         }
     }
     lines.skip_section("Nodes")
