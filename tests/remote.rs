@@ -292,3 +292,217 @@ fn s3_remote_on_loopback() {
             .join(format!("{key}.mcap"))
     });
 }
+
+/// What the fault proxy does to the requests it relays.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Fault {
+    /// Relay every request.
+    None,
+    /// Answer every odd-numbered request with a 500, unrelayed.
+    Error500OnOdd,
+    /// Relay, then send the response with half its body and close: a truncated download.
+    TruncateBodies,
+    /// Relay the first `n` requests, then close every connection unanswered: a server stopped.
+    StopAfter(u64),
+    /// Relay every request after a delay (ms).
+    Slow(u64),
+}
+
+/// An HTTP proxy on loopback in front of the S3 server, injecting `Fault`s.
+struct FaultProxy {
+    port: u16,
+    fault: std::sync::Arc<std::sync::Mutex<Fault>>,
+    count: std::sync::Arc<std::sync::atomic::AtomicU64>,
+}
+
+/// One HTTP/1.1 message head and body from `r` (`None` at the end of the stream).
+fn read_request(r: &mut impl std::io::Read) -> Option<Vec<u8>> {
+    let mut buf = vec![];
+    let mut byte = [0u8; 1];
+    while !buf.ends_with(b"\r\n\r\n") {
+        if r.read(&mut byte).ok()? == 0 {
+            return None;
+        }
+        buf.push(byte[0]);
+    }
+    let head = String::from_utf8_lossy(&buf).to_ascii_lowercase();
+    let len: usize = head
+        .lines()
+        .find_map(|l| l.strip_prefix("content-length:"))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(0);
+    let mut body = vec![0u8; len];
+    r.read_exact(&mut body).ok()?;
+    buf.extend(body);
+    Some(buf)
+}
+
+/// The request with `Connection: close`, so that the upstream answer ends at its end.
+fn closing(request: &[u8]) -> Vec<u8> {
+    let split = request.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
+    let head = String::from_utf8_lossy(&request[..split]);
+    let mut out: Vec<String> = head
+        .split("\r\n")
+        .filter(|l| !l.to_ascii_lowercase().starts_with("connection:"))
+        .map(str::to_string)
+        .collect();
+    out.push("Connection: close".into());
+    let mut bytes = out.join("\r\n").into_bytes();
+    bytes.extend_from_slice(&request[split..]);
+    bytes
+}
+
+fn serve(
+    mut client: std::net::TcpStream,
+    upstream: u16,
+    fault: &std::sync::Mutex<Fault>,
+    count: &std::sync::atomic::AtomicU64,
+) {
+    use std::io::{Read, Write};
+    while let Some(req) = read_request(&mut client) {
+        let n = count.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+        let f = *fault.lock().unwrap();
+        match f {
+            Fault::Error500OnOdd if n % 2 == 1 => {
+                let _ = client
+                    .write_all(b"HTTP/1.1 500 Internal Server Error\r\nContent-Length: 0\r\n\r\n");
+                continue;
+            }
+            Fault::StopAfter(k) if n > k => return,
+            Fault::Slow(ms) => std::thread::sleep(std::time::Duration::from_millis(ms)),
+            _ => {}
+        }
+        let Ok(mut up) = std::net::TcpStream::connect(("127.0.0.1", upstream)) else {
+            return;
+        };
+        if up.write_all(&closing(&req)).is_err() {
+            return;
+        }
+        let mut resp = vec![];
+        let _ = up.read_to_end(&mut resp);
+        let split = resp
+            .windows(4)
+            .position(|w| w == b"\r\n\r\n")
+            .map_or(resp.len(), |p| p + 4);
+        if f == Fault::TruncateBodies && resp.len() > split {
+            let half = split + (resp.len() - split) / 2;
+            let _ = client.write_all(&resp[..half]);
+            return;
+        }
+        let head = String::from_utf8_lossy(&resp[..split]).to_ascii_lowercase();
+        let framed = head.contains("content-length:") || head.contains("transfer-encoding:");
+        if client.write_all(&resp).is_err() || !framed {
+            return;
+        }
+    }
+}
+
+impl FaultProxy {
+    fn start(upstream: u16) -> FaultProxy {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let port = listener.local_addr().unwrap().port();
+        let fault = std::sync::Arc::new(std::sync::Mutex::new(Fault::None));
+        let count = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let (f, c) = (fault.clone(), count.clone());
+        std::thread::spawn(move || {
+            for client in listener.incoming().flatten() {
+                let (f, c) = (f.clone(), c.clone());
+                std::thread::spawn(move || serve(client, upstream, &f, &c));
+            }
+        });
+        FaultProxy { port, fault, count }
+    }
+
+    fn set(&self, f: Fault) {
+        *self.fault.lock().unwrap() = f;
+        self.count.store(0, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+/// Every object in a local store verifies (a consistent store), and how many there are.
+fn verified_objects(store: &Path, env: &[(String, String)]) -> usize {
+    let st = cmd(store, "", env, &["status"]);
+    let out = String::from_utf8_lossy(&st.stdout).to_string();
+    assert!(!out.contains("corrupt"), "{out}");
+    out.lines().filter(|l| l.starts_with("fresh")).count()
+}
+
+/// A remote that answers 500s, truncates downloads, stops in the middle of a push and of a
+/// pull, or is slow: push is idempotent and resumable, pull never imports an unverified object,
+/// and the local stores stay consistent.
+#[test]
+fn remote_faults_are_survived() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path().join("s3");
+    let s3 = start_s3(&root, "rnpipe");
+    let proxy = FaultProxy::start(s3);
+    let env: Vec<(String, String)> = [
+        ("AWS_ACCESS_KEY_ID", AK.to_string()),
+        ("AWS_SECRET_ACCESS_KEY", SK.to_string()),
+        ("AWS_REGION", "us-east-1".to_string()),
+        ("AWS_ENDPOINT", format!("http://127.0.0.1:{}", proxy.port)),
+        ("AWS_ALLOW_HTTP", "true".to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    let remote = "s3://rnpipe/faults";
+    let a = dir.path().join("a");
+    let nodes = build(&a, "", &env);
+    let total = nodes.len();
+    let lines_ending = |out: &str, end: &str| out.lines().filter(|l| l.ends_with(end)).count();
+
+    // Stopped in the middle of a push: the push fails saying so; pushed again, it resumes.
+    proxy.set(Fault::StopAfter(12));
+    let t = std::time::Instant::now();
+    let o = cmd(&a, remote, &env, &["store", "push"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        t.elapsed() < std::time::Duration::from_secs(120),
+        "{:?}",
+        t.elapsed()
+    );
+    let first = String::from_utf8_lossy(&o.stdout).to_string();
+    let pushed = lines_ending(&first, "pushed");
+    assert!(pushed > 0 && pushed < total, "{first}");
+    assert!(
+        first.contains("failed") && first.contains("skipped: the remote failed"),
+        "{first}"
+    );
+    // Resumed through 500s on every other request: every object ends up there exactly once.
+    proxy.set(Fault::Error500OnOdd);
+    let again = ok(&cmd(&a, remote, &env, &["store", "push"]));
+    assert_eq!(
+        lines_ending(&again, "already on the remote"),
+        pushed,
+        "{again}"
+    );
+    assert_eq!(lines_ending(&again, "pushed"), total - pushed, "{again}");
+
+    // Truncated downloads: nothing is imported, the store stays consistent.
+    proxy.set(Fault::TruncateBodies);
+    let b = dir.path().join("b");
+    let o = cmd(&b, remote, &env, &["store", "pull"]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert_eq!(verified_objects(&b, &env), 0);
+
+    // Stopped in the middle of a pull: what arrived verifies; pulled again, it completes.
+    proxy.set(Fault::StopAfter(6));
+    let o = cmd(&b, remote, &env, &["store", "pull"]);
+    assert_eq!(o.status.code(), Some(1));
+    let partial = verified_objects(&b, &env);
+    assert!(partial < total, "{partial}");
+    proxy.set(Fault::Slow(50));
+    ok(&cmd(&b, remote, &env, &["store", "pull"]));
+    assert_eq!(verified_objects(&b, &env), total);
+    // The payloads are the builder's.
+    let keys = |r: &[(String, String, String)]| r.iter().map(|n| n.2.clone()).collect::<Vec<_>>();
+    let reused = build(&b, "", &env);
+    assert!(reused.iter().all(|n| n.1 == "reused"), "{reused:?}");
+    assert_eq!(keys(&nodes), keys(&reused));
+}

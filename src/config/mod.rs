@@ -270,9 +270,21 @@ impl Layered {
                 ));
             };
             let path = path.trim();
-            let parsed = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-                .ok()
-                .and_then(|mut t| t.remove("v"));
+            let attempt = toml::from_str::<toml::Table>(&format!("v = {raw}"));
+            // A list, table or quoted string that TOML cannot read is an error, with TOML's
+            // reason, not a string.
+            if let Err(e) = &attempt {
+                if raw.trim_start().starts_with(['[', '{', '"', '\'']) {
+                    let reason = e.message().trim_end_matches('\n').to_string();
+                    return Err(one(
+                        Some(Origin::Override(s.clone())),
+                        path,
+                        raw,
+                        format!("is not a TOML value: {reason} (floats must be finite doubles, integers must fit in 64 bits)"),
+                    ));
+                }
+            }
+            let parsed = attempt.ok().and_then(|mut t| t.remove("v"));
             // A bare word is taken as a string (`--set roughness.table=r.csv`), but a number
             // TOML cannot hold is an error, not the string "1e400".
             let numeric = raw
@@ -488,6 +500,18 @@ impl<'a> Validator<'a> {
             field,
             v,
             &format!("must lie in [{lo}, {hi}]"),
+        );
+    }
+
+    /// A physical parameter: finite and within `[lo, hi]`, a range wide enough for any railway
+    /// design and narrow enough to catch a wrong unit or a typo; `typical` says what the value
+    /// usually is.
+    pub fn plausible(&mut self, field: &str, v: f64, lo: f64, hi: f64, typical: &str) {
+        self.check(
+            v.is_finite() && v >= lo && v <= hi,
+            field,
+            v,
+            &format!("must lie in [{lo:e}, {hi:e}] ({typical}; is the unit right?)"),
         );
     }
 

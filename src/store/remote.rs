@@ -24,6 +24,19 @@ use std::sync::Arc;
 /// Retries of a failed transfer (after the backend's own retries).
 const RETRIES: u32 = 2;
 
+/// The backend's own retries of a failed request: two, with backoff from 50 ms, within 10 s.
+fn bounded_retries() -> object_store::RetryConfig {
+    object_store::RetryConfig {
+        backoff: object_store::BackoffConfig {
+            init_backoff: std::time::Duration::from_millis(50),
+            max_backoff: std::time::Duration::from_secs(1),
+            base: 2.0,
+        },
+        max_retries: 2,
+        retry_timeout: std::time::Duration::from_secs(10),
+    }
+}
+
 /// Remote-store errors.
 #[derive(Debug, thiserror::Error)]
 pub enum RemoteError {
@@ -103,8 +116,19 @@ impl Remote {
             })
             .map(|(k, v)| (k.to_ascii_lowercase(), v))
             .collect();
-        let (store, prefix) =
-            object_store::parse_url_opts(&parsed, options).map_err(|e| err(e.to_string()))?;
+        let (store, prefix): (Box<dyn ObjectStore>, ObjPath) = if parsed.scheme() == "s3" {
+            // Built here rather than by `parse_url_opts` to bound the retries: a server that is
+            // down fails a transfer within seconds, not after the backend's three minutes.
+            let s3 = object_store::aws::AmazonS3Builder::from_env()
+                .with_url(url)
+                .with_retry(bounded_retries())
+                .build()
+                .map_err(|e| err(e.to_string()))?;
+            let prefix = ObjPath::from_url_path(parsed.path()).map_err(|e| err(e.to_string()))?;
+            (Box::new(s3), prefix)
+        } else {
+            object_store::parse_url_opts(&parsed, options).map_err(|e| err(e.to_string()))?
+        };
         let rt = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(2)
             .enable_all()

@@ -72,6 +72,9 @@ type Spectra = (
     rnpipe_interaction::roughness::BandSpectrum,
 );
 
+/// The plausible levels of a table's columns after the first: `(lo, hi, what is typical)`.
+type Range = (f64, f64, &'static str);
+
 /// Rows of `width` numbers of a roughness or filter CSV file: at least two, the first column a
 /// positive wavelength.
 fn read_rows(
@@ -79,8 +82,31 @@ fn read_rows(
     width: usize,
     columns: &str,
     what: &str,
+    levels: Range,
 ) -> Result<Vec<Vec<f64>>, String> {
     let rows = super::csv::rows(path, width, columns, what)?;
+    let (lo, hi, typical) = levels;
+    for (line, nums) in &rows {
+        if nums[0] > 100.0 {
+            return Err(super::csv::error(
+                path,
+                *line,
+                columns,
+                &format!(
+                    "wavelength {} m is beyond 100 m (is the unit metres?)",
+                    nums[0]
+                ),
+            ));
+        }
+        if let Some(x) = nums[1..].iter().find(|x| !(lo..=hi).contains(*x)) {
+            return Err(super::csv::error(
+                path,
+                *line,
+                columns,
+                &format!("level {x} dB is outside [{lo}, {hi}] dB ({typical})"),
+            ));
+        }
+    }
     let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
     for (line, nums) in &rows {
         if nums[0] <= 0.0 {
@@ -123,6 +149,7 @@ fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
         3,
         "wavelength_m,rail_db,wheel_db",
         "roughness table (give \"default\" or a CSV file)",
+        (-80.0, 60.0, "roughness re 1 µm: about -30 to +20 dB"),
     )?;
     let spec = |c: usize| BandSpectrum {
         wavelengths_m: rows.iter().map(|r| r[0]).collect(),
@@ -141,6 +168,11 @@ pub fn filter_table(name: &str, config_dir: &Path) -> Result<Option<Vec<(f64, f6
         2,
         "wavelength_m,filter_db",
         "contact filter table (give \"eq32\" or a CSV file)",
+        (
+            -100.0,
+            3.0,
+            "a contact filter attenuates: 0 dB at long wavelengths, down to about -40 dB",
+        ),
     )?;
     Ok(Some(rows.iter().map(|r| (r[0], r[1])).collect()))
 }

@@ -31,17 +31,26 @@ pub fn sync(cli: &Cli, a: &StoreArgs) -> Result<(), CliError> {
         nodes.clone()
     };
     let mut bad = 0;
+    // Once the remote itself fails (down, unreachable, refusing), the other nodes are not tried:
+    // each would wait for the same retries. A later push or pull resumes where this one ended.
+    let mut down = false;
     for id in &ids {
         let key = g.key(id).map_err(input)?;
-        let what = if push {
-            push_one(&store, key)
-        } else {
-            pull_one(&store, key)
-        };
-        let what = what.unwrap_or_else(|e| {
+        let what = if down {
             bad += 1;
-            format!("failed: {e}")
-        });
+            "skipped: the remote failed above; run again to resume".to_string()
+        } else {
+            let what = if push {
+                push_one(&store, key)
+            } else {
+                pull_one(&store, key)
+            };
+            what.unwrap_or_else(|e| {
+                bad += 1;
+                down = matches!(e, crate::store::StoreError::Remote(_));
+                format!("failed: {e}")
+            })
+        };
         let verb = if push { "push" } else { "pull" };
         println!("{verb:<8} {id:<34} {}  {what}", &key[..12]);
     }
@@ -52,22 +61,22 @@ pub fn sync(cli: &Cli, a: &StoreArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn push_one(store: &Store, key: &str) -> Result<String, String> {
+fn push_one(store: &Store, key: &str) -> Result<String, crate::store::StoreError> {
     if !store.exists(key) {
         return Ok("not built".into());
     }
-    match store.push(key).map_err(|e| e.to_string())? {
+    match store.push(key)? {
         Upload::Written => Ok("pushed".into()),
         Upload::AlreadyThere => Ok("already on the remote".into()),
         Upload::Replaced => Ok("replaced a corrupt remote object".into()),
     }
 }
 
-fn pull_one(store: &Store, key: &str) -> Result<String, String> {
+fn pull_one(store: &Store, key: &str) -> Result<String, crate::store::StoreError> {
     if store.verify(key).is_ok() {
         return Ok("present".into());
     }
-    Ok(match store.pull(key).map_err(|e| e.to_string())? {
+    Ok(match store.pull(key)? {
         true => "pulled".into(),
         false => "not on the remote".into(),
     })

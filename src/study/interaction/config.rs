@@ -68,7 +68,13 @@ pub const DEFAULT_ROUGHNESS_WAVELENGTHS_M: (f64, f64) = (0.00315, 10.0);
 /// `[train]` and `[forces]` (Fig. 14; stage 3).
 pub(crate) fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
     let tr = &c.train;
-    v.positive("train.length_m", tr.length_m);
+    v.plausible(
+        "train.length_m",
+        tr.length_m,
+        1.0,
+        2000.0,
+        "an 8-car train: 209 m",
+    );
     v.check(
         !tr.wheelset_positions_m.is_empty(),
         "train.wheelset_positions_m",
