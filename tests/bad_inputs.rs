@@ -162,7 +162,7 @@ const CASES: &[Case] = &[
         &["--set=roughness.table=\"r.csv\""],
         &[("r.csv", "wavelength_m,rail_db,wheel_db\n0.003,-10,-12\n10,500,-3\n")],
         "r.csv:3",
-        "[-80, 60] dB",
+        "[-400, 60] dB",
     ),
     file(
         &["--set=roughness.table=\"r.csv\""],

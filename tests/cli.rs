@@ -705,7 +705,7 @@ fn wheelset_exports_and_user_mesh() {
     assert_eq!(o.status.code(), Some(2));
     // Two bodies (the wheelset and a copy of it 0.5 m further out): named, not a failed solve.
     let mut two = rnpipe_wheelset::gmsh::parse(&std::fs::read_to_string(&msh).unwrap()).unwrap();
-    let (nn, ne) = (two.nodes.len(), two.elements.len());
+    let nn = two.nodes.len();
     let copy: Vec<[f64; 2]> = two.nodes.iter().map(|p| [p[0] + 0.5, p[1]]).collect();
     two.nodes.extend(copy);
     let shifted: Vec<_> = two
@@ -730,7 +730,8 @@ fn wheelset_exports_and_user_mesh() {
     assert!(
         err.contains("wheelset.mesh")
             && err.contains("2 disconnected bodies")
-            && err.contains(&format!("[0, {ne}]")),
+            && err.contains("two.msh: line ")
+            && err.matches(" on line ").count() == 2,
         "{err}"
     );
     let o = tiny(

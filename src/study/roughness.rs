@@ -149,7 +149,11 @@ fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
         3,
         "wavelength_m,rail_db,wheel_db",
         "roughness table (give \"default\" or a CSV file)",
-        (-80.0, 60.0, "roughness re 1 µm: about -30 to +20 dB"),
+        (
+            -400.0,
+            60.0,
+            "roughness re 1 µm: about -30 to +20 dB; -300 dB switches one off",
+        ),
     )?;
     let spec = |c: usize| BandSpectrum {
         wavelengths_m: rows.iter().map(|r| r[0]).collect(),
