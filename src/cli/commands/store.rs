@@ -104,15 +104,7 @@ pub fn gc(cli: &Cli, a: &GcArgs) -> Result<(), CliError> {
                 .insert(g.key(&n.id).map_err(failed)?.to_string());
         }
     }
-    let _exclusive = if a.dry_run {
-        None
-    } else {
-        store
-            .lock(true, || {
-                eprintln!("waiting for the builds running on this store to finish")
-            })
-            .map_err(failed)?
-    };
+    let _exclusive = exclusive(&store, a.dry_run)?;
     let objects = store.list().map_err(failed)?;
     let remove = gc::select(&objects, &policy);
     let verb = if a.dry_run { "would remove" } else { "removed" };
@@ -131,18 +123,22 @@ pub fn gc(cli: &Cli, a: &GcArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// The store's exclusive lock for a removal (none for a dry run): it waits for running builds.
+fn exclusive(store: &Store, dry_run: bool) -> Result<Option<crate::store::StoreLock>, CliError> {
+    if dry_run {
+        return Ok(None);
+    }
+    store
+        .lock(true, || {
+            eprintln!("waiting for the builds running on this store to finish")
+        })
+        .map_err(failed)
+}
+
 /// `rnpipe clean`: remove every artifact.
 pub fn clean(cli: &Cli, a: &CleanArgs) -> Result<(), CliError> {
     let store = open_store(cli)?;
-    let _exclusive = if a.dry_run {
-        None
-    } else {
-        store
-            .lock(true, || {
-                eprintln!("waiting for the builds running on this store to finish")
-            })
-            .map_err(failed)?
-    };
+    let _exclusive = exclusive(&store, a.dry_run)?;
     let objects = store.list().map_err(failed)?;
     let bytes: u64 = objects.iter().map(|o| o.bytes).sum();
     if !a.dry_run {
