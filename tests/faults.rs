@@ -148,6 +148,7 @@ fn every_injected_fault_is_reported_and_survived() {
     let work_root = dir.path().join("work");
     copy_dir(&clean_root, &work_root);
     let (mut injected, mut survived) = (0u64, 0u64);
+    let mut by_op: BTreeMap<String, u64> = BTreeMap::new();
     for node in &nodes {
         let key = g.key(node).unwrap().to_string();
         let only = vec![node.clone()];
@@ -157,12 +158,13 @@ fn every_injected_fault_is_reported_and_survived() {
             let plan = Arc::new(FaultPlan::fail_nth(n, errno));
             let store = Store::open(&work_root).unwrap().with_faults(plan.clone());
             let r = try_build(&g, &store, &only);
-            if !plan.injected() {
+            let Some(op) = plan.injected() else {
                 // Past the last operation: the build is complete.
                 assert!(r.is_ok_and(|r| r.ok()), "{node} N={n}");
                 break;
-            }
+            };
             injected += 1;
+            *by_op.entry(format!("{op:?}")).or_insert(0) += 1;
             let context = format!("{node}, operation {n} failing with os error {errno}");
             let msg = failure(r, &context);
             assert!(
@@ -187,7 +189,7 @@ fn every_injected_fault_is_reported_and_survived() {
     assert!(injected > 10 * nodes.len() as u64, "{injected}");
     assert_eq!(injected, survived);
     println!(
-        "faults injected {injected}, survived {survived} over {} nodes",
+        "faults injected {injected}, survived {survived} over {} nodes ({by_op:?})",
         nodes.len()
     );
 }

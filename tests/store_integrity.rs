@@ -9,16 +9,20 @@ use std::process::{Command, Output, Stdio};
 mod common;
 use common::{ok, report_nodes, TINY};
 
-fn rnpipe(store: &Path, extra: &[&str], args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rnpipe"))
-        .arg("--store")
+/// rnpipe on the tiny study with `store`, the `extra` settings and the command `args`.
+fn command(store: &Path, extra: &[&str], args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rnpipe"));
+    c.arg("--store")
         .arg(store)
         .env_remove("RNPIPE_REMOTE")
         .args(TINY)
         .args(extra)
-        .args(args)
-        .output()
-        .expect("rnpipe runs")
+        .args(args);
+    c
+}
+
+fn rnpipe(store: &Path, extra: &[&str], args: &[&str]) -> Output {
+    command(store, extra, args).output().expect("rnpipe runs")
 }
 
 /// `(node, action, key)` of a build of the tiny study.
@@ -244,13 +248,7 @@ fn uid() -> u32 {
 }
 
 fn spawn(store: &Path, extra: &[&str], args: &[&str]) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_rnpipe"))
-        .arg("--store")
-        .arg(store)
-        .env_remove("RNPIPE_REMOTE")
-        .args(TINY)
-        .args(extra)
-        .args(args)
+    command(store, extra, args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()

@@ -37,6 +37,10 @@ impl fmt::Display for Origin {
     }
 }
 
+/// A physical parameter for [`Validator::plausible`]: field, value, lowest and highest
+/// plausible value, what is typical.
+pub type PhysicalRange = (&'static str, f64, f64, f64, &'static str);
+
 /// The name the embedded default configuration goes by in messages.
 pub const EMBEDDED: &str = "<embedded pipeline.toml>";
 

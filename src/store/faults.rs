@@ -11,7 +11,7 @@ use std::io;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A file-system operation of the store, where a fault can be injected.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Op {
     /// Creating a temporary file and writing its bytes.
     Write,
@@ -29,7 +29,7 @@ pub struct FaultPlan {
     fail_at: Option<u64>,
     errno: i32,
     count: AtomicU64,
-    failed: AtomicU64,
+    failed: std::sync::Mutex<Option<Op>>,
 }
 
 impl FaultPlan {
@@ -40,7 +40,7 @@ impl FaultPlan {
             fail_at: Some(n),
             errno,
             count: AtomicU64::new(0),
-            failed: AtomicU64::new(0),
+            failed: std::sync::Mutex::new(None),
         }
     }
 
@@ -50,7 +50,7 @@ impl FaultPlan {
             fail_at: None,
             errno: 0,
             count: AtomicU64::new(0),
-            failed: AtomicU64::new(0),
+            failed: std::sync::Mutex::new(None),
         }
     }
 
@@ -59,16 +59,16 @@ impl FaultPlan {
         self.count.load(Ordering::SeqCst)
     }
 
-    /// Whether the fault was injected.
-    pub fn injected(&self) -> bool {
-        self.failed.load(Ordering::SeqCst) > 0
+    /// The operation the fault was injected into, if it was.
+    pub fn injected(&self) -> Option<Op> {
+        *self.failed.lock().expect("fault plan lock")
     }
 
     /// Count one operation; the planned one fails.
-    pub(crate) fn check(&self, _op: Op) -> io::Result<()> {
+    pub(crate) fn check(&self, op: Op) -> io::Result<()> {
         let n = self.count.fetch_add(1, Ordering::SeqCst) + 1;
         if self.fail_at == Some(n) {
-            self.failed.fetch_add(1, Ordering::SeqCst);
+            *self.failed.lock().expect("fault plan lock") = Some(op);
             return Err(io::Error::from_raw_os_error(self.errno));
         }
         Ok(())
@@ -92,13 +92,13 @@ mod tests {
             .map(|&op| p.check(op).is_ok())
             .collect();
         assert_eq!(r, [true, true, false, true]);
-        assert!(p.injected());
+        assert_eq!(p.injected(), Some(Op::Rename));
         assert_eq!(p.operations(), 4);
         let e = FaultPlan::fail_nth(1, libc::EIO)
             .check(Op::Write)
             .unwrap_err();
         assert_eq!(e.raw_os_error(), Some(libc::EIO));
         let c = FaultPlan::count_only();
-        assert!((0..10).all(|_| c.check(Op::Write).is_ok()) && !c.injected());
+        assert!((0..10).all(|_| c.check(Op::Write).is_ok()) && c.injected().is_none());
     }
 }

@@ -183,11 +183,6 @@ impl Store {
         self.faults.as_deref()
     }
 
-    /// Whether the store opened read-only.
-    pub fn is_read_only(&self) -> bool {
-        self.read_only
-    }
-
     fn refuse_if_read_only(&self) -> Result<(), StoreError> {
         if self.read_only {
             return Err(StoreError::ReadOnly(self.root.clone()));
@@ -279,21 +274,13 @@ impl Store {
         let path = self.root.join(".lock");
         let file = lock_file(&path)?;
         faults::check(self.faults(), Op::Lock).map_err(io(&path))?;
-        use std::os::unix::io::AsRawFd;
-        let op = if exclusive {
-            libc::LOCK_EX
-        } else {
-            libc::LOCK_SH
-        };
-        // SAFETY: flock on a descriptor we own; released when `file` is closed.
-        if unsafe { libc::flock(file.as_raw_fd(), op | libc::LOCK_NB) } != 0 {
+        if flock(&file, exclusive, false).is_err() {
             waiting();
-            KeyLock::flock(file, &path, exclusive, None).map(|l| Some(StoreLock { _lock: l }))
-        } else {
-            Ok(Some(StoreLock {
-                _lock: KeyLock { _file: file },
-            }))
+            flock(&file, exclusive, true).map_err(io(&path))?;
         }
+        Ok(Some(StoreLock {
+            _lock: KeyLock { _file: file },
+        }))
     }
 
     fn shard(&self, key: &str) -> PathBuf {
@@ -307,10 +294,7 @@ impl Store {
 
     /// Where the artifact of `key` lives.
     pub fn object_path(&self, key: &str) -> PathBuf {
-        self.root
-            .join("objects")
-            .join(&key[..2.min(key.len())])
-            .join(format!("{key}.mcap"))
+        self.shard(key).join(format!("{key}.mcap"))
     }
 
     /// Whether a file exists for `key` (not verified).
@@ -340,10 +324,7 @@ impl Store {
     fn write_bytes(&self, key: &str, bytes: &[u8]) -> Result<PathBuf, StoreError> {
         self.refuse_if_read_only()?;
         let path = self.object_path(key);
-        let dir = path
-            .parent()
-            .expect("object path has a parent")
-            .to_path_buf();
+        let dir = self.shard(key);
         fs::create_dir_all(&dir).map_err(io(&dir))?;
         let _lock = KeyLock::acquire(&dir, key, true, self.faults())?;
         atomic_write(
@@ -358,11 +339,7 @@ impl Store {
 
     /// The object's bytes under a shared lock, after checking the whole-file checksum.
     fn checked_bytes(&self, key: &str) -> Result<Vec<u8>, StoreError> {
-        let path = self.object_path(key);
-        let dir = path
-            .parent()
-            .expect("object path has a parent")
-            .to_path_buf();
+        let dir = self.shard(key);
         let _lock = if self.read_only {
             KeyLock::shared_if_present(&dir, key, self.faults())?
         } else if dir.is_dir() {
@@ -370,6 +347,12 @@ impl Store {
         } else {
             None
         };
+        self.bytes_matching_sidecar(key)
+    }
+
+    /// The object's bytes if they match its sidecar (the caller holds the key's lock).
+    fn bytes_matching_sidecar(&self, key: &str) -> Result<Vec<u8>, StoreError> {
+        let path = self.object_path(key);
         let bytes = match fs::read(&path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -430,8 +413,21 @@ impl Store {
     }
 
     /// Move a corrupt artifact out of the way (to `quarantine/`), so it is rebuilt and never read.
+    /// The artifact is checked again under the key's exclusive lock first: one that a writer
+    /// replaced since it was found corrupt is left in place.
     pub fn quarantine(&self, key: &str) -> Result<(), StoreError> {
         self.refuse_if_read_only()?;
+        let dir = self.shard(key);
+        if !dir.is_dir() {
+            return Ok(());
+        }
+        let _lock = KeyLock::acquire(&dir, key, true, self.faults())?;
+        let intact = self
+            .bytes_matching_sidecar(key)
+            .and_then(|b| Self::decode_verified(key, &b));
+        if intact.is_ok() {
+            return Ok(());
+        }
         let from = self.object_path(key);
         let to = self
             .root
@@ -589,22 +585,28 @@ impl KeyLock {
         faults: Option<&FaultPlan>,
     ) -> Result<Self, StoreError> {
         faults::check(faults, Op::Lock).map_err(io(path))?;
-        use std::os::unix::io::AsRawFd;
-        let op = if exclusive {
-            libc::LOCK_EX
-        } else {
-            libc::LOCK_SH
-        };
-        // SAFETY: flock on a file descriptor we own; the lock is released when `file` is closed.
-        let rc = unsafe { libc::flock(file.as_raw_fd(), op) };
-        if rc != 0 {
-            return Err(StoreError::Io {
-                path: path.to_path_buf(),
-                source: std::io::Error::last_os_error(),
-            });
-        }
+        flock(&file, exclusive, true).map_err(io(path))?;
         Ok(KeyLock { _file: file })
     }
+}
+
+/// `flock(2)` on `file`: exclusive or shared, waiting for it or not (an error if it is held).
+/// The lock is released when the file is closed.
+fn flock(file: &fs::File, exclusive: bool, wait: bool) -> std::io::Result<()> {
+    use std::os::unix::io::AsRawFd;
+    let mut op = if exclusive {
+        libc::LOCK_EX
+    } else {
+        libc::LOCK_SH
+    };
+    if !wait {
+        op |= libc::LOCK_NB;
+    }
+    // SAFETY: flock on a descriptor the caller owns.
+    if unsafe { libc::flock(file.as_raw_fd(), op) } != 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    Ok(())
 }
 
 /// Whether this process may create files in `dir` (`access(2)` with `W_OK`, which also

@@ -108,14 +108,6 @@ impl Remote {
                 )));
             }
         }
-        let options: Vec<(String, String)> = std::env::vars()
-            .filter(|(k, _)| {
-                ["AWS_", "GOOGLE_", "AZURE_"]
-                    .iter()
-                    .any(|p| k.starts_with(p))
-            })
-            .map(|(k, v)| (k.to_ascii_lowercase(), v))
-            .collect();
         let (store, prefix): (Box<dyn ObjectStore>, ObjPath) = if parsed.scheme() == "s3" {
             // Built here rather than by `parse_url_opts` to bound the retries: a server that is
             // down fails a transfer within seconds, not after the backend's three minutes.
@@ -127,6 +119,14 @@ impl Remote {
             let prefix = ObjPath::from_url_path(parsed.path()).map_err(|e| err(e.to_string()))?;
             (Box::new(s3), prefix)
         } else {
+            let options: Vec<(String, String)> = std::env::vars()
+                .filter(|(k, _)| {
+                    ["AWS_", "GOOGLE_", "AZURE_"]
+                        .iter()
+                        .any(|p| k.starts_with(p))
+                })
+                .map(|(k, v)| (k.to_ascii_lowercase(), v))
+                .collect();
             object_store::parse_url_opts(&parsed, options).map_err(|e| err(e.to_string()))?
         };
         let rt = tokio::runtime::Builder::new_multi_thread()

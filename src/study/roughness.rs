@@ -86,47 +86,27 @@ fn read_rows(
 ) -> Result<Vec<Vec<f64>>, String> {
     let rows = super::csv::rows(path, width, columns, what)?;
     let (lo, hi, typical) = levels;
+    let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
     for (line, nums) in &rows {
-        if nums[0] > 100.0 {
-            return Err(super::csv::error(
-                path,
-                *line,
-                columns,
-                &format!(
-                    "wavelength {} m is beyond 100 m (is the unit metres?)",
-                    nums[0]
-                ),
+        let bad = |msg: String| Err(super::csv::error(path, *line, columns, &msg));
+        let lambda = nums[0];
+        if lambda <= 0.0 {
+            return bad(format!("wavelength {lambda} must be > 0"));
+        }
+        if lambda > 100.0 {
+            return bad(format!(
+                "wavelength {lambda} m is beyond 100 m (is the unit metres?)"
             ));
         }
         if let Some(x) = nums[1..].iter().find(|x| !(lo..=hi).contains(*x)) {
-            return Err(super::csv::error(
-                path,
-                *line,
-                columns,
-                &format!("level {x} dB is outside [{lo}, {hi}] dB ({typical})"),
-            ));
-        }
-    }
-    let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
-    for (line, nums) in &rows {
-        if nums[0] <= 0.0 {
-            return Err(super::csv::error(
-                path,
-                *line,
-                columns,
-                &format!("wavelength {} must be > 0", nums[0]),
+            return bad(format!(
+                "level {x} dB is outside [{lo}, {hi}] dB ({typical})"
             ));
         }
         // One level per wavelength: a repeated wavelength would be two values of one band.
-        if let Some(first) = seen.insert(nums[0].to_bits(), *line) {
-            return Err(super::csv::error(
-                path,
-                *line,
-                columns,
-                &format!(
-                    "wavelength {} is given twice (first on line {first}): one row per wavelength",
-                    nums[0]
-                ),
+        if let Some(first) = seen.insert(lambda.to_bits(), *line) {
+            return bad(format!(
+                "wavelength {lambda} is given twice (first on line {first}): one row per wavelength"
             ));
         }
     }

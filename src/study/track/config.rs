@@ -96,116 +96,32 @@ fn default_moving_load_integral() -> MovingLoadIntegral {
     MovingLoadIntegral::Folded
 }
 
+/// The plausible ranges of `[track]`'s physical parameters, with Table 1's values as typical.
+#[rustfmt::skip]
+fn physical_ranges(t: &TrackConfig) -> [crate::config::PhysicalRange; 15] {
+    [
+        ("track.rail_youngs_modulus_pa", t.rail_youngs_modulus_pa, 1e10, 1e12, "steel: 2.1e11 Pa"),
+        ("track.rail_density_kg_per_m3", t.rail_density_kg_per_m3, 1e3, 2e4, "steel: 7850 kg/m³"),
+        ("track.rail_area_m2", t.rail_area_m2, 1e-4, 0.05, "60 kg/m rail: 7.69e-3 m²"),
+        ("track.rail_second_moment_m4", t.rail_second_moment_m4, 1e-7, 1e-3, "60 kg/m rail: 3.06e-5 m⁴"),
+        ("track.rail_shear_coefficient", t.rail_shear_coefficient, 0.05, 1.0, "about 0.4 for a rail"),
+        ("track.rail_centre_distance_m", t.rail_centre_distance_m, 0.5, 3.0, "standard gauge: 1.5 m"),
+        ("track.pad_stiffness_n_per_m", t.pad_stiffness_n_per_m, 1e5, 1e11, "1e7 to 1e9 N/m"),
+        ("track.fastener_spacing_m", t.fastener_spacing_m, 0.1, 3.0, "0.6 to 0.65 m"),
+        ("track.bay_length_m", t.bay_length_m, 0.1, 100.0, "one slab: 6.5 m"),
+        ("track.slab_length_m", t.slab_length_m, 0.1, 100.0, "CRTS II: 6.45 m"),
+        ("track.slab_width_m", t.slab_width_m, 0.1, 10.0, "CRTS II: 2.55 m"),
+        ("track.slab_thickness_m", t.slab_thickness_m, 0.01, 2.0, "CRTS II: 0.2 m"),
+        ("track.slab_youngs_modulus_pa", t.slab_youngs_modulus_pa, 1e8, 1e12, "concrete: 3.45e10 Pa"),
+        ("track.slab_density_kg_per_m3", t.slab_density_kg_per_m3, 500.0, 1e4, "concrete: 2500 kg/m³"),
+        ("track.ca_stiffness_n_per_m3", t.ca_stiffness_n_per_m3, 1e5, 1e13, "CA mortar: 6.67e9 N/m³"),
+    ]
+}
+
 /// `[track]` and `[track.numerics]` (Table 1; stage 2).
 pub(crate) fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
     let t = &c.track;
-    for (f, x, lo, hi, typical) in [
-        (
-            "track.rail_youngs_modulus_pa",
-            t.rail_youngs_modulus_pa,
-            1e10,
-            1e12,
-            "steel: 2.1e11 Pa",
-        ),
-        (
-            "track.rail_density_kg_per_m3",
-            t.rail_density_kg_per_m3,
-            1e3,
-            2e4,
-            "steel: 7850 kg/m³",
-        ),
-        (
-            "track.rail_area_m2",
-            t.rail_area_m2,
-            1e-4,
-            0.05,
-            "60 kg/m rail: 7.69e-3 m²",
-        ),
-        (
-            "track.rail_second_moment_m4",
-            t.rail_second_moment_m4,
-            1e-7,
-            1e-3,
-            "60 kg/m rail: 3.06e-5 m⁴",
-        ),
-        (
-            "track.rail_shear_coefficient",
-            t.rail_shear_coefficient,
-            0.05,
-            1.0,
-            "about 0.4 for a rail",
-        ),
-        (
-            "track.rail_centre_distance_m",
-            t.rail_centre_distance_m,
-            0.5,
-            3.0,
-            "standard gauge: 1.5 m",
-        ),
-        (
-            "track.pad_stiffness_n_per_m",
-            t.pad_stiffness_n_per_m,
-            1e5,
-            1e11,
-            "1e7 to 1e9 N/m",
-        ),
-        (
-            "track.fastener_spacing_m",
-            t.fastener_spacing_m,
-            0.1,
-            3.0,
-            "0.6 to 0.65 m",
-        ),
-        (
-            "track.bay_length_m",
-            t.bay_length_m,
-            0.1,
-            100.0,
-            "one slab: 6.5 m",
-        ),
-        (
-            "track.slab_length_m",
-            t.slab_length_m,
-            0.1,
-            100.0,
-            "CRTS II: 6.45 m",
-        ),
-        (
-            "track.slab_width_m",
-            t.slab_width_m,
-            0.1,
-            10.0,
-            "CRTS II: 2.55 m",
-        ),
-        (
-            "track.slab_thickness_m",
-            t.slab_thickness_m,
-            0.01,
-            2.0,
-            "CRTS II: 0.2 m",
-        ),
-        (
-            "track.slab_youngs_modulus_pa",
-            t.slab_youngs_modulus_pa,
-            1e8,
-            1e12,
-            "concrete: 3.45e10 Pa",
-        ),
-        (
-            "track.slab_density_kg_per_m3",
-            t.slab_density_kg_per_m3,
-            500.0,
-            1e4,
-            "concrete: 2500 kg/m³",
-        ),
-        (
-            "track.ca_stiffness_n_per_m3",
-            t.ca_stiffness_n_per_m3,
-            1e5,
-            1e13,
-            "CA mortar: 6.67e9 N/m³",
-        ),
-    ] {
+    for (f, x, lo, hi, typical) in physical_ranges(t) {
         v.plausible(f, x, lo, hi, typical);
     }
     v.plausible(
