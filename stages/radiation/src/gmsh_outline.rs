@@ -156,9 +156,13 @@ pub fn parse_outline(text: &str) -> Result<Vec<Corner>, String> {
             "line {last}: no line or surface elements in the file: mesh the outline (1D) or the section (2D)"
         ));
     }
-    // Chain the segments into one loop.
+    chain(&segs, &nodes)
+}
+
+/// The segments' nodes in loop order: one closed loop without branches, gaps or a second loop.
+fn chain(segs: &[([u64; 2], usize)], nodes: &HashMap<u64, Corner>) -> Result<Vec<Corner>, String> {
     let mut adj: HashMap<u64, Vec<u64>> = HashMap::new();
-    for ([a, b], n) in &segs {
+    for ([a, b], n) in segs {
         for t in [a, b] {
             if !nodes.contains_key(t) {
                 return Err(format!(

@@ -260,18 +260,7 @@ pub fn parse_with_sources(text: &str) -> Result<(Mesh, Sources), MshError> {
     };
     for (line, dim, tag, ty, tagged) in pending {
         let (element_tag, tags) = (tagged[0], &tagged[1..]);
-        let kind = match ty {
-            9 => Some(ElementKind::Tri6),
-            16 => Some(ElementKind::Quad8),
-            10 => Some(ElementKind::Quad9),
-            2 | 3 => {
-                return err(
-                    Some(line),
-                    "linear 2D elements found: rnpipe needs quadratic elements (Gmsh: Mesh.ElementOrder = 2; Mesh.SecondOrderIncomplete = 1 for 8-node quadrilaterals)",
-                )
-            }
-            _ => None,
-        };
+        let kind = element_kind(ty, line)?;
         if dim == 2 {
             let Some(kind) = kind else {
                 return err(Some(line), format!("2D element type {ty} is not supported (allowed: 9 = 6-node triangle, 16 = 8-node quadrilateral, 10 = 9-node quadrilateral)"));
@@ -301,6 +290,23 @@ pub fn parse_with_sources(text: &str) -> Result<(Mesh, Sources), MshError> {
     }
     mesh.groups = groups;
     Ok((mesh, sources))
+}
+
+/// The quadratic element kind of Gmsh element type `ty` (`None` for a type rnpipe ignores); a
+/// linear 2D element is an error, since the model needs quadratic ones.
+fn element_kind(ty: i32, line: usize) -> Result<Option<ElementKind>, MshError> {
+    Ok(match ty {
+        9 => Some(ElementKind::Tri6),
+        16 => Some(ElementKind::Quad8),
+        10 => Some(ElementKind::Quad9),
+        2 | 3 => {
+            return err(
+                Some(line),
+                "linear 2D elements found: rnpipe needs quadratic elements (Gmsh: Mesh.ElementOrder = 2; Mesh.SecondOrderIncomplete = 1 for 8-node quadrilaterals)",
+            )
+        }
+        _ => None,
+    })
 }
 
 /// The `$Nodes` section (v4: blocks of tags, then coordinates), after its header line.
