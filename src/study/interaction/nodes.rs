@@ -92,8 +92,9 @@ impl TypedStage for ForcesStage {
     }
     fn version(&self) -> u32 {
         // 2: the wheel receptance through `wheelset::nodes::receptances` (2π f rounded
-        // differently: forces change by < 1e-12 relative).
-        2
+        // differently: forces change by < 1e-12 relative);
+        // 3: the wheel receptance from each order's eigenvectors or Schur form (within 1e-9).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>, p: ForcesParams) -> Result<Payload, StageError> {
         let inv = |e: String| StageError::Invalid(e);
@@ -238,9 +239,12 @@ fn wheel_receptances(
     let freqs_w: Vec<f64> = (0..=q_max).map(|qq| qq as f64 * df).collect();
     let mut w = vec![(C64::new(0.0, 0.0), C64::new(0.0, 0.0))];
     w.extend(
-        crate::study::wheelset::nodes::receptances(&model, &freqs_w[1..], spin)?
-            .into_iter()
-            .map(|(a11, a21)| (a11 + a21, a11 - a21)),
+        crate::study::wheelset::nodes::receptances(
+            &rnpipe_wheelset::spinning::SpinningWheelset::new(&model, spin),
+            &freqs_w[1..],
+        )?
+        .into_iter()
+        .map(|(a11, a21)| (a11 + a21, a11 - a21)),
     );
     Ok([
         w.iter().map(|x| x.0).collect(),

@@ -93,7 +93,9 @@ impl TypedStage for HistoryStage {
         "noise.history"
     }
     fn version(&self) -> u32 {
-        1
+        // 2: the track's pattern integrated on a step that divides c Δt (the kernel tabulated
+        // once: within 0.005 dB), the wheels' band sums by pairs of points (rounding).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>, p: HistoryParams) -> Result<Payload, StageError> {
         let bands = p.bands();

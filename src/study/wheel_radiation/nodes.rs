@@ -21,6 +21,7 @@ use rayon::prelude::*;
 use rnpipe_radiation::wheel::{modal_radiation, surface, velocity_gram, WheelSurface};
 use rnpipe_wheelset::mesh::Mesh;
 use rnpipe_wheelset::model::{ModelError, WheelsetModel};
+use rnpipe_wheelset::spinning::SpinningWheelset;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -288,7 +289,8 @@ pub fn wheel_power(
     spin: f64,
     w: &[f64],
 ) -> Result<(f64, Vec<f64>, f64), ModelError> {
-    let p = powers(model, Some(rad), &rad.s, f, spin, w, None)?;
+    let wheelset = SpinningWheelset::factorising(model, spin);
+    let p = powers(&wheelset, Some(rad), &rad.s, f, w, None)?;
     Ok((p.bem.iter().sum(), p.bem, p.v2))
 }
 
@@ -313,28 +315,27 @@ fn is_axial(fr: [f64; 3]) -> bool {
 /// Powers by the BEM matrices (if given) and by the efficiency model (if `air` = (ρ₀, c₀,
 /// wheel radius) is given).
 pub fn powers(
-    model: &WheelsetModel,
+    wheelset: &SpinningWheelset<'_>,
     rad: Option<&Radiation>,
     gram: &[Vec<f64>],
     f: f64,
-    spin: f64,
     w: &[f64],
     air: Option<(f64, f64, f64)>,
 ) -> Result<Powers, ModelError> {
-    let mut p = powers_of(model, rad, gram, f, spin, &[w], air)?;
+    let mut p = powers_of(wheelset, rad, gram, f, &[w], air)?;
     Ok(p.pop().expect("one load case in, one out"))
 }
 
 /// [`powers`] for several load cases at one frequency, each order's response factorised once.
 pub fn powers_of(
-    model: &WheelsetModel,
+    wheelset: &SpinningWheelset<'_>,
     rad: Option<&Radiation>,
     gram: &[Vec<f64>],
     f: f64,
-    spin: f64,
     loads: &[&[f64]],
     air: Option<(f64, f64, f64)>,
 ) -> Result<Vec<Powers>, ModelError> {
+    let (model, spin) = (wheelset.model(), wheelset.spin());
     let omega = 2.0 * PI * f;
     let nmax = model.max_order() as i32;
     let mut all: Vec<(Powers, [f64; 2])> = loads
@@ -351,7 +352,7 @@ pub fn powers_of(
         .collect();
     for n in -nmax..=nmax {
         let o = n.unsigned_abs() as usize;
-        let resps = model.order_responses(n, omega - n as f64 * spin, spin, loads)?;
+        let resps = wheelset.order_responses(n, omega - n as f64 * spin, loads)?;
         let r_bem = rad.map(|rad| rad.at(o, f));
         for (resp, (out, raw)) in resps.iter().zip(all.iter_mut()) {
             let nu: Vec<C64> = resp.q.iter().map(|q| C64::new(0.0, omega) * q).collect();
@@ -433,8 +434,9 @@ impl TypedStage for PowerStage {
         "wheel.power"
     }
     fn version(&self) -> u32 {
-        // 3: at the force harmonics instead of a log grid.
-        3
+        // 3: at the force harmonics instead of a log grid;
+        // 4: each order solved from its eigenvectors or Schur form at the spin (within 1e-9).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: PowerParams) -> Result<Payload, StageError> {
         let model = input_model(ctx)?;
@@ -464,6 +466,7 @@ impl TypedStage for PowerStage {
         };
         ctx.progress.set_total(freqs.len() as u64);
         let air = Some((p.rho0, p.c0, p.running_radius_m));
+        let wheelset = SpinningWheelset::new(&model, spin);
         // Per frequency and loading: (total, per order, ∫½|v|², efficiency-model total).
         let rows: Vec<[Row; 2]> = freqs
             .par_iter()
@@ -474,7 +477,7 @@ impl TypedStage for PowerStage {
                     }
                     None => 1.0,
                 };
-                let both = powers_of(&model, rad.as_ref(), &gram, *f, spin, &weights, air)
+                let both = powers_of(&wheelset, rad.as_ref(), &gram, *f, &weights, air)
                     .map_err(|e| StageError::Failed(format!("{e} at {f} Hz")))?;
                 let [sym, anti] = [0, 1].map(|li| -> Result<Row, StageError> {
                     let pw = &both[li];

@@ -47,7 +47,8 @@ pub(crate) fn wheelset_receptance_table(
             c.wheelset.receptance_points,
         );
         let spin = speed / 3.6 / c.wheelset.running_radius_m;
-        let r = crate::study::wheelset::nodes::receptances(&model, &f, spin)
+        let wheelset = rnpipe_wheelset::spinning::SpinningWheelset::new(&model, spin);
+        let r = crate::study::wheelset::nodes::receptances(&wheelset, &f)
             .map_err(|e| ExportError::Compute(e.to_string()))?;
         (
             f,

@@ -16,6 +16,7 @@ use rnpipe_wheelset::axisym::Material;
 use rnpipe_wheelset::geometry::WheelsetShape;
 use rnpipe_wheelset::mesh::Mesh;
 use rnpipe_wheelset::model::{build_with_progress, Body, Reduction, WheelsetModel};
+use rnpipe_wheelset::spinning::SpinningWheelset;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -143,17 +144,17 @@ pub fn input_model(ctx: &Ctx<'_>) -> Result<WheelsetModel, StageError> {
         .map_err(|e| StageError::Invalid(e.to_string()))
 }
 
-/// `α11, α21` at each frequency (Hz) with spin Ω (rad/s); `α21 = 0` for a single contact.
+/// `α11, α21` at each frequency (Hz) of the wheelset at its spin; `α21 = 0` for a single
+/// contact.
 pub fn receptances(
-    model: &WheelsetModel,
+    wheelset: &SpinningWheelset<'_>,
     freqs: &[f64],
-    spin: f64,
 ) -> Result<Vec<(C64, C64)>, StageError> {
     freqs
         .par_iter()
         .map(|f| {
-            let a = model
-                .receptance(2.0 * PI * f, spin)
+            let a = wheelset
+                .receptance(2.0 * PI * f)
                 .map_err(|e| StageError::Failed(format!("{e} at {f} Hz")))?;
             let a21 = if a.nrows() > 1 {
                 a[(1, 0)]
@@ -173,17 +174,19 @@ impl TypedStage for ReceptanceStage {
         "wheelset.receptance"
     }
     fn version(&self) -> u32 {
-        1
+        // 2: each order solved from its eigenvectors or Schur form at the spin (within 1e-9).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>, p: ReceptanceParams) -> Result<Payload, StageError> {
         let model = input_model(ctx)?;
         let freqs = log_grid(p.f_min_hz, p.f_max_hz, p.points);
         let spin = p.speed_m_per_s / p.running_radius_m;
         ctx.progress.set_total(freqs.len() as u64);
+        let wheelset = SpinningWheelset::new(&model, spin);
         let chunks: Vec<Vec<(C64, C64)>> = freqs
             .chunks(64)
             .map(|c| {
-                let r = receptances(&model, c, spin);
+                let r = receptances(&wheelset, c);
                 ctx.progress.inc(c.len() as u64);
                 r
             })

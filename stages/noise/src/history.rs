@@ -189,6 +189,13 @@ impl WheelGeometry {
 /// `⟨p_b²⟩(t)` (Pa²) of moving wheel sources `[band][time]`: each wheelset's harmonics k f₀ at
 /// `geometry` (see the module docs), the coherent points of [`WheelGeometry::points`] summed
 /// with their emission-time phases. The bands must be ascending and contiguous.
+///
+/// With point j's amplitude `w_j (u_j + iΩ v_j)` ([`monopole_amplitude`]) and emission time
+/// τ_j, harmonic k's mean square is a quadratic in Ω_k over the diagonal plus, for each pair
+/// j < j', `2 Re[w_j w_j' (u_j + iΩv_j)(u_j' − iΩv_j') e^{−iΩ_k(τ_j' − τ_j)}]`. So a band's sum
+/// over its harmonics needs only `Σ q_k`, `Σ k² q_k` and, per pair, `Σ k^m q_k e^{−ikφ}`
+/// (m = 0, 1, 2), one phasor rotation per harmonic: no division in the loop. The same sums
+/// term by term are [`wheel_history_direct`], the reference of the tests.
 pub fn wheel_history(
     wheelsets: &[WheelsetSource],
     f0: f64,
@@ -199,58 +206,197 @@ pub fn wheel_history(
 ) -> Vec<f64> {
     let nb = bands.len();
     let mut out = vec![0.0; nb * axis.len];
-    let [yr, zr] = geometry.receiver;
-    let points = geometry.points();
-    let dist: Vec<(f64, f64)> = points
-        .iter()
-        .map(|&(y, z, w)| ((yr - y).hypot(zr - z), w))
-        .collect();
-    let (lo, hi) = match (bands.first(), bands.last()) {
-        (Some(a), Some(b)) => (a.lower_hz, b.upper_hz),
-        _ => return out,
+    let Some(heard) = HeardPoints::new(geometry, bands) else {
+        return out;
     };
     let w0 = 2.0 * PI * f0;
-    let mut g = Vec::with_capacity(dist.len());
-    let mut rot = Vec::with_capacity(dist.len());
-    let mut phase = Vec::with_capacity(dist.len());
+    let np = heard.dist.len();
+    let pairs: Vec<(usize, usize)> = (0..np)
+        .flat_map(|j| (j + 1..np).map(move |jj| (j, jj)))
+        .collect();
+    let mut g = Vec::with_capacity(np);
+    // Per point (w u, w v); per pair the rotation e^{−iφ}, the running phasor, and the sums
+    // Σ k^m q_k e^{−ikφ}.
+    let mut uv = vec![(0.0, 0.0); np];
+    let mut rot = vec![C64::new(0.0, 0.0); pairs.len()];
+    let mut phasor = vec![C64::new(0.0, 0.0); pairs.len()];
+    let mut sums = vec![[C64::new(0.0, 0.0); 3]; pairs.len()];
     for ws in wheelsets {
         for i in 0..axis.len {
             let t = axis.at(i);
-            let x_now = ws.x0 + motion.speed * t;
-            g.clear();
-            g.extend(dist.iter().map(|(d, _)| Retarded::at(t, x_now, *d, motion)));
-            let fd = f0 * g[0].doppler();
-            // Harmonics heard inside the bands.
-            let k_lo = ((lo / fd).ceil() as usize).max(1);
-            let k_hi = ((hi / fd).floor() as usize).min(ws.q2.len());
-            if k_lo > k_hi {
+            let Some(range) = heard.at(ws, t, f0, motion, &mut g) else {
                 continue;
+            };
+            let rho = motion.rho0 / (4.0 * PI);
+            for (j, gj) in g.iter().enumerate() {
+                let rs2 = gj.r_star * gj.r_star;
+                let w = heard.dist[j].1 * rho;
+                uv[j] = (w * motion.speed * gj.x / (rs2 * gj.r_star), w * gj.r / rs2);
             }
-            // e^{iΩ_k(τ_0 − τ_j)} of point j against the first, by rotation in k.
-            rot.clear();
-            rot.extend(
-                g.iter()
-                    .map(|gj| C64::from_polar(1.0, w0 * (g[0].tau - gj.tau))),
-            );
-            phase.clear();
-            phase.extend(rot.iter().map(|r| r.powu(k_lo as u32)));
-            let mut b = bands.partition_point(|x| x.upper_hz <= k_lo as f64 * fd);
-            for k in k_lo..=k_hi {
-                let f = k as f64 * fd;
+            for (p, &(j, jj)) in pairs.iter().enumerate() {
+                let phi = w0 * (g[jj].tau - g[j].tau);
+                rot[p] = C64::from_polar(1.0, -phi);
+                phasor[p] = C64::from_polar(1.0, -phi * range.k_lo as f64);
+            }
+            let diag_u: f64 = uv.iter().map(|(u, _)| u * u).sum();
+            let diag_v: f64 = uv.iter().map(|(_, v)| v * v).sum();
+            let mut b = range.first_band;
+            let mut k = range.k_lo;
+            while k <= range.k_hi {
+                // The harmonics of band b: up to the first at or above its upper edge (the top
+                // band keeps the rest), as f = k f_D sweeps up.
+                let mut end = k;
+                while end <= range.k_hi
+                    && !(b + 1 < nb && end as f64 * range.fd >= bands[b].upper_hz)
+                {
+                    end += 1;
+                }
+                let (mut s0, mut s2) = (0.0, 0.0);
+                for s in sums.iter_mut() {
+                    *s = [C64::new(0.0, 0.0); 3];
+                }
+                for kk in k..end {
+                    let q = ws.q2[kk - 1];
+                    let kf = kk as f64;
+                    s0 += q;
+                    s2 += q * kf * kf;
+                    for p in 0..pairs.len() {
+                        let e = phasor[p] * q;
+                        sums[p][0] += e;
+                        sums[p][1] += e * kf;
+                        sums[p][2] += e * (kf * kf);
+                        phasor[p] *= rot[p];
+                    }
+                }
+                let mut ms = diag_u * s0 + w0 * w0 * diag_v * s2;
+                for (p, &(j, jj)) in pairs.iter().enumerate() {
+                    let ((u, v), (uu, vv)) = (uv[j], uv[jj]);
+                    // (u + iΩv)(u' − iΩv') = u u' + Ω² v v' + iΩ(v u' − u v').
+                    let c = sums[p][0] * (u * uu)
+                        + sums[p][2] * (w0 * w0 * v * vv)
+                        + sums[p][1] * C64::new(0.0, w0 * (v * uu - u * vv));
+                    ms += 2.0 * c.re;
+                }
+                out[b * axis.len + i] += 2.0 * ms;
+                k = end;
+                if k <= range.k_hi {
+                    b += 1;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// [`wheel_history`] term by term: every harmonic's amplitude summed over the points and
+/// squared. The reference the fast form is tested against.
+pub fn wheel_history_direct(
+    wheelsets: &[WheelsetSource],
+    f0: f64,
+    geometry: WheelGeometry,
+    motion: Motion,
+    bands: &[Band],
+    axis: TimeAxis,
+) -> Vec<f64> {
+    let nb = bands.len();
+    let mut out = vec![0.0; nb * axis.len];
+    let Some(heard) = HeardPoints::new(geometry, bands) else {
+        return out;
+    };
+    let w0 = 2.0 * PI * f0;
+    let mut g = Vec::with_capacity(heard.dist.len());
+    for ws in wheelsets {
+        for i in 0..axis.len {
+            let t = axis.at(i);
+            let Some(range) = heard.at(ws, t, f0, motion, &mut g) else {
+                continue;
+            };
+            let mut b = range.first_band;
+            for k in range.k_lo..=range.k_hi {
+                let f = k as f64 * range.fd;
                 while b + 1 < nb && f >= bands[b].upper_hz {
                     b += 1;
                 }
                 let omega = w0 * k as f64;
-                let mut a = C64::new(0.0, 0.0);
-                for j in 0..g.len() {
-                    a += monopole_amplitude(&g[j], omega, motion) * phase[j].conj() * dist[j].1;
-                    phase[j] *= rot[j];
-                }
+                let a: C64 = g
+                    .iter()
+                    .zip(&heard.dist)
+                    .map(|(gj, (_, w))| {
+                        monopole_amplitude(gj, omega, motion)
+                            * C64::from_polar(*w, omega * (gj.tau - g[0].tau))
+                    })
+                    .sum();
                 out[b * axis.len + i] += 2.0 * ws.q2[k - 1] * a.norm_sqr();
             }
         }
     }
     out
+}
+
+/// The coherent points of a wheel source as a receiver hears them: each point's distance in
+/// the cross-section and weight, and the frequency range of the bands.
+struct HeardPoints<'a> {
+    dist: Vec<(f64, f64)>,
+    bands: &'a [Band],
+    lo: f64,
+    hi: f64,
+}
+
+/// The harmonics heard in the bands at one observer time: `k_lo..=k_hi`, the Doppler-shifted
+/// spacing `f_D` and the band of `k_lo`.
+struct HeardRange {
+    k_lo: usize,
+    k_hi: usize,
+    fd: f64,
+    first_band: usize,
+}
+
+impl<'a> HeardPoints<'a> {
+    fn new(geometry: WheelGeometry, bands: &'a [Band]) -> Option<Self> {
+        let [yr, zr] = geometry.receiver;
+        let dist = geometry
+            .points()
+            .iter()
+            .map(|&(y, z, w)| ((yr - y).hypot(zr - z), w))
+            .collect();
+        let (lo, hi) = (bands.first()?.lower_hz, bands.last()?.upper_hz);
+        Some(HeardPoints {
+            dist,
+            bands,
+            lo,
+            hi,
+        })
+    }
+
+    /// The points' retarded geometry at t (into `g`) and the harmonics heard, if any.
+    fn at(
+        &self,
+        ws: &WheelsetSource,
+        t: f64,
+        f0: f64,
+        motion: Motion,
+        g: &mut Vec<Retarded>,
+    ) -> Option<HeardRange> {
+        let x_now = ws.x0 + motion.speed * t;
+        g.clear();
+        g.extend(
+            self.dist
+                .iter()
+                .map(|(d, _)| Retarded::at(t, x_now, *d, motion)),
+        );
+        let fd = f0 * g[0].doppler();
+        let k_lo = ((self.lo / fd).ceil() as usize).max(1);
+        let k_hi = ((self.hi / fd).floor() as usize).min(ws.q2.len());
+        (k_lo <= k_hi).then(|| HeardRange {
+            k_lo,
+            k_hi,
+            fd,
+            first_band: self
+                .bands
+                .partition_point(|x| x.upper_hz <= k_lo as f64 * fd)
+                .min(self.bands.len() - 1),
+        })
+    }
 }
 
 /// An incoherent line source along the track (the rail, or the slab) as heard from a receiver:
@@ -269,6 +415,15 @@ impl LineGeometry {
     pub fn spreading(&self, x: f64) -> f64 {
         1.0 / (x * x + self.distance * self.distance)
             + 1.0 / (x * x + self.image_distance * self.image_distance)
+    }
+
+    /// What the receiver hears at the time when the pattern coordinate plus ct is `a`: the
+    /// element x with `x + M R(x) = a` (its emission reaches the receiver now), `D(x)/(1 + M x/R)`.
+    pub fn heard_kernel(&self, a: f64, m: f64) -> f64 {
+        let d = self.distance;
+        let x = (a - m * (a * a + (1.0 - m * m) * d * d).sqrt()) / (1.0 - m * m);
+        let r = x.hypot(d);
+        self.spreading(x) / (1.0 + m * x / r)
     }
 
     /// `∫ D dx` over the line: `π/d + π/d_i`.
@@ -299,8 +454,15 @@ impl Pattern {
 
 /// `⟨p_b²⟩(t)` (Pa²) of the track in one band on `axis`, normalised to the band energy
 /// `energy` (Pa² s) over all time (see the module docs). The pattern is integrated over ξ
-/// from 40 dB below each end wheelset's peak (at most `max_reach` m beyond it) with a step
-/// resolving both the decay and the spreading; the normalisation uses the pattern so cut.
+/// from 40 dB below each end wheelset's peak (at most `max_reach` m beyond it) by the
+/// trapezoidal rule with a step h resolving both the decay and the spreading; the
+/// normalisation uses the pattern so cut.
+///
+/// h divides the distance the train moves in one time step, `c Δt = m h`, so the element
+/// heard at `t_i` with pattern sample j sits at `a = ξ₀ + c t₀ + (j + m i) h`: the kernel
+/// `D(x)/(1 + M x/R)` is evaluated once on that grid and each sample of the history is a dot
+/// product of the pattern with a window of it (a discrete correlation). The same integral
+/// with the kernel evaluated pair by pair is [`track_history_direct`].
 pub fn track_history(
     pattern: &Pattern,
     line: LineGeometry,
@@ -309,46 +471,126 @@ pub fn track_history(
     axis: TimeAxis,
     max_reach: f64,
 ) -> Vec<f64> {
+    let shift = motion.speed * axis.step;
+    let step = |h: f64| {
+        if shift > 0.0 {
+            let m = (shift / h).ceil().max(1.0);
+            (shift / m, m as usize)
+        } else {
+            (h, 0)
+        }
+    };
     let mut out = vec![0.0; axis.len];
-    if energy <= 0.0 || pattern.wheelsets.is_empty() {
+    let Some(((h, m), q, scale)) =
+        PatternSamples::new(pattern, line, motion, energy, max_reach, step)
+    else {
         return out;
-    }
-    let m = motion.mach();
-    let a2 = pattern.energy_decay_per_m;
-    let reach = (40.0 * 10f64.ln() / 10.0 / a2).min(max_reach);
-    let (lo, hi) = pattern
-        .wheelsets
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), w| (a.min(w.0), b.max(w.0)));
-    let d_min = line.distance.min(line.image_distance);
-    let h = (0.25 / a2).min(d_min / 8.0).min(0.25);
-    let n = (((hi - lo) + 2.0 * reach) / h).ceil() as usize + 1;
-    let xi0 = lo - reach;
-    let q: Vec<f64> = (0..n)
-        .map(|j| pattern.strength(xi0 + j as f64 * h))
+    };
+    let n = q.len();
+    let a0 = q.xi0 + motion.speed * axis.start;
+    let kernel: Vec<f64> = (0..n + m * axis.len.saturating_sub(1))
+        .map(|j| line.heard_kernel(a0 + j as f64 * h, motion.mach()))
         .collect();
-    // The pattern as integrated (cut at its reach), so that the energy is E whatever the cut.
-    let q_integral = h * (q.iter().sum::<f64>() - 0.5 * (q[0] + q[n - 1]));
-    let total = q_integral * line.spreading_integral() / motion.speed;
-    if total.is_nan() || total <= 0.0 {
-        return out;
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = scale * dot(&q.weighted, &kernel[m * i..m * i + n]) * h;
     }
-    let scale = energy / total;
+    out
+}
+
+/// [`track_history`] with the kernel evaluated for every (sample, element) pair on the step
+/// that resolves the pattern: the reference of the tests.
+pub fn track_history_direct(
+    pattern: &Pattern,
+    line: LineGeometry,
+    motion: Motion,
+    energy: f64,
+    axis: TimeAxis,
+    max_reach: f64,
+) -> Vec<f64> {
+    let mut out = vec![0.0; axis.len];
+    let Some(((h, _), q, scale)) =
+        PatternSamples::new(pattern, line, motion, energy, max_reach, |h| (h, 0))
+    else {
+        return out;
+    };
     for (i, o) in out.iter_mut().enumerate() {
         let ct = motion.speed * axis.at(i);
-        let mut s = 0.0;
-        for (j, qj) in q.iter().enumerate() {
-            // The element x heard now with the pattern at ξ: x + M R(x) = a, a = ξ + ct.
-            let a = xi0 + j as f64 * h + ct;
-            let x =
-                (a - m * (a * a + (1.0 - m * m) * line.distance.powi(2)).sqrt()) / (1.0 - m * m);
-            let r = x.hypot(line.distance);
-            let w = if j == 0 || j + 1 == n { 0.5 } else { 1.0 };
-            s += w * qj * line.spreading(x) / (1.0 + m * x / r);
-        }
+        let s: f64 = (0..q.len())
+            .map(|j| q.weighted[j] * line.heard_kernel(q.xi0 + j as f64 * h + ct, motion.mach()))
+            .sum();
         *o = scale * s * h;
     }
     out
+}
+
+/// The pattern `q_b(ξ_j)` on `ξ_j = ξ₀ + j h`, with the trapezoidal weights folded in.
+struct PatternSamples {
+    xi0: f64,
+    weighted: Vec<f64>,
+}
+
+impl PatternSamples {
+    /// The samples on the step `step(h₀)` returns (with its multiple m), h₀ the largest step
+    /// that resolves the decay and the spreading, and the scale that gives the history the
+    /// energy E; none if nothing is heard.
+    #[allow(clippy::type_complexity)]
+    fn new(
+        pattern: &Pattern,
+        line: LineGeometry,
+        motion: Motion,
+        energy: f64,
+        max_reach: f64,
+        step: impl Fn(f64) -> (f64, usize),
+    ) -> Option<((f64, usize), PatternSamples, f64)> {
+        if energy <= 0.0 || pattern.wheelsets.is_empty() {
+            return None;
+        }
+        let a2 = pattern.energy_decay_per_m;
+        let reach = (40.0 * 10f64.ln() / 10.0 / a2).min(max_reach);
+        let (lo, hi) = pattern
+            .wheelsets
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), w| (a.min(w.0), b.max(w.0)));
+        let d_min = line.distance.min(line.image_distance);
+        let (h, m) = step((0.25 / a2).min(d_min / 8.0).min(0.25));
+        let n = (((hi - lo) + 2.0 * reach) / h).ceil() as usize + 1;
+        let xi0 = lo - reach;
+        let weighted: Vec<f64> = (0..n)
+            .map(|j| {
+                let w = if j == 0 || j + 1 == n { 0.5 } else { 1.0 };
+                w * pattern.strength(xi0 + j as f64 * h)
+            })
+            .collect();
+        // The pattern as integrated (cut at its reach), so that the energy is E whatever the cut.
+        let q_integral = h * weighted.iter().sum::<f64>();
+        let total = q_integral * line.spreading_integral() / motion.speed;
+        if total.is_nan() || total <= 0.0 {
+            return None;
+        }
+        Some(((h, m), PatternSamples { xi0, weighted }, energy / total))
+    }
+
+    fn len(&self) -> usize {
+        self.weighted.len()
+    }
+}
+
+/// `Σ a_j b_j` in four interleaved partial sums (a fixed order: the same result on any thread).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// F time weighting (τ = 125 ms) of mean-square samples on `axis`:
@@ -733,6 +975,89 @@ mod tests {
         };
         let got = at(t_of(-40.0)) / at(t_of(40.0));
         assert!((got / want - 1.0).abs() < 0.01, "{got} vs {want}");
+    }
+
+    /// The largest difference in dB between two histories where the reference is within
+    /// `floor_db` of its maximum.
+    fn worst_db(fast: &[f64], direct: &[f64], floor_db: f64) -> f64 {
+        let top = direct.iter().copied().fold(0.0, f64::max);
+        fast.iter()
+            .zip(direct)
+            .filter(|(_, d)| **d > top * 10f64.powf(-floor_db / 10.0))
+            .map(|(f, d)| (10.0 * (f / d).log10()).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn track_history_by_correlation_is_the_direct_integral() {
+        // A train's pattern (two bogies 17.5 m apart) at the rail's slowest and fastest decay,
+        // near and far, at two speeds: the kernel tabulated once on the step that divides c Δt
+        // against the kernel at every (sample, element) pair on the unaligned step.
+        let wheelsets = vec![(0.0, 1.0), (-2.5, 0.8), (-17.5, 1.3), (-20.0, 0.5)];
+        for speed in [160.0 / 3.6, 350.0 / 3.6] {
+            let motion = Motion { speed, ..AIR };
+            for decay in [0.05, 0.5, 3.0] {
+                for (d, di) in [(7.0, 7.4), (25.1, 25.3)] {
+                    let pattern = Pattern {
+                        wheelsets: wheelsets.clone(),
+                        energy_decay_per_m: decay,
+                    };
+                    let line = LineGeometry {
+                        distance: d,
+                        image_distance: di,
+                    };
+                    let axis = TimeAxis::covering(-6.0, 8.0, 0.01);
+                    let fast = track_history(&pattern, line, motion, 1e-3, axis, 1000.0);
+                    let direct = track_history_direct(&pattern, line, motion, 1e-3, axis, 1000.0);
+                    // The two steps differ (h against c Δt / ⌈c Δt / h⌉): what remains is the
+                    // trapezoidal rule's error at the pattern's kinks, below 0.005 dB.
+                    let worst = worst_db(&fast, &direct, 40.0);
+                    assert!(worst < 5e-3, "c {speed}, 2α {decay}, d {d}: {worst} dB");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn wheel_history_by_pair_sums_is_the_direct_sum() {
+        // Monopole and dipole, over the ground and in free field, two wheelsets with a comb
+        // that varies over decades: the band sums by pairs against the harmonics one by one.
+        let f0 = 2.1;
+        let mut a = flat_comb(f0);
+        for (k, q) in a.q2.iter_mut().enumerate() {
+            *q *= 1.0 + 30.0 * ((k as f64) * 0.37).sin().powi(2);
+        }
+        let b = WheelsetSource {
+            x0: -2.5,
+            q2: a.q2.iter().rev().copied().collect(),
+        };
+        let wheelsets = [a, b];
+        let bands = bands_between(100.0, 5000.0);
+        let axis = TimeAxis::covering(-1.0, 1.0, 0.01);
+        for pole in [WheelPole::Monopole, WheelPole::DipoleY] {
+            for ground in [true, false] {
+                let geometry = WheelGeometry {
+                    pole,
+                    ground,
+                    ..wheel_at([7.5, 4.4])
+                };
+                let fast = wheel_history(&wheelsets, f0, geometry, AIR, &bands, axis);
+                let direct = wheel_history_direct(&wheelsets, f0, geometry, AIR, &bands, axis);
+                let worst = fast
+                    .iter()
+                    .zip(&direct)
+                    .map(|(f, d)| (f - d).abs() / d.abs().max(1e-300))
+                    .filter(|r| r.is_finite())
+                    .fold(0.0, f64::max);
+                // The dipole is two monopoles ±1/δ a millimetre apart: squared before they are
+                // summed, their cancellation costs digits ((kδ)² of them), so 1e-5 there.
+                let tol = match pole {
+                    WheelPole::Monopole => 1e-10,
+                    WheelPole::DipoleY => 1e-5,
+                };
+                assert!(worst < tol, "{pole:?}, ground {ground}: {worst}");
+            }
+        }
     }
 
     #[test]

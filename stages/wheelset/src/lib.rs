@@ -10,6 +10,8 @@
 //! - [`eigen`]: shift-invert Lanczos for the non-rotating modes of each order;
 //! - [`model`]: the modally reduced rotating wheelset, receptances in the contact-fixed frame,
 //!   rotating-frame natural frequencies, surface normal velocity per order;
+//! - [`spinning`]: the same receptances at one spin from each order's eigenvectors, for many
+//!   frequencies at once;
 //! - [`branches`]: each mode's rotating-frame frequency followed in spin (the Campbell branches);
 //! - [`closed_form`]: independent solutions used by the tests (Kirchhoff annular plate,
 //!   free-free Timoshenko beam, Bryan's ring factor).
@@ -29,3 +31,4 @@ pub mod gmsh;
 pub mod mesh;
 pub mod model;
 pub mod shape;
+pub mod spinning;

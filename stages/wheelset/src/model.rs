@@ -161,6 +161,48 @@ pub struct OrderModel {
     pub energy_fractions: Vec<[f64; 3]>,
 }
 
+impl OrderModel {
+    /// The modal load `Φ_cᵀ w / 2π` of radial forces `weights` (N) at the contacts.
+    pub fn modal_load(&self, weights: &[f64]) -> DVector<C64> {
+        DVector::<C64>::from_iterator(
+            self.lambda.len(),
+            (0..self.lambda.len()).map(|j| {
+                C64::new(
+                    (0..weights.len())
+                        .map(|c| self.contact[(j, c)] * weights[c])
+                        .sum::<f64>()
+                        / (2.0 * PI),
+                    0.0,
+                )
+            }),
+        )
+    }
+
+    /// The response to `weights` from its modal coordinates q at body frequency `ω_b`: the
+    /// contacts' displacement, modal part plus the truncated modes' residual flexibility
+    /// `R₀/(1 + iη) + (ω_b² − σ) R₁/(1 + iη)²`.
+    pub fn response(&self, q: DVector<C64>, weights: &[f64], omega_b: f64) -> OrderResponse {
+        let s = if omega_b >= 0.0 { 1.0 } else { -1.0 };
+        let damp = C64::new(1.0, self.loss_factor * s);
+        let m = self.lambda.len();
+        let contact = (0..weights.len())
+            .map(|c| {
+                let modal: C64 = (0..m).map(|j| q[j] * self.contact[(j, c)]).sum();
+                let (r0, r1) = (0..weights.len()).fold((0.0, 0.0), |(a, b), d| {
+                    (
+                        a + self.residual[(c, d)] * weights[d],
+                        b + self.residual_mass[(c, d)] * weights[d],
+                    )
+                });
+                modal
+                    + (r0 / damp + (omega_b * omega_b - self.shift) * r1 / (damp * damp))
+                        / (2.0 * PI)
+            })
+            .collect();
+        OrderResponse { q, contact }
+    }
+}
+
 /// A boundary node of the cross-section with its outward normal in the (r, y) plane.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct BoundaryNode {
@@ -600,22 +642,7 @@ impl WheelsetModel {
     ) -> Result<Vec<OrderResponse>, ModelError> {
         let o = &self.orders[n.unsigned_abs() as usize];
         let m = o.lambda.len();
-        let s = if omega_b >= 0.0 { 1.0 } else { -1.0 };
         let singular = || ModelError::Singular { order: n, omega_b };
-        let rhs = |weights: &[f64]| {
-            DVector::<C64>::from_iterator(
-                m,
-                (0..m).map(|j| {
-                    C64::new(
-                        (0..weights.len())
-                            .map(|c| o.contact[(j, c)] * weights[c])
-                            .sum::<f64>()
-                            / (2.0 * PI),
-                        0.0,
-                    )
-                }),
-            )
-        };
         let qs: Vec<DVector<C64>> = if spin == 0.0 {
             let a = self.modal_dynamic_stiffness(n, omega_b, 0.0);
             if (0..m).any(|j| a[(j, j)] == C64::new(0.0, 0.0)) {
@@ -624,7 +651,7 @@ impl WheelsetModel {
             loads
                 .iter()
                 .map(|w| {
-                    let b = rhs(w);
+                    let b = o.modal_load(w);
                     DVector::from_iterator(m, (0..m).map(|j| b[j] / a[(j, j)]))
                 })
                 .collect()
@@ -634,30 +661,13 @@ impl WheelsetModel {
             let lu = self.modal_dynamic_stiffness(n, omega_b, spin).lu();
             loads
                 .iter()
-                .map(|w| lu.solve(&rhs(w)).ok_or_else(singular))
+                .map(|w| lu.solve(&o.modal_load(w)).ok_or_else(singular))
                 .collect::<Result<_, _>>()?
         };
-        let damp = C64::new(1.0, o.loss_factor * s);
         Ok(loads
             .iter()
             .zip(qs)
-            .map(|(weights, q)| {
-                let contact = (0..weights.len())
-                    .map(|c| {
-                        let modal: C64 = (0..m).map(|j| q[j] * o.contact[(j, c)]).sum();
-                        let (r0, r1) = (0..weights.len()).fold((0.0, 0.0), |(a, b), d| {
-                            (
-                                a + o.residual[(c, d)] * weights[d],
-                                b + o.residual_mass[(c, d)] * weights[d],
-                            )
-                        });
-                        modal
-                            + (r0 / damp + (omega_b * omega_b - o.shift) * r1 / (damp * damp))
-                                / (2.0 * PI)
-                    })
-                    .collect();
-                OrderResponse { q, contact }
-            })
+            .map(|(weights, q)| o.response(q, weights, omega_b))
             .collect())
     }
 

@@ -673,3 +673,57 @@ fn orders_without_kept_modes_are_harmless() {
     let a = m.receptance(2.0 * PI * 20.0, 10.0).unwrap();
     assert!(a[(0, 0)].re.is_finite() && a[(0, 0)].norm() > 0.0);
 }
+
+/// The receptance from each order's eigenvectors at a fixed spin (`SpinningWheelset`) against
+/// the factorisation at every frequency (`WheelsetModel::receptance`): the default wheelset at
+/// 160 and 400 km/h, and the thin ring whose pairs of modes Coriolis splits (the nearest to a
+/// defective pencil), on a grid dense through the resonances, and the order responses of the
+/// wheel power's two loadings.
+#[test]
+fn spinning_receptances_from_eigenvectors_equal_the_factorisation() {
+    use rnpipe_wheelset::spinning::SpinningWheelset;
+    let wheelset = build(&default_wheelset(0.02), &reduction(3000.0, 4)).unwrap();
+    let ring = build(&thin_ring(), &reduction(2000.0, 4)).unwrap();
+    for (m, spins) in [
+        (&wheelset, vec![160.0 / 3.6 / 0.43, 400.0 / 3.6 / 0.43]),
+        (&ring, vec![2.0 * PI * 5.0, 2.0 * PI * 40.0]),
+    ] {
+        for spin in spins {
+            let fast = SpinningWheelset::new(m, spin);
+            let (eigen, schur, all) = fast.decomposed();
+            assert_eq!(eigen + schur, all, "every order decomposes at spin {spin}");
+            // The rigid-body orders 0 and ±1 (both signs) through their Schur forms.
+            assert!(
+                eigen > 0 && schur <= 6,
+                "{eigen} by eigenvectors, {schur} by Schur"
+            );
+            let mut worst: f64 = 0.0;
+            for i in 0..3000 {
+                let w = 2.0 * PI * (1.0 + 0.997 * i as f64);
+                let (a, b) = (fast.receptance(w).unwrap(), m.receptance(w, spin).unwrap());
+                let scale = b.iter().map(|x| x.norm()).fold(0.0, f64::max);
+                let r = (a - &b).iter().map(|x| x.norm()).fold(0.0, f64::max) / scale;
+                worst = worst.max(r);
+            }
+            // Relative to the matrix's largest entry: the linearisation costs (ω_s/ω)² ε at the
+            // lowest frequencies (5e-10 at 1 Hz), elsewhere rounding.
+            assert!(worst < 5e-9, "spin {spin}: {worst:.2e}");
+            let loads: Vec<&[f64]> = if m.contacts.len() == 2 {
+                vec![&[1.0, 1.0], &[1.0, -1.0]]
+            } else {
+                vec![&[1.0]]
+            };
+            for n in [-2, 0, 3] {
+                for wb in [-2.0 * PI * 700.0, 2.0 * PI * 35.0, 2.0 * PI * 1234.5] {
+                    let a = fast.order_responses(n, wb, &loads).unwrap();
+                    let b = m.order_responses(n, wb, spin, &loads).unwrap();
+                    for (x, y) in a.iter().zip(&b) {
+                        let scale = y.q.norm().max(1e-300);
+                        assert!((&x.q - &y.q).norm() < 1e-8 * scale, "q, n {n}, ω {wb}");
+                    }
+                }
+            }
+            println!("spin {spin:.1} rad/s: largest relative difference {worst:.2e}");
+        }
+    }
+}
