@@ -26,6 +26,7 @@
 //! The matrix is banded (σ couples to σ + j, |j| ≤ J); it is solved by faer's sparse LU.
 
 use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMat, Triplet};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
@@ -226,7 +227,7 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
     let dim = ns * m;
     let idx = |s: i64, l: usize| ((s + sig) as usize) * m + l;
     // Family n: the unknowns F_l[σN + n]; each family is its own system.
-    let family = |n: i64| -> Result<Vec<C64>, FourierError> {
+    let assemble = |n: i64| -> Result<(SparseColMat<usize, C64>, Vec<C64>), FourierError> {
         let mut t: Vec<Triplet<usize, usize, C64>> = vec![];
         let mut rhs = vec![C64::new(0.0, 0.0); dim];
         for s in -sig..=sig {
@@ -271,7 +272,27 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
         }
         let a = SparseColMat::<usize, C64>::try_new_from_triplets(dim, dim, &t)
             .map_err(|_| FourierError::Singular(n as u32))?;
-        let lu = a.sp_lu().map_err(|_| FourierError::Singular(n as u32))?;
+        Ok((a, rhs))
+    };
+    // The families share one sparsity pattern (but family 0, whose σ = 0 row is the identity):
+    // its symbolic factorisation (the column ordering) is computed once. A family of another
+    // pattern is factorised on its own; either way the ordering is the pattern's, so the result
+    // is the same.
+    let shared = assemble(nb.min(2) - 1)?;
+    let shared = (
+        shared.0.symbolic().to_owned().map_err(|_| FourierError::Singular(0))?,
+        SymbolicLu::try_new(shared.0.symbolic()).map_err(|_| FourierError::Singular(0))?,
+    );
+    let family = |n: i64| -> Result<Vec<C64>, FourierError> {
+        let (a, mut rhs) = assemble(n)?;
+        let same = a.symbolic().col_ptr() == shared.0.col_ptr()
+            && a.symbolic().row_idx() == shared.0.row_idx();
+        let lu = if same {
+            Lu::try_new_with_symbolic(shared.1.clone(), a.as_ref())
+        } else {
+            a.sp_lu()
+        }
+        .map_err(|_| FourierError::Singular(n as u32))?;
         lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut rhs, dim, 1));
         if rhs.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(FourierError::Singular(n as u32));

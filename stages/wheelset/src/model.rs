@@ -182,24 +182,28 @@ impl OrderModel {
     /// contacts' displacement, modal part plus the truncated modes' residual flexibility
     /// `R₀/(1 + iη) + (ω_b² − σ) R₁/(1 + iη)²`.
     pub fn response(&self, q: DVector<C64>, weights: &[f64], omega_b: f64) -> OrderResponse {
-        let s = if omega_b >= 0.0 { 1.0 } else { -1.0 };
-        let damp = C64::new(1.0, self.loss_factor * s);
         let m = self.lambda.len();
         let contact = (0..weights.len())
             .map(|c| {
                 let modal: C64 = (0..m).map(|j| q[j] * self.contact[(j, c)]).sum();
-                let (r0, r1) = (0..weights.len()).fold((0.0, 0.0), |(a, b), d| {
-                    (
-                        a + self.residual[(c, d)] * weights[d],
-                        b + self.residual_mass[(c, d)] * weights[d],
-                    )
-                });
-                modal
-                    + (r0 / damp + (omega_b * omega_b - self.shift) * r1 / (damp * damp))
-                        / (2.0 * PI)
+                modal + self.residual_contact(c, weights, omega_b)
             })
             .collect();
         OrderResponse { q, contact }
+    }
+
+    /// The truncated modes' share of contact c's displacement under `weights` at `ω_b`:
+    /// `(R₀ w/(1 + iη) + (ω_b² − σ) R₁ w/(1 + iη)²)_c / 2π`.
+    pub fn residual_contact(&self, c: usize, weights: &[f64], omega_b: f64) -> C64 {
+        let s = if omega_b >= 0.0 { 1.0 } else { -1.0 };
+        let damp = C64::new(1.0, self.loss_factor * s);
+        let (r0, r1) = (0..weights.len()).fold((0.0, 0.0), |(a, b), d| {
+            (
+                a + self.residual[(c, d)] * weights[d],
+                b + self.residual_mass[(c, d)] * weights[d],
+            )
+        });
+        (r0 / damp + (omega_b * omega_b - self.shift) * r1 / (damp * damp)) / (2.0 * PI)
     }
 }
 

@@ -26,62 +26,169 @@ use crate::model::{ModelError, OrderModel, OrderResponse, WheelsetModel};
 use faer::linalg::solvers::Solve;
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64 as C64;
+use std::f64::consts::PI;
 
 /// Largest relative residual of an eigendecomposition that is used.
 pub const RESIDUAL_TOLERANCE: f64 = 1e-10;
 
-/// One order's eigenvectors at one spin and damping sign.
-struct OrderSpectrum {
-    /// μ_r, r < 2m.
-    mu: Vec<C64>,
-    /// `V_q`: m × 2m.
-    vq: DMatrix<C64>,
-    /// `V⁻¹ [0; I/ω_s]`: 2m × m (y = this · b).
-    w: DMatrix<C64>,
+/// How the state-space solve `(L − ωI) z = y` is done for one order and damping sign.
+enum Factor {
+    /// `L = V diag(μ) V⁻¹`: z = y ./ (μ − ω) in the eigenvector basis.
+    Eigen {
+        /// μ_r, r < 2m.
+        mu: Vec<C64>,
+    },
+    /// `L = Z T Z^H`: back substitution with T − ωI in the Schur basis.
+    Schur {
+        /// T: 2m × 2m, upper triangular.
+        t: DMatrix<C64>,
+    },
 }
 
-impl OrderSpectrum {
-    /// The eigendecomposition of the balanced L ([`pencil`]); none if it is not accurate to
-    /// [`RESIDUAL_TOLERANCE`].
-    fn new(l: &faer::Mat<C64>, ws: f64) -> Option<OrderSpectrum> {
-        let (n2, m) = (l.nrows(), l.nrows() / 2);
-        let eig = l.eigen().ok()?;
-        let (u, mu) = (eig.U(), eig.S());
-        let mu: Vec<C64> = (0..n2).map(|r| mu[r]).collect();
-        let scale = l.norm_max().max(1e-300);
-        let lv = l * u;
-        let worst = (0..n2)
-            .flat_map(|r| (0..n2).map(move |i| (i, r)))
-            .map(|(i, r)| (lv[(i, r)] - u[(i, r)] * mu[r]).norm() / (scale * u.col(r).norm_l2()))
-            .fold(0.0, f64::max);
-        let e = faer::Mat::<C64>::from_fn(n2, m, |i, j| {
-            C64::new(if i == m + j { 1.0 } else { 0.0 }, 0.0)
+/// One order at one spin and damping sign in a basis X of the state space (V or Z): the modal
+/// coordinates `q = X_q x`, the contacts' modal displacement `Φ_cᵀ X_q x`, and each contact's
+/// unit load in the basis, `X⁻¹ [0; Φ_c[:, d]/2πω_s]`; a load `w` is `Σ_d w_d` of them.
+struct OrderSolver {
+    factor: Factor,
+    /// `X_q`: m × 2m.
+    xq: DMatrix<C64>,
+    /// `Φ_cᵀ X_q`: contacts × 2m.
+    contact: DMatrix<C64>,
+    /// Unit loads at the contacts: 2m × contacts.
+    unit: DMatrix<C64>,
+}
+
+impl OrderSolver {
+    /// The eigendecomposition of the balanced pencil, or its Schur form where the eigenvectors
+    /// are not a basis to [`RESIDUAL_TOLERANCE`].
+    fn new(o: &OrderModel, n: i32, spin: f64, s: f64) -> Option<OrderSolver> {
+        let (l, ws) = pencil(o, n, spin, s);
+        let m = o.lambda.len();
+        // [0; Φ_c/2πω_s]: the state-space loads of unit forces at the contacts.
+        let nc = o.contact.ncols();
+        let loads = faer::Mat::<C64>::from_fn(2 * m, nc, |i, d| {
+            let v = if i >= m {
+                o.contact[(i - m, d)] / (2.0 * PI * ws)
+            } else {
+                0.0
+            };
+            C64::new(v, 0.0)
         });
-        let w = u.partial_piv_lu().solve(&e);
-        let back = (u * &w - &e).norm_max();
-        if !(worst <= RESIDUAL_TOLERANCE && back <= RESIDUAL_TOLERANCE) {
-            return None;
-        }
-        let w = w * faer::Scale(C64::new(1.0 / ws, 0.0));
-        Some(OrderSpectrum {
-            mu,
-            vq: DMatrix::from_fn(m, n2, |i, r| u[(i, r)]),
-            w: DMatrix::from_fn(n2, m, |r, j| w[(r, j)]),
+        let (factor, x, unit) = match eigen(&l, &loads) {
+            Some((mu, v, unit)) => (Factor::Eigen { mu }, v, unit),
+            None => {
+                let a = DMatrix::from_fn(2 * m, 2 * m, |i, j| l[(i, j)]);
+                // Deflation relative to the neighbouring diagonal entries (nalgebra's
+                // criterion): to rounding, so that the rigid-body roots near 0 keep their digits.
+                let (z, t) = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 100_000)?.unpack();
+                let unit = z.adjoint() * DMatrix::from_fn(2 * m, nc, |i, d| loads[(i, d)]);
+                (Factor::Schur { t }, z, unit)
+            }
+        };
+        let xq = x.rows(0, m).into_owned();
+        let phi_c = DMatrix::from_fn(nc, m, |d, j| C64::new(o.contact[(j, d)], 0.0));
+        Some(OrderSolver {
+            factor,
+            contact: phi_c * &xq,
+            xq,
+            unit,
         })
     }
 
-    /// `q(ω)` for the modal load b.
-    fn solve(&self, b: &DVector<C64>, omega_b: f64) -> Option<DVector<C64>> {
-        let y = &self.w * b;
-        let z = DVector::from_iterator(
-            y.len(),
-            y.iter().zip(&self.mu).map(|(y, mu)| y / (mu - omega_b)),
-        );
-        let q = &self.vq * z;
-        q.iter()
+    /// x = (T − ωI)⁻¹ y or y ./ (μ − ω), in place; none if singular.
+    fn solve_in_place(&self, x: &mut [C64], omega_b: f64) -> Option<()> {
+        match &self.factor {
+            Factor::Eigen { mu } => {
+                for (x, mu) in x.iter_mut().zip(mu) {
+                    *x /= mu - omega_b;
+                }
+            }
+            Factor::Schur { t } => {
+                // Back substitution by columns: x_j, then its column out of the rows above.
+                for j in (0..x.len()).rev() {
+                    let d = t[(j, j)] - omega_b;
+                    if d == C64::new(0.0, 0.0) {
+                        return None;
+                    }
+                    let xj = x[j] / d;
+                    x[j] = xj;
+                    for (xi, tij) in x[..j].iter_mut().zip(t.column(j).iter()) {
+                        *xi -= tij * xj;
+                    }
+                }
+            }
+        }
+        x.iter()
             .all(|v| v.re.is_finite() && v.im.is_finite())
-            .then_some(q)
+            .then_some(())
     }
+
+    /// The state x of the load `weights` at ω.
+    fn state(&self, weights: &[f64], omega_b: f64) -> Option<Vec<C64>> {
+        let n2 = self.unit.nrows();
+        let mut x = vec![C64::new(0.0, 0.0); n2];
+        for (d, w) in weights.iter().enumerate() {
+            for (xi, u) in x.iter_mut().zip(self.unit.column(d).iter()) {
+                *xi += u * *w;
+            }
+        }
+        self.solve_in_place(&mut x, omega_b)?;
+        Some(x)
+    }
+
+    /// `q(ω)` of the load `weights`.
+    fn modal(&self, weights: &[f64], omega_b: f64) -> Option<DVector<C64>> {
+        let x = self.state(weights, omega_b)?;
+        let mut q = DVector::<C64>::zeros(self.xq.nrows());
+        for (r, xr) in x.iter().enumerate() {
+            for (qi, v) in q.iter_mut().zip(self.xq.column(r).iter()) {
+                *qi += v * xr;
+            }
+        }
+        Some(q)
+    }
+
+    /// The contacts' modal displacement under a unit force at contact d, at ω.
+    fn contact_column(&self, d: usize, omega_b: f64) -> Option<Vec<C64>> {
+        let mut x: Vec<C64> = self.unit.column(d).iter().copied().collect();
+        self.solve_in_place(&mut x, omega_b)?;
+        Some(
+            (0..self.contact.nrows())
+                .map(|c| self.contact.row(c).iter().zip(&x).map(|(a, b)| a * b).sum())
+                .collect(),
+        )
+    }
+}
+
+/// The eigendecomposition of L: (μ, V, V⁻¹ loads); none if V is not a basis to
+/// [`RESIDUAL_TOLERANCE`] (`‖L V − V diag(μ)‖` or `‖V V⁻¹ − I‖`).
+#[allow(clippy::type_complexity)]
+fn eigen(
+    l: &faer::Mat<C64>,
+    loads: &faer::Mat<C64>,
+) -> Option<(Vec<C64>, DMatrix<C64>, DMatrix<C64>)> {
+    let n2 = l.nrows();
+    let eig = l.eigen().ok()?;
+    let (u, mu) = (eig.U(), eig.S());
+    let mu: Vec<C64> = (0..n2).map(|r| mu[r]).collect();
+    let scale = l.norm_max().max(1e-300);
+    let lv = l * u;
+    let worst = (0..n2)
+        .flat_map(|r| (0..n2).map(move |i| (i, r)))
+        .map(|(i, r)| (lv[(i, r)] - u[(i, r)] * mu[r]).norm() / (scale * u.col(r).norm_l2()))
+        .fold(0.0, f64::max);
+    let lu = u.partial_piv_lu();
+    let identity = faer::Mat::<C64>::identity(n2, n2);
+    let back = (u * lu.solve(&identity) - &identity).norm_max();
+    if !(worst <= RESIDUAL_TOLERANCE && back <= RESIDUAL_TOLERANCE) {
+        return None;
+    }
+    let unit = lu.solve(loads);
+    Some((
+        mu,
+        DMatrix::from_fn(n2, n2, |i, r| u[(i, r)]),
+        DMatrix::from_fn(n2, loads.ncols(), |r, d| unit[(r, d)]),
+    ))
 }
 
 /// The balanced linearisation `L = [[0, ω_s I], [K_s/ω_s, −C]]` of order n (signed) at spin Ω
@@ -104,78 +211,6 @@ fn pencil(o: &OrderModel, n: i32, spin: f64, s: f64) -> (faer::Mat<C64>, f64) {
         (false, false) => C64::new(-2.0 * spin * sg * o.g[(i - m, j - m)], 0.0),
     });
     (l, ws)
-}
-
-/// One order's complex Schur form `L = Z T Z^H` (T upper triangular, Z unitary), for the orders
-/// whose pencil is defective (the rigid-body modes: a double root at ω = 0 with one
-/// eigenvector): `q(ω) = Z_q (T − ωI)⁻¹ Z^H [0; b/ω_s]`, one triangular solve per frequency.
-struct OrderSchur {
-    /// T: 2m × 2m.
-    t: DMatrix<C64>,
-    /// `Z_q`: m × 2m.
-    zq: DMatrix<C64>,
-    /// `Z^H [0; I/ω_s]`: 2m × m.
-    w: DMatrix<C64>,
-}
-
-impl OrderSchur {
-    fn new(l: &faer::Mat<C64>, ws: f64) -> Option<OrderSchur> {
-        let (n2, m) = (l.nrows(), l.nrows() / 2);
-        let a = DMatrix::from_fn(n2, n2, |i, j| l[(i, j)]);
-        // Deflation relative to the neighbouring diagonal entries (nalgebra's criterion): to
-        // rounding, so that the rigid-body roots near 0 keep their digits.
-        let (z, t) = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 100_000)?.unpack();
-        Some(OrderSchur {
-            zq: z.rows(0, m).into_owned(),
-            w: DMatrix::from_fn(n2, m, |r, j| z[(m + j, r)].conj() / ws),
-            t,
-        })
-    }
-
-    /// `q(ω)` for the modal load b.
-    fn solve(&self, b: &DVector<C64>, omega_b: f64) -> Option<DVector<C64>> {
-        let mut x = &self.w * b;
-        let n2 = x.len();
-        // Back substitution by columns: x_j, then its column out of the rows above.
-        for j in (0..n2).rev() {
-            let d = self.t[(j, j)] - omega_b;
-            if d == C64::new(0.0, 0.0) {
-                return None;
-            }
-            let xj = x[j] / d;
-            x[j] = xj;
-            let col = self.t.column(j);
-            for i in 0..j {
-                x[i] -= col[i] * xj;
-            }
-        }
-        let q = &self.zq * x;
-        q.iter()
-            .all(|v| v.re.is_finite() && v.im.is_finite())
-            .then_some(q)
-    }
-}
-
-/// How one order and damping sign is solved at a frequency.
-enum OrderSolver {
-    Eigen(OrderSpectrum),
-    Schur(OrderSchur),
-}
-
-impl OrderSolver {
-    fn new(o: &OrderModel, n: i32, spin: f64, s: f64) -> Option<OrderSolver> {
-        let (l, ws) = pencil(o, n, spin, s);
-        OrderSpectrum::new(&l, ws)
-            .map(OrderSolver::Eigen)
-            .or_else(|| OrderSchur::new(&l, ws).map(OrderSolver::Schur))
-    }
-
-    fn solve(&self, b: &DVector<C64>, omega_b: f64) -> Option<DVector<C64>> {
-        match self {
-            OrderSolver::Eigen(e) => e.solve(b, omega_b),
-            OrderSolver::Schur(s) => s.solve(b, omega_b),
-        }
-    }
 }
 
 /// A wheelset at one spin with each order's eigenvectors, for responses at many frequencies.
@@ -237,12 +272,37 @@ impl<'a> SpinningWheelset<'a> {
         let all = self.spectra.iter().flatten();
         let eigen = all
             .clone()
-            .filter(|s| matches!(s, Some(OrderSolver::Eigen(_))))
+            .filter(|s| {
+                matches!(
+                    s,
+                    Some(OrderSolver {
+                        factor: Factor::Eigen { .. },
+                        ..
+                    })
+                )
+            })
             .count();
         let schur = all
-            .filter(|s| matches!(s, Some(OrderSolver::Schur(_))))
+            .filter(|s| {
+                matches!(
+                    s,
+                    Some(OrderSolver {
+                        factor: Factor::Schur { .. },
+                        ..
+                    })
+                )
+            })
             .count();
         (eigen, schur, 2 * self.spectra.len())
+    }
+
+    /// The decomposition of order n for body frequency ω_b, if there is one.
+    fn solver(&self, n: i32, omega_b: f64) -> Option<&OrderSolver> {
+        let nmax = self.model.max_order() as i32;
+        match self.spectra.get((n + nmax) as usize) {
+            Some(pair) if omega_b != 0.0 => pair[usize::from(omega_b < 0.0)].as_ref(),
+            _ => None,
+        }
     }
 
     /// [`WheelsetModel::order_responses`] at this spin.
@@ -252,20 +312,15 @@ impl<'a> SpinningWheelset<'a> {
         omega_b: f64,
         loads: &[&[f64]],
     ) -> Result<Vec<OrderResponse>, ModelError> {
-        let nmax = self.model.max_order() as i32;
-        let spectrum = match self.spectra.get((n + nmax) as usize) {
-            Some(pair) if omega_b != 0.0 => pair[usize::from(omega_b < 0.0)].as_ref(),
-            _ => None,
-        };
-        let Some(spectrum) = spectrum else {
+        let Some(solver) = self.solver(n, omega_b) else {
             return self.model.order_responses(n, omega_b, self.spin, loads);
         };
         let o = &self.model.orders[n.unsigned_abs() as usize];
         loads
             .iter()
             .map(|w| {
-                let q = spectrum
-                    .solve(&o.modal_load(w), omega_b)
+                let q = solver
+                    .modal(w, omega_b)
                     .ok_or(ModelError::Singular { order: n, omega_b })?;
                 Ok(o.response(q, w, omega_b))
             })
@@ -286,10 +341,24 @@ impl<'a> SpinningWheelset<'a> {
             .collect();
         let loads: Vec<&[f64]> = units.iter().map(Vec::as_slice).collect();
         for n in -nmax..=nmax {
-            let rs = self.order_responses(n, omega - n as f64 * self.spin, &loads)?;
-            for (j, r) in rs.iter().enumerate() {
+            let omega_b = omega - n as f64 * self.spin;
+            let Some(solver) = self.solver(n, omega_b) else {
+                let rs = self.order_responses(n, omega_b, &loads)?;
+                for (j, r) in rs.iter().enumerate() {
+                    for i in 0..nc {
+                        out[(i, j)] += r.contact[i];
+                    }
+                }
+                continue;
+            };
+            // Only the contacts: one solve per unit load, no modal coordinates.
+            let o = &self.model.orders[n.unsigned_abs() as usize];
+            for (j, w) in loads.iter().enumerate() {
+                let modal = solver
+                    .contact_column(j, omega_b)
+                    .ok_or(ModelError::Singular { order: n, omega_b })?;
                 for i in 0..nc {
-                    out[(i, j)] += r.contact[i];
+                    out[(i, j)] += modal[i] + o.residual_contact(i, w, omega_b);
                 }
             }
         }
