@@ -184,17 +184,30 @@ impl TypedStage for RadiationStage {
         let ch = chief(&mesh, p.chief_points);
         let nf = p.frequencies_hz.len();
         ctx.progress.set_total(nf as u64);
+        // The frequencies are independent problems: solved side by side (the highest first,
+        // the longest), each's own loops sharing the workers; results in frequency order.
+        let mut order: Vec<usize> = (0..nf).collect();
+        order.sort_by(|a, b| p.frequencies_hz[*b].total_cmp(&p.frequencies_hz[*a]));
+        let solved: Vec<(usize, usize, Vec<Vec<C64>>)> = order
+            .par_iter()
+            .map(|&i| {
+                let f = p.frequencies_hz[i];
+                let s = surface_at(&model, &mesh, &p, f)?;
+                let k = 2.0 * PI * f / p.c0;
+                let rf = modal_radiation(&s, &md, k, p.rho0, p.c0, &ch);
+                ctx.progress.inc(1);
+                Ok((i, s.panels.len(), rf))
+            })
+            .collect::<Result<_, StageError>>()?;
+        let mut solved = solved;
+        solved.sort_by_key(|x| x.0);
         let mut r: Vec<Vec<Vec<C64>>> = vec![vec![]; md.len()];
         let mut panel_counts = vec![];
-        for f in &p.frequencies_hz {
-            let s = surface_at(&model, &mesh, &p, *f)?;
-            panel_counts.push(s.panels.len() as f64);
-            let k = 2.0 * PI * f / p.c0;
-            let rf = modal_radiation(&s, &md, k, p.rho0, p.c0, &ch);
+        for (_, panels, rf) in solved {
+            panel_counts.push(panels as f64);
             for (n, m) in rf.into_iter().enumerate() {
                 r[n].push(m);
             }
-            ctx.progress.inc(1);
         }
         let top = p.frequencies_hz.iter().copied().fold(0.0, f64::max);
         let s_top = surface_at(&model, &mesh, &p, top)?;
