@@ -280,7 +280,11 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
     // is the same.
     let shared = assemble(nb.min(2) - 1)?;
     let shared = (
-        shared.0.symbolic().to_owned().map_err(|_| FourierError::Singular(0))?,
+        shared
+            .0
+            .symbolic()
+            .to_owned()
+            .map_err(|_| FourierError::Singular(0))?,
         SymbolicLu::try_new(shared.0.symbolic()).map_err(|_| FourierError::Singular(0))?,
     );
     let family = |n: i64| -> Result<Vec<C64>, FourierError> {

@@ -2,11 +2,13 @@
 //! `pipeline.toml` (10 mm elements, modes to 10 kHz, orders up to the automatic n_max for
 //! 5 kHz and 400 km/h, pre-stress on): the cold build of the reduced model (mesh, pre-stress,
 //! per-order assembly and Lanczos, projections), then what a speed costs once the model is
-//! cached (the 4000-point receptance table of `wheelset.receptance@v`), and the kernels.
+//! cached (the 4000-point receptance table of `wheelset.receptance@v`, by a factorisation per
+//! order and frequency and from each order's eigenvectors), and the kernels.
 
 use rnpipe_wheelset::axisym::Material;
 use rnpipe_wheelset::geometry::WheelsetShape;
 use rnpipe_wheelset::model::{build, Body, LossFactors, MaxOrder, Reduction};
+use rnpipe_wheelset::spinning::SpinningWheelset;
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
@@ -76,7 +78,25 @@ fn main() {
             t.elapsed().as_secs_f64() * 1e6 / 4000.0
         );
     }
+    // The same table at 350 km/h from each order's eigenvectors (Schur forms for the
+    // rigid-body orders), the decomposition counted in.
     let spin = 350.0 / 3.6 / 0.43;
+    let t = Instant::now();
+    let spinning = SpinningWheelset::new(&model, spin);
+    let t_decompose = t.elapsed().as_secs_f64();
+    let (eigen, schur, all) = spinning.decomposed();
+    use rayon::prelude::*;
+    let s: f64 = freqs
+        .par_iter()
+        .map(|f| spinning.receptance(2.0 * PI * f).unwrap()[(0, 0)].norm())
+        .sum();
+    black_box(s);
+    println!(
+        "the same from the eigenvectors ({eigen} of {all} order/sign pencils; {schur} by Schur forms): \
+         {:8.3} s with the decomposition ({:.1} ms of it)",
+        t.elapsed().as_secs_f64(),
+        t_decompose * 1e3
+    );
     let t = Instant::now();
     let mut count = 0;
     for n in -(model.max_order() as i32)..=model.max_order() as i32 {

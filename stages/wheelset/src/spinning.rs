@@ -26,6 +26,7 @@ use crate::model::{ModelError, OrderModel, OrderResponse, WheelsetModel};
 use faer::linalg::solvers::Solve;
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64 as C64;
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Largest relative residual of an eigendecomposition that is used.
@@ -218,17 +219,19 @@ pub struct SpinningWheelset<'a> {
     model: &'a WheelsetModel,
     spin: f64,
     /// `[n + n_max][s]`, s = 0 for ω > 0 and 1 for ω < 0; none where the factorisation is used.
-    spectra: Vec<[Option<OrderSolver>; 2]>,
+    solvers: Vec<[Option<OrderSolver>; 2]>,
 }
 
 impl<'a> SpinningWheelset<'a> {
-    /// Decompose every order (−n_max..=n_max, both damping signs) at spin Ω (rad/s).
+    /// Decompose every order (−n_max..=n_max, both damping signs) at spin Ω (rad/s), the
+    /// orders side by side.
     pub fn new(model: &'a WheelsetModel, spin: f64) -> SpinningWheelset<'a> {
         let nmax = model.max_order() as i32;
-        let spectra = if spin == 0.0 {
+        let solvers = if spin == 0.0 {
             vec![]
         } else {
             (-nmax..=nmax)
+                .into_par_iter()
                 .map(|n| {
                     let o = &model.orders[n.unsigned_abs() as usize];
                     if o.lambda.is_empty() {
@@ -241,7 +244,7 @@ impl<'a> SpinningWheelset<'a> {
         SpinningWheelset {
             model,
             spin,
-            spectra,
+            solvers,
         }
     }
 
@@ -252,7 +255,7 @@ impl<'a> SpinningWheelset<'a> {
         SpinningWheelset {
             model,
             spin,
-            spectra: vec![],
+            solvers: vec![],
         }
     }
 
@@ -269,37 +272,18 @@ impl<'a> SpinningWheelset<'a> {
     /// How many of the order and sign decompositions are by eigenvectors and by Schur forms
     /// (the rest factorise per frequency), of how many.
     pub fn decomposed(&self) -> (usize, usize, usize) {
-        let all = self.spectra.iter().flatten();
+        let all: Vec<&OrderSolver> = self.solvers.iter().flatten().flatten().collect();
         let eigen = all
-            .clone()
-            .filter(|s| {
-                matches!(
-                    s,
-                    Some(OrderSolver {
-                        factor: Factor::Eigen { .. },
-                        ..
-                    })
-                )
-            })
+            .iter()
+            .filter(|s| matches!(s.factor, Factor::Eigen { .. }))
             .count();
-        let schur = all
-            .filter(|s| {
-                matches!(
-                    s,
-                    Some(OrderSolver {
-                        factor: Factor::Schur { .. },
-                        ..
-                    })
-                )
-            })
-            .count();
-        (eigen, schur, 2 * self.spectra.len())
+        (eigen, all.len() - eigen, 2 * self.solvers.len())
     }
 
     /// The decomposition of order n for body frequency ω_b, if there is one.
     fn solver(&self, n: i32, omega_b: f64) -> Option<&OrderSolver> {
         let nmax = self.model.max_order() as i32;
-        match self.spectra.get((n + nmax) as usize) {
+        match self.solvers.get((n + nmax) as usize) {
             Some(pair) if omega_b != 0.0 => pair[usize::from(omega_b < 0.0)].as_ref(),
             _ => None,
         }
