@@ -188,7 +188,7 @@ impl TypedStage for RadiationStage {
         // the longest), each's own loops sharing the workers; results in frequency order.
         let mut order: Vec<usize> = (0..nf).collect();
         order.sort_by(|a, b| p.frequencies_hz[*b].total_cmp(&p.frequencies_hz[*a]));
-        let solved: Vec<(usize, usize, Vec<Vec<C64>>)> = order
+        let mut solved: Vec<(usize, usize, Vec<Vec<C64>>)> = order
             .par_iter()
             .map(|&i| {
                 let f = p.frequencies_hz[i];
@@ -199,7 +199,6 @@ impl TypedStage for RadiationStage {
                 Ok((i, s.panels.len(), rf))
             })
             .collect::<Result<_, StageError>>()?;
-        let mut solved = solved;
         solved.sort_by_key(|x| x.0);
         let mut r: Vec<Vec<Vec<C64>>> = vec![vec![]; md.len()];
         let mut panel_counts = vec![];
