@@ -339,7 +339,8 @@ impl TypedStage for ReceptanceStage {
         "track.receptance"
     }
     fn version(&self) -> u32 {
-        2
+        // 3: twelve zones folded beyond the free-rail wavenumber, the far line on panels [a, 2a].
+        3
     }
     fn run(&self, ctx: &Ctx<'_>, p: ReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;

@@ -95,6 +95,37 @@ fn main() {
         );
     }
     folded_grid(&track, &seats, &xp);
+    folded_full_grid(&track, &seats, &xp);
+}
+
+/// The whole grid of `track.receptance@350kmh` in the default study (N = 8, 3 958 load
+/// frequencies to 7.4 kHz, |j| ≤ 12, symmetric loading): what one loading of that node costs.
+fn folded_full_grid(track: &rnpipe_track::periodic::Track, seats: &SeatModes, xp: &[f64]) {
+    let req = ReceptanceRequest {
+        track,
+        seats: Some(seats),
+        speed: 350.0 / 3.6,
+        loading: Loading::Symmetric,
+        x_primes: xp,
+        j_max: 12,
+        probes: &[],
+        quadrature: BetaQuadrature {
+            rel_tol: 1e-4,
+            ..BetaQuadrature::default()
+        },
+    };
+    let grid = LoadFrequencyGrid {
+        bays_per_period: 8,
+        count: 3958,
+    };
+    let t = Instant::now();
+    let folded = FoldedGrid::new(&req, grid).run(&|| {}).expect("folded");
+    black_box(&folded);
+    println!(
+        "folded grid, 350 km/h, the default study's {} load frequencies to 7.4 kHz: {:6.2} s",
+        grid.count,
+        t.elapsed().as_secs_f64()
+    );
 }
 
 /// The Fourier-series grid of the default study at 350 km/h (N = 8, Δf = 1.87 Hz) up to 1 kHz,

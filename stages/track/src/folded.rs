@@ -14,8 +14,9 @@
 //! panels are refined until every one of its targets meets its tolerance, and each factorisation
 //! is read out for all of them.
 //!
-//! Only the *core* zones of each q (those meeting `|β| ≤ b_c`, [`crate::moving::beta_limits`]) are
-//! folded: there the integrand has the sharp Bloch-wave peaks. Beyond them, up to the truncation
+//! Only the *core* zones of each q (those meeting `|β| ≤ b_c`, [`crate::moving::beta_limits`] with
+//! at least [`FOLDED_CORE_ZONES`] zones beyond the free-rail wavenumber) are folded: there the
+//! integrand has the sharp Bloch-wave peaks and their space harmonics. Beyond them, up to the truncation
 //! `B`, the integrand is smooth over many zones and is integrated per q on the whole line as in
 //! [`crate::moving::receptance_on_line`] (geometric panels, adaptive). The free-rail asymptote is
 //! subtracted and added back exactly as there, so both routes integrate the same function over the
@@ -30,15 +31,31 @@
 //! a 1000 times tighter tolerance. Sums run in a fixed order: results do not depend on threads.
 
 use crate::moving::{
-    beta_limits, floored, line_harmonics, Asymptote, ReceptanceAt, ReceptanceRequest,
+    beta_limits, floored, line_harmonics, Asymptote, BetaQuadrature, ReceptanceAt,
+    ReceptanceRequest,
 };
 use crate::periodic::harmonic_phases;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_numerics::oscillatory::integrate_oscillatory;
 use rnpipe_numerics::quadrature::{gauss_kronrod_15, QuadratureStats};
 use std::f64::consts::PI;
+
+/// Brillouin zones beyond the free-rail wavenumber that are folded (at least the quadrature's
+/// `core_zones`). The space harmonics of the Bloch waves still leave weak peaks a few zones beyond
+/// `core_zones = 5`, which the far line, one load frequency at a time, resolves at the cost of a
+/// factorisation per node; folded, a factorisation serves every zone of a segment. 12 was the
+/// fastest of 5, 8, 12, 16 and 20 on the default grid at 350 km/h (3 958 load frequencies; the
+/// full-grid entry of `cargo bench -p rnpipe-track`).
+const FOLDED_CORE_ZONES: f64 = 12.0;
+
+/// Ratio of the far line's initial geometric panels: the remainder there decays like `1/β²`, and
+/// the adaptive bisection refines where it does not. 2 took a fifth fewer nodes than 1.5 on the
+/// default grid.
+const FAR_PANEL_RATIO: f64 = 2.0;
 
 /// How the moving-load receptances of a whole load-frequency grid are integrated over β.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -98,7 +115,7 @@ struct Target {
 }
 
 /// One Gauss–Kronrod panel of a segment: per target the Kronrod integrals of the harmonics
-/// (`[t][j + J]`) and, when asked, of the harmonics times `e^{ibx'}` (`[t][k][j + J]`).
+/// (`[t][j + J]`) and of the harmonics times `e^{ibx'}` (`[k][t][j + J]`).
 struct Panel {
     a: f64,
     b: f64,
@@ -130,6 +147,9 @@ pub struct FoldedGrid<'a> {
     harmonic_rows: Vec<Vec<C64>>,
     m_max: i64,
     segments: Vec<i64>,
+    period: Option<SeatPeriod>,
+    /// [`SeatPeriod::split`] of `k = −(m_max + J)..=m_max + J` (empty without a period).
+    seat_split: Vec<(usize, C64)>,
 }
 
 /// What one segment contributes: per target `(q, m)`, `∫ (A_j − δ_j0 h) e^{ibx'} db` as `[k][j + J]`.
@@ -150,10 +170,14 @@ impl<'a> FoldedGrid<'a> {
         let track = req.track;
         let zone = 2.0 * PI / track.bay_length;
         let d_omega = grid.spacing(req.speed, track.bay_length);
+        let folding = BetaQuadrature {
+            core_zones: req.quadrature.core_zones.max(FOLDED_CORE_ZONES),
+            ..req.quadrature
+        };
         let plans: Vec<LoadPlan> = (0..grid.count)
             .map(|q| {
                 let omega = q as f64 * d_omega;
-                let (bc, bmax) = beta_limits(track, omega, req.speed, &req.quadrature);
+                let (bc, bmax) = beta_limits(track, omega, req.speed, &folding);
                 LoadPlan {
                     omega,
                     core_zones: (bc / zone - 0.5).ceil().max(0.0) as i64,
@@ -190,6 +214,7 @@ impl<'a> FoldedGrid<'a> {
             .collect();
         segments.sort_unstable();
         segments.dedup();
+        let period = SeatPeriod::of(track);
         FoldedGrid {
             req,
             grid,
@@ -201,6 +226,11 @@ impl<'a> FoldedGrid<'a> {
             harmonic_rows,
             m_max,
             segments,
+            seat_split: period
+                .as_ref()
+                .map(|p| (-reach..=reach).map(|k| p.split(k)).collect())
+                .unwrap_or_default(),
+            period,
         }
     }
 
@@ -389,12 +419,13 @@ impl<'a> FoldedGrid<'a> {
     /// Pass 1 of a segment: its targets and initial panels.
     fn initial_panels(&self, seg: i64) -> Result<Initial, FoldError> {
         let targets = self.targets(seg);
+        let mut scratch = NodeScratch::default();
         let panels = if targets.is_empty() {
             vec![]
         } else {
             self.initial_breakpoints(seg)
                 .windows(2)
-                .map(|w| self.panel(seg, &targets, (w[0], w[1])))
+                .map(|w| self.panel(seg, &targets, (w[0], w[1]), &mut scratch))
                 .collect::<Result<_, _>>()?
         };
         Ok(Initial {
@@ -438,6 +469,7 @@ impl<'a> FoldedGrid<'a> {
                 .map(|(e, w)| e * w)
                 .fold(0.0, f64::max)
         };
+        let mut scratch = NodeScratch::default();
         let mut nodes = 15 * panels.len();
         let max_panels = self.req.quadrature.max_panels.max(panels.len());
         let converged = loop {
@@ -460,25 +492,29 @@ impl<'a> FoldedGrid<'a> {
             }
             for p in split {
                 let mid = 0.5 * (p.a + p.b);
-                panels.push(self.panel(seg, &targets, (p.a, mid))?);
-                panels.push(self.panel(seg, &targets, (mid, p.b))?);
+                panels.push(self.panel(seg, &targets, (p.a, mid), &mut scratch)?);
+                panels.push(self.panel(seg, &targets, (mid, p.b), &mut scratch)?);
                 nodes += 30;
             }
         };
         // Sum in the order of b, so the result does not depend on the refinement history.
         panels.sort_by(|a, b| a.a.total_cmp(&b.a));
+        let ntj = targets.len() * nj;
+        let mut sums = vec![C64::new(0.0, 0.0); nx * ntj];
+        for p in &panels {
+            for (acc, x) in sums.iter_mut().zip(&p.resolved) {
+                *acc += x;
+            }
+        }
         let values = (0..targets.len())
             .map(|t| {
-                let mut v = vec![C64::new(0.0, 0.0); nx * nj];
-                for p in &panels {
-                    for (acc, x) in v
-                        .iter_mut()
-                        .zip(&p.resolved[t * nx * nj..(t + 1) * nx * nj])
-                    {
-                        *acc += x;
-                    }
-                }
-                v
+                (0..nx)
+                    .flat_map(|k| {
+                        sums[k * ntj + t * nj..k * ntj + (t + 1) * nj]
+                            .iter()
+                            .copied()
+                    })
+                    .collect()
             })
             .collect();
         Ok(SegmentResult {
@@ -490,96 +526,62 @@ impl<'a> FoldedGrid<'a> {
         })
     }
 
-    /// One Gauss–Kronrod panel `[a, b]` of segment q' for all its targets.
-    ///
-    /// At each node (b, ω = Ω_{q'} − cb) the seat system is factorised once and solved for the
-    /// right-hand sides `r_s = e^{iβx_s}/D(β)` of all zones m at once (β = b + 2πm/L); then
-    /// `A_j = δ_j0/D(β) − (1/(L D(β_j))) Σ_s e^{−iβ_j x_s} F_s`, β_j = b + 2π(m − j)/L, the form of
-    /// [`crate::periodic::FloquetSolution::harmonics`], with `e^{−iβ_j x_s} = e^{−ibx_s}
-    /// e^{−i2π(m−j)x_s/L}` from a table.
-    fn panel(&self, seg: i64, targets: &[Target], (a, b): (f64, f64)) -> Result<Panel, FoldError> {
-        let req = self.req;
-        let track = req.track;
-        let (j_max, nj, nx) = (req.j_max, 2 * req.j_max + 1, req.x_primes.len());
-        let ns = track.fasteners.len();
+    /// One Gauss–Kronrod panel `[a, b]` of segment q' for all its targets: the harmonics of
+    /// every target at the 15 nodes ([`FoldedGrid::node_harmonics`]), then their Kronrod and
+    /// Gauss sums and, per x', the Kronrod sums of the harmonics times `e^{ibx'}`.
+    fn panel(
+        &self,
+        seg: i64,
+        targets: &[Target],
+        (a, b): (f64, f64),
+        scratch: &mut NodeScratch,
+    ) -> Result<Panel, FoldError> {
+        let nj = 2 * self.req.j_max + 1;
+        let nx = self.req.x_primes.len();
         let nt = targets.len();
-        let (m_lo, m_hi) = (targets[0].m, targets[nt - 1].m);
-        let k_lo = m_lo - j_max as i64;
-        let mut inv_d = vec![C64::new(0.0, 0.0); (m_hi - m_lo) as usize + nj];
-        let mut kron = vec![C64::new(0.0, 0.0); nt * nj];
-        let mut gauss = vec![C64::new(0.0, 0.0); nt * nj];
-        let mut resolved = vec![C64::new(0.0, 0.0); nt * nx * nj];
-        let mut harm = vec![C64::new(0.0, 0.0); nj];
-        let mut rhs = DMatrix::<C64>::zeros(ns, nt);
-        let mut fb = vec![C64::new(0.0, 0.0); ns];
-        let mut eb = vec![C64::new(0.0, 0.0); ns];
-        let mut ex = vec![C64::new(0.0, 0.0); nx];
+        let ntj = nt * nj;
+        let rule = gauss_kronrod_15();
         let (centre, h) = (0.5 * (a + b), 0.5 * (b - a));
-        let omega_seg = seg as f64 * self.d_omega;
-        let inv_l = 1.0 / track.bay_length;
-        for (x, wk, wg) in gauss_kronrod_15() {
+        let nw = nx + 2;
+        let mut nodes = vec![C64::new(0.0, 0.0); rule.len() * ntj];
+        // Per node n: the weights `w_n h e^{ib_n x'_k}` (k < nx), then Kronrod and Gauss `w_n h`.
+        let mut weights = vec![C64::new(0.0, 0.0); rule.len() * nw];
+        for (n, (x, wk, wg)) in rule.iter().enumerate() {
             let bn = centre + h * x;
-            let omega = floored(omega_seg - req.speed * bn);
-            let (lu, rail) = track.seat_system(bn, omega, req.loading, req.seats);
-            for (e, &xs) in eb.iter_mut().zip(&track.fasteners) {
-                *e = (C64::i() * bn * xs).exp();
+            self.node_harmonics(
+                seg,
+                targets,
+                bn,
+                scratch,
+                &mut nodes[n * ntj..(n + 1) * ntj],
+            )?;
+            let row = &mut weights[n * nw..(n + 1) * nw];
+            for (e, &xp) in row.iter_mut().zip(self.req.x_primes) {
+                *e = (C64::i() * bn * xp).exp() * (wk * h);
             }
-            for (i, d) in inv_d.iter_mut().enumerate() {
-                let k = k_lo + i as i64;
-                *d = 1.0 / rail.dynamic_stiffness(bn + k as f64 * self.zone);
-            }
-            for (t, target) in targets.iter().enumerate() {
-                let d0 = inv_d[(target.m - m_lo) as usize + j_max];
-                let zp = self.zone_phase_row(target.m);
-                for s in 0..ns {
-                    rhs[(s, t)] = eb[s] * zp[s] * d0;
-                }
-            }
-            if !lu.solve_mut(&mut rhs) {
-                return Err(FoldError::Singular { b: bn, omega });
-            }
-            for (e, &xp) in ex.iter_mut().zip(req.x_primes) {
-                *e = (C64::i() * bn * xp).exp() * wk;
-            }
-            for (t, target) in targets.iter().enumerate() {
-                let off = (target.m - m_lo) as usize;
-                for s in 0..ns {
-                    fb[s] = rhs[(s, t)] * eb[s].conj();
-                }
-                for (jj, slot) in harm.iter_mut().enumerate() {
-                    // k = m − j.
-                    let e = self.harmonic_phase_row(target.m + j_max as i64 - jj as i64);
-                    let sum: C64 = e.iter().zip(&fb).map(|(e, f)| e * f).sum();
-                    *slot = -sum * inv_l * inv_d[off + 2 * j_max - jj];
-                }
-                let beta = bn + target.m as f64 * self.zone;
-                harm[j_max] += inv_d[off + j_max] - self.plans[target.q].asymptote.h(beta);
-                let (kt, gt) = (
-                    &mut kron[t * nj..(t + 1) * nj],
-                    &mut gauss[t * nj..(t + 1) * nj],
-                );
-                for jj in 0..nj {
-                    kt[jj] += harm[jj] * wk;
-                    gt[jj] += harm[jj] * wg;
-                }
-                let rt = &mut resolved[t * nx * nj..(t + 1) * nx * nj];
-                for (k, e) in ex.iter().enumerate() {
-                    let row = &mut rt[k * nj..(k + 1) * nj];
-                    for (r, v) in row.iter_mut().zip(&harm) {
-                        *r += v * e;
-                    }
-                }
-            }
+            row[nx] = C64::new(wk * h, 0.0);
+            row[nx + 1] = C64::new(wg * h, 0.0);
         }
-        let mut raw_error = vec![0.0f64; nt];
-        for (t, e) in raw_error.iter_mut().enumerate() {
-            for jj in 0..nj {
-                let i = t * nj + jj;
-                kron[i] *= h;
-                *e = e.max((kron[i] - gauss[i] * h).norm() / (2.0 * PI));
-            }
-        }
-        resolved.iter_mut().for_each(|v| *v *= h);
+        // [k][t·(2J + 1) + j + J] for k < nx, then the Kronrod and Gauss sums.
+        let mut sums = vec![C64::new(0.0, 0.0); nw * ntj];
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut sums, ntj, nw),
+            Accum::Replace,
+            MatRef::from_column_major_slice(&nodes, ntj, rule.len()),
+            MatRef::from_row_major_slice(&weights, rule.len(), nw),
+            C64::new(1.0, 0.0),
+            Par::Seq,
+        );
+        let gauss = sums.split_off((nx + 1) * ntj);
+        let kron = sums.split_off(nx * ntj);
+        let resolved = sums;
+        let raw_error = (0..nt)
+            .map(|t| {
+                (t * nj..(t + 1) * nj)
+                    .map(|i| (kron[i] - gauss[i]).norm() / (2.0 * PI))
+                    .fold(0.0, f64::max)
+            })
+            .collect();
         Ok(Panel {
             a,
             b,
@@ -589,9 +591,105 @@ impl<'a> FoldedGrid<'a> {
         })
     }
 
+    /// `A_j(β, Ω_{q'} − cb) − δ_j0 h_q(β)` at one node b of segment q' for every target
+    /// `(q, m)`, `β = b + 2πm/L`, into `out[t·(2J + 1) + j + J]`.
+    ///
+    /// The seat system `S = I/k_p* + R(b) + H(ω)` is factorised once. With the seat phases
+    /// `u_k(s) = e^{−i2πk x_s/L}` and `e_s = e^{ibx_s}`, the form of
+    /// [`crate::periodic::FloquetSolution::harmonics`] is
+    /// `A_j = δ_j0/D(β) − W(m − j, m) / (L D(β) D(β_j))`, `β_j = b + 2π(m − j)/L`,
+    /// `W(k, m) = (u_k ∘ ē)ᵀ S⁻¹ (e ∘ ū_m)`. When the seats repeat with a period
+    /// ([`SeatPeriod`]), `W` takes P × P values, from one solve with P right-hand sides;
+    /// otherwise each target solves its own right-hand side.
+    fn node_harmonics(
+        &self,
+        seg: i64,
+        targets: &[Target],
+        bn: f64,
+        scratch: &mut NodeScratch,
+        out: &mut [C64],
+    ) -> Result<(), FoldError> {
+        let req = self.req;
+        let track = req.track;
+        let (j_max, nj) = (req.j_max, 2 * req.j_max + 1);
+        let ns = track.fasteners.len();
+        let nt = targets.len();
+        let m_lo = targets[0].m;
+        let k_lo = m_lo - j_max as i64;
+        let inv_l = 1.0 / track.bay_length;
+        let omega = floored(seg as f64 * self.d_omega - req.speed * bn);
+        let (lu, rail) = track.seat_system(bn, omega, req.loading, req.seats);
+        let eb: Vec<C64> = track
+            .fasteners
+            .iter()
+            .map(|&xs| (C64::i() * bn * xs).exp())
+            .collect();
+        let span = (targets[nt - 1].m - m_lo) as usize + nj;
+        scratch.inv_d.resize(span, C64::new(0.0, 0.0));
+        for (i, d) in scratch.inv_d.iter_mut().enumerate() {
+            *d = 1.0 / rail.dynamic_stiffness(bn + (k_lo + i as i64) as f64 * self.zone);
+        }
+        let inv_d = &scratch.inv_d;
+        let periodic = self.period.as_ref().filter(|p| p.cheaper_than(nt, ns, nj));
+        if let Some(period) = periodic {
+            if !period.table(&lu, &eb, &mut scratch.table) {
+                return Err(FoldError::Singular { b: bn, omega });
+            }
+            let p = period.p as usize;
+            for (t, target) in targets.iter().enumerate() {
+                let off = (target.m - m_lo) as usize;
+                let (rm, gm) = self.seat_split[self.split_index(target.m)];
+                let d0 = -inv_d[off + j_max] * inv_l * gm.conj();
+                let row = &mut out[t * nj..(t + 1) * nj];
+                for (jj, slot) in row.iter_mut().enumerate() {
+                    // k = m − j.
+                    let k = target.m + j_max as i64 - jj as i64;
+                    let (rk, gk) = self.seat_split[self.split_index(k)];
+                    *slot = scratch.table[rk * p + rm] * gk * d0 * inv_d[off + 2 * j_max - jj];
+                }
+            }
+        } else {
+            let rhs = &mut scratch.rhs;
+            if rhs.shape() != (ns, nt) {
+                *rhs = DMatrix::<C64>::zeros(ns, nt);
+            }
+            for (t, target) in targets.iter().enumerate() {
+                let d0 = inv_d[(target.m - m_lo) as usize + j_max];
+                let zp = self.zone_phase_row(target.m);
+                for s in 0..ns {
+                    rhs[(s, t)] = eb[s] * zp[s] * d0;
+                }
+            }
+            if !lu.solve_mut(rhs) {
+                return Err(FoldError::Singular { b: bn, omega });
+            }
+            for (t, target) in targets.iter().enumerate() {
+                let off = (target.m - m_lo) as usize;
+                let fb: Vec<C64> = (0..ns).map(|s| rhs[(s, t)] * eb[s].conj()).collect();
+                for (jj, slot) in out[t * nj..(t + 1) * nj].iter_mut().enumerate() {
+                    // k = m − j.
+                    let e = self.harmonic_phase_row(target.m + j_max as i64 - jj as i64);
+                    let sum: C64 = e.iter().zip(&fb).map(|(e, f)| e * f).sum();
+                    *slot = -sum * inv_l * inv_d[off + 2 * j_max - jj];
+                }
+            }
+        }
+        for (t, target) in targets.iter().enumerate() {
+            let off = (target.m - m_lo) as usize;
+            let beta = bn + target.m as f64 * self.zone;
+            out[t * nj + j_max] += inv_d[off + j_max] - self.plans[target.q].asymptote.h(beta);
+        }
+        Ok(())
+    }
+
     /// `e^{−i2πk x_s/L}` for every seat.
     fn harmonic_phase_row(&self, k: i64) -> &[C64] {
         &self.harmonic_rows[(k + self.m_max + self.req.j_max as i64) as usize]
+    }
+
+    /// Index of k in [`FoldedGrid::seat_split`].
+    fn split_index(&self, k: i64) -> usize {
+        (k + self.m_max + self.req.j_max as i64) as usize
     }
 
     fn zone_phase_row(&self, m: i64) -> &[C64] {
@@ -609,7 +707,7 @@ impl<'a> FoldedGrid<'a> {
         let mut edges = vec![inner];
         let mut b = inner;
         while b < plan.beta_max {
-            b = (b * 1.5).min(plan.beta_max);
+            b = (b * FAR_PANEL_RATIO).min(plan.beta_max);
             edges.push(b);
         }
         let b0 = plan.omega / req.speed;
@@ -640,5 +738,172 @@ impl<'a> FoldedGrid<'a> {
             abs_tol,
             req.quadrature.max_panels,
         )
+    }
+}
+
+/// Scratch buffers of [`FoldedGrid::node_harmonics`], reused across the nodes of a segment.
+#[derive(Default)]
+struct NodeScratch {
+    inv_d: Vec<C64>,
+    rhs: DMatrix<C64>,
+    table: Vec<C64>,
+}
+
+/// Seats that repeat with a period: when `P (x_s − x_0)/L` is an integer for every seat (P
+/// equally spaced seats in a bay, for instance), the seat phases `u_k(s) = e^{−i2πk x_s/L}`
+/// satisfy `u_{r + nP} = γⁿ u_r`, `γ = e^{−i2πP x_0/L}`, and the table
+/// `W(k, m) = (u_k ∘ ē)ᵀ S⁻¹ (e ∘ ū_m)` of [`FoldedGrid::node_harmonics`] is
+/// `γ^{n_k − n_m} W(r_k, r_m)` with `k = n_k P + r_k`, `0 ≤ r_k < P`.
+struct SeatPeriod {
+    p: i64,
+    gamma: C64,
+    /// `u_r(s)`, `[r][s]`, `r = 0..P`.
+    rows: Vec<Vec<C64>>,
+}
+
+impl SeatPeriod {
+    /// The smallest such P up to four times the number of seats, if any.
+    fn of(track: &crate::periodic::Track) -> Option<Self> {
+        let xs = &track.fasteners;
+        let x0 = *xs.first()?;
+        let l = track.bay_length;
+        let limit = 4 * xs.len() as i64;
+        let p = (1..=limit).find(|&p| {
+            xs.iter().all(|&x| {
+                let v = p as f64 * (x - x0) / l;
+                (v - v.round()).abs() < 1e-9
+            })
+        })?;
+        let rows = (0..p)
+            .map(|r| {
+                xs.iter()
+                    .map(|&x| (-C64::i() * 2.0 * PI * r as f64 * x / l).exp())
+                    .collect()
+            })
+            .collect();
+        Some(SeatPeriod {
+            p,
+            gamma: (-C64::i() * 2.0 * PI * p as f64 * x0 / l).exp(),
+            rows,
+        })
+    }
+
+    /// Whether one solve with P right-hand sides and the P × P table cost less than a solve
+    /// and `2J + 1` seat sums per target (complex multiplications).
+    fn cheaper_than(&self, targets: usize, seats: usize, harmonics: usize) -> bool {
+        let p = self.p as usize;
+        p * seats * (seats + p) < targets * seats * (seats + harmonics)
+    }
+
+    /// `W(r, r')` for `r, r' = 0..P` into `table[r·P + r']`, at one node (`e_s = e^{ibx_s}`);
+    /// false if the seat system is singular.
+    fn table(&self, lu: &crate::periodic::SeatLu, eb: &[C64], table: &mut Vec<C64>) -> bool {
+        let ns = eb.len();
+        let p = self.p as usize;
+        let mut x = DMatrix::<C64>::from_fn(ns, p, |s, r| eb[s] * self.rows[r][s].conj());
+        if !lu.solve_mut(&mut x) {
+            return false;
+        }
+        table.clear();
+        for u in &self.rows {
+            let a: Vec<C64> = u.iter().zip(eb).map(|(u, e)| u * e.conj()).collect();
+            table.extend(
+                (0..p).map(|r| x.column(r).iter().zip(&a).map(|(x, a)| a * x).sum::<C64>()),
+            );
+        }
+        true
+    }
+
+    /// `(r_k, γ^{n_k})` of `k = n_k P + r_k`.
+    fn split(&self, k: i64) -> (usize, C64) {
+        (
+            k.rem_euclid(self.p) as usize,
+            self.gamma.powi(k.div_euclid(self.p) as i32),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixtures::{table1_seats, table1_track};
+    use crate::periodic::{Foundation, Loading};
+
+    #[test]
+    fn the_seat_period_of_table_1_is_its_ten_fasteners_and_uneven_seats_have_none() {
+        let track = table1_track(Foundation::Slab);
+        let period = SeatPeriod::of(&track).expect("uniform seats repeat");
+        assert_eq!(period.p, 10);
+        for k in [-37i64, -10, -1, 0, 3, 10, 24] {
+            let (r, g) = period.split(k);
+            for (s, &x) in track.fasteners.iter().enumerate() {
+                let direct = (-C64::i() * 2.0 * PI * k as f64 * x / track.bay_length).exp();
+                assert!(
+                    (period.rows[r][s] * g - direct).norm() < 1e-12,
+                    "k = {k}, s = {s}"
+                );
+            }
+        }
+        let mut uneven = track.clone();
+        uneven.fasteners = vec![0.2, 0.9, 1.5, 2.3, 2.9, 3.6, 4.1, 4.9, 5.5, 6.2];
+        assert!(SeatPeriod::of(&uneven).is_none());
+    }
+
+    /// The P × P table and the per-target solves are two evaluations of the same harmonics.
+    #[test]
+    fn the_periodic_table_gives_the_harmonics_of_the_per_target_solves() {
+        let track = table1_track(Foundation::Slab);
+        let seats = table1_seats(&track, 1000.0);
+        let xp = [0.0, 4.5];
+        for loading in [Loading::Symmetric, Loading::Antisymmetric] {
+            let req = ReceptanceRequest {
+                track: &track,
+                seats: Some(&seats),
+                speed: 350.0 / 3.6,
+                loading,
+                x_primes: &xp,
+                j_max: 6,
+                probes: &[],
+                quadrature: BetaQuadrature::default(),
+            };
+            let grid = LoadFrequencyGrid {
+                bays_per_period: 8,
+                count: 400,
+            };
+            let periodic = FoldedGrid::new(&req, grid);
+            let mut general = FoldedGrid::new(&req, grid);
+            general.period = None;
+            let nj = 2 * req.j_max + 1;
+            for seg in [-30i64, 0, 17, 250, 399] {
+                let targets = periodic.targets(seg);
+                let period = periodic.period.as_ref().expect("uniform seats");
+                assert!(
+                    period.cheaper_than(targets.len(), track.fasteners.len(), nj),
+                    "segment {seg}: {} targets take the per-target solves",
+                    targets.len()
+                );
+                let mut scratch = NodeScratch::default();
+                for bn in [-0.41, -0.05, 0.2, 0.48] {
+                    let mut a = vec![C64::new(0.0, 0.0); targets.len() * nj];
+                    let mut b = a.clone();
+                    periodic
+                        .node_harmonics(seg, &targets, bn, &mut scratch, &mut a)
+                        .unwrap();
+                    general
+                        .node_harmonics(seg, &targets, bn, &mut scratch, &mut b)
+                        .unwrap();
+                    let scale = b.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                    let err = a
+                        .iter()
+                        .zip(&b)
+                        .map(|(x, y)| (x - y).norm())
+                        .fold(0.0, f64::max);
+                    assert!(
+                        err <= 1e-10 * scale,
+                        "segment {seg}, b = {bn}: {err:e} of {scale:e}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -222,15 +222,22 @@ impl SeatModes {
         };
         let foundation = C64::new(self.ca_omega2, self.ca_omega2 * self.ca_loss_factor * sg);
         let hv = h.as_mut_slice();
+        // Real and imaginary parts summed apart: real axpys, which vectorise.
+        let mut re = vec![0.0; hv.len()];
+        let mut im = vec![0.0; hv.len()];
         for (m, outer) in &self.outer[case] {
             let w2 = C64::new(
                 self.omega2_free[*m],
                 self.omega2_free[*m] * self.slab_loss_factor * sg,
             );
             let inv = 1.0 / (w2 + foundation - omega * omega);
-            for (hk, pk) in hv.iter_mut().zip(outer) {
-                *hk += inv * *pk;
+            for ((r, i), pk) in re.iter_mut().zip(im.iter_mut()).zip(outer) {
+                *r += inv.re * pk;
+                *i += inv.im * pk;
             }
+        }
+        for ((hk, r), i) in hv.iter_mut().zip(re).zip(im) {
+            *hk += C64::new(r, i);
         }
         h
     }
