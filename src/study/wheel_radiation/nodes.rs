@@ -173,8 +173,10 @@ impl TypedStage for RadiationStage {
     }
     fn version(&self) -> u32 {
         // 2: cos φ of the ring integrals from sin(φ/2) (rounding-level change);
-        // 3: eight φ points at once, SIMD sines (rounding-level change).
-        3
+        // 3: eight φ points at once, SIMD sines (rounding-level change);
+        // 4: φ pieces by the phase of e^{−ikR} cos Nφ, the trapezoidal rule where it is cheaper,
+        // the far-field kernels by Bessel functions (the high orders' kernels to 3e-10).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: RadiationParams) -> Result<Payload, StageError> {
         let input = ctx.input(MODEL)?;

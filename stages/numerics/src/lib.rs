@@ -4,6 +4,8 @@
 //! closed form:
 //! - [`quadrature`]: Gauss–Legendre rules and adaptive Gauss–Kronrod (7/15) integration of
 //!   complex vector-valued integrands over finite panels.
+//! - [`bessel_j`]: `J_0(x) .. J_N(x)` of real argument in one backward recurrence (the
+//!   far-field ring integrals of the axisymmetric BEM).
 //! - [`bessel_k`]: `K₀(z)`, `K₁(z)` in the right half plane (Temme's series and continued
 //!   fraction), the 2.5D acoustic kernels.
 //! - [`legendre`]: orthonormal Legendre polynomials with first and second derivatives, the Ritz
@@ -17,6 +19,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod bands;
+pub mod bessel_j;
 pub mod bessel_k;
 pub mod grid;
 pub mod legendre;

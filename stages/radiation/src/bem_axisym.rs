@@ -14,8 +14,11 @@
 //!
 //! Discretisation: straight panels of Γ (conical frusta), constant p and q, collocation at panel
 //! midpoints. Quadrature: Gauss–Legendre along the panel (subdivided near the field point) times
-//! Gauss–Legendre in φ on intervals graded geometrically towards φ = 0 and split so that kR
-//! changes by less than 2 rad on each; on the field point's own panel the weakly singular
+//! Gauss–Legendre in φ on intervals graded geometrically towards φ = 0 and split so that the
+//! phase `kR + Nφ` changes by less than 4 rad on each, or, where it takes fewer points (source
+//! points well away from the field point), the trapezoidal rule over the whole period, which
+//! converges exponentially for the periodic analytic integrand; the far-field kernels are
+//! closed forms in Bessel functions. On the field point's own panel the weakly singular
 //! surface integrand is integrated by a Duffy transform of the (s', φ) rectangle at the
 //! singular point, and the double-layer numerator is written cancellation-free,
 //! `(y − x)·n' = n'·(x' − x)_meridian + n'_r r (1 − cos φ)` (the first term vanishes on the own
@@ -25,6 +28,7 @@
 use faer::linalg::solvers::SolveLstsq;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
+use rnpipe_numerics::bessel_j::bessel_j_orders;
 use std::f64::consts::PI;
 use wide::f64x4;
 
@@ -76,6 +80,10 @@ pub struct AxisymProblem<'a> {
     /// Interior (r, y) points for CHIEF (r > 0).
     pub chief: &'a [[f64; 2]],
 }
+
+/// Largest phase (rad) of the φ integrand over one 8-point Gauss piece: 8-point Gauss integrates
+/// `e^{iΔt/2}` over `t ∈ [−1, 1]` to 7e-14 at Δ = 4 (2e-16 at 2, 2e-12 at 5).
+const PIECE_PHASE: f64 = 4.0;
 
 /// Gauss–Legendre nodes and weights on [0, 1].
 fn gl01(n: usize) -> Vec<(f64, f64)> {
@@ -205,10 +213,74 @@ impl AxisymProblem<'_> {
         }
     }
 
-    /// `∫_0^π` over φ at one source point (regular: the point is not the field point), graded
-    /// towards φ = 0 by the point's meridian distance d from x; ×2 for the even integrand.
+    /// `∫_0^π` over φ at one source point (regular: the point is not the field point); ×2 for
+    /// the even integrand. By the trapezoidal rule ([`Self::trapezoid_points`]) where it takes
+    /// fewer points than the graded Gauss pieces of [`Self::phi_range`], else by those.
     fn phi_integral(&self, x: [f64; 2], p: &RingPanel, src: [f64; 2], w: f64, acc: &mut Acc) {
-        self.phi_range(x, p, src, 0.0, PI, w, acc);
+        let pieces = self.graded_pieces(x, src, 0.0, PI);
+        match self.trapezoid_points(x, src) {
+            Some(m) if m + 1 < 8 * pieces.len() => self.phi_trapezoid(x, p, src, m, w, acc),
+            _ => self.phi_pieces(x, p, src, &pieces, w, acc),
+        }
+    }
+
+    /// Intervals M of the trapezoidal rule `φ_i = iπ/M` that integrate the ring kernels of all
+    /// orders to about 1e-13 of their size, or none when the source point is so close to x
+    /// that the graded rule is the only sensible one.
+    ///
+    /// On `[0, 2π)` the integrand is periodic and analytic in the strip `|Im φ| < σ*`, where
+    /// `R² = d² + 4rr' sin²(φ/2)` vanishes: `σ* = 2 asinh(d / 2√(rr'))`. On the line
+    /// `Im φ = σ`, `|cos nφ| ≤ e^{nσ}` and `|e^{−ikR}| ≤ e^{k√(rr') sinh σ}` (`Im R ≤ √(rr')
+    /// sinh σ`), so the rule with 2M points errs by about `e^{k√(rr') sinh σ + Nσ − 2Mσ}` times
+    /// the kernel's size on that line (Trefethen & Weideman, SIAM Rev. 56, 2014, Thm. 3.2). M
+    /// is the smallest over σ = (0.3, 0.5, 0.7) σ*, with 40 (e^{−40}) for the size of the
+    /// integrand near the singularity (`1/R³` for the double layer) and the tolerance.
+    fn trapezoid_points(&self, x: [f64; 2], src: [f64; 2]) -> Option<usize> {
+        let d = (src[0] - x[0]).hypot(src[1] - x[1]);
+        let rr = (x[0] * src[0]).sqrt();
+        if rr <= 0.0 {
+            return Some(1);
+        }
+        let sigma_star = 2.0 * (0.5 * d / rr).asinh();
+        if sigma_star < 0.05 {
+            return None;
+        }
+        let n = self.max_order as f64;
+        [0.3, 0.5, 0.7]
+            .iter()
+            .map(|f| {
+                let sigma = f * sigma_star;
+                let two_m = (40.0 + self.k * rr * sigma.sinh()) / sigma + n;
+                (0.5 * two_m).ceil() as usize
+            })
+            .min()
+            .map(|m| m.max(self.max_order + 2))
+    }
+
+    /// The trapezoidal rule with `m` intervals on `[0, π]` (the even integrand over `[0, 2π)`).
+    fn phi_trapezoid(
+        &self,
+        x: [f64; 2],
+        p: &RingPanel,
+        src: [f64; 2],
+        m: usize,
+        w: f64,
+        acc: &mut Acc,
+    ) {
+        let h = PI / m as f64;
+        let points = m + 1;
+        for start in (0..points).step_by(8) {
+            let mut phi = [0.0; 8];
+            let mut wts = [0.0; 8];
+            for i in 0..8 {
+                let j = start + i;
+                if j < points {
+                    phi[i] = j as f64 * h;
+                    wts[i] = if j == 0 || j == m { w * h } else { 2.0 * w * h };
+                }
+            }
+            self.points(x, p, src, &phi, &wts, acc);
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -222,7 +294,14 @@ impl AxisymProblem<'_> {
         w: f64,
         acc: &mut Acc,
     ) {
-        let rl = rules();
+        let pieces = self.graded_pieces(x, src, lo, hi);
+        self.phi_pieces(x, p, src, &pieces, w, acc);
+    }
+
+    /// The Gauss pieces of `[lo, hi]` in φ: graded towards φ = 0 by the point's meridian distance
+    /// d from x (breakpoints doubling from the peak width `d/√(rr')`), each split so that the
+    /// phase of `e^{−ikR} cos Nφ`, `k ΔR + N Δφ`, changes by less than [`PIECE_PHASE`] on a piece.
+    fn graded_pieces(&self, x: [f64; 2], src: [f64; 2], lo: f64, hi: f64) -> Vec<(f64, f64)> {
         let d = (src[0] - x[0]).hypot(src[1] - x[1]);
         let rr = (x[0] * src[0]).sqrt().max(1e-300);
         // Angular width of the peak at φ = 0.
@@ -241,24 +320,43 @@ impl AxisymProblem<'_> {
             let s = (0.5 * phi).sin();
             (d * d + 4.0 * x[0] * src[0] * s * s).sqrt()
         };
+        let mut pieces = vec![];
+        let n = self.max_order as f64;
         for iv in bps.windows(2) {
             let (a, b) = (iv[0], iv[1]);
-            // Oscillation: split so that kR changes by < 2 rad per piece.
-            let dk = self.k * (rad(b) - rad(a)).abs();
-            let m = (dk / 2.0).ceil().max(1.0) as usize;
-            for j in 0..m {
-                let (u, v) = (
+            // Oscillation: split so that the phase of e^{−ikR} cos Nφ changes by less than
+            // PIECE_PHASE per piece.
+            let phase = self.k * (rad(b) - rad(a)).abs() + n * (b - a);
+            let m = (phase / PIECE_PHASE).ceil().max(1.0) as usize;
+            pieces.extend((0..m).map(|j| {
+                (
                     a + (b - a) * j as f64 / m as f64,
                     a + (b - a) * (j + 1) as f64 / m as f64,
-                );
-                let mut phi = [0.0; 8];
-                let mut wts = [0.0; 8];
-                for (i, &(t, wt)) in rl.g8.iter().enumerate() {
-                    phi[i] = u + (v - u) * t;
-                    wts[i] = 2.0 * w * wt * (v - u);
-                }
-                self.points(x, p, src, &phi, &wts, acc);
+                )
+            }));
+        }
+        pieces
+    }
+
+    /// 8-point Gauss on each piece; ×2 for the even integrand.
+    fn phi_pieces(
+        &self,
+        x: [f64; 2],
+        p: &RingPanel,
+        src: [f64; 2],
+        pieces: &[(f64, f64)],
+        w: f64,
+        acc: &mut Acc,
+    ) {
+        let rl = rules();
+        for &(u, v) in pieces {
+            let mut phi = [0.0; 8];
+            let mut wts = [0.0; 8];
+            for (i, &(t, wt)) in rl.g8.iter().enumerate() {
+                phi[i] = u + (v - u) * t;
+                wts[i] = 2.0 * w * wt * (v - u);
             }
+            self.points(x, p, src, &phi, &wts, acc);
         }
     }
 
@@ -418,10 +516,57 @@ impl AxisymProblem<'_> {
     /// Far-field kernels at polar angle θ (from the +y axis), all orders: with
     /// `p_n(R, θ) ≈ (e^{−ikR}/R) F_n(θ)`, `F_n = Σ_j [H∞_n(j) p_j − G∞_n(j) q_j]`, where
     /// `G∞_n = (1/4π) ∫ r' ds' ∫ e^{ik ê·y} cos nφ dφ` and `H∞_n` carries the factor
-    /// `ik ê·n'`, `ê = (sin θ cos φ_x, ·, cos θ)`. The φ integrand is periodic and analytic: the
-    /// trapezoidal rule with more points than `k r' sin θ + 24` is exact to rounding.
+    /// `ik ê·n'`, `ê = (sin θ cos φ_x, ·, cos θ)`. The φ integrals are closed forms (A&S 9.1.21):
+    /// with `a = k r' sin θ`, `∫_0^{2π} e^{ia cos φ} cos nφ dφ = 2π iⁿ J_n(a)` and, with the
+    /// factor cos φ of `ê·n'`, `2π i^{n−1} J_n'(a)`, `J_n' = (J_{n−1} − J_{n+1})/2`.
     /// Returns `(G∞[n][j], H∞[n][j])`.
     pub fn far_kernels(&self, theta: f64) -> (Vec<Vec<C64>>, Vec<Vec<C64>>) {
+        let no = self.max_order + 1;
+        let np = self.panels.len();
+        let (st, ct) = theta.sin_cos();
+        let rl = rules();
+        let mut g = vec![vec![C64::new(0.0, 0.0); np]; no];
+        let mut h = vec![vec![C64::new(0.0, 0.0); np]; no];
+        // iⁿ, n = 0..=N + 1.
+        let ipow: Vec<C64> = (0..=no)
+            .map(|n| [C64::new(1.0, 0.0), C64::i(), -C64::new(1.0, 0.0), -C64::i()][n % 4])
+            .collect();
+        for (j, p) in self.panels.iter().enumerate() {
+            let subs = (self.k * p.len / 2.0).ceil().max(1.0) as usize;
+            for s in 0..subs {
+                for &(t, wt) in &rl.g4 {
+                    let tt = (s as f64 + t) / subs as f64;
+                    let src = [
+                        p.a[0] + tt * (p.b[0] - p.a[0]),
+                        p.a[1] + tt * (p.b[1] - p.a[1]),
+                    ];
+                    let w = wt * p.len / subs as f64 * src[0] / (4.0 * PI);
+                    let bessel = bessel_j_orders(no, self.k * src[0] * st);
+                    let e = C64::from_polar(2.0 * PI * w, self.k * src[1] * ct);
+                    let ik = C64::new(0.0, self.k);
+                    for n in 0..no {
+                        let jn = bessel[n];
+                        let below = if n == 0 { -bessel[1] } else { bessel[n - 1] };
+                        let djn = 0.5 * (below - bessel[n + 1]);
+                        // i^{n−1} = iⁿ · (−i).
+                        let axial = ipow[n] * jn;
+                        let radial = ipow[n] * (-C64::i()) * djn;
+                        g[n][j] += e * axial;
+                        h[n][j] +=
+                            e * ik * (radial * (p.normal[0] * st) + axial * (p.normal[1] * ct));
+                    }
+                }
+            }
+        }
+        (g, h)
+    }
+
+    /// [`Self::far_kernels`] with the φ integrals by the trapezoidal rule (periodic and analytic
+    /// integrand: more points than `k r' sin θ + 24` are exact to rounding), the test's second
+    /// route.
+    /// Returns `(G∞[n][j], H∞[n][j])`.
+    #[cfg(test)]
+    fn far_kernels_trapezoid(&self, theta: f64) -> (Vec<Vec<C64>>, Vec<Vec<C64>>) {
         let no = self.max_order + 1;
         let np = self.panels.len();
         let (st, ct) = theta.sin_cos();
@@ -562,6 +707,174 @@ pub fn order_power(panels: &[RingPanel], p: &[C64], v: &[C64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both φ rules of [`AxisymProblem::phi_integral`] against the trapezoidal rule with 20 000
+    /// intervals, every order to 24, for source points from 0.004 to 3 peak widths away, 50 Hz
+    /// to 8 kHz.
+    #[test]
+    fn both_phi_rules_match_a_converged_trapezoidal_rule_in_every_order() {
+        let panels = ring_panels(&[[0.2, 0.0], [0.45, 0.02], [0.46, 0.1]], false);
+        let x = [0.3, 0.05];
+        let sources = [
+            [0.31, 0.05],
+            [0.33, 0.06],
+            [0.38, 0.03],
+            [0.44, 0.03],
+            [0.46, 0.6],
+            [0.301, 0.0505],
+            [0.3, 0.052],
+        ];
+        for f in [50.0, 800.0, 3000.0, 8000.0] {
+            let problem = AxisymProblem {
+                panels: &panels,
+                k: 2.0 * PI * f / 343.0,
+                max_order: 24,
+                chief: &[],
+            };
+            let no = problem.max_order + 1;
+            for src in sources {
+                let run = |rule: &dyn Fn(&mut Acc)| {
+                    let (mut g, mut h) =
+                        (vec![C64::new(0.0, 0.0); no], vec![C64::new(0.0, 0.0); no]);
+                    rule(&mut Acc {
+                        g: &mut g,
+                        h: &mut h,
+                    });
+                    (g, h)
+                };
+                let (g0, h0) =
+                    run(&|acc| problem.phi_trapezoid(x, &panels[1], src, 20_000, 1.0, acc));
+                let graded = run(&|acc| {
+                    let pieces = problem.graded_pieces(x, src, 0.0, PI);
+                    problem.phi_pieces(x, &panels[1], src, &pieces, 1.0, acc)
+                });
+                let chosen = run(&|acc| problem.phi_integral(x, &panels[1], src, 1.0, acc));
+                let scale = |v: &[C64]| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                let (sg, sh) = (scale(&g0), scale(&h0));
+                for (name, (g, h)) in [("graded", graded), ("chosen", chosen)] {
+                    for n in 0..no {
+                        let (eg, eh) = ((g[n] - g0[n]).norm(), (h[n] - h0[n]).norm());
+                        assert!(
+                            eg <= 3e-10 * sg,
+                            "{name}, {f} Hz, {src:?}: G_{n} off by {eg:e} of {sg:e}"
+                        );
+                        assert!(
+                            eh <= 3e-10 * sh,
+                            "{name}, {f} Hz, {src:?}: H_{n} off by {eh:e} of {sh:e}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The far-field kernels by Bessel functions against the trapezoidal φ rule, at angles from
+    /// the axis to the plane and 100 Hz to 8 kHz, orders to 30.
+    #[test]
+    fn far_kernels_by_bessel_functions_match_the_trapezoidal_rule() {
+        let panels = ring_panels(
+            &[[0.0, -0.1], [0.2, -0.1], [0.45, 0.02], [0.46, 0.1]],
+            false,
+        );
+        for f in [100.0, 2000.0, 8000.0] {
+            let problem = AxisymProblem {
+                panels: &panels,
+                k: 2.0 * PI * f / 343.0,
+                max_order: 30,
+                chief: &[],
+            };
+            for theta in [0.0, 0.3, 1.2, PI / 2.0, 2.9] {
+                let (g1, h1) = problem.far_kernels(theta);
+                let (g2, h2) = problem.far_kernels_trapezoid(theta);
+                let scale =
+                    |v: &[Vec<C64>]| v.iter().flatten().map(|z| z.norm()).fold(0.0, f64::max);
+                let (sg, sh) = (scale(&g2), scale(&h2));
+                for n in 0..=problem.max_order {
+                    for j in 0..panels.len() {
+                        let (eg, eh) = ((g1[n][j] - g2[n][j]).norm(), (h1[n][j] - h2[n][j]).norm());
+                        assert!(
+                            eg <= 1e-12 * sg,
+                            "{f} Hz, θ = {theta}: G∞_{n}({j}) off by {eg:e}"
+                        );
+                        assert!(
+                            eh <= 1e-12 * sh,
+                            "{f} Hz, θ = {theta}: H∞_{n}({j}) off by {eh:e}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The trapezoidal rule against the graded Gauss pieces refined sixteen times, for source
+    /// points from 0.06 to 3 peak widths away and every order to 24, 50 Hz to 8 kHz.
+    #[test]
+    fn the_trapezoidal_phi_rule_matches_the_refined_graded_rule() {
+        const REFINE: usize = 16;
+        let panels = ring_panels(&[[0.2, 0.0], [0.45, 0.02], [0.46, 0.1]], false);
+        let x = [0.3, 0.05];
+        let mut used = 0;
+        for f in [50.0, 800.0, 3000.0, 8000.0] {
+            let problem = AxisymProblem {
+                panels: &panels,
+                k: 2.0 * PI * f / 343.0,
+                max_order: 24,
+                chief: &[],
+            };
+            let no = problem.max_order + 1;
+            for src in [
+                [0.31, 0.05],
+                [0.33, 0.06],
+                [0.38, 0.03],
+                [0.44, 0.03],
+                [0.46, 0.6],
+            ] {
+                let Some(m) = problem.trapezoid_points(x, src) else {
+                    continue;
+                };
+                used += 1;
+                let run = |trapezoid: bool| {
+                    let (mut g, mut h) =
+                        (vec![C64::new(0.0, 0.0); no], vec![C64::new(0.0, 0.0); no]);
+                    let mut acc = Acc {
+                        g: &mut g,
+                        h: &mut h,
+                    };
+                    if trapezoid {
+                        problem.phi_trapezoid(x, &panels[1], src, m, 1.0, &mut acc);
+                    } else {
+                        let fine: Vec<(f64, f64)> = problem
+                            .graded_pieces(x, src, 0.0, PI)
+                            .iter()
+                            .flat_map(|&(u, v)| {
+                                (0..REFINE).map(move |i| {
+                                    let t = (v - u) / REFINE as f64;
+                                    (u + i as f64 * t, u + (i + 1) as f64 * t)
+                                })
+                            })
+                            .collect();
+                        problem.phi_pieces(x, &panels[1], src, &fine, 1.0, &mut acc);
+                    }
+                    (g, h)
+                };
+                let ((g1, h1), (g2, h2)) = (run(true), run(false));
+                let scale = |v: &[C64]| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                let (sg, sh) = (scale(&g2), scale(&h2));
+                for n in 0..no {
+                    let (eg, eh) = ((g1[n] - g2[n]).norm(), (h1[n] - h2[n]).norm());
+                    assert!(
+                        eg <= 1e-10 * sg,
+                        "{f} Hz, {src:?}, M = {m}: G_{n} off by {eg:e} of {sg:e}"
+                    );
+                    assert!(
+                        eh <= 1e-10 * sh,
+                        "{f} Hz, {src:?}, M = {m}: H_{n} off by {eh:e} of {sh:e}"
+                    );
+                }
+            }
+        }
+        assert!(used >= 12, "the trapezoidal rule was tried {used} times");
+    }
 
     #[test]
     fn eight_points_at_once_equal_the_point_kernel() {
