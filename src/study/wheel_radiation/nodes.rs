@@ -381,17 +381,20 @@ pub fn powers_of(
             out.v2 += 0.25 * e;
             let fr = &model.orders[o].energy_fractions;
             if let Some(r) = &r_bem {
+                // ν^H R ν, and its axial–axial and radial–radial parts: per row a, the sums of
+                // R_ab ν_b over the axial and the other modes b.
+                let axial: Vec<bool> = fr.iter().map(|f| is_axial(*f)).collect();
                 let mut pw = C64::new(0.0, 0.0);
                 let mut part = [C64::new(0.0, 0.0); 2];
                 for a in 0..m {
-                    for b in 0..m {
-                        let x = nu[a].conj() * r[a * m + b] * nu[b];
-                        pw += x;
-                        let (ta, tb) = (is_axial(fr[a]), is_axial(fr[b]));
-                        if ta == tb {
-                            part[usize::from(!ta)] += x;
-                        }
+                    let mut y = [C64::new(0.0, 0.0); 2];
+                    for (b, (rab, nb)) in r[a * m..(a + 1) * m].iter().zip(&nu).enumerate() {
+                        y[usize::from(!axial[b])] += rab * nb;
                     }
+                    let u = nu[a].conj();
+                    pw += u * (y[0] + y[1]);
+                    let t = usize::from(!axial[a]);
+                    part[t] += u * y[t];
                 }
                 out.bem.push(0.5 * pw.re);
                 raw[0] += 0.5 * part[0].re;
@@ -449,8 +452,9 @@ impl TypedStage for PowerStage {
     }
     fn version(&self) -> u32 {
         // 3: at the force harmonics instead of a log grid;
-        // 4: each order solved from its eigenvectors or Schur form at the spin (within 1e-9).
-        4
+        // 4: each order solved from its eigenvectors or Schur form at the spin (within 1e-9);
+        // 5: the Hermitian forms row by row (rounding-level change).
+        5
     }
     fn run(&self, ctx: &Ctx<'_>, p: PowerParams) -> Result<Payload, StageError> {
         let model = input_model(ctx)?;

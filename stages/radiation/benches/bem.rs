@@ -1,8 +1,11 @@
 //! Timings of the 2.5D BEM (`cargo bench -p rnpipe-radiation`): one (f, β) solve of the two
 //! default rails over the slab (4 mm panels) and one Eq. 22 slab integral; the figures that size
-//! the RSTF/SSTF grids of stage 5.
+//! the RSTF/SSTF grids of stage 5. And the axisymmetric BEM's kernels at the top frequency of
+//! `wheel.radiation`: the ring integrals of one collocation row and the far-field kernels at one
+//! polar angle, on a wheel-sized section of 900 panels, orders 0–11.
 
 use rnpipe_radiation::bem2p5d::kappa;
+use rnpipe_radiation::bem_axisym::{ring_panels, AxisymProblem};
 use rnpipe_radiation::rail::RailPair;
 use rnpipe_radiation::rail_section::chn60_outline;
 use rnpipe_radiation::rayleigh::sstf_kappa;
@@ -33,5 +36,57 @@ fn main() {
     println!(
         "slab SSTF, 12 lateral functions, one (f, β, receiver): {:8.3} ms",
         t.elapsed().as_secs_f64() * 100.0
+    );
+    axisymmetric();
+}
+
+/// A wheel-sized closed section (axle 0.1 m, web, rim to r = 0.46 m) of 900 panels at 7.7 kHz.
+fn axisymmetric() {
+    let corners = [
+        [0.0, -1.0],
+        [0.1, -1.0],
+        [0.1, -0.8],
+        [0.4, -0.78],
+        [0.46, -0.8],
+        [0.46, -0.65],
+        [0.4, -0.67],
+        [0.1, -0.65],
+        [0.1, 0.0],
+    ];
+    let per_edge = 900 / (corners.len() - 1);
+    let mut pts = vec![];
+    for w in corners.windows(2) {
+        for i in 0..per_edge {
+            let t = i as f64 / per_edge as f64;
+            pts.push([w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])]);
+        }
+    }
+    pts.push(*corners.last().expect("corners"));
+    let panels = ring_panels(&pts, false);
+    let problem = AxisymProblem {
+        panels: &panels,
+        k: 2.0 * PI * 7700.0 / 343.0,
+        max_order: 11,
+        chief: &[],
+    };
+    let row = panels.len() / 3;
+    let x = panels[row].mid;
+    let t = Instant::now();
+    for (j, p) in panels.iter().enumerate() {
+        std::hint::black_box(problem.ring_integrals(x, p, j == row));
+    }
+    println!(
+        "axisymmetric BEM, ring integrals of one row ({} panels, 7.7 kHz, orders 0-11): {:8.3} ms",
+        panels.len(),
+        t.elapsed().as_secs_f64() * 1e3
+    );
+    let t = Instant::now();
+    let reps = 5;
+    for _ in 0..reps {
+        std::hint::black_box(problem.far_kernels(1.1));
+    }
+    println!(
+        "axisymmetric BEM, far-field kernels at one polar angle:                   {:8.3} ms",
+        t.elapsed().as_secs_f64() * 1e3 / reps as f64
     );
 }
