@@ -58,7 +58,10 @@ fn axisymmetric() {
     for w in corners.windows(2) {
         for i in 0..per_edge {
             let t = i as f64 / per_edge as f64;
-            pts.push([w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])]);
+            pts.push([
+                w[0][0] + t * (w[1][0] - w[0][0]),
+                w[0][1] + t * (w[1][1] - w[0][1]),
+            ]);
         }
     }
     pts.push(*corners.last().expect("corners"));
