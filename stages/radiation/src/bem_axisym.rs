@@ -710,7 +710,10 @@ mod tests {
 
     /// Both φ rules of [`AxisymProblem::phi_integral`] against the trapezoidal rule with 20 000
     /// intervals, every order to 24, for source points from 0.004 to 3 peak widths away, 50 Hz
-    /// to 8 kHz.
+    /// to 8 kHz: the graded pieces, the trapezoidal rule at its own [`trapezoid_points`]
+    /// wherever it offers them, and the rule chosen.
+    ///
+    /// [`trapezoid_points`]: AxisymProblem::trapezoid_points
     #[test]
     fn both_phi_rules_match_a_converged_trapezoidal_rule_in_every_order() {
         let panels = ring_panels(&[[0.2, 0.0], [0.45, 0.02], [0.46, 0.1]], false);
@@ -724,6 +727,7 @@ mod tests {
             [0.301, 0.0505],
             [0.3, 0.052],
         ];
+        let mut trapezoids = 0;
         for f in [50.0, 800.0, 3000.0, 8000.0] {
             let problem = AxisymProblem {
                 panels: &panels,
@@ -749,9 +753,15 @@ mod tests {
                     problem.phi_pieces(x, &panels[1], src, &pieces, 1.0, acc)
                 });
                 let chosen = run(&|acc| problem.phi_integral(x, &panels[1], src, 1.0, acc));
+                let mut rules = vec![("graded", graded), ("chosen", chosen)];
+                if let Some(m) = problem.trapezoid_points(x, src) {
+                    trapezoids += 1;
+                    let own = run(&|acc| problem.phi_trapezoid(x, &panels[1], src, m, 1.0, acc));
+                    rules.push(("trapezoidal", own));
+                }
                 let scale = |v: &[C64]| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
                 let (sg, sh) = (scale(&g0), scale(&h0));
-                for (name, (g, h)) in [("graded", graded), ("chosen", chosen)] {
+                for (name, (g, h)) in rules {
                     for n in 0..no {
                         let (eg, eh) = ((g[n] - g0[n]).norm(), (h[n] - h0[n]).norm());
                         assert!(
@@ -766,6 +776,10 @@ mod tests {
                 }
             }
         }
+        assert!(
+            trapezoids >= 12,
+            "the trapezoidal rule was offered {trapezoids} times"
+        );
     }
 
     /// The far-field kernels by Bessel functions against the trapezoidal φ rule, at angles from
@@ -804,76 +818,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// The trapezoidal rule against the graded Gauss pieces refined sixteen times, for source
-    /// points from 0.06 to 3 peak widths away and every order to 24, 50 Hz to 8 kHz.
-    #[test]
-    fn the_trapezoidal_phi_rule_matches_the_refined_graded_rule() {
-        const REFINE: usize = 16;
-        let panels = ring_panels(&[[0.2, 0.0], [0.45, 0.02], [0.46, 0.1]], false);
-        let x = [0.3, 0.05];
-        let mut used = 0;
-        for f in [50.0, 800.0, 3000.0, 8000.0] {
-            let problem = AxisymProblem {
-                panels: &panels,
-                k: 2.0 * PI * f / 343.0,
-                max_order: 24,
-                chief: &[],
-            };
-            let no = problem.max_order + 1;
-            for src in [
-                [0.31, 0.05],
-                [0.33, 0.06],
-                [0.38, 0.03],
-                [0.44, 0.03],
-                [0.46, 0.6],
-            ] {
-                let Some(m) = problem.trapezoid_points(x, src) else {
-                    continue;
-                };
-                used += 1;
-                let run = |trapezoid: bool| {
-                    let (mut g, mut h) =
-                        (vec![C64::new(0.0, 0.0); no], vec![C64::new(0.0, 0.0); no]);
-                    let mut acc = Acc {
-                        g: &mut g,
-                        h: &mut h,
-                    };
-                    if trapezoid {
-                        problem.phi_trapezoid(x, &panels[1], src, m, 1.0, &mut acc);
-                    } else {
-                        let fine: Vec<(f64, f64)> = problem
-                            .graded_pieces(x, src, 0.0, PI)
-                            .iter()
-                            .flat_map(|&(u, v)| {
-                                (0..REFINE).map(move |i| {
-                                    let t = (v - u) / REFINE as f64;
-                                    (u + i as f64 * t, u + (i + 1) as f64 * t)
-                                })
-                            })
-                            .collect();
-                        problem.phi_pieces(x, &panels[1], src, &fine, 1.0, &mut acc);
-                    }
-                    (g, h)
-                };
-                let ((g1, h1), (g2, h2)) = (run(true), run(false));
-                let scale = |v: &[C64]| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
-                let (sg, sh) = (scale(&g2), scale(&h2));
-                for n in 0..no {
-                    let (eg, eh) = ((g1[n] - g2[n]).norm(), (h1[n] - h2[n]).norm());
-                    assert!(
-                        eg <= 1e-10 * sg,
-                        "{f} Hz, {src:?}, M = {m}: G_{n} off by {eg:e} of {sg:e}"
-                    );
-                    assert!(
-                        eh <= 1e-10 * sh,
-                        "{f} Hz, {src:?}, M = {m}: H_{n} off by {eh:e} of {sh:e}"
-                    );
-                }
-            }
-        }
-        assert!(used >= 12, "the trapezoidal rule was tried {used} times");
     }
 
     #[test]

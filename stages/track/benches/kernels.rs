@@ -101,19 +101,7 @@ fn main() {
 /// The whole grid of `track.receptance@350kmh` in the default study (N = 8, 3 958 load
 /// frequencies to 7.4 kHz, |j| ≤ 12, symmetric loading): what one loading of that node costs.
 fn folded_full_grid(track: &rnpipe_track::periodic::Track, seats: &SeatModes, xp: &[f64]) {
-    let req = ReceptanceRequest {
-        track,
-        seats: Some(seats),
-        speed: 350.0 / 3.6,
-        loading: Loading::Symmetric,
-        x_primes: xp,
-        j_max: 12,
-        probes: &[],
-        quadrature: BetaQuadrature {
-            rel_tol: 1e-4,
-            ..BetaQuadrature::default()
-        },
-    };
+    let req = default_request(track, seats, xp);
     let grid = LoadFrequencyGrid {
         bays_per_period: 8,
         count: 3958,
@@ -133,19 +121,7 @@ fn folded_full_grid(track: &rnpipe_track::periodic::Track, seats: &SeatModes, xp
 /// (timed on every 40th load frequency, one core each, scaled to the grid).
 fn folded_grid(track: &rnpipe_track::periodic::Track, seats: &SeatModes, xp: &[f64]) {
     let speed = 350.0 / 3.6;
-    let req = ReceptanceRequest {
-        track,
-        seats: Some(seats),
-        speed,
-        loading: Loading::Symmetric,
-        x_primes: xp,
-        j_max: 12,
-        probes: &[],
-        quadrature: BetaQuadrature {
-            rel_tol: 1e-4,
-            ..BetaQuadrature::default()
-        },
-    };
+    let req = default_request(track, seats, xp);
     let grid = LoadFrequencyGrid {
         bays_per_period: 8,
         count: 536,
@@ -171,4 +147,25 @@ fn folded_grid(track: &rnpipe_track::periodic::Track, seats: &SeatModes, xp: &[f
         tl * 1e3,
         tl * grid.count as f64
     );
+}
+
+/// The request of `track.receptance@350kmh` in the default study, symmetric loading.
+fn default_request<'a>(
+    track: &'a rnpipe_track::periodic::Track,
+    seats: &'a SeatModes,
+    xp: &'a [f64],
+) -> ReceptanceRequest<'a> {
+    ReceptanceRequest {
+        track,
+        seats: Some(seats),
+        speed: 350.0 / 3.6,
+        loading: Loading::Symmetric,
+        x_primes: xp,
+        j_max: 12,
+        probes: &[],
+        quadrature: BetaQuadrature {
+            rel_tol: 1e-4,
+            ..BetaQuadrature::default()
+        },
+    }
 }

@@ -665,11 +665,13 @@ impl<'a> FoldedGrid<'a> {
             }
             for (t, target) in targets.iter().enumerate() {
                 let off = (target.m - m_lo) as usize;
-                let fb: Vec<C64> = (0..ns).map(|s| rhs[(s, t)] * eb[s].conj()).collect();
+                let fb = &mut scratch.fb;
+                fb.clear();
+                fb.extend((0..ns).map(|s| rhs[(s, t)] * eb[s].conj()));
                 for (jj, slot) in out[t * nj..(t + 1) * nj].iter_mut().enumerate() {
                     // k = m − j.
                     let e = self.harmonic_phase_row(target.m + j_max as i64 - jj as i64);
-                    let sum: C64 = e.iter().zip(&fb).map(|(e, f)| e * f).sum();
+                    let sum: C64 = e.iter().zip(fb.iter()).map(|(e, f)| e * f).sum();
                     *slot = -sum * inv_l * inv_d[off + 2 * j_max - jj];
                 }
             }
@@ -747,6 +749,7 @@ struct NodeScratch {
     inv_d: Vec<C64>,
     rhs: DMatrix<C64>,
     table: Vec<C64>,
+    fb: Vec<C64>,
 }
 
 /// Seats that repeat with a period: when `P (x_s − x_0)/L` is an integer for every seat (P
