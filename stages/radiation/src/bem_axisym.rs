@@ -524,7 +524,6 @@ impl AxisymProblem<'_> {
         let no = self.max_order + 1;
         let np = self.panels.len();
         let (st, ct) = theta.sin_cos();
-        let rl = rules();
         let mut g = vec![vec![C64::new(0.0, 0.0); np]; no];
         let mut h = vec![vec![C64::new(0.0, 0.0); np]; no];
         // iⁿ, n = 0..=N + 1.
@@ -532,33 +531,39 @@ impl AxisymProblem<'_> {
             .map(|n| [C64::new(1.0, 0.0), C64::i(), -C64::new(1.0, 0.0), -C64::i()][n % 4])
             .collect();
         for (j, p) in self.panels.iter().enumerate() {
-            let subs = (self.k * p.len / 2.0).ceil().max(1.0) as usize;
-            for s in 0..subs {
-                for &(t, wt) in &rl.g4 {
-                    let tt = (s as f64 + t) / subs as f64;
-                    let src = [
-                        p.a[0] + tt * (p.b[0] - p.a[0]),
-                        p.a[1] + tt * (p.b[1] - p.a[1]),
-                    ];
-                    let w = wt * p.len / subs as f64 * src[0] / (4.0 * PI);
-                    let bessel = bessel_j_orders(no, self.k * src[0] * st);
-                    let e = C64::from_polar(2.0 * PI * w, self.k * src[1] * ct);
-                    let ik = C64::new(0.0, self.k);
-                    for n in 0..no {
-                        let jn = bessel[n];
-                        let below = if n == 0 { -bessel[1] } else { bessel[n - 1] };
-                        let djn = 0.5 * (below - bessel[n + 1]);
-                        // i^{n−1} = iⁿ · (−i).
-                        let axial = ipow[n] * jn;
-                        let radial = ipow[n] * (-C64::i()) * djn;
-                        g[n][j] += e * axial;
-                        h[n][j] +=
-                            e * ik * (radial * (p.normal[0] * st) + axial * (p.normal[1] * ct));
-                    }
+            for (src, w) in self.far_sources(p) {
+                let bessel = bessel_j_orders(no, self.k * src[0] * st);
+                let e = C64::from_polar(2.0 * PI * w, self.k * src[1] * ct);
+                let ik = C64::new(0.0, self.k);
+                for n in 0..no {
+                    let jn = bessel[n];
+                    let below = if n == 0 { -bessel[1] } else { bessel[n - 1] };
+                    let djn = 0.5 * (below - bessel[n + 1]);
+                    // i^{n−1} = iⁿ · (−i).
+                    let axial = ipow[n] * jn;
+                    let radial = ipow[n] * (-C64::i()) * djn;
+                    g[n][j] += e * axial;
+                    h[n][j] += e * ik * (radial * (p.normal[0] * st) + axial * (p.normal[1] * ct));
                 }
             }
         }
         (g, h)
+    }
+
+    /// The source points `(r', y')` of panel `p` for the far-field kernels and their weights
+    /// `r' ds'/4π`: 4-point Gauss on `⌈k len/2⌉` sub-panels.
+    fn far_sources<'p>(&self, p: &'p RingPanel) -> impl Iterator<Item = ([f64; 2], f64)> + 'p {
+        let subs = (self.k * p.len / 2.0).ceil().max(1.0) as usize;
+        (0..subs).flat_map(move |s| {
+            rules().g4.iter().map(move |&(t, wt)| {
+                let tt = (s as f64 + t) / subs as f64;
+                let src = [
+                    p.a[0] + tt * (p.b[0] - p.a[0]),
+                    p.a[1] + tt * (p.b[1] - p.a[1]),
+                ];
+                (src, wt * p.len / subs as f64 * src[0] / (4.0 * PI))
+            })
+        })
     }
 
     /// [`Self::far_kernels`] with the φ integrals by the trapezoidal rule (periodic and analytic
@@ -570,37 +575,27 @@ impl AxisymProblem<'_> {
         let no = self.max_order + 1;
         let np = self.panels.len();
         let (st, ct) = theta.sin_cos();
-        let rl = rules();
         let mut g = vec![vec![C64::new(0.0, 0.0); np]; no];
         let mut h = vec![vec![C64::new(0.0, 0.0); np]; no];
         for (j, p) in self.panels.iter().enumerate() {
-            let subs = (self.k * p.len / 2.0).ceil().max(1.0) as usize;
-            for s in 0..subs {
-                for &(t, wt) in &rl.g4 {
-                    let tt = (s as f64 + t) / subs as f64;
-                    let src = [
-                        p.a[0] + tt * (p.b[0] - p.a[0]),
-                        p.a[1] + tt * (p.b[1] - p.a[1]),
-                    ];
-                    let w = wt * p.len / subs as f64 * src[0] / (4.0 * PI);
-                    let a = self.k * src[0] * st;
-                    let nphi = 2 * ((0.5 * a).ceil() as usize + 12 + self.max_order);
-                    let dphi = 2.0 * PI / nphi as f64;
-                    for m in 0..nphi {
-                        let phi = m as f64 * dphi;
-                        let c1 = phi.cos();
-                        let arg = self.k * (src[0] * st * c1 + src[1] * ct);
-                        let e = C64::new(arg.cos(), arg.sin()) * (w * dphi);
-                        let en = p.normal[0] * st * c1 + p.normal[1] * ct;
-                        let he = e * C64::new(0.0, self.k * en);
-                        let (mut cm, mut c) = (c1, 1.0);
-                        for n in 0..no {
-                            g[n][j] += e * c;
-                            h[n][j] += he * c;
-                            let next = 2.0 * c1 * c - cm;
-                            cm = c;
-                            c = next;
-                        }
+            for (src, w) in self.far_sources(p) {
+                let a = self.k * src[0] * st;
+                let nphi = 2 * ((0.5 * a).ceil() as usize + 12 + self.max_order);
+                let dphi = 2.0 * PI / nphi as f64;
+                for m in 0..nphi {
+                    let phi = m as f64 * dphi;
+                    let c1 = phi.cos();
+                    let arg = self.k * (src[0] * st * c1 + src[1] * ct);
+                    let e = C64::new(arg.cos(), arg.sin()) * (w * dphi);
+                    let en = p.normal[0] * st * c1 + p.normal[1] * ct;
+                    let he = e * C64::new(0.0, self.k * en);
+                    let (mut cm, mut c) = (c1, 1.0);
+                    for n in 0..no {
+                        g[n][j] += e * c;
+                        h[n][j] += he * c;
+                        let next = 2.0 * c1 * c - cm;
+                        cm = c;
+                        c = next;
                     }
                 }
             }

@@ -619,11 +619,10 @@ impl<'a> FoldedGrid<'a> {
         let inv_l = 1.0 / track.bay_length;
         let omega = floored(seg as f64 * self.d_omega - req.speed * bn);
         let (lu, rail) = track.seat_system(bn, omega, req.loading, req.seats);
-        let eb: Vec<C64> = track
-            .fasteners
-            .iter()
-            .map(|&xs| (C64::i() * bn * xs).exp())
-            .collect();
+        let eb = &mut scratch.eb;
+        eb.clear();
+        eb.extend(track.fasteners.iter().map(|&xs| (C64::i() * bn * xs).exp()));
+        let eb = &*eb;
         let span = (targets[nt - 1].m - m_lo) as usize + nj;
         scratch.inv_d.resize(span, C64::new(0.0, 0.0));
         for (i, d) in scratch.inv_d.iter_mut().enumerate() {
@@ -750,6 +749,7 @@ struct NodeScratch {
     rhs: DMatrix<C64>,
     table: Vec<C64>,
     fb: Vec<C64>,
+    eb: Vec<C64>,
 }
 
 /// Seats that repeat with a period: when `P (x_s − x_0)/L` is an integer for every seat (P
