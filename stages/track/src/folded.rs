@@ -631,7 +631,7 @@ impl<'a> FoldedGrid<'a> {
         let inv_d = &scratch.inv_d;
         let periodic = self.period.as_ref().filter(|p| p.cheaper_than(nt, ns, nj));
         if let Some(period) = periodic {
-            if !period.table(&lu, &eb, &mut scratch.table) {
+            if !period.table(&lu, eb, &mut scratch.table) {
                 return Err(FoldError::Singular { b: bn, omega });
             }
             let p = period.p as usize;
