@@ -95,6 +95,17 @@ pub fn source_max_hz(c: &StudyConfig, speed_kmh: f64) -> f64 {
     }
 }
 
+/// The force harmonics at `speed_kmh` with `bays` bays per roughness period N: their spacing
+/// `f₀ = c/(M N L)` (Hz, M the comb refinement) and the highest k, whole periods `σ M N`
+/// reaching [`source_max_hz`]. `wheel.power@v` and `noise.wheel_transfer@v` are computed at
+/// exactly these `k f₀`, where `forces@v` puts its comb.
+pub fn force_harmonics(c: &StudyConfig, speed_kmh: f64, bays: u32) -> (f64, usize) {
+    let nb = bays * c.study.comb_refinement;
+    let df = speed_kmh / 3.6 / c.track.bay_length_m / nb as f64;
+    let f_top = source_max_hz(c, speed_kmh);
+    (df, (f_top / df / nb as f64).ceil() as usize * nb as usize)
+}
+
 /// The highest source frequency over the study's speeds (Hz): the reach of the speed-independent
 /// source nodes (the wheelset's modes, the wheel's radiation).
 pub fn source_max_all_hz(c: &StudyConfig) -> f64 {

@@ -24,6 +24,8 @@ pub enum PerSpeed {
     Forces,
     /// `wheel.power@v`: the wheel's sound power per unit force.
     WheelPower,
+    /// `noise.wheel_transfer@v/<receiver>`: the wheel's band integrals per unit source.
+    WheelTransfer,
     /// `noise@v`: the pass-by band energies (and `noise@v/<receiver>`, its parts).
     Noise,
     /// `noise.history@v/<receiver>`: the pass-by time history by band.
@@ -39,6 +41,7 @@ impl PerSpeed {
             PerSpeed::WheelsetReceptance => "wheelset.receptance@",
             PerSpeed::Forces => "forces@",
             PerSpeed::WheelPower => "wheel.power@",
+            PerSpeed::WheelTransfer => "noise.wheel_transfer@",
             PerSpeed::Noise => "noise@",
             PerSpeed::History => "noise.history@",
         }

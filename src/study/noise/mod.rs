@@ -6,6 +6,7 @@ pub mod export;
 pub mod figures;
 pub mod history;
 pub mod nodes;
+pub mod wheel_transfer;
 
 use crate::runner::Node;
 use crate::study::config::StudyConfig;
@@ -39,24 +40,52 @@ pub fn add_nodes(study: &LoadedStudy, model: &TrackModel, nodes: &mut Vec<Node>)
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m
         + outline::height(&study.rail_outline);
-    for v in &c.study.speeds_kmh {
+    let wheel_source_m = [0.5 * c.track.rail_centre_distance_m, height];
+    let left_wheels = c.noise.sides == crate::study::config::RailSide::Both;
+    let ground = c.radiation.ground == crate::study::config::SlabGround::Rigid;
+    for (v, bays) in c
+        .study
+        .speeds_kmh
+        .iter()
+        .zip(&c.study.bays_per_roughness_period)
+    {
         let p = NoiseParams {
             transfer: tp.clone(),
             speed_m_per_s: v / 3.6,
             static_wheel_load_n: c.wheelset.static_wheel_load_n,
             passby_lengths_m: [c.train.length_m, group_extent(c)],
-            wheel_source_m: [0.5 * c.track.rail_centre_distance_m, height],
-            left_wheels: c.noise.sides == crate::study::config::RailSide::Both,
-            ground: c.radiation.ground == crate::study::config::SlabGround::Rigid,
             static_rel_tol: 1e-3,
             wheel_source: c.noise.wheel_source,
         };
+        let (harmonic_spacing_hz, harmonics) =
+            crate::study::frequencies::force_harmonics(c, *v, *bays);
+        let wid = ids::PerSpeed::WheelTransfer.at(*v);
         let id = ids::PerSpeed::Noise.at(*v);
         for r in &receivers {
+            let wp = wheel_transfer::WheelTransferParams {
+                speed_m_per_s: v / 3.6,
+                harmonic_spacing_hz,
+                harmonics,
+                f_min_hz: c.study.frequency_min_hz,
+                f_max_hz: c.study.frequency_max_hz,
+                receiver_m: [r.y_m, r.z_m],
+                wheel_source_m,
+                left_wheels,
+                ground,
+                air: tp.air,
+                wheel_source: c.noise.wheel_source,
+            };
+            nodes.push(Node::typed(
+                part_id(&wid, &r.name),
+                wheel_transfer::WheelTransferStage,
+                &wp,
+                vec![],
+            ));
             let mut inputs = vec![
                 part_id(NOISE_TRANSFER, &r.name),
                 ids::PerSpeed::Forces.at(*v),
                 ids::PerSpeed::WheelPower.at(*v),
+                part_id(&wid, &r.name),
             ];
             inputs.extend(tables(&r.name));
             nodes.push(Node::typed(part_id(&id, &r.name), NoiseStage, &p, inputs));
@@ -69,9 +98,9 @@ pub fn add_nodes(study: &LoadedStudy, model: &TrackModel, nodes: &mut Vec<Node>)
             lengths_m: [c.train.length_m, group_extent(c)],
             window_train_lengths: c.noise.history_train_lengths,
             max_step_s: c.noise.history_step_s,
-            wheel_source_m: p.wheel_source_m,
-            left_wheels: p.left_wheels,
-            ground: p.ground,
+            wheel_source_m,
+            left_wheels,
+            ground,
             rail_m: [
                 0.5 * c.track.rail_centre_distance_m,
                 c.track.rail_height_above_slab_m + outline::height(&study.rail_outline),

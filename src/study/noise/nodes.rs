@@ -5,8 +5,10 @@
 //!   band and on a uniform β* grid, both loadings: speed-independent, so every speed reuses it.
 //! - `noise@<v>kmh`: the band energies `∫p² dt` at every receiver of the wheel (Eq. 29), the rail,
 //!   the slab and the track (rail + slab coherently, Eq. 30), per loading, for the whole train
-//!   and for the four-wheelset group (Eq. 31), from `forces@v`, `wheel.power@v` and the table
-//!   (see `rnpipe_noise::passby` for the integrals), and the static load's share of the track
+//!   and for the four-wheelset group (Eq. 31), from `forces@v`, `wheel.power@v`, the table and
+//!   the wheel's unit-source band integrals (`noise.wheel_transfer@v/<r>`,
+//!   [`super::wheel_transfer`]; see `rnpipe_noise::passby` for the integrals), and the static
+//!   load's share of the track
 //!   sources (`static_line_pa2s`, symmetric case). Levels, A-weighting and fits are derived from
 //!   these energies by [`levels`].
 
@@ -14,6 +16,7 @@ use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
 use crate::study::ids::PerSpeed;
 use crate::study::noise::config::WheelSource;
+use crate::study::noise::wheel_transfer::{WheelTransfer, WHEEL_TRANSFER};
 use crate::study::track::nodes::{TrackModel, SLAB_MODES};
 use crate::study::track_radiation::nodes::{ReceiverPoint, Tables, RSTF, SSTF};
 use num_complex::Complex64 as C64;
@@ -21,7 +24,7 @@ use rayon::prelude::*;
 use rnpipe_noise::levels::{leq_db, sum_db};
 use rnpipe_noise::passby::{
     dipole_strength, monopole_strength, static_breaks, static_line_band, track_node_energies,
-    wheel_pair_band_integrals, BetaGrid, ForceComb, WheelPole,
+    BetaGrid, ForceComb,
 };
 use rnpipe_noise::track_field::{
     beta_cut, transfer, transfer_batch, Air, RailSide, ReceiverTables,
@@ -29,7 +32,6 @@ use rnpipe_noise::track_field::{
 use rnpipe_noise::weighting::a_weighting_db;
 use rnpipe_numerics::bands::{bands_between, Band};
 use rnpipe_numerics::quadrature::gauss_legendre;
-use rnpipe_radiation::moving_source::MovingSource;
 use rnpipe_track::periodic::{Foundation, Loading, SeatModes};
 use rnpipe_track::slab_modes::SlabModes;
 use rnpipe_track::spectra::{SeatShapes, SlabField, TrackSystem};
@@ -268,13 +270,6 @@ pub struct NoiseParams {
     pub static_wheel_load_n: f64,
     /// Passing times' lengths (m): the train's length and the group's extent.
     pub passby_lengths_m: [f64; 2],
-    /// The wheel's source point (y, z) (m): the right wheel's centre.
-    pub wheel_source_m: [f64; 2],
-    /// Add the left wheels (their monopoles mirrored to −y, in energy: the power is the same by
-    /// the wheelset's mirror symmetry for either loading).
-    pub left_wheels: bool,
-    /// Rigid ground under the wheel's monopole (Eq. 19) or free field.
-    pub ground: bool,
     /// Relative tolerance of the static line's band integrals.
     pub static_rel_tol: f64,
     /// The point source each wheel is heard as.
@@ -487,8 +482,10 @@ impl TypedStage for NoiseStage {
         // 2: the static line's share stored (`static_line_pa2s`), left wheels optional;
         // 3: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
         // 4: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15); the wheel's
-        // band integrals on panels mapped towards the Doppler edges (within their 1e-8).
-        4
+        // band integrals on panels mapped towards the Doppler edges (within their 1e-8);
+        // 5: the wheel's band integrals read from noise.wheel_transfer (both wheels summed
+        // before the strength multiplies them: rounding-level change).
+        5
     }
     fn run(&self, ctx: &Ctx<'_>, p: NoiseParams) -> Result<Payload, StageError> {
         let bands = p.transfer.bands();
@@ -497,9 +494,10 @@ impl TypedStage for NoiseStage {
         let nodes = table.frequency_hz.len();
         ctx.progress.set_total((nodes + bands.len() + 1) as u64);
         let mut energy = Energies::new(table.receivers.len(), bands.len());
+        let transfers = wheel_transfers(ctx, &p, &src, &table.receivers, bands.len())?;
         track_dynamic(ctx, &p, &src, &table, &mut energy);
         let static_part = static_line(ctx, &p, &src, &table.receivers, &mut energy)?;
-        wheel(&p, &src, &table.receivers, &mut energy);
+        wheel(&p, &src, &transfers, bands.len(), &mut energy);
         ctx.progress.inc(1);
         if energy.values.iter().any(|e| !e.is_finite()) {
             return Err(invalid("a band energy is not finite"));
@@ -619,67 +617,63 @@ fn static_line(
     Ok(static_part)
 }
 
-/// 3. The wheel: each harmonic a moving monopole (Eqs. 11, 19), the comb exact
-///    ([`rnpipe_noise::passby::wheel_pair_band_integrals`]).
-fn wheel(p: &NoiseParams, src: &Sources, receivers: &[ReceiverPoint], energy: &mut Energies) {
+/// 3. The wheel: each harmonic a moving monopole (Eqs. 11, 19), the comb exact: harmonic k's
+///    unit-source band integrals (`noise.wheel_transfer@v/<r>`, one per receiver) times its
+///    strength `|Q_k|²` from the force comb and the wheel's power.
+fn wheel(
+    p: &NoiseParams,
+    src: &Sources,
+    transfers: &[WheelTransfer],
+    bands: usize,
+    energy: &mut Energies,
+) {
     let air = p.transfer.air;
-    let bands = p.transfer.bands();
-    let (nr, nb) = (receivers.len(), bands.len());
-    let source = MovingSource {
-        speed: p.speed_m_per_s,
-        start: [0.0, p.wheel_source_m[0], p.wheel_source_m[1]],
-        ground: p.ground,
-        rho0: air.rho0,
-        c0: air.c0,
-    };
     let kmax = src.comb[0][0].power.len().max(src.comb[1][0].power.len());
-    let poles: &[WheelPole] = match p.wheel_source {
-        WheelSource::Monopole => &[WheelPole::Monopole],
-        WheelSource::MonopoleDipole => &[WheelPole::Monopole, WheelPole::DipoleY],
-    };
-    // rows[k - 1][(set, loading, receiver)][band].
-    let rows: Vec<Vec<f64>> = (1..kmax)
-        .into_par_iter()
-        .map(|k| {
-            let fk = k as f64 * src.f0;
-            let omega = 2.0 * PI * k as f64 * src.f0;
-            let w = [0, 1].map(|li| src.wheel_power_split(p.wheel_source, li, fk));
-            let mut out = vec![0.0; 2 * 2 * nr * nb];
-            for (r, rec) in receivers.iter().enumerate() {
-                let at = [rec.y_m, rec.z_m];
-                for pole in poles {
-                    let strength = |sk: f64, li: usize| match pole {
-                        WheelPole::Monopole => {
-                            monopole_strength(sk, w[li].0, omega, air.rho0, air.c0)
+    for k in 1..kmax {
+        let fk = k as f64 * src.f0;
+        let omega = 2.0 * PI * fk;
+        let w = [0, 1].map(|li| src.wheel_power_split(p.wheel_source, li, fk));
+        let s_k = |s: usize, li: usize| src.comb[s][li].power.get(k).copied().unwrap_or(0.0);
+        for (r, t) in transfers.iter().enumerate() {
+            let (monopole, dipole) = t.harmonic(k);
+            for s in 0..2 {
+                for (li, (w_mono, w_dip)) in w.iter().enumerate() {
+                    let q = monopole_strength(s_k(s, li), *w_mono, omega, air.rho0, air.c0);
+                    let d = dipole_strength(s_k(s, li), *w_dip, omega, air.rho0, air.c0);
+                    for b in 0..bands {
+                        let mut e = q * monopole[b];
+                        if let Some(dip) = dipole {
+                            e += d * dip[b];
                         }
-                        WheelPole::DipoleY => dipole_strength(sk, w[li].1, omega, air.rho0, air.c0),
-                    };
-                    for (b, e) in
-                        wheel_pair_band_integrals(*pole, source, p.left_wheels, at, omega, &bands)
-                    {
-                        for s in 0..2 {
-                            for li in 0..2 {
-                                let sk = src.comb[s][li].power.get(k).copied().unwrap_or(0.0);
-                                out[((s * 2 + li) * nr + r) * nb + b] += strength(sk, li) * e;
-                            }
-                        }
-                    }
-                }
-            }
-            out
-        })
-        .collect();
-    for row in &rows {
-        for s in 0..2 {
-            for li in 0..2 {
-                for r in 0..nr {
-                    for b in 0..nb {
-                        *energy.at(s, li, r, 0, b) += row[((s * 2 + li) * nr + r) * nb + b];
+                        *energy.at(s, li, r, 0, b) += e;
                     }
                 }
             }
         }
     }
+}
+
+/// The wheel's transfer of each receiver of the table, checked against the force comb.
+fn wheel_transfers(
+    ctx: &Ctx<'_>,
+    p: &NoiseParams,
+    src: &Sources,
+    receivers: &[ReceiverPoint],
+    bands: usize,
+) -> Result<Vec<WheelTransfer>, StageError> {
+    let highest = src.comb[0][0].power.len().max(src.comb[1][0].power.len()) - 1;
+    receivers
+        .iter()
+        .map(|r| {
+            let suffix = format!("/{}", r.name);
+            let id = ctx
+                .inputs
+                .keys()
+                .find(|id| id.starts_with(WHEEL_TRANSFER) && id.ends_with(&suffix))
+                .ok_or_else(|| invalid(format!("missing input {WHEEL_TRANSFER}…{suffix}")))?;
+            WheelTransfer::read(ctx.input(id)?, src.f0, highest, bands, p.wheel_source)
+        })
+        .collect()
 }
 
 /// The artifact of `noise@v`.

@@ -46,11 +46,7 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
         .iter()
         .zip(&c.study.bays_per_roughness_period)
     {
-        // The harmonics of forces@v: k f₀ up to σ N', σ N' ≥ the source reach, N' = M N.
-        let nb = nb * c.study.comb_refinement;
-        let df = v / 3.6 / c.track.bay_length_m / nb as f64;
-        let f_top = crate::study::frequencies::source_max_hz(c, *v);
-        let harmonics = (f_top / df / nb as f64).ceil() as usize * nb as usize;
+        let (df, harmonics) = crate::study::frequencies::force_harmonics(c, *v, *nb);
         let pp = PowerParams {
             speed_m_per_s: v / 3.6,
             running_radius_m: c.wheelset.running_radius_m,
