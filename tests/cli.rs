@@ -86,8 +86,8 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         };
         assert_eq!(a, want, "{n}");
     }
-    // x's rstf, sstf, noise transfer, noise@v and history.
-    assert_eq!(r.iter().filter(|(n, _, _)| n.ends_with("/x")).count(), 5);
+    // x's rstf, sstf, noise transfer, wheel transfer, noise@v and history.
+    assert_eq!(r.iter().filter(|(n, _, _)| n.ends_with("/x")).count(), 6);
     let after = bands(&[five]);
     // Receiver-major rows: the study's receivers' rows first, then x's.
     let n = before.lines().count();
@@ -155,12 +155,14 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
     }
     assert_eq!(r["wheel.power@300kmh"], "built");
     assert_eq!(r["noise@300kmh"], "built");
-    // 3c. The pad stiffness rebuilds the receptance nodes but not the slab modes.
+    // 3c. The pad stiffness rebuilds the receptance nodes but not the slab modes, nor the
+    // wheel's transfer to the receivers.
     let r = actions(&report(
         &store,
         &["--set=track.pad_stiffness_n_per_m=6.0e7"],
     ));
     assert_eq!(r["track.slab_modes"], "reused");
+    assert_eq!(r["noise.wheel_transfer@350kmh/25m_1.2m"], "reused");
     for n in [
         "track.decay",
         "track.point_receptance@0kmh",
