@@ -50,7 +50,7 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
         "--dry-run",
     ]);
     assert!(
-        dry.contains("6 studies, 101 distinct nodes, 0 not in the store"),
+        dry.contains("6 studies, 105 distinct nodes, 0 not in the store"),
         "{dry}"
     );
     assert_eq!(
@@ -62,7 +62,8 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
     let studies = v["studies"].as_array().unwrap();
     assert_eq!(studies.len(), 6);
     // Every key is built at most once over the sweep; the speed-independent track radiation
-    // (pad-independent, wheelset-independent) is built by the first study only.
+    // and the wheel's transfer to the receivers (pad-independent, wheelset-independent) are
+    // built by the first study only.
     let mut built = std::collections::BTreeMap::<String, usize>::new();
     for s in studies {
         for n in s["build"]["nodes"].as_array().unwrap() {
@@ -92,6 +93,7 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
             "track.rstf",
             "track.sstf",
             "track.slab_modes",
+            "noise.wheel_transfer@350kmh/7.5m_3.5m",
         ] {
             assert_eq!(action(id), want, "study {i}: {id}");
         }

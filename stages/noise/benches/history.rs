@@ -2,14 +2,17 @@
 //! direct form it replaced: the wheels of one bogie (two wheelsets, harmonics 1.35 Hz apart to
 //! 7.6 kHz, the ground image) at the 7.5 m receiver over 4 s at 10 ms, and the track's pattern
 //! of a whole train (32 wheelsets) in one band at 350 km/h over the history window of
-//! `noise.history` (3 train lengths either side: 27 s).
+//! `noise.history` (3 train lengths either side: 27 s); and the wheel's band integrals per unit
+//! source that `noise.wheel_transfer` computes (both wheels, the ground image, 20 Hz–5 kHz
+//! bands) for 400 harmonics to 7.4 kHz at 350 km/h.
 
 use rnpipe_noise::history::{
     track_history, track_history_direct, wheel_history, wheel_history_direct, LineGeometry, Motion,
     Pattern, TimeAxis, WheelGeometry, WheelsetSource,
 };
-use rnpipe_noise::passby::WheelPole;
+use rnpipe_noise::passby::{wheel_pair_band_integrals, WheelPole};
 use rnpipe_numerics::bands::bands_between;
+use rnpipe_radiation::moving_source::MovingSource;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -45,6 +48,36 @@ fn main() {
         axis.len,
         fast,
         direct
+    );
+    let source = MovingSource {
+        speed: motion.speed,
+        start: [0.0, 0.75, 0.9],
+        ground: true,
+        rho0: motion.rho0,
+        c0: motion.c0,
+    };
+    let harmonics = 400;
+    let spacing = 7400.0 / harmonics as f64;
+    let integrals = time(&|| {
+        (1..=harmonics)
+            .flat_map(|k| {
+                let omega = 2.0 * std::f64::consts::PI * k as f64 * spacing;
+                wheel_pair_band_integrals(
+                    WheelPole::Monopole,
+                    source,
+                    true,
+                    [7.5, 4.4],
+                    omega,
+                    &bands,
+                )
+            })
+            .map(|(_, e)| e)
+            .collect()
+    });
+    println!(
+        "wheel band integrals, {harmonics} harmonics to 7.4 kHz, both wheels: {:8.3} s ({:.2} ms per harmonic)",
+        integrals,
+        1e3 * integrals / harmonics as f64
     );
     let pattern = Pattern {
         wheelsets: (0..32).map(|l| (-(l as f64) * 6.0, 1.0)).collect(),
