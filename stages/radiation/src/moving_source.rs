@@ -100,12 +100,8 @@ impl MovingSource {
         } else {
             at(z0)
         };
-        let amplitude = C64::new(0.0, self.rho0 * 2.0 * PI * f / c) * gt;
-        if x == x0 {
-            // The receiver's own cross-section: the phase is 1 (band integrals need |ĝ|² only).
-            return amplitude;
-        }
-        amplitude * C64::new(0.0, beta * (x - x0)).exp()
+        let phase = C64::new(0.0, beta * (x - x0)).exp();
+        C64::new(0.0, self.rho0 * 2.0 * PI * f / c) * gt * phase
     }
 
     /// The time signal for unit volume velocity `e^{iΩt}`, by the retarded-time solution
