@@ -97,8 +97,8 @@ impl WheelTransferParams {
 /// The payload's array of a pole's integrals.
 fn array_name(pole: WheelPole) -> &'static str {
     match pole {
-        WheelPole::Monopole => "monopole_pa2s",
-        WheelPole::DipoleY => "dipole_y_pa2s",
+        WheelPole::Monopole => "monopole_per_q2",
+        WheelPole::DipoleY => "dipole_y_per_d2",
     }
 }
 
