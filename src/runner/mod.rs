@@ -32,6 +32,13 @@ pub enum StageError {
     Failed(String),
 }
 
+impl StageError {
+    /// [`StageError::Invalid`] with the message of a payload, parameter or parse error.
+    pub fn invalid(e: impl std::fmt::Display) -> Self {
+        StageError::Invalid(e.to_string())
+    }
+}
+
 /// Progress reporting handed to a running stage.
 pub trait Progress: Send + Sync {
     /// Set the total amount of work.

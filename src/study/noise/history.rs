@@ -27,10 +27,6 @@ use rnpipe_numerics::bands::{bands_between, Band};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-fn invalid(e: impl std::fmt::Display) -> StageError {
-    StageError::Invalid(e.to_string())
-}
-
 /// The finest harmonic spacing the wheels' histories resolve (Hz): a finer comb is heard in
 /// bins of this width at most (a time history cannot tell harmonics this close apart).
 const HISTORY_BIN_HZ: f64 = 1.5;
@@ -118,7 +114,9 @@ impl TypedStage for HistoryStage {
             ctx.progress.inc(2);
         }
         if ms.iter().any(|v| !v.is_finite() || *v < 0.0) {
-            return Err(invalid("a history value is not a finite mean square"));
+            return Err(StageError::invalid(
+                "a history value is not a finite mean square",
+            ));
         }
         let mut out = Payload::new();
         out.push_bincode("receivers", &vec![noise.receiver.clone()]);
@@ -148,7 +146,10 @@ fn by_prefix<'a>(ctx: &'a Ctx<'_>, kind: PerSpeed) -> Result<&'a Artifact, Stage
         .filter(|(id, _)| id.starts_with(kind.prefix()));
     match (found.next(), found.next()) {
         (Some((_, a)), None) => Ok(a),
-        _ => Err(invalid(format!("expected one input {}*", kind.prefix()))),
+        _ => Err(StageError::invalid(format!(
+            "expected one input {}*",
+            kind.prefix()
+        ))),
     }
 }
 
@@ -175,7 +176,7 @@ fn wheels(
     let air = p.air;
     let k_max = set.harmonics.saturating_sub(1);
     if power.reach() * (1.0 + 1e-9) < k_max as f64 * f0 {
-        return Err(invalid(format!(
+        return Err(StageError::invalid(format!(
             "wheel.power reaches {} Hz, the force harmonics {} Hz",
             power.reach(),
             k_max as f64 * f0
@@ -358,10 +359,13 @@ fn track(
 /// The energy decay rate 2α (1/m) of the rail's waves in each band: `track.decay`'s Δ (dB/m)
 /// interpolated in lg f, `2α = Δ ln 10 / 10`, at least that of 0.01 dB/m.
 fn decay_per_band(a: &Artifact, bands: &[Band]) -> Result<Vec<f64>, StageError> {
-    let (_, f) = a.payload.f64s("band_hz").map_err(invalid)?;
-    let (_, d) = a.payload.f64s("decay_db_per_m").map_err(invalid)?;
+    let (_, f) = a.payload.f64s("band_hz").map_err(StageError::invalid)?;
+    let (_, d) = a
+        .payload
+        .f64s("decay_db_per_m")
+        .map_err(StageError::invalid)?;
     if f.is_empty() || f.len() != d.len() {
-        return Err(invalid("track.decay: no decay rates"));
+        return Err(StageError::invalid("track.decay: no decay rates"));
     }
     Ok(bands
         .iter()
@@ -404,16 +408,22 @@ struct SetForces {
 impl SetForces {
     fn read(a: &Artifact) -> Result<Self, StageError> {
         let pl = &a.payload;
-        let (_, fq) = pl.f64s("frequency_hz").map_err(invalid)?;
+        let (_, fq) = pl.f64s("frequency_hz").map_err(StageError::invalid)?;
         let f0 = fq
             .get(1)
             .copied()
-            .ok_or_else(|| invalid("forces: one frequency"))?;
+            .ok_or_else(|| StageError::invalid("forces: one frequency"))?;
         let one = |name: &str| -> Result<Forces, StageError> {
-            let (shape, values) = pl.c128s(&format!("forces_{name}")).map_err(invalid)?;
-            let (_, positions) = pl.f64s(&format!("positions_{name}")).map_err(invalid)?;
+            let (shape, values) = pl
+                .c128s(&format!("forces_{name}"))
+                .map_err(StageError::invalid)?;
+            let (_, positions) = pl
+                .f64s(&format!("positions_{name}"))
+                .map_err(StageError::invalid)?;
             if shape.len() != 3 || shape[0] != 2 || shape[1] != positions.len() {
-                return Err(invalid(format!("forces_{name}: shape {shape:?}")));
+                return Err(StageError::invalid(format!(
+                    "forces_{name}: shape {shape:?}"
+                )));
             }
             Ok(Forces {
                 positions,
@@ -438,12 +448,18 @@ struct WheelPower {
 
 impl WheelPower {
     fn read(a: &Artifact) -> Result<Self, StageError> {
-        let (_, frequency_hz) = a.payload.f64s("frequency_hz").map_err(invalid)?;
-        let (_, power) = a.payload.f64s("power_w").map_err(invalid)?;
-        let (_, by_type) = a.payload.f64s("power_by_type_w").map_err(invalid)?;
+        let (_, frequency_hz) = a
+            .payload
+            .f64s("frequency_hz")
+            .map_err(StageError::invalid)?;
+        let (_, power) = a.payload.f64s("power_w").map_err(StageError::invalid)?;
+        let (_, by_type) = a
+            .payload
+            .f64s("power_by_type_w")
+            .map_err(StageError::invalid)?;
         let n = frequency_hz.len();
         if n == 0 || power.len() != 2 * n || by_type.len() != 4 * n {
-            return Err(invalid("wheel.power: inconsistent arrays"));
+            return Err(StageError::invalid("wheel.power: inconsistent arrays"));
         }
         let axial = [0, 2]
             .iter()
@@ -497,11 +513,11 @@ struct NoiseEnergies {
 impl NoiseEnergies {
     fn read(a: &Artifact, bands: usize) -> Result<Self, StageError> {
         let pl = &a.payload;
-        let receivers: Vec<ReceiverPoint> = pl.bincode("receivers").map_err(invalid)?;
-        let (shape, e) = pl.f64s("energy_pa2s").map_err(invalid)?;
-        let (_, st) = pl.f64s("static_line_pa2s").map_err(invalid)?;
+        let receivers: Vec<ReceiverPoint> = pl.bincode("receivers").map_err(StageError::invalid)?;
+        let (shape, e) = pl.f64s("energy_pa2s").map_err(StageError::invalid)?;
+        let (_, st) = pl.f64s("static_line_pa2s").map_err(StageError::invalid)?;
         if receivers.len() != 1 || shape != [2, 2, 1, 4, bands] || st.len() != 2 * 3 * bands {
-            return Err(invalid(format!(
+            return Err(StageError::invalid(format!(
                 "noise@v: one receiver and {bands} bands expected, shape {shape:?}"
             )));
         }
@@ -556,15 +572,17 @@ pub struct ReceiverHistory {
 
 /// [`ReceiverHistory`] of set `set` (0 train, 1 group) of a history artifact (one receiver).
 pub fn histories(a: &Payload, set: usize) -> Result<ReceiverHistory, StageError> {
-    let receivers: Vec<ReceiverPoint> = a.bincode("receivers").map_err(invalid)?;
-    let (_, t) = a.f64s("time_s").map_err(invalid)?;
-    let (_, bands_hz) = a.f64s("band_hz").map_err(invalid)?;
-    let (_, exact) = a.f64s("band_exact_hz").map_err(invalid)?;
-    let (_, tp) = a.f64s("passing_time_s").map_err(invalid)?;
-    let (shape, ms) = a.f64s("mean_square_pa2").map_err(invalid)?;
+    let receivers: Vec<ReceiverPoint> = a.bincode("receivers").map_err(StageError::invalid)?;
+    let (_, t) = a.f64s("time_s").map_err(StageError::invalid)?;
+    let (_, bands_hz) = a.f64s("band_hz").map_err(StageError::invalid)?;
+    let (_, exact) = a.f64s("band_exact_hz").map_err(StageError::invalid)?;
+    let (_, tp) = a.f64s("passing_time_s").map_err(StageError::invalid)?;
+    let (shape, ms) = a.f64s("mean_square_pa2").map_err(StageError::invalid)?;
     let (nb, nt) = (bands_hz.len(), t.len());
     if receivers.len() != 1 || shape != [2, 1, 4, nb, nt] || nt < 2 || set > 1 {
-        return Err(invalid(format!("noise.history: shape {shape:?}")));
+        return Err(StageError::invalid(format!(
+            "noise.history: shape {shape:?}"
+        )));
     }
     let axis = TimeAxis {
         start: t[0],

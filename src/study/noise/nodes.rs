@@ -47,10 +47,6 @@ pub const SOURCES: [&str; 4] = ["wheel", "rail", "slab", "track"];
 pub const SETS: [&str; 2] = ["train", "group"];
 const LOADINGS: [Loading; 2] = [Loading::Symmetric, Loading::Antisymmetric];
 
-fn invalid(e: impl std::fmt::Display) -> StageError {
-    StageError::Invalid(e.to_string())
-}
-
 /// Parameters of `track.noise_transfer`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct TransferParams {
@@ -125,7 +121,7 @@ fn slab_parts(
         .input(SLAB_MODES)?
         .payload
         .bincode("modes")
-        .map_err(invalid)?;
+        .map_err(StageError::invalid)?;
     let seats = SeatModes::new(
         &model.track,
         &modes,
@@ -173,7 +169,7 @@ fn read_tables(ctx: &Ctx<'_>) -> Result<(Tables, Tables), StageError> {
     let rstf = Tables::read(ctx.input_of(RSTF)?)?;
     let sstf = Tables::read(ctx.input_of(SSTF)?)?;
     if rstf.receivers != sstf.receivers {
-        return Err(invalid(
+        return Err(StageError::invalid(
             "track.rstf and track.sstf hold different receivers",
         ));
     }
@@ -212,7 +208,7 @@ impl TypedStage for TransferStage {
                     let betas: Vec<f64> = (0..g.len).map(|i| g.beta(i)).collect();
                     let v =
                         transfer_batch(&sys, *f, &betas, p.space_harmonics, &recs, p.rails, p.air)
-                            .map_err(|e| invalid(format!("{e:?} at {f} Hz")))?;
+                            .map_err(|e| StageError::invalid(format!("{e:?} at {f} Hz")))?;
                     // [β][receiver] to [receiver][β].
                     let rows: Vec<Vec<(C64, C64)>> = (0..nr)
                         .map(|r| v.iter().map(|row| row[r]).collect())
@@ -282,13 +278,16 @@ type Combs = [[ForceComb; 2]; 2];
 
 /// The force comb of set s, loading l from a `forces@v` artifact, and the sets' wheelset counts.
 fn combs(forces: &Artifact) -> Result<(f64, Combs, [f64; 2]), StageError> {
-    let (_, fq) = forces.payload.f64s("frequency_hz").map_err(invalid)?;
+    let (_, fq) = forces
+        .payload
+        .f64s("frequency_hz")
+        .map_err(StageError::invalid)?;
     let f0 = fq
         .get(1)
         .copied()
-        .ok_or_else(|| invalid("forces: one frequency"))?;
+        .ok_or_else(|| StageError::invalid("forces: one frequency"))?;
     let one = |name: &str, li: usize| -> Result<ForceComb, StageError> {
-        let (shape, v) = forces.payload.c128s(name).map_err(invalid)?;
+        let (shape, v) = forces.payload.c128s(name).map_err(StageError::invalid)?;
         let (nw, nq) = (shape[1], shape[2]);
         let rows: Vec<Vec<C64>> = (0..nw)
             .map(|l| v[(li * nw + l) * nq..(li * nw + l + 1) * nq].to_vec())
@@ -296,7 +295,7 @@ fn combs(forces: &Artifact) -> Result<(f64, Combs, [f64; 2]), StageError> {
         Ok(ForceComb::from_forces(f0, &rows))
     };
     let count = |name: &str| -> Result<f64, StageError> {
-        Ok(forces.payload.c128s(name).map_err(invalid)?.0[1] as f64)
+        Ok(forces.payload.c128s(name).map_err(StageError::invalid)?.0[1] as f64)
     };
     Ok((
         f0,
@@ -338,26 +337,28 @@ impl TransferTable {
     /// Read and check against the parameters the table was built with.
     fn read(a: &Artifact, tp: &TransferParams) -> Result<Self, StageError> {
         let pl = &a.payload;
-        let receivers: Vec<ReceiverPoint> = pl.bincode("receivers").map_err(invalid)?;
-        let (_, frequency_hz) = pl.f64s("frequency_hz").map_err(invalid)?;
-        let (_, band) = pl.f64s("band").map_err(invalid)?;
-        let (_, weight_hz) = pl.f64s("weight_hz").map_err(invalid)?;
-        let (_, counts) = pl.f64s("beta_count").map_err(invalid)?;
-        let (shape, h_rail) = pl.c128s("h_rail").map_err(invalid)?;
-        let (_, h_slab) = pl.c128s("h_slab").map_err(invalid)?;
+        let receivers: Vec<ReceiverPoint> = pl.bincode("receivers").map_err(StageError::invalid)?;
+        let (_, frequency_hz) = pl.f64s("frequency_hz").map_err(StageError::invalid)?;
+        let (_, band) = pl.f64s("band").map_err(StageError::invalid)?;
+        let (_, weight_hz) = pl.f64s("weight_hz").map_err(StageError::invalid)?;
+        let (_, counts) = pl.f64s("beta_count").map_err(StageError::invalid)?;
+        let (shape, h_rail) = pl.c128s("h_rail").map_err(StageError::invalid)?;
+        let (_, h_slab) = pl.c128s("h_slab").map_err(StageError::invalid)?;
         let mut offsets = vec![0usize];
         for n in &counts {
             offsets.push(offsets.last().unwrap() + *n as usize);
         }
         if *offsets.last().unwrap() != shape[2] || shape[1] != receivers.len() {
-            return Err(invalid("track.noise_transfer: inconsistent table"));
+            return Err(StageError::invalid(
+                "track.noise_transfer: inconsistent table",
+            ));
         }
         if frequency_hz
             .iter()
             .zip(&counts)
             .any(|(f, n)| tp.grid(*f).len != *n as usize)
         {
-            return Err(invalid(
+            return Err(StageError::invalid(
                 "track.noise_transfer: β grid differs from the parameters'",
             ));
         }
@@ -422,16 +423,22 @@ impl Sources {
                 .keys()
                 .find(|k| k.starts_with(prefix))
                 .cloned()
-                .ok_or_else(|| invalid(format!("missing input {prefix}*")))
+                .ok_or_else(|| StageError::invalid(format!("missing input {prefix}*")))
         };
         let (f0, comb, wheelsets) = combs(ctx.input(&key(PerSpeed::Forces.prefix())?)?)?;
         let wp = ctx.input(&key(PerSpeed::WheelPower.prefix())?)?;
-        let (_, power_hz) = wp.payload.f64s("frequency_hz").map_err(invalid)?;
-        let (_, power) = wp.payload.f64s("power_w").map_err(invalid)?;
-        let (_, by_type) = wp.payload.f64s("power_by_type_w").map_err(invalid)?;
+        let (_, power_hz) = wp
+            .payload
+            .f64s("frequency_hz")
+            .map_err(StageError::invalid)?;
+        let (_, power) = wp.payload.f64s("power_w").map_err(StageError::invalid)?;
+        let (_, by_type) = wp
+            .payload
+            .f64s("power_by_type_w")
+            .map_err(StageError::invalid)?;
         let n = power_hz.len();
         if power.len() != 2 * n || by_type.len() != 4 * n {
-            return Err(invalid("wheel.power: inconsistent arrays"));
+            return Err(StageError::invalid("wheel.power: inconsistent arrays"));
         }
         let axial = [0, 2]
             .iter()
@@ -440,7 +447,7 @@ impl Sources {
         let f_top = f0 * (comb[0][0].power.len().max(comb[1][0].power.len()) - 1) as f64;
         let reach = power_hz.last().copied().unwrap_or(0.0);
         if f_top > reach * (1.0 + 1e-9) {
-            return Err(invalid(format!(
+            return Err(StageError::invalid(format!(
                 "wheel.power reaches {reach} Hz, the force harmonics {f_top} Hz"
             )));
         }
@@ -500,7 +507,7 @@ impl TypedStage for NoiseStage {
         wheel(&p, &src, &transfers, bands.len(), &mut energy);
         ctx.progress.inc(1);
         if energy.values.iter().any(|e| !e.is_finite()) {
-            return Err(invalid("a band energy is not finite"));
+            return Err(StageError::invalid("a band energy is not finite"));
         }
         Ok(noise_payload(
             &p,
@@ -580,7 +587,7 @@ fn static_line(
     let parts = slab_parts(ctx, &tp.model)?;
     let (rstf, sstf) = read_tables(ctx)?;
     if rstf.receivers != receivers {
-        return Err(invalid(
+        return Err(StageError::invalid(
             "track.noise_transfer and track.rstf hold different receivers",
         ));
     }
@@ -601,7 +608,7 @@ fn static_line(
             e
         })
         .collect::<Result<_, String>>()
-        .map_err(invalid)?;
+        .map_err(StageError::invalid)?;
     let p0 = p.static_wheel_load_n * p.static_wheel_load_n;
     let mut static_part = vec![0.0; 2 * nr * 3 * nb];
     for (b, e) in statics.iter().enumerate() {
@@ -670,7 +677,9 @@ fn wheel_transfers(
                 .inputs
                 .keys()
                 .find(|id| id.starts_with(WHEEL_TRANSFER) && id.ends_with(&suffix))
-                .ok_or_else(|| invalid(format!("missing input {WHEEL_TRANSFER}…{suffix}")))?;
+                .ok_or_else(|| {
+                    StageError::invalid(format!("missing input {WHEEL_TRANSFER}…{suffix}"))
+                })?;
             WheelTransfer::read(ctx.input(id)?, src.f0, highest, bands, p.wheel_source)
         })
         .collect()
@@ -731,11 +740,11 @@ pub const LEVEL_SOURCES: [&str; 4] = ["total", "wheel", "rail", "slab"];
 /// Levels of a `noise@v` artifact for pass-by set `set` (0 train, 1 group): both loadings added
 /// in energy; total = wheel + track (rail and slab coherently).
 pub fn levels(a: &Payload, set: usize) -> Result<Vec<ReceiverLevels>, StageError> {
-    let receivers: Vec<ReceiverPoint> = a.bincode("receivers").map_err(invalid)?;
-    let (_, bands) = a.f64s("band_hz").map_err(invalid)?;
-    let (_, exact) = a.f64s("band_exact_hz").map_err(invalid)?;
-    let (_, times) = a.f64s("passing_time_s").map_err(invalid)?;
-    let (shape, e) = a.f64s("energy_pa2s").map_err(invalid)?;
+    let receivers: Vec<ReceiverPoint> = a.bincode("receivers").map_err(StageError::invalid)?;
+    let (_, bands) = a.f64s("band_hz").map_err(StageError::invalid)?;
+    let (_, exact) = a.f64s("band_exact_hz").map_err(StageError::invalid)?;
+    let (_, times) = a.f64s("passing_time_s").map_err(StageError::invalid)?;
+    let (shape, e) = a.f64s("energy_pa2s").map_err(StageError::invalid)?;
     let (nr, nb) = (shape[2], shape[4]);
     let t = times[set];
     let at =

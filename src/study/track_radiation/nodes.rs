@@ -83,19 +83,15 @@ pub struct SstfParams {
     pub grid: KappaGrid,
 }
 
-fn invalid(e: impl std::fmt::Display) -> StageError {
-    StageError::Invalid(e.to_string())
-}
-
 /// Read the rail library of a `track.rail_boundary` artifact.
 pub fn read_library(a: &Artifact) -> Result<RailLibrary, StageError> {
-    let rails: RailPair = a.payload.bincode("rails").map_err(invalid)?;
-    let grid: KappaGrid = a.payload.bincode("grid").map_err(invalid)?;
-    let (shape, even) = a.payload.c128s("even").map_err(invalid)?;
-    let (_, odd) = a.payload.c128s("odd").map_err(invalid)?;
+    let rails: RailPair = a.payload.bincode("rails").map_err(StageError::invalid)?;
+    let grid: KappaGrid = a.payload.bincode("grid").map_err(StageError::invalid)?;
+    let (shape, even) = a.payload.c128s("even").map_err(StageError::invalid)?;
+    let (_, odd) = a.payload.c128s("odd").map_err(StageError::invalid)?;
     let np = rails.panels.len();
     if shape != [grid.len(), np] {
-        return Err(invalid(format!(
+        return Err(StageError::invalid(format!(
             "boundary solutions of shape {shape:?}, expected [{}, {np}]",
             grid.len()
         )));
@@ -172,12 +168,15 @@ pub struct Tables {
 impl Tables {
     /// Read `track.rstf` or `track.sstf`.
     pub fn read(a: &Artifact) -> Result<Tables, StageError> {
-        let receivers: Vec<ReceiverPoint> = a.payload.bincode("receivers").map_err(invalid)?;
-        let grid: KappaGrid = a.payload.bincode("grid").map_err(invalid)?;
-        let (_, monopole) = a.payload.f64s("monopole").map_err(invalid)?;
-        let (shape, values) = a.payload.c128s("values").map_err(invalid)?;
+        let receivers: Vec<ReceiverPoint> = a
+            .payload
+            .bincode("receivers")
+            .map_err(StageError::invalid)?;
+        let grid: KappaGrid = a.payload.bincode("grid").map_err(StageError::invalid)?;
+        let (_, monopole) = a.payload.f64s("monopole").map_err(StageError::invalid)?;
+        let (shape, values) = a.payload.c128s("values").map_err(StageError::invalid)?;
         if shape.len() != 3 || shape[0] != receivers.len() || shape[2] != grid.len() {
-            return Err(invalid(format!("tables of shape {shape:?}")));
+            return Err(StageError::invalid(format!("tables of shape {shape:?}")));
         }
         let nf = shape[1];
         let n = grid.len();

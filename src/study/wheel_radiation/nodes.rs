@@ -92,10 +92,6 @@ pub fn efficiency_model(n: usize, fractions: [f64; 3], k: f64, radius: f64) -> f
     1.0 / (1.0 + (kc / k).powi(p))
 }
 
-fn invalid(e: impl std::fmt::Display) -> StageError {
-    StageError::Invalid(e.to_string())
-}
-
 /// Boundary rows (model order), their (r, y), and the mesh's boundary edges in rows.
 fn boundary(model: &WheelsetModel, mesh: &Mesh) -> (Vec<[f64; 2]>, Vec<[usize; 3]>) {
     let row: std::collections::HashMap<usize, usize> = model
@@ -160,7 +156,7 @@ pub fn surface_at(
 ) -> Result<WheelSurface, StageError> {
     let (pts, edges) = boundary(model, mesh);
     let target = (p.c0 / (f * p.panels_per_wavelength)).min(p.max_panel_m);
-    surface(&pts, &edges, target, p.close_bore).map_err(invalid)
+    surface(&pts, &edges, target, p.close_bore).map_err(StageError::invalid)
 }
 
 /// `wheel.radiation`.
@@ -181,7 +177,7 @@ impl TypedStage for RadiationStage {
     fn run(&self, ctx: &Ctx<'_>, p: RadiationParams) -> Result<Payload, StageError> {
         let input = ctx.input(MODEL)?;
         let model = input_model(ctx)?;
-        let mesh: Mesh = input.payload.bincode("mesh").map_err(invalid)?;
+        let mesh: Mesh = input.payload.bincode("mesh").map_err(StageError::invalid)?;
         let md = modes(&model);
         let ch = chief(&mesh, p.chief_points);
         let nf = p.frequencies_hz.len();
@@ -257,18 +253,29 @@ pub struct Radiation {
 impl Radiation {
     /// Read from `wheel.radiation`.
     pub fn read(a: &crate::store::Artifact, orders: usize) -> Result<Radiation, StageError> {
-        let (_, f) = a.payload.f64s("frequency_hz").map_err(invalid)?;
+        let (_, f) = a
+            .payload
+            .f64s("frequency_hz")
+            .map_err(StageError::invalid)?;
         let mut r = vec![];
         let mut s = vec![];
         for n in 0..orders {
-            let (shape, v) = a.payload.c128s(&format!("r{n}")).map_err(invalid)?;
+            let (shape, v) = a
+                .payload
+                .c128s(&format!("r{n}"))
+                .map_err(StageError::invalid)?;
             let mm = shape[1] * shape[2];
             r.push(
                 (0..shape[0])
                     .map(|i| v[i * mm..(i + 1) * mm].to_vec())
                     .collect(),
             );
-            s.push(a.payload.f64s(&format!("s{n}")).map_err(invalid)?.1);
+            s.push(
+                a.payload
+                    .f64s(&format!("s{n}"))
+                    .map_err(StageError::invalid)?
+                    .1,
+            );
         }
         Ok(Radiation { f, r, s })
     }
@@ -467,7 +474,11 @@ impl TypedStage for PowerStage {
         let gram = match &rad {
             Some(r) => r.s.clone(),
             None => {
-                let mesh: Mesh = ctx.input(MODEL)?.payload.bincode("mesh").map_err(invalid)?;
+                let mesh: Mesh = ctx
+                    .input(MODEL)?
+                    .payload
+                    .bincode("mesh")
+                    .map_err(StageError::invalid)?;
                 let top = p.surface.frequencies_hz.iter().copied().fold(0.0, f64::max);
                 let s = surface_at(&model, &mesh, &p.surface, top)?;
                 velocity_gram(&s, &modes(&model))
