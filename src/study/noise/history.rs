@@ -11,6 +11,7 @@ use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
 use crate::study::ids::PerSpeed;
 use crate::study::noise::config::WheelSource;
+use crate::study::noise::nodes::WheelPower;
 use crate::study::track::nodes::DECAY;
 use crate::study::track_radiation::nodes::ReceiverPoint;
 use num_complex::Complex64 as C64;
@@ -435,67 +436,6 @@ impl SetForces {
             f0,
             sets: [one("train")?, one("group")?],
         })
-    }
-}
-
-/// `wheel.power@v`: W per N² `[loading][frequency]` at the force harmonics.
-struct WheelPower {
-    frequency_hz: Vec<f64>,
-    power: Vec<f64>,
-    /// The axial-type modes' part, `[loading][frequency]`.
-    axial: Vec<f64>,
-}
-
-impl WheelPower {
-    fn read(a: &Artifact) -> Result<Self, StageError> {
-        let (_, frequency_hz) = a
-            .payload
-            .f64s("frequency_hz")
-            .map_err(StageError::invalid)?;
-        let (_, power) = a.payload.f64s("power_w").map_err(StageError::invalid)?;
-        let (_, by_type) = a
-            .payload
-            .f64s("power_by_type_w")
-            .map_err(StageError::invalid)?;
-        let n = frequency_hz.len();
-        if n == 0 || power.len() != 2 * n || by_type.len() != 4 * n {
-            return Err(StageError::invalid("wheel.power: inconsistent arrays"));
-        }
-        let axial = [0, 2]
-            .iter()
-            .flat_map(|c| by_type[c * n..(c + 1) * n].to_vec())
-            .collect();
-        Ok(WheelPower {
-            frequency_hz,
-            power,
-            axial,
-        })
-    }
-
-    /// (monopole, axle dipole) power per unit force² at f for loading `li`, as `source`
-    /// radiates it.
-    fn split(&self, source: WheelSource, loading: usize, f: f64) -> (f64, f64) {
-        let n = self.frequency_hz.len();
-        source.split(self.at(loading, f), || {
-            crate::study::noise::nodes::interp(
-                &self.frequency_hz,
-                &self.axial[loading * n..(loading + 1) * n],
-                f,
-            )
-        })
-    }
-
-    fn reach(&self) -> f64 {
-        self.frequency_hz.last().copied().unwrap_or(0.0)
-    }
-
-    fn at(&self, loading: usize, f: f64) -> f64 {
-        let n = self.frequency_hz.len();
-        crate::study::noise::nodes::interp(
-            &self.frequency_hz,
-            &self.power[loading * n..(loading + 1) * n],
-            f,
-        )
     }
 }
 

@@ -409,11 +409,8 @@ struct Sources {
     comb: Combs,
     /// Wheelsets of each pass-by set.
     wheelsets: [f64; 2],
-    /// The wheel power's frequencies (Hz) and `[loading][frequency]` values (W per N²).
-    power_hz: Vec<f64>,
-    power: Vec<f64>,
-    /// The axial-type modes' part of it, `[loading][frequency]` (W per N²).
-    axial: Vec<f64>,
+    /// The wheel's power at the force harmonics.
+    power: WheelPower,
 }
 
 impl Sources {
@@ -426,26 +423,9 @@ impl Sources {
                 .ok_or_else(|| StageError::invalid(format!("missing input {prefix}*")))
         };
         let (f0, comb, wheelsets) = combs(ctx.input(&key(PerSpeed::Forces.prefix())?)?)?;
-        let wp = ctx.input(&key(PerSpeed::WheelPower.prefix())?)?;
-        let (_, power_hz) = wp
-            .payload
-            .f64s("frequency_hz")
-            .map_err(StageError::invalid)?;
-        let (_, power) = wp.payload.f64s("power_w").map_err(StageError::invalid)?;
-        let (_, by_type) = wp
-            .payload
-            .f64s("power_by_type_w")
-            .map_err(StageError::invalid)?;
-        let n = power_hz.len();
-        if power.len() != 2 * n || by_type.len() != 4 * n {
-            return Err(StageError::invalid("wheel.power: inconsistent arrays"));
-        }
-        let axial = [0, 2]
-            .iter()
-            .flat_map(|c| by_type[c * n..(c + 1) * n].to_vec())
-            .collect();
+        let power = WheelPower::read(ctx.input(&key(PerSpeed::WheelPower.prefix())?)?)?;
         let f_top = f0 * (comb[0][0].power.len().max(comb[1][0].power.len()) - 1) as f64;
-        let reach = power_hz.last().copied().unwrap_or(0.0);
+        let reach = power.reach();
         if f_top > reach * (1.0 + 1e-9) {
             return Err(StageError::invalid(format!(
                 "wheel.power reaches {reach} Hz, the force harmonics {f_top} Hz"
@@ -455,25 +435,72 @@ impl Sources {
             f0,
             comb,
             wheelsets,
-            power_hz,
+            power,
+        })
+    }
+}
+
+/// `wheel.power@v`: W per N² `[loading][frequency]` at the force harmonics.
+pub(crate) struct WheelPower {
+    frequency_hz: Vec<f64>,
+    power: Vec<f64>,
+    /// The axial-type modes' part, `[loading][frequency]`.
+    axial: Vec<f64>,
+}
+
+impl WheelPower {
+    /// Read, checked for the arrays' shapes.
+    pub(crate) fn read(a: &Artifact) -> Result<Self, StageError> {
+        let (_, frequency_hz) = a
+            .payload
+            .f64s("frequency_hz")
+            .map_err(StageError::invalid)?;
+        let (_, power) = a.payload.f64s("power_w").map_err(StageError::invalid)?;
+        let (_, by_type) = a
+            .payload
+            .f64s("power_by_type_w")
+            .map_err(StageError::invalid)?;
+        let n = frequency_hz.len();
+        if n == 0 || power.len() != 2 * n || by_type.len() != 4 * n {
+            return Err(StageError::invalid("wheel.power: inconsistent arrays"));
+        }
+        let axial = [0, 2]
+            .iter()
+            .flat_map(|c| by_type[c * n..(c + 1) * n].to_vec())
+            .collect();
+        Ok(WheelPower {
+            frequency_hz,
             power,
             axial,
         })
     }
 
-    /// The wheel's power per unit force² at f for loading `li`.
-    fn wheel_power(&self, li: usize, f: f64) -> f64 {
-        let n = self.power_hz.len();
-        interp(&self.power_hz, &self.power[li * n..(li + 1) * n], f)
+    /// (monopole, axle dipole) power per unit force² at f for loading `li`, as `source`
+    /// radiates it.
+    pub(crate) fn split(&self, source: WheelSource, loading: usize, f: f64) -> (f64, f64) {
+        let n = self.frequency_hz.len();
+        source.split(self.at(loading, f), || {
+            interp(
+                &self.frequency_hz,
+                &self.axial[loading * n..(loading + 1) * n],
+                f,
+            )
+        })
     }
 
-    /// The wheel's power per unit force² at f for loading `li` split as `source` radiates it:
-    /// (monopole, axle dipole).
-    fn wheel_power_split(&self, source: WheelSource, li: usize, f: f64) -> (f64, f64) {
-        let n = self.power_hz.len();
-        source.split(self.wheel_power(li, f), || {
-            interp(&self.power_hz, &self.axial[li * n..(li + 1) * n], f)
-        })
+    /// The highest frequency (Hz).
+    pub(crate) fn reach(&self) -> f64 {
+        self.frequency_hz.last().copied().unwrap_or(0.0)
+    }
+
+    /// The power per unit force² at f for loading `loading`.
+    pub(crate) fn at(&self, loading: usize, f: f64) -> f64 {
+        let n = self.frequency_hz.len();
+        interp(
+            &self.frequency_hz,
+            &self.power[loading * n..(loading + 1) * n],
+            f,
+        )
     }
 }
 
@@ -639,7 +666,7 @@ fn wheel(
     for k in 1..kmax {
         let fk = k as f64 * src.f0;
         let omega = 2.0 * PI * fk;
-        let w = [0, 1].map(|li| src.wheel_power_split(p.wheel_source, li, fk));
+        let w = [0, 1].map(|li| src.power.split(p.wheel_source, li, fk));
         let s_k = |s: usize, li: usize| src.comb[s][li].power.get(k).copied().unwrap_or(0.0);
         for (r, t) in transfers.iter().enumerate() {
             let (monopole, dipole) = t.harmonic(k);
