@@ -1288,7 +1288,7 @@ fn export_help_lists_every_public_table() {
     let o = rnpipe(dir.path(), &[], &["export", "--help"]);
     assert!(o.status.success());
     let help = String::from_utf8_lossy(&o.stdout);
-    for name in rnpipe::study::export::PUBLIC {
+    for name in rnpipe::study::export::public_names() {
         assert!(
             help.contains(name),
             "{name} missing from export --help:\n{help}"

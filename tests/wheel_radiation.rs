@@ -14,7 +14,7 @@ fn setup() -> (
     rnpipe_wheelset::mesh::Mesh,
 ) {
     let study = rnpipe::study::load(None, Some("smoke"), &[]).expect("embedded study loads");
-    let p = rnpipe::study::wheelset::wheelset_model_params(&study);
+    let p = rnpipe::study::wheelset::graph::wheelset_model_params(&study);
     let b = body(&p.section, p.material).unwrap();
     let model = rnpipe_wheelset::model::build(&b, &p.reduction).unwrap();
     (model, b.mesh)

@@ -389,6 +389,6 @@ pub enum StoreAction {
 fn table_names_help() -> String {
     format!(
         "Table name ({}, or wheelset.mesh) or, with --array, a node id",
-        crate::study::export::PUBLIC.join(", ")
+        crate::study::export::public_names().join(", ")
     )
 }

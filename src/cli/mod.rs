@@ -4,28 +4,13 @@
 //! runtime error, 2 bad input (configuration, arguments, files handed in).
 
 mod commands;
+pub mod error;
 pub mod flags;
 pub mod output;
 pub mod progress;
 
+pub use error::CliError;
 pub use flags::{Cli, Command};
-
-use crate::config::ConfigErrors;
-
-/// Errors with their exit codes.
-#[derive(Debug)]
-pub enum CliError {
-    /// Bad input: exit 2.
-    Input(String),
-    /// Anything else: exit 1.
-    Failed(String),
-}
-
-impl From<ConfigErrors> for CliError {
-    fn from(e: ConfigErrors) -> Self {
-        CliError::Input(e.to_string())
-    }
-}
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {

@@ -8,8 +8,9 @@
 //!   (complex as interleaved f64). A Python user reads an array with the `mcap` package and numpy:
 //!   `np.frombuffer(msg.data, dtype=json.loads(schema.data)["dtype"]).reshape(shape)`.
 
-use super::{Meta, Payload};
-use crate::store::payload::{Array, DType};
+use super::mcap_lengths::{check_records, records_of_file, LengthError};
+use super::meta::Meta;
+use super::payload::{Array, DType, Payload};
 use std::collections::BTreeMap;
 use std::io::Cursor;
 
@@ -22,6 +23,12 @@ pub enum FormatError {
     /// Structure error.
     #[error("{0}")]
     Invalid(String),
+}
+
+impl From<LengthError> for FormatError {
+    fn from(e: LengthError) -> Self {
+        FormatError::Invalid(e.0)
+    }
 }
 
 const META_NAME: &str = "rnpipe.artifact";
@@ -158,7 +165,7 @@ impl Gathered {
             }
             mcap::records::Record::Chunk { header, data } => {
                 let records = inflate(&header, &data)?;
-                super::mcap_lengths::check_records(&records)?;
+                check_records(&records)?;
                 for rec in mcap::read::LinearReader::sans_magic(&records) {
                     self.record(rec?)?;
                 }
@@ -208,7 +215,7 @@ fn inflate(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<Vec<u8>, 
 /// reader's record length limit), a chunk's records by its decompressed bytes.
 pub fn decode(bytes: &[u8]) -> Result<(Meta, Payload), FormatError> {
     let bad = |s: &str| FormatError::Invalid(s.to_string());
-    super::mcap_lengths::check_records(super::mcap_lengths::records_of_file(bytes)?)?;
+    check_records(records_of_file(bytes)?)?;
     let mut g = Gathered::default();
     for rec in mcap::read::LinearReader::new(bytes)? {
         g.record(rec?)?;

@@ -5,8 +5,6 @@
 //! driving an allocation beyond its own size. Record layouts follow the MCAP specification
 //! (mcap.dev/spec); record kinds an artifact never holds (attachments) are refused.
 
-use super::mcap_format::FormatError;
-
 /// One field of a record.
 #[derive(Clone, Copy)]
 enum Field {
@@ -25,6 +23,11 @@ enum Field {
 }
 
 use Field::*;
+
+/// A record whose length fields do not fit the bytes present.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct LengthError(pub String);
 
 /// The fields of a record, by opcode; `None` for a kind an artifact never holds.
 fn layout(opcode: u8) -> Option<&'static [Field]> {
@@ -66,12 +69,12 @@ fn layout(opcode: u8) -> Option<&'static [Field]> {
     })
 }
 
-fn bad(msg: String) -> FormatError {
-    FormatError::Invalid(msg)
+fn bad(msg: String) -> LengthError {
+    LengthError(msg)
 }
 
 /// Take `n` bytes from the front of `b`.
-fn take<'a>(b: &mut &'a [u8], n: u64, what: &str) -> Result<&'a [u8], FormatError> {
+fn take<'a>(b: &mut &'a [u8], n: u64, what: &str) -> Result<&'a [u8], LengthError> {
     match usize::try_from(n) {
         Ok(n) if n <= b.len() => {
             let (head, tail) = b.split_at(n);
@@ -85,18 +88,18 @@ fn take<'a>(b: &mut &'a [u8], n: u64, what: &str) -> Result<&'a [u8], FormatErro
     }
 }
 
-fn u32_len(b: &mut &[u8], what: &str) -> Result<u64, FormatError> {
+fn u32_len(b: &mut &[u8], what: &str) -> Result<u64, LengthError> {
     let h = take(b, 4, what)?;
     Ok(u32::from_le_bytes(h.try_into().expect("4 bytes")) as u64)
 }
 
-fn u64_len(b: &mut &[u8], what: &str) -> Result<u64, FormatError> {
+fn u64_len(b: &mut &[u8], what: &str) -> Result<u64, LengthError> {
     let h = take(b, 8, what)?;
     Ok(u64::from_le_bytes(h.try_into().expect("8 bytes")))
 }
 
 /// Check one record's body against its layout.
-fn check_record(opcode: u8, mut body: &[u8]) -> Result<(), FormatError> {
+fn check_record(opcode: u8, mut body: &[u8]) -> Result<(), LengthError> {
     let fields = layout(opcode).ok_or_else(|| {
         bad(format!(
             "record kind 0x{opcode:02x} is not in an rnpipe artifact"
@@ -143,7 +146,7 @@ fn check_record(opcode: u8, mut body: &[u8]) -> Result<(), FormatError> {
 
 /// Check every record of `stream` (records only: no magic), recursing into chunks after
 /// `inflate` has decompressed them.
-pub fn check_records(mut stream: &[u8]) -> Result<(), FormatError> {
+pub fn check_records(mut stream: &[u8]) -> Result<(), LengthError> {
     while !stream.is_empty() {
         let op = take(&mut stream, 1, "a record")?[0];
         let len = u64_len(&mut stream, "a record")?;
@@ -154,7 +157,7 @@ pub fn check_records(mut stream: &[u8]) -> Result<(), FormatError> {
 }
 
 /// The records of a whole file, between its leading and trailing magic, after checking both.
-pub fn records_of_file(bytes: &[u8]) -> Result<&[u8], FormatError> {
+pub fn records_of_file(bytes: &[u8]) -> Result<&[u8], LengthError> {
     const MAGIC: &[u8] = b"\x89MCAP0\r\n";
     if bytes.len() < 2 * MAGIC.len() || !bytes.starts_with(MAGIC) || !bytes.ends_with(MAGIC) {
         return Err(bad("not an MCAP file (magic missing at either end)".into()));

@@ -19,47 +19,20 @@ pub mod faults;
 pub mod gc;
 pub mod mcap_format;
 mod mcap_lengths;
+mod meta;
 pub mod payload;
 pub mod remote;
 
+pub use meta::Meta;
 pub use payload::{Array, DType, Payload, PayloadError};
 
 use faults::{FaultPlan, Op};
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Version of the artifact container layout.
 pub const FORMAT_VERSION: u32 = 1;
-
-/// Artifact metadata (the MCAP metadata record `rnpipe.artifact`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Meta {
-    /// Stage name, e.g. `track.receptance`.
-    pub stage: String,
-    /// Node id, e.g. `track.receptance@350kmh`.
-    pub node: String,
-    /// Cache key (hex blake3).
-    pub key: String,
-    /// The parameters the stage read (canonical JSON).
-    pub params: serde_json::Value,
-    /// Input node ids and their keys.
-    pub inputs: BTreeMap<String, String>,
-    /// Stage code version (`<stage version>+<crate version>`).
-    pub code_version: String,
-    /// [`FORMAT_VERSION`].
-    pub format_version: u32,
-    /// rnpipe version that wrote the artifact.
-    pub rnpipe_version: String,
-    /// Creation time, seconds since the Unix epoch (UTC).
-    pub created_unix: u64,
-    /// Wall time of the stage run (s).
-    pub wall_seconds: f64,
-    /// blake3 of the payload ([`Payload::hash`]).
-    pub payload_blake3: String,
-}
 
 /// A stored artifact.
 #[derive(Clone, Debug)]
@@ -680,6 +653,7 @@ fn atomic_write(
 mod tests {
     use super::*;
     use num_complex::Complex64 as C64;
+    use std::collections::BTreeMap;
 
     fn sample() -> (Meta, Payload) {
         let mut p = Payload::new();

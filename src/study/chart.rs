@@ -29,12 +29,44 @@ pub fn ensure_font() -> bool {
 
 /// [`ensure_font`] as the error every figure reports when no font is installed (text layout,
 /// SVG and PNG alike, needs a TrueType font; Debian: fonts-dejavu-core).
-pub fn require_font() -> Result<(), String> {
+pub fn require_font() -> Result<(), FigureError> {
     if ensure_font() {
         Ok(())
     } else {
-        Err(format!("no font found for the figures (looked for {}); install fonts-dejavu-core or use --no-plots", FONT_PATHS.join(", ")))
+        Err(FigureError::NoFont {
+            looked: FONT_PATHS.join(", "),
+        })
     }
+}
+
+/// Why a figure was not written.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// No TrueType font for the text.
+    #[error("no font found for the figures (looked for {looked}); install fonts-dejavu-core or use --no-plots")]
+    NoFont {
+        /// The paths looked at.
+        looked: String,
+    },
+    /// The drawing backend failed (the message is the backend's).
+    #[error("{0}")]
+    Draw(String),
+    /// An artifact's data does not give the figure (the reader's message).
+    #[error("{0}")]
+    Data(String),
+    /// A folder or file could not be written.
+    #[error("cannot create {}: {source}", path.display())]
+    Write {
+        /// The folder or file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+/// A drawing backend's error as a [`FigureError::Draw`].
+pub fn drawing<E: std::fmt::Display>(e: E) -> FigureError {
+    FigureError::Draw(e.to_string())
 }
 
 /// A named curve: (label, points).
@@ -50,11 +82,11 @@ pub fn draw<DB: DrawingBackend>(
     (xlabel, log_x): (&str, bool),
     panels: &[(&str, bool, Vec<Curve>)],
     legend: SeriesLabelPosition,
-) -> Result<(), String>
+) -> Result<(), FigureError>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(drawing)?;
     let areas = root.split_evenly((panels.len(), 1));
     let colours = [BLACK, RED, BLUE, GREEN, MAGENTA, CYAN];
     for (pi, ((ylabel, log_y, curves), area)) in panels.iter().zip(areas.iter()).enumerate() {
@@ -125,18 +157,18 @@ where
                         }
                     })
                     .draw()
-                    .map_err(|e| e.to_string())?;
+                    .map_err(drawing)?;
                 for (ci, (name, pts)) in curves.iter().enumerate() {
                     let col = colours[ci % colours.len()];
                     if pts.len() <= 12 {
                         // Few points (levels against speed or a swept parameter): mark them.
                         chart
                             .draw_series(pts.iter().map(|p| Circle::new(*p, 3, col.filled())))
-                            .map_err(|e| e.to_string())?;
+                            .map_err(drawing)?;
                     }
                     chart
                         .draw_series(LineSeries::new(pts.iter().copied(), col.stroke_width(2)))
-                        .map_err(|e| e.to_string())?
+                        .map_err(drawing)?
                         .label(name.clone())
                         .legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2))
@@ -148,25 +180,23 @@ where
                     .background_style(WHITE.mix(0.8))
                     .border_style(BLACK)
                     .draw()
-                    .map_err(|e| e.to_string())?;
+                    .map_err(drawing)?;
             }};
         }
         match (log_x, *log_y) {
             (true, true) => series!(b
                 .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                .map_err(|e| e.to_string())?),
+                .map_err(drawing)?),
             (true, false) => series!(b
                 .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                .map_err(|e| e.to_string())?),
+                .map_err(drawing)?),
             (false, true) => series!(b
                 .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-                .map_err(|e| e.to_string())?),
-            (false, false) => series!(b
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(|e| e.to_string())?),
+                .map_err(drawing)?),
+            (false, false) => series!(b.build_cartesian_2d(x0..x1, y0..y1).map_err(drawing)?),
         }
     }
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(drawing)
 }
 
 /// [`both_x`] against frequency (Hz, logarithmic).
@@ -176,7 +206,7 @@ pub fn both(
     title: &str,
     panels: &[(&str, bool, Vec<Curve>)],
     size: (u32, u32),
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     both_x(out, stem, title, ("frequency (Hz)", true), panels, size)
 }
 
@@ -188,7 +218,7 @@ pub fn both_x(
     xlabel: (&str, bool),
     panels: &[(&str, bool, Vec<Curve>)],
     size: (u32, u32),
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     both_placed(
         out,
         stem,
@@ -209,7 +239,7 @@ pub fn both_placed(
     panels: &[(&str, bool, Vec<Curve>)],
     size: (u32, u32),
     legend: SeriesLabelPosition,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     require_font()?;
     // Only panels with a finite point: a figure with none is skipped (an empty axis has no
     // range to draw).
@@ -265,7 +295,7 @@ pub fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     top: f64,
     range: f64,
-) -> Result<(), String>
+) -> Result<(), FigureError>
 where
     DB::ErrorType: 'static,
 {
@@ -276,7 +306,7 @@ where
         .margin_left(4)
         .set_label_area_size(LabelAreaPosition::Right, 56)
         .build_cartesian_2d(0.0..1.0, floor..top)
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
@@ -284,7 +314,7 @@ where
         .y_label_formatter(&|v| format!("{v:.0} dB"))
         .label_style(("sans-serif", 13))
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     cb.draw_series((0..range as usize).map(|k| {
         let a = floor + k as f64;
         Rectangle::new(
@@ -292,6 +322,6 @@ where
             viridis(a + 0.5, top, range).filled(),
         )
     }))
-    .map_err(|e| e.to_string())?;
+    .map_err(drawing)?;
     Ok(())
 }

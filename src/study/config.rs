@@ -1,23 +1,18 @@
 //! The study schema of `pipeline.toml`: every field carries its unit in its name, unknown keys
-//! are rejected, and [`validate`] checks every value against what the physics allows. Each
-//! stage's sections and their checks live in the stage's folder (`track/config.rs`, ...); this
-//! file assembles them into [`StudyConfig`] with the study-wide sections.
+//! are rejected, and [`super::validate`] checks every value against what the physics allows.
+//! Each stage's sections live in the stage's folder (`track/config.rs`, ...), their checks next
+//! to them (`track/check.rs`); this file assembles them into [`StudyConfig`] with the study-wide
+//! sections and checks those.
 
-use super::interaction::config::{check_contact, check_roughness_cover, check_train};
 pub use super::interaction::config::{
     ContactConfig, ForcesConfig, RoughnessConfig, TrainConfig, DEFAULT_ROUGHNESS_WAVELENGTHS_M,
 };
-use super::noise::config::{check_noise, check_receivers};
-pub use super::noise::config::{validate_receivers, NoiseConfig, PassbySet, RailSide, Receiver};
-use super::track::config::check_track;
+pub use super::noise::config::{NoiseConfig, PassbySet, RailSide, Receiver};
 pub use super::track::config::{Foundation, MovingLoadIntegral, TrackConfig, TrackNumerics};
-use super::track_radiation::config::check_radiation;
 pub use super::track_radiation::config::{RadiationConfig, SlabGround};
-use super::wheel_radiation::config::check_wheel_radiation;
 pub use super::wheel_radiation::config::{WheelGround, WheelRadiationConfig, WheelRadiationModel};
-use super::wheelset::config::check_wheelset;
 pub use super::wheelset::config::{OrderSetting, WheelsetConfig};
-use crate::config::{ConfigErrors, Layered, Validator};
+use crate::config::Validator;
 use serde::{Deserialize, Serialize};
 
 /// The whole study.
@@ -101,7 +96,7 @@ pub struct Study {
     /// Highest frequency of interest (Hz): the nominal frequency of the top band.
     pub frequency_max_hz: f64,
     /// Highest source frequency: `"auto"` (each speed's Doppler reach of the top band) or Hz.
-    pub source_frequency_max_hz: super::frequencies::SourceReach,
+    pub source_frequency_max_hz: SourceReach,
     /// Train speeds (km/h).
     pub speeds_kmh: Vec<f64>,
     /// N per speed: the roughness period is N bays (Eq. 10), force harmonics `(σ + n/N) f_sp`.
@@ -128,30 +123,8 @@ pub struct AirConfig {
     pub sound_speed_m_per_s: f64,
 }
 
-/// Validate every value; `roughness_range` is the wavelength range of the roughness data.
-pub fn validate(
-    c: &StudyConfig,
-    layered: &Layered,
-    roughness_range: (f64, f64),
-) -> Result<(), ConfigErrors> {
-    let mut v = Validator::new(layered);
-    check_study(&mut v, c);
-    check_track(&mut v, c);
-    check_wheelset(&mut v, c);
-    check_train(&mut v, c);
-    check_receivers(&mut v, c);
-    check_contact(&mut v, c);
-    check_air(&mut v, c);
-    check_radiation(&mut v, c);
-    check_wheel_radiation(&mut v, c);
-    check_noise(&mut v, c);
-    check_roughness_cover(&mut v, c, roughness_range);
-    super::frequencies::check_source_reach(&mut v, c);
-    v.finish()
-}
-
 /// `[study]`: the frequency range and the speeds.
-fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
+pub(crate) fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
     let s = &c.study;
     v.positive("study.frequency_min_hz", s.frequency_min_hz);
     v.positive("study.frequency_max_hz", s.frequency_max_hz);
@@ -204,7 +177,55 @@ fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
 }
 
 /// `[air]`.
-fn check_air(v: &mut Validator<'_>, c: &StudyConfig) {
+pub(crate) fn check_air(v: &mut Validator<'_>, c: &StudyConfig) {
     v.positive("air.density_kg_per_m3", c.air.density_kg_per_m3);
     v.positive("air.sound_speed_m_per_s", c.air.sound_speed_m_per_s);
+}
+
+/// `study.source_frequency_max_hz`: `"auto"` (the source ceiling of each speed, every band
+/// complete) or a fixed highest force frequency in Hz (cheaper; the top bands then lack the
+/// harmonics the Doppler shift brings down into them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SourceReach {
+    /// The ceiling of each speed.
+    Auto,
+    /// A fixed highest source frequency (Hz).
+    Fixed(f64),
+}
+
+impl Serialize for SourceReach {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            SourceReach::Fixed(f) => s.serialize_f64(*f),
+            SourceReach::Auto => s.serialize_str("auto"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for SourceReach {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = SourceReach;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"auto\" or a frequency in Hz")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<SourceReach, E> {
+                match v {
+                    "auto" => Ok(SourceReach::Auto),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<SourceReach, E> {
+                Ok(SourceReach::Fixed(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<SourceReach, E> {
+                Ok(SourceReach::Fixed(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<SourceReach, E> {
+                Ok(SourceReach::Fixed(v as f64))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }

@@ -7,12 +7,12 @@
 
 use super::config::StudyConfig;
 use super::noise::export::noise_levels;
-use super::ranking;
-use super::report::{fit_slopes, fit_sweep, paper_slopes, Sweep};
+use super::noise::fit::{fit_slopes, fit_sweep, paper_slopes, Sweep};
+use super::noise::ranking;
 use super::table::ExportOptions;
-use super::LoadedStudy;
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::loaded::LoadedStudy;
 use std::fmt::Write as _;
 
 /// One documented hypothesis: what it changes and on what physical ground.

@@ -55,36 +55,15 @@
 //!   speeds, its own slope a_b and w̄ a_b, whose sum over the bands is the source's slope to
 //!   first order (`rnpipe_noise::levels::slope_contributions`).
 
-use super::interaction::export::*;
-use super::noise::export::*;
 pub use super::table::{ExportError, ExportOptions, LoadingCase, RailChoice, Table};
-use super::track::export::*;
-use super::track_radiation::export::*;
-use super::wheel_radiation::export::*;
-use super::wheelset::export::*;
-use super::{usage_error, LoadedStudy};
+use super::{public_tables, usage_error, LoadedStudy};
 use crate::runner::Graph;
 use crate::store::Store;
 
-/// Names of the public tables.
-pub const PUBLIC: [&str; 16] = [
-    "noise.bands",
-    "noise.overall",
-    "noise.history",
-    "noise.history_bands",
-    "noise.fit",
-    "noise.slope_bands",
-    "forces",
-    "wheel.power",
-    "track.rstf",
-    "track.sstf",
-    "track.receptance",
-    "track.decay",
-    "track.slab_modes",
-    "wheelset.receptance",
-    "wheelset.modes",
-    "wheelset.surface_velocity",
-];
+/// Names of the public tables, in the order of [`super::STAGES`].
+pub fn public_names() -> Vec<&'static str> {
+    public_tables().map(|t| t.name).collect()
+}
 
 /// Build the public table `name`.
 pub fn table(
@@ -94,18 +73,15 @@ pub fn table(
     name: &str,
     opts: &ExportOptions,
 ) -> Result<Table, ExportError> {
-    match name {
-        "track.decay" => decay_table(graph, store),
-        "track.slab_modes" => slab_modes_table(graph, store),
-        "track.receptance" => receptance_table(study, graph, store, opts),
-        "wheelset.receptance" => wheelset_receptance_table(study, graph, store, opts),
-        "forces" => forces_table(study, graph, store, opts),
-        "track.rstf" | "track.sstf" => transfer_table(study, graph, store, name, opts),
-        "wheel.power" => wheel_power_table(study, graph, store, opts),
-        "noise.bands" | "noise.overall" | "noise.fit" | "noise.slope_bands" => noise_table(study, graph, store, name, opts),
-        "noise.history" | "noise.history_bands" => history_table(study, graph, store, name, opts),
-        "wheelset.modes" => wheelset_modes_table(study, graph, store, opts),
-        "wheelset.surface_velocity" => surface_velocity_table(study, graph, store, opts),
-        other => Err(ExportError::Usage(usage_error("NODE", other, &format!("no public table of that name; public tables: {}; any node's raw arrays: --array NAME", PUBLIC.join(", "))))),
+    match public_tables().find(|t| t.name == name) {
+        Some(t) => (t.build)(study, graph, store, name, opts),
+        None => Err(ExportError::Usage(usage_error(
+            "NODE",
+            name,
+            &format!(
+                "no public table of that name; public tables: {}; any node's raw arrays: --array NAME",
+                public_names().join(", ")
+            ),
+        ))),
     }
 }

@@ -5,57 +5,8 @@
 //! the wheelset's modes, the wheel's radiation) reach the *source ceiling* of each speed,
 //! [`rnpipe_noise::passby::source_frequency_ceiling`] (7.4 kHz for the 5 kHz band at 400 km/h).
 
-use super::config::StudyConfig;
+use super::config::{SourceReach, StudyConfig};
 use crate::config::Validator;
-use serde::{Deserialize, Serialize};
-
-/// `study.source_frequency_max_hz`: `"auto"` (the source ceiling of each speed, every band
-/// complete) or a fixed highest force frequency in Hz (cheaper; the top bands then lack the
-/// harmonics the Doppler shift brings down into them).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SourceReach {
-    /// The ceiling of each speed.
-    Auto,
-    /// A fixed highest source frequency (Hz).
-    Fixed(f64),
-}
-
-impl Serialize for SourceReach {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            SourceReach::Fixed(f) => s.serialize_f64(*f),
-            SourceReach::Auto => s.serialize_str("auto"),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for SourceReach {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct Visitor;
-        impl serde::de::Visitor<'_> for Visitor {
-            type Value = SourceReach;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("\"auto\" or a frequency in Hz")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<SourceReach, E> {
-                match v {
-                    "auto" => Ok(SourceReach::Auto),
-                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
-                }
-            }
-            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<SourceReach, E> {
-                Ok(SourceReach::Fixed(v))
-            }
-            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<SourceReach, E> {
-                Ok(SourceReach::Fixed(v as f64))
-            }
-            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<SourceReach, E> {
-                Ok(SourceReach::Fixed(v as f64))
-            }
-        }
-        d.deserialize_any(Visitor)
-    }
-}
 
 /// The exact upper edge of the top band (Hz): the reach of the receiver-side grids.
 pub fn band_top_edge_hz(c: &StudyConfig) -> f64 {

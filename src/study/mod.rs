@@ -8,14 +8,15 @@ pub mod export;
 pub mod frequencies;
 pub mod ids;
 pub mod interaction;
+pub mod loaded;
 pub mod noise;
 pub mod outline;
 pub mod plots;
-pub mod ranking;
 pub mod receivers;
 pub mod report;
 pub mod roughness;
 pub mod slurm;
+pub mod stage;
 pub mod sweep;
 pub mod table;
 pub mod track;
@@ -23,29 +24,54 @@ pub mod track_radiation;
 pub mod wheel_radiation;
 pub mod wheelset;
 
-use crate::config::{ConfigError, ConfigErrors, Layered};
+use crate::config::{ConfigError, ConfigErrors, Layered, Validator};
 use crate::runner::{Graph, GraphError};
 use config::StudyConfig;
+pub use ids::speed_label;
+pub use loaded::LoadedStudy;
+pub use stage::{FileFacts, PublicTable, StageEntry};
 use std::path::{Path, PathBuf};
+pub use table::usage_error;
 
 /// The default study, embedded in the binary.
 pub const EMBEDDED_PIPELINE: &str = include_str!("../../pipeline.toml");
 
-/// A loaded, validated study.
-#[derive(Clone, Debug)]
-pub struct LoadedStudy {
-    /// The typed configuration.
-    pub config: StudyConfig,
-    /// Where it came from (file name or `<embedded pipeline.toml>`).
-    pub source: String,
-    /// The user's wheelset cross-section (`wheelset.mesh = "file.msh"`), read and checked.
-    pub wheelset_mesh: Option<rnpipe_wheelset::mesh::Mesh>,
-    /// The roughness of `[roughness] table`.
-    pub roughness: rnpipe_interaction::roughness::RoughnessSource,
-    /// The contact filter table of `[roughness] contact_filter` (None: Eq. 32).
-    pub filter_table: Option<Vec<(f64, f64)>>,
-    /// The right rail's outline of `[radiation] rail_outline`, subdivided into panels.
-    pub rail_outline: Vec<[f64; 2]>,
+/// The stages, in the order their nodes, checks, tables and figures are listed. Adding a stage
+/// is its folder (`mod.rs` declaring its [`StageEntry`]) and one line here.
+pub const STAGES: [StageEntry; 6] = [
+    track::STAGE,
+    wheelset::STAGE,
+    interaction::STAGE,
+    track_radiation::STAGE,
+    wheel_radiation::STAGE,
+    noise::STAGE,
+];
+
+/// The DAG of the study: every stage's nodes, in the order of [`STAGES`].
+pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
+    let mut nodes = vec![];
+    for s in &STAGES {
+        (s.add_nodes)(study, &mut nodes);
+    }
+    Graph::new(nodes)
+}
+
+/// Validate every value: the study-wide sections, then each stage's, then the source reach
+/// that needs them all.
+pub fn validate(c: &StudyConfig, layered: &Layered, facts: FileFacts) -> Result<(), ConfigErrors> {
+    let mut v = Validator::new(layered);
+    config::check_study(&mut v, c);
+    config::check_air(&mut v, c);
+    for s in &STAGES {
+        (s.check)(&mut v, c, &facts);
+    }
+    frequencies::check_source_reach(&mut v, c);
+    v.finish()
+}
+
+/// The public tables of every stage, in the order of [`STAGES`].
+pub fn public_tables() -> impl Iterator<Item = &'static PublicTable> {
+    STAGES.iter().flat_map(|s| s.tables.iter())
 }
 
 /// Load a study from a file (or the embedded default), with a profile and overrides.
@@ -93,7 +119,13 @@ pub fn load(
     };
     let range = roughness::wavelength_range(&config.roughness, &dir)
         .map_err(file_error("roughness.table", &config.roughness.table))?;
-    config::validate(&config, &layered, range)?;
+    validate(
+        &config,
+        &layered,
+        FileFacts {
+            roughness_range_m: range,
+        },
+    )?;
     let wheelset_mesh = if config.wheelset.mesh == "default" {
         None
     } else {
@@ -169,7 +201,7 @@ pub fn load(
         "radiation.rail_outline",
         &config.radiation.rail_outline,
     ))?;
-    config::validate_receivers(&config, &layered, outline::height(&rail_outline))?;
+    noise::check::validate_receivers(&config, &layered, outline::height(&rail_outline))?;
     Ok(LoadedStudy {
         config,
         source: name,
@@ -178,30 +210,4 @@ pub fn load(
         filter_table,
         rail_outline,
     })
-}
-
-/// Speed label used in node ids: `350kmh`, `162.5kmh`.
-pub use ids::speed_label;
-
-/// The DAG of the study: every stage's nodes, in the order of the paper's steps.
-pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
-    let model = track::track_model(&study.config);
-    let mut nodes = vec![];
-    track::add_nodes(study, &model, &mut nodes);
-    wheelset::add_nodes(study, &mut nodes);
-    interaction::add_nodes(study, &mut nodes);
-    track_radiation::add_nodes(study, &mut nodes);
-    wheel_radiation::add_nodes(study, &mut nodes);
-    noise::add_nodes(study, &model, &mut nodes);
-    Graph::new(nodes)
-}
-
-/// An error in the user's request (not the configuration): exit code 2 at the CLI.
-pub fn usage_error(field: &str, value: &str, message: &str) -> ConfigErrors {
-    ConfigErrors(vec![ConfigError {
-        origin: None,
-        field: field.into(),
-        value: value.into(),
-        message: message.into(),
-    }])
 }

@@ -2,32 +2,28 @@
 //! order of the paper's steps, and the sweep's.
 
 use super::chart::{both_x, linear_panels, Curve};
-use super::interaction::figures::force_figures;
-use super::noise::figures::{history_figures, noise_figures};
-use super::track::figures::track_figures;
-use super::track_radiation::figures::radiation_figures;
-use super::wheel_radiation::figures::wheel_figures;
-use super::wheelset::figures::wheelset_figures;
-use super::LoadedStudy;
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::chart::FigureError;
+use crate::study::loaded::LoadedStudy;
 use std::path::{Path, PathBuf};
 
-/// Write every figure whose artifacts are in the store; returns the files written.
+/// Write every figure whose artifacts are in the store, each stage's in the order of
+/// [`super::STAGES`]; returns the files written.
 pub fn write_figures(
     study: &LoadedStudy,
     graph: &Graph,
     store: &Store,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let mut files = track_figures(study, graph, store, out)?;
-    files.extend(wheelset_figures(study, graph, store, out)?);
-    files.extend(force_figures(study, graph, store, out)?);
-    files.extend(radiation_figures(study, graph, store, out)?);
-    files.extend(wheel_figures(study, graph, store, out)?);
-    files.extend(noise_figures(study, graph, store, out)?);
-    files.extend(history_figures(study, graph, store, out)?);
+) -> Result<Vec<PathBuf>, FigureError> {
+    std::fs::create_dir_all(out).map_err(|source| FigureError::Write {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let mut files = vec![];
+    for s in &super::STAGES {
+        files.extend((s.figures)(study, graph, store, out)?);
+    }
     Ok(files)
 }
 
@@ -37,7 +33,7 @@ pub fn sweep_figure(
     out: &Path,
     xlabel: (&str, bool),
     panels: &[(String, Vec<Curve>)],
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     let h = 80 + 260 * panels.len() as u32;
     both_x(
         out,

@@ -5,31 +5,14 @@
 use super::config::StudyConfig;
 use super::ids::PerSpeed;
 use super::noise::export::noise_levels;
+use super::noise::fit::{fit_slopes, paper_slopes, slopes, Sweep, PAPER_FIG16};
 use super::noise::nodes::ReceiverLevels;
 use super::table::ExportOptions;
-use super::LoadedStudy;
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::loaded::LoadedStudy;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// Table 2 of the paper: (receiver distance m, height above rail m, [total, wheel, rail, slab]).
-pub const PAPER_TABLE2: [(f64, f64, [f64; 4]); 2] = [
-    (7.5, 3.5, [26.2, 32.2, 25.1, 13.6]),
-    (25.0, 3.5, [27.9, 32.4, 20.2, 14.1]),
-];
-
-/// The paper's Table 2 slopes `[total, wheel, rail, slab]` for a receiver at its place, if it
-/// is one of the paper's.
-pub fn paper_slopes(r: &super::config::Receiver) -> Option<[f64; 4]> {
-    PAPER_TABLE2
-        .iter()
-        .find(|p| (p.0 - r.distance_m).abs() < 1e-6 && (p.1 - r.height_above_rail_m).abs() < 1e-6)
-        .map(|p| p.2)
-}
-
-/// The paper's Fig. 16 slope (whole train, 25 m, 1.2 m above the rail): prediction, measurement.
-pub const PAPER_FIG16: (f64, f64) = (27.9, 27.7);
 
 /// What a figure shows and which nodes it is drawn from (node-id prefixes).
 const FIGURES: [(&str, &str, &[&str]); 20] = [
@@ -135,44 +118,6 @@ const FIGURES: [(&str, &str, &[&str]); 20] = [
     ),
 ];
 
-/// Levels per speed for one pass-by set: `(speed km/h, per receiver)`.
-pub(crate) type Sweep = Vec<(f64, Vec<ReceiverLevels>)>;
-
-/// Fitted slopes `[receiver][source]`.
-fn slopes(sweep: &Sweep) -> Vec<[f64; 4]> {
-    let speeds: Vec<f64> = sweep.iter().map(|s| s.0).collect();
-    let nr = sweep.first().map(|s| s.1.len()).unwrap_or(0);
-    (0..nr)
-        .map(|r| {
-            [0, 1, 2, 3].map(|q| {
-                let l: Vec<f64> = sweep.iter().map(|s| s.1[r].overall_dba[q]).collect();
-                rnpipe_noise::levels::fit_log_speed(&speeds, &l).0
-            })
-        })
-        .collect()
-}
-
-/// Table 2's slopes `[receiver][source]` over the speeds `noise.fit` uses by default (the study
-/// speeds in `noise.fit_range_kmh`), and those speeds; `None` with fewer than two built.
-pub(crate) fn fit_slopes(c: &StudyConfig, sweep: &Sweep) -> Option<(Vec<[f64; 4]>, Vec<f64>)> {
-    let in_range = fit_sweep(c, sweep)?;
-    Some((slopes(&in_range), in_range.iter().map(|s| s.0).collect()))
-}
-
-/// The levels at the speeds `noise.fit` uses by default; `None` with fewer than two built.
-pub(crate) fn fit_sweep(c: &StudyConfig, sweep: &Sweep) -> Option<Sweep> {
-    let speeds: Vec<f64> = sweep.iter().map(|s| s.0).collect();
-    let chosen = super::noise::export::fit_selection(c)
-        .select(&speeds)
-        .ok()?;
-    let in_range: Sweep = sweep
-        .iter()
-        .filter(|s| chosen.contains(&s.0))
-        .cloned()
-        .collect();
-    (in_range.len() >= 2).then_some(in_range)
-}
-
 /// Findings of Section III.E.3 computed from the band levels of one receiver: where the slab
 /// matters, where the rail and the wheel dominate.
 pub fn findings(l: &ReceiverLevels) -> Vec<String> {
@@ -245,7 +190,8 @@ pub fn write(
     dir: &Path,
 ) -> Result<Vec<PathBuf>, String> {
     refuse_unreadable(graph, store)?;
-    let mut files = super::plots::write_figures(study, graph, store, dir)?;
+    let mut files =
+        super::plots::write_figures(study, graph, store, dir).map_err(|e| e.to_string())?;
     let c = &study.config;
     let opts = ExportOptions::default();
     let mut sweeps: Vec<Option<Sweep>> = vec![];

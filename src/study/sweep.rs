@@ -16,10 +16,11 @@
 
 use super::config::SweepConfig;
 use super::noise::nodes::{levels, ReceiverLevels, LEVEL_SOURCES};
-use super::{speed_label, LoadedStudy};
 use crate::config::{ConfigError, ConfigErrors};
 use crate::runner::{Action, BuildReport, Graph};
 use crate::store::Store;
+use crate::study::ids::speed_label;
+use crate::study::loaded::LoadedStudy;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 

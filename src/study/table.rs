@@ -1,10 +1,11 @@
 //! What every public table shares: the [`Table`] of named columns the writers take, the
 //! options of `rnpipe export`, its errors, and reading a node's artifact for it.
 
-use super::{usage_error, LoadedStudy};
+use crate::config::ConfigError;
 use crate::config::ConfigErrors;
 use crate::runner::Graph;
 use crate::store::{Artifact, Store};
+use crate::study::loaded::LoadedStudy;
 
 /// A table of named columns: real values, or names (a column with labels holds indices into
 /// them, and the writers write the names: `receiver = 7.5m_3.5m`, `source = wheel`).
@@ -223,4 +224,14 @@ pub(crate) fn loading_index(opts: &ExportOptions) -> Result<usize, ExportError> 
             "must be sym or anti (single is for track.receptance)",
         ))),
     }
+}
+
+/// An error in the user's request (not the configuration): exit code 2 at the CLI.
+pub fn usage_error(field: &str, value: &str, message: &str) -> ConfigErrors {
+    ConfigErrors(vec![ConfigError {
+        origin: None,
+        field: field.into(),
+        value: value.into(),
+        message: message.into(),
+    }])
 }

@@ -1,8 +1,10 @@
 //! `rnpipe build`.
 
 use super::{failed, input, load, open_store_for};
+use crate::cli::error::CliError;
 use crate::cli::flags::BuildArgs;
-use crate::cli::{progress, Cli, CliError};
+use crate::cli::flags::Cli;
+use crate::cli::progress;
 use crate::runner::{self, Action, BuildOptions, BuildReport};
 use crate::study;
 

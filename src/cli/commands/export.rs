@@ -1,8 +1,10 @@
 //! `rnpipe export`.
 
 use super::{failed, input, load, open_store};
+use crate::cli::error::CliError;
+use crate::cli::flags::Cli;
 use crate::cli::flags::{ExportArgs, ExportFormat};
-use crate::cli::{output, Cli, CliError};
+use crate::cli::output;
 use crate::study::export::{self, ExportError, ExportOptions};
 use crate::study::table::SpeedSelection;
 

@@ -1,8 +1,9 @@
 //! `rnpipe report` and `rnpipe plot`: documents from the artifacts in the store.
 
 use super::{failed, load, open_store};
+use crate::cli::error::CliError;
+use crate::cli::flags::Cli;
 use crate::cli::flags::{PlotArgs, ReportArgs};
-use crate::cli::{Cli, CliError};
 use crate::study;
 
 /// The report (index.html, report.md) and its figures.

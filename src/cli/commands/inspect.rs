@@ -1,8 +1,9 @@
 //! The commands that explain the cache without computing: `status`, `show`, `why`, `dag`.
 
 use super::{failed, input, load, open_store, open_store_for};
+use crate::cli::error::CliError;
+use crate::cli::flags::Cli;
 use crate::cli::flags::{DagArgs, DagFormat, ShowArgs, StatusArgs, StatusFormat, WhyArgs};
-use crate::cli::{Cli, CliError};
 use crate::runner;
 
 /// Every node fresh, stale or missing, with the reasons (and what the remote has).

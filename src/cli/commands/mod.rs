@@ -8,7 +8,8 @@ pub mod inspect;
 pub mod store;
 pub mod sweep;
 
-use super::{Cli, CliError};
+use crate::cli::error::CliError;
+use crate::cli::flags::Cli;
 use crate::runner::Graph;
 use crate::store::remote::Remote;
 use crate::store::Store;

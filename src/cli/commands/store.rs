@@ -1,8 +1,9 @@
 //! The commands on the store itself: `store push|pull`, `gc`, `clean`.
 
 use super::{failed, input, load, open_store, open_store_for};
+use crate::cli::error::CliError;
+use crate::cli::flags::Cli;
 use crate::cli::flags::{CleanArgs, GcArgs, StoreAction, StoreArgs};
-use crate::cli::{Cli, CliError};
 use crate::store::gc::{self, GcPolicy};
 use crate::store::remote::Upload;
 use crate::store::Store;

@@ -2,8 +2,10 @@
 //! or collect their results.
 
 use super::{failed, input, open_store_for};
+use crate::cli::error::CliError;
+use crate::cli::flags::Cli;
 use crate::cli::flags::{Emit, Per, SweepArgs};
-use crate::cli::{progress, Cli, CliError};
+use crate::cli::progress;
 use crate::runner::{self, BuildOptions};
 use crate::store::Store;
 use crate::study::sweep::{self as sw, Axis, Definition, Member, Tally};

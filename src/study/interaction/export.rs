@@ -2,10 +2,11 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::loaded::LoadedStudy;
+use crate::study::table::usage_error;
 use crate::study::table::{
     artifact, loading_index, st, study_speed, ExportError, ExportOptions, Table,
 };
-use crate::study::{usage_error, LoadedStudy};
 
 pub(crate) fn forces_table(
     study: &LoadedStudy,
@@ -17,7 +18,7 @@ pub(crate) fn forces_table(
     let speed = study_speed(study, opts, "forces are")?;
     let li = loading_index(opts)?;
     let g = opts.group.clone().unwrap_or_else(|| "single".into());
-    let n_groups = crate::study::interaction::force_groups(c).len();
+    let n_groups = crate::study::interaction::graph::force_groups(c).len();
     let known =
         g == "train" || (0..n_groups).any(|i| crate::study::interaction::nodes::group_name(i) == g);
     if !known {

@@ -2,8 +2,9 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::chart::FigureError;
 use crate::study::chart::{both, both_x};
-use crate::study::LoadedStudy;
+use crate::study::loaded::LoadedStudy;
 use std::path::{Path, PathBuf};
 
 /// Figs. 7, 11, 12 and 13: roughness, single-wheelset forces at two speeds, four wheelsets vs
@@ -13,7 +14,7 @@ pub(crate) fn force_figures(
     graph: &Graph,
     store: &Store,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     let c = &study.config;
     let mut files = vec![];
     let read = |v: f64| -> Option<crate::store::Artifact> {

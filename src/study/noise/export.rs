@@ -5,14 +5,15 @@ use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::config::StudyConfig;
 use crate::study::ids::PerSpeed;
+use crate::study::loaded::LoadedStudy;
 use crate::study::noise::history::{histories, level_db, ReceiverHistory};
 use crate::study::noise::nodes::ReceiverLevels;
 use crate::study::noise::nodes::LEVEL_SOURCES;
 use crate::study::receivers::part_id;
+use crate::study::table::usage_error;
 use crate::study::table::{
     artifact, st, study_speed, ExportError, ExportOptions, SpeedSelection, Table,
 };
-use crate::study::{usage_error, LoadedStudy};
 use rnpipe_noise::history::f_weighted;
 
 /// `--group train|group` of the noise tables (default `noise.passby`) as the set index.

@@ -3,8 +3,22 @@
 use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::chart::{both, both_x, linear_panels, Curve};
-use crate::study::{speed_label, LoadedStudy};
+use crate::study::chart::{drawing, FigureError};
+use crate::study::ids::speed_label;
+use crate::study::loaded::LoadedStudy;
 use std::path::{Path, PathBuf};
+
+/// Stage 6's figures: the pass-by spectra and levels, then the time histories.
+pub(crate) fn figures(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    out: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
+    let mut files = noise_figures(study, graph, store, out)?;
+    files.extend(history_figures(study, graph, store, out)?);
+    Ok(files)
+}
 
 /// Stage 6: Figs. 15–18. A-weighted 1/3-octave levels over the train's passing time at the plot
 /// speeds (Fig. 15) and the overall level against speed with the fit (Fig. 16), per receiver;
@@ -15,7 +29,7 @@ pub(crate) fn noise_figures(
     graph: &Graph,
     store: &Store,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     use crate::study::noise::nodes::{levels, ReceiverLevels, LEVEL_SOURCES};
     let c = &study.config;
     let read = |v: f64, set: usize| -> Option<Vec<ReceiverLevels>> {
@@ -150,7 +164,7 @@ pub(crate) fn noise_figures(
         )?);
     }
     files.extend(slope_figure(study, &speeds, out)?);
-    use crate::study::ranking::FIG18_SPEED_KMH;
+    use crate::study::noise::ranking::FIG18_SPEED_KMH;
     if let Some(l) = at(FIG18_SPEED_KMH, 1) {
         files.extend(ranking_figure(study, l, out)?);
     }
@@ -164,8 +178,10 @@ fn ranking_figure(
     study: &LoadedStudy,
     l: &[crate::study::noise::nodes::ReceiverLevels],
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
-    use crate::study::ranking::{margin_curves, FIG18_SPEED_KMH, MUCH_HIGHER_DB, SIMILAR_DB};
+) -> Result<Vec<PathBuf>, FigureError> {
+    use crate::study::noise::ranking::{
+        margin_curves, FIG18_SPEED_KMH, MUCH_HIGHER_DB, SIMILAR_DB,
+    };
     const CLIP_DB: f64 = 25.0;
     let c = &study.config;
     let panels: Vec<(String, Vec<Curve>)> = l
@@ -216,7 +232,7 @@ fn slope_figure(
         [Option<Vec<crate::study::noise::nodes::ReceiverLevels>>; 2],
     )],
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     use crate::study::noise::nodes::LEVEL_SOURCES;
     use rnpipe_noise::levels::{fit_log_speed, slope_contributions};
     let c = &study.config;
@@ -278,7 +294,7 @@ pub(crate) fn history_figures(
     graph: &Graph,
     store: &Store,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     use crate::study::noise::export::receiver_history;
     use crate::study::noise::history::level_db;
     use crate::study::noise::nodes::LEVEL_SOURCES;
@@ -351,7 +367,7 @@ fn spectrogram(
     h: &crate::study::noise::history::ReceiverHistory,
     speed_kmh: f64,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     use crate::study::chart::require_font;
     use crate::study::noise::history::level_db;
     use plotters::prelude::*;
@@ -422,12 +438,12 @@ impl Spectrogram {
     fn draw<DB: plotters::prelude::DrawingBackend>(
         &self,
         root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String>
+    ) -> Result<(), FigureError>
     where
         DB::ErrorType: 'static,
     {
         use plotters::prelude::*;
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(drawing)?;
         let (plot, bar) = root.split_horizontally(800);
 
         let colour = |db: f64| crate::study::chart::viridis(db, self.top, 50.0);
@@ -439,7 +455,7 @@ impl Spectrogram {
             .x_label_area_size(40)
             .y_label_area_size(56)
             .build_cartesian_2d(self.span.0..self.span.1, (f_lo..f_hi).log_scale())
-            .map_err(|e| e.to_string())?;
+            .map_err(drawing)?;
         chart
             .configure_mesh()
             .disable_mesh()
@@ -447,7 +463,7 @@ impl Spectrogram {
             .y_desc("1/3-octave band (Hz)")
             .y_label_formatter(&|f| format!("{f:.0}"))
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(drawing)?;
         let step = self.axis.step;
         let cells = (0..self.axis.len)
             .filter(|i| (self.span.0..=self.span.1).contains(&self.axis.at(*i)))
@@ -463,8 +479,8 @@ impl Spectrogram {
                     colour(self.levels[k][i]).filled(),
                 )
             }))
-            .map_err(|e| e.to_string())?;
+            .map_err(drawing)?;
         crate::study::chart::colour_bar(&bar, self.top, 50.0)?;
-        root.present().map_err(|e| e.to_string())
+        root.present().map_err(drawing)
     }
 }

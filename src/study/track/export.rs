@@ -2,8 +2,10 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::loaded::LoadedStudy;
+use crate::study::table::usage_error;
 use crate::study::table::{artifact, st, ExportError, ExportOptions, LoadingCase, Table};
-use crate::study::{track, usage_error, LoadedStudy};
+use crate::study::track;
 use num_complex::Complex64 as C64;
 use rnpipe_track::moving::receptance_from_coefficients;
 

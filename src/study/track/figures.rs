@@ -3,7 +3,9 @@
 use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::chart::both;
-use crate::study::{track, LoadedStudy};
+use crate::study::chart::FigureError;
+use crate::study::loaded::LoadedStudy;
+use crate::study::track;
 use std::path::{Path, PathBuf};
 
 /// Stage 2: the rail's point receptance at the plot speeds (Fig. 9's rail curve) and the track
@@ -13,7 +15,7 @@ pub(crate) fn track_figures(
     graph: &Graph,
     store: &Store,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     let mut files = vec![];
     let mut mag = vec![];
     let mut phase = vec![];

@@ -2,8 +2,9 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::loaded::LoadedStudy;
+use crate::study::table::usage_error;
 use crate::study::table::{artifact, st, ExportError, ExportOptions, RailChoice, Table};
-use crate::study::{usage_error, LoadedStudy};
 
 pub(crate) fn transfer_table(
     study: &LoadedStudy,
@@ -50,7 +51,8 @@ pub(crate) fn transfer_table(
     let (rho0, c0) = (c.air.density_kg_per_m3, c.air.sound_speed_m_per_s);
     let (freqs, dbeta): (Vec<f64>, f64) = match opts.frequency_hz {
         Some(f) => {
-            let top = crate::study::track_radiation::k0_max(c) * c0 / (2.0 * std::f64::consts::PI);
+            let top =
+                crate::study::track_radiation::graph::k0_max(c) * c0 / (2.0 * std::f64::consts::PI);
             if !(f > 0.0 && f <= top) {
                 return Err(ExportError::Usage(usage_error(
                     "--frequency-hz",

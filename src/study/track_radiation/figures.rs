@@ -3,7 +3,8 @@
 use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::chart::{both, require_font, Line};
-use crate::study::LoadedStudy;
+use crate::study::chart::{drawing, FigureError};
+use crate::study::loaded::LoadedStudy;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -14,7 +15,7 @@ pub(crate) fn radiation_figures(
     graph: &Graph,
     store: &Store,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     use crate::study::track_radiation::nodes::{Tables, RAIL_BOUNDARY, RSTF, SSTF};
     let c = &study.config;
     let c0 = c.air.sound_speed_m_per_s;
@@ -59,7 +60,7 @@ pub(crate) fn radiation_figures(
         ),
     ] {
         let Some(a) = read(id) else { continue };
-        let t = Tables::read(&a).map_err(|e| e.to_string())?;
+        let t = Tables::read(&a).map_err(drawing)?;
         let Some(tab) = t.tables.first().map(|r| &r[0]) else {
             continue;
         };
@@ -81,7 +82,7 @@ pub(crate) fn radiation_figures(
                 let (ba, bb) = (bmax * j as f64 / n as f64, bmax * (j + 1) as f64 / n as f64);
                 let p = tab
                     .pressure(f, 0.5 * (ba + bb), c0, c.air.density_kg_per_m3)
-                    .map_err(|e| format!("{e:?}"))?;
+                    .map_err(|e| FigureError::Data(format!("{e:?}")))?;
                 cells.push(((fa, fb, ba, bb), 20.0 * p.norm().max(1e-30).log10()));
             }
         }
@@ -120,11 +121,11 @@ pub(crate) fn draw_map<DB: DrawingBackend>(
     cells: &[Cell],
     c0: f64,
     (f0, f1, bmax): (f64, f64, f64),
-) -> Result<(), String>
+) -> Result<(), FigureError>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(drawing)?;
     let (plot, bar) = root.split_horizontally(800);
     let top = cells.iter().map(|c| c.1).fold(f64::MIN, f64::max);
 
@@ -134,20 +135,20 @@ where
         .x_label_area_size(40)
         .y_label_area_size(56)
         .build_cartesian_2d((f0..f1).log_scale(), 0.0..bmax)
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc("frequency f (Hz)")
         .y_desc("wavenumber beta (rad/m)")
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     let colour = |db: f64| crate::study::chart::viridis(db, top, 60.0);
     chart
         .draw_series(cells.iter().map(|((fa, fb, ba, bb), db)| {
             Rectangle::new([(*fa, *ba), (*fb, *bb)], colour(*db).filled())
         }))
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     let sonic: Line = (0..=200)
         .map(|i| {
             let f = f0 * (f1 / f0).powf(i as f64 / 200.0);
@@ -159,7 +160,7 @@ where
             sonic,
             WHITE.stroke_width(2),
         )))
-        .map_err(|e| e.to_string())?
+        .map_err(drawing)?
         .label("beta = k0 (sonic)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], WHITE.stroke_width(2)));
     chart
@@ -167,7 +168,7 @@ where
         .background_style(WHITE.mix(0.7))
         .border_style(BLACK)
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     crate::study::chart::colour_bar(&bar, top, 60.0)?;
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(drawing)
 }

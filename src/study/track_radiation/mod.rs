@@ -1,85 +1,33 @@
-//! Stage 5, track radiation (Section II.E): the rail and slab parts of `rnpipe-radiation` bound
-//! to the runner. This file is the stage's part of the DAG, its nodes' parameters from the
-//! configuration.
+//! Stage 5, track radiation (Section II.E): the rail and slab parts of `rnpipe-radiation` bound to the runner.
+//!
+//! `config.rs` is the stage's sections of `pipeline.toml`, `check.rs` their checks, `graph.rs`
+//! its nodes with their parameters, `nodes.rs` its stages, `export.rs` its public tables and
+//! `figures.rs` its figures; [`STAGE`] lists them for [`crate::study::STAGES`].
 
+pub mod check;
 pub mod config;
 pub mod export;
 pub mod figures;
+pub mod graph;
 pub mod nodes;
 
-use crate::runner::Node;
-use crate::study::config::StudyConfig;
-use crate::study::{outline, receivers, LoadedStudy};
-use nodes::*;
+use crate::study::stage::{PublicTable, StageEntry};
 
-/// Stage 5's nodes: the rails' boundary solutions, and each receiver's rail and slab tables
-/// with their merges.
-pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
-    let c = &study.config;
-    let r = &c.radiation;
-    let grid = rnpipe_radiation::transfer::KappaGrid::new(
-        r.boundary_step_per_m,
-        // The receiver tables' grid (step receiver_step_per_m, two points to spare above k₀)
-        // lies inside it, whatever the two steps.
-        k0_max(c) + 3.0 * r.receiver_step_per_m,
-        r.evanescent_kappa_max_per_m,
-    );
-    let bp = RailBoundaryParams {
-        outline: study.rail_outline.clone(),
-        rail_y_m: 0.5 * c.track.rail_centre_distance_m,
-        foot_height_m: c.track.rail_height_above_slab_m,
-        ground: r.ground == crate::study::config::SlabGround::Rigid,
-        grid,
-    };
-    nodes.push(Node::typed(RAIL_BOUNDARY, RailBoundaryStage, &bp, vec![]));
-    let sstf_grid = rnpipe_radiation::transfer::KappaGrid::new(
-        r.receiver_step_per_m,
-        k0_max(c),
-        r.evanescent_kappa_max_per_m,
-    );
-    let receivers = receiver_points(study);
-    for rec in &receivers {
-        nodes.push(Node::typed(
-            receivers::part_id(RSTF, &rec.name),
-            RstfStage,
-            &RstfParams {
-                receivers: vec![rec.clone()],
-                step_per_m: r.receiver_step_per_m,
-            },
-            vec![RAIL_BOUNDARY.into()],
-        ));
-        nodes.push(Node::typed(
-            receivers::part_id(SSTF, &rec.name),
-            SstfStage,
-            &SstfParams {
-                receivers: vec![rec.clone()],
-                slab_width_m: c.track.slab_width_m,
-                functions: c.track.numerics.ritz_across,
-                grid: sstf_grid,
-            },
-            vec![],
-        ));
-    }
-    nodes.push(receivers::merge_node(RSTF, &receivers));
-    nodes.push(receivers::merge_node(SSTF, &receivers));
-}
-
-/// The receivers in the track cross-section (y towards the right rail, z above the slab).
-pub fn receiver_points(study: &LoadedStudy) -> Vec<nodes::ReceiverPoint> {
-    let c = &study.config;
-    let top = c.track.rail_height_above_slab_m + outline::height(&study.rail_outline);
-    c.receivers
-        .iter()
-        .map(|r| nodes::ReceiverPoint {
-            name: r.name.clone(),
-            y_m: r.distance_m,
-            z_m: top + r.height_above_rail_m,
-        })
-        .collect()
-}
-
-/// Highest acoustic wavenumber the tables cover: the upper edge of the top 1/3-octave band.
-pub fn k0_max(c: &StudyConfig) -> f64 {
-    2.0 * std::f64::consts::PI * crate::study::frequencies::band_top_edge_hz(c)
-        / c.air.sound_speed_m_per_s
-}
+/// Stage 5.
+pub const STAGE: StageEntry = StageEntry {
+    name: "track_radiation",
+    step: 5,
+    add_nodes: graph::add_nodes,
+    check: check::check,
+    tables: &[
+        PublicTable {
+            name: "track.rstf",
+            build: export::transfer_table,
+        },
+        PublicTable {
+            name: "track.sstf",
+            build: export::transfer_table,
+        },
+    ],
+    figures: figures::radiation_figures,
+};

@@ -1,7 +1,5 @@
 //! `[wheel_radiation]` of `pipeline.toml` (stage 4, Section II.D): the schema and its checks.
 
-use crate::config::Validator;
-use crate::study::config::StudyConfig;
 use serde::{Deserialize, Serialize};
 
 /// `wheel_radiation.model`: how the wheel's sound power is computed.
@@ -45,51 +43,4 @@ pub struct WheelRadiationConfig {
     pub ground: WheelGround,
     /// Speeds of the power figures (km/h; those among study.speeds_kmh).
     pub plot_speeds_kmh: Vec<f64>,
-}
-
-/// `[wheel_radiation]` (stage 4).
-pub(crate) fn check_wheel_radiation(v: &mut Validator<'_>, c: &StudyConfig) {
-    let w = &c.wheel_radiation;
-    // The figures draw the listed speeds that are study speeds; a list of the user's that
-    // names some but none of them draws nothing and is a mistake. The embedded default's list
-    // is not the user's: with other study speeds its figures are skipped, saying so.
-    let embedded = v.is_embedded_default("wheel_radiation.plot_speeds_kmh");
-    v.check(
-        embedded ||
-        w.plot_speeds_kmh.is_empty()
-            || w
-                .plot_speeds_kmh
-                .iter()
-                .any(|sp| c.study.speeds_kmh.iter().any(|s| (s - sp).abs() < 1e-9)),
-        "wheel_radiation.plot_speeds_kmh",
-        format!("{:?}", w.plot_speeds_kmh),
-        &format!(
-            "names none of the study speeds {:?} (the wheel's power is computed there only; [] draws no per-speed figure)",
-            c.study.speeds_kmh
-        ),
-    );
-    v.check(
-        (1..=48).contains(&w.frequencies_per_octave),
-        "wheel_radiation.frequencies_per_octave",
-        w.frequencies_per_octave,
-        "must be an integer in [1, 48]",
-    );
-    v.check(
-        w.panels_per_wavelength.is_finite() && (4.0..=20.0).contains(&w.panels_per_wavelength),
-        "wheel_radiation.panels_per_wavelength",
-        w.panels_per_wavelength,
-        "must lie in [4, 20] (8 is 0.1 dB; below 4 the BEM cannot resolve the wave)",
-    );
-    v.check(
-        w.max_panel_m.is_finite() && w.max_panel_m >= 0.002 && w.max_panel_m <= 0.2,
-        "wheel_radiation.max_panel_m",
-        w.max_panel_m,
-        "must lie in [0.002, 0.2] m (panels_per_wavelength sets the panels at high frequency)",
-    );
-    v.check(
-        (1..=100).contains(&w.chief_points),
-        "wheel_radiation.chief_points",
-        w.chief_points,
-        "must be an integer in [1, 100]",
-    );
 }

@@ -2,10 +2,11 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::loaded::LoadedStudy;
+use crate::study::table::usage_error;
 use crate::study::table::{
     artifact, loading_index, st, study_speed, ExportError, ExportOptions, Table,
 };
-use crate::study::{usage_error, LoadedStudy};
 
 pub(crate) fn wheel_power_table(
     study: &LoadedStudy,

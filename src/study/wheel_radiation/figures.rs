@@ -2,8 +2,9 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::chart::FigureError;
 use crate::study::chart::{both, Curve, Line};
-use crate::study::LoadedStudy;
+use crate::study::loaded::LoadedStudy;
 use std::path::{Path, PathBuf};
 
 /// Stage 4: Fig. 10 (sound power level of one wheel per unit force, symmetric loading, at the
@@ -13,7 +14,7 @@ pub(crate) fn wheel_figures(
     graph: &Graph,
     store: &Store,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     let c = &study.config;
     let read = |id: &str| graph.key(id).ok().and_then(|k| store.read(k).ok());
     let (mut lw, mut rec, mut sig) = (vec![], vec![], vec![]);

@@ -1,73 +1,27 @@
-//! Stage 4, wheel radiation (Section II.D): the wheel part of `rnpipe-radiation` bound to the
-//! runner. This file is the stage's part of the DAG, its nodes' parameters from the
-//! configuration.
+//! Stage 4, wheel radiation (Section II.D): the wheel part of `rnpipe-radiation` bound to the runner.
+//!
+//! `config.rs` is the stage's sections of `pipeline.toml`, `check.rs` their checks, `graph.rs`
+//! its nodes with their parameters, `nodes.rs` its stages, `export.rs` its public tables and
+//! `figures.rs` its figures; [`STAGE`] lists them for [`crate::study::STAGES`].
 
+pub mod check;
 pub mod config;
 pub mod export;
 pub mod figures;
+pub mod graph;
 pub mod nodes;
 
-use crate::runner::Node;
-use crate::study::{ids, outline, wheelset, LoadedStudy};
-use nodes::*;
-use rnpipe_numerics::grid::octave_grid;
+use crate::study::stage::{PublicTable, StageEntry};
 
-/// Stage 4's nodes: the wheel's radiation (BEM model) and its power at each speed.
-pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
-    let c = &study.config;
-    let w = &c.wheel_radiation;
-    let f0 = c.study.frequency_min_hz;
-    let f1 = crate::study::frequencies::source_max_all_hz(c);
-    let p = RadiationParams {
-        // Nested: a higher source reach adds frequencies and moves none.
-        frequencies_hz: octave_grid(f0, f1, w.frequencies_per_octave),
-        panels_per_wavelength: w.panels_per_wavelength,
-        max_panel_m: w.max_panel_m,
-        close_bore: w.close_bore,
-        chief_points: w.chief_points,
-        rho0: c.air.density_kg_per_m3,
-        c0: c.air.sound_speed_m_per_s,
-    };
-    let bem = w.model == crate::study::config::WheelRadiationModel::Bem;
-    if bem {
-        nodes.push(Node::typed(
-            RADIATION,
-            RadiationStage,
-            &p,
-            vec![wheelset::nodes::MODEL.into()],
-        ));
-    }
-    let height = c.wheelset.running_radius_m
-        + c.track.rail_height_above_slab_m
-        + outline::height(&study.rail_outline);
-    for (v, nb) in c
-        .study
-        .speeds_kmh
-        .iter()
-        .zip(&c.study.bays_per_roughness_period)
-    {
-        let (df, harmonics) = crate::study::frequencies::force_harmonics(c, *v, *nb);
-        let pp = PowerParams {
-            speed_m_per_s: v / 3.6,
-            running_radius_m: c.wheelset.running_radius_m,
-            harmonic_spacing_hz: df,
-            harmonics,
-            ground_height_m: (w.ground == crate::study::config::WheelGround::Image)
-                .then_some(height),
-            rho0: c.air.density_kg_per_m3,
-            c0: c.air.sound_speed_m_per_s,
-            model: w.model,
-            surface: p.clone(),
-        };
-        let mut inputs = vec![wheelset::nodes::MODEL.to_string()];
-        if bem {
-            inputs.insert(0, RADIATION.into());
-        }
-        nodes.push(Node::typed(
-            ids::PerSpeed::WheelPower.at(*v),
-            PowerStage,
-            &pp,
-            inputs,
-        ));
-    }
-}
+/// Stage 4.
+pub const STAGE: StageEntry = StageEntry {
+    name: "wheel_radiation",
+    step: 4,
+    add_nodes: graph::add_nodes,
+    check: check::check,
+    tables: &[PublicTable {
+        name: "wheel.power",
+        build: |s, g, st, _, o| export::wheel_power_table(s, g, st, o),
+    }],
+    figures: figures::wheel_figures,
+};

@@ -2,8 +2,9 @@
 
 use crate::runner::Graph;
 use crate::store::Store;
+use crate::study::loaded::LoadedStudy;
+use crate::study::table::usage_error;
 use crate::study::table::{artifact, speed_arg, st, ExportError, ExportOptions, Table};
-use crate::study::{usage_error, LoadedStudy};
 
 /// The reduced wheelset model from the store.
 pub fn wheelset_model(
@@ -148,7 +149,7 @@ pub(crate) fn wheelset_modes_table(
     let (model, _) = wheelset_model(graph, store)?;
     let speeds = match opts.speed_kmh {
         Some(_) => vec![speed_arg(opts)?],
-        None => crate::study::wheelset::wheelset_speeds(&study.config),
+        None => crate::study::wheelset::graph::wheelset_speeds(&study.config),
     };
     let cols = [
         "speed_kmh",

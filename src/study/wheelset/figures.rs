@@ -3,7 +3,8 @@
 use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::chart::{both, require_font, Line};
-use crate::study::LoadedStudy;
+use crate::study::chart::{drawing, FigureError};
+use crate::study::loaded::LoadedStudy;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -12,7 +13,7 @@ pub(crate) fn wheelset_figures(
     graph: &Graph,
     store: &Store,
     out: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, FigureError> {
     let mut files = vec![];
     let Ok((model, mesh)) = crate::study::wheelset::export::wheelset_model(graph, store) else {
         return Ok(files);
@@ -148,12 +149,12 @@ pub(crate) fn draw_mesh<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     mesh: &rnpipe_wheelset::mesh::Mesh,
-) -> Result<(), String>
+) -> Result<(), FigureError>
 where
     DB::ErrorType: 'static,
 {
     require_font()?;
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(drawing)?;
     let (mut y0, mut y1, mut r1) = (f64::MAX, f64::MIN, 0.0f64);
     for p in &mesh.nodes {
         y0 = y0.min(p[1]);
@@ -168,14 +169,14 @@ where
         .x_label_area_size(36)
         .y_label_area_size(56)
         .build_cartesian_2d((y0 - pad)..(y1 + pad), 0.0..(r1 + pad))
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc("axial position y (m)")
         .y_desc("radius r (m)")
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     for el in &mesh.elements {
         let mut pts = vec![];
         for e in el.kind.edges() {
@@ -187,24 +188,24 @@ where
         pts.push(pts[0]);
         chart
             .draw_series(std::iter::once(PathElement::new(pts, BLUE.stroke_width(1))))
-            .map_err(|e| e.to_string())?;
+            .map_err(drawing)?;
     }
     for (name, nodes) in &mesh.groups {
         for &k in nodes {
             let p = mesh.nodes[k];
             chart
                 .draw_series(std::iter::once(Circle::new((p[1], p[0]), 5, RED.filled())))
-                .map_err(|e| e.to_string())?;
+                .map_err(drawing)?;
             chart
                 .draw_series(std::iter::once(Text::new(
                     name.clone(),
                     (p[1], p[0] + 0.02),
                     ("sans-serif", 14),
                 )))
-                .map_err(|e| e.to_string())?;
+                .map_err(drawing)?;
         }
     }
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(drawing)
 }
 
 pub(crate) fn draw_campbell<DB: DrawingBackend>(
@@ -212,12 +213,12 @@ pub(crate) fn draw_campbell<DB: DrawingBackend>(
     title: &str,
     lines: &[(i64, Vec<(f64, f64)>)],
     f_max: f64,
-) -> Result<(), String>
+) -> Result<(), FigureError>
 where
     DB::ErrorType: 'static,
 {
     require_font()?;
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(drawing)?;
     let v1 = lines
         .iter()
         .flat_map(|l| l.1.iter().map(|p| p.0))
@@ -228,20 +229,20 @@ where
         .x_label_area_size(36)
         .y_label_area_size(64)
         .build_cartesian_2d(0.0..v1, 0.0..f_max)
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     chart
         .configure_mesh()
         .x_desc("train speed (km/h)")
         .y_desc("frequency (Hz)")
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(drawing)?;
     let colours = [BLACK, RED, BLUE, GREEN, MAGENTA, CYAN];
     let mut labelled = std::collections::BTreeSet::new();
     for (n, pts) in lines {
         let col = colours[(*n as usize) % colours.len()];
         let series = chart
             .draw_series(LineSeries::new(pts.iter().copied(), col.stroke_width(1)))
-            .map_err(|e| e.to_string())?;
+            .map_err(drawing)?;
         if labelled.insert(*n) {
             series.label(format!("n = ±{n}")).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2))
@@ -254,6 +255,6 @@ where
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+        .map_err(drawing)?;
+    root.present().map_err(drawing)
 }

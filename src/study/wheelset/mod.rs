@@ -1,94 +1,37 @@
-//! Stage 1, the rotating wheelset (Section II.A): `rnpipe-wheelset` bound to the runner. This
-//! file is the stage's part of the DAG, its nodes' parameters from the configuration.
+//! Stage 1, the rotating wheelset (Section II.A): `rnpipe-wheelset` bound to the runner.
+//!
+//! `config.rs` is the stage's sections of `pipeline.toml`, `check.rs` their checks, `graph.rs`
+//! its nodes with their parameters, `nodes.rs` its stages, `export.rs` its public tables and
+//! `figures.rs` its figures; [`STAGE`] lists them for [`crate::study::STAGES`].
 
+pub mod check;
 pub mod config;
 pub mod export;
 pub mod figures;
+pub mod graph;
 pub mod nodes;
 
-use crate::runner::Node;
-use crate::study::config::StudyConfig;
-use crate::study::{ids, LoadedStudy};
+use crate::study::stage::{PublicTable, StageEntry};
 
-/// Id of the wheelset model node.
-pub const MODEL_ID: &str = nodes::MODEL;
-
-/// Stage 1's nodes: the model, and the receptances at 0 km/h and each study speed.
-pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
-    let c = &study.config;
-    nodes.push(Node::typed(
-        nodes::MODEL,
-        nodes::ModelStage,
-        &wheelset_model_params(study),
-        vec![],
-    ));
-    for v in wheelset_speeds(c) {
-        let p = nodes::ReceptanceParams {
-            speed_m_per_s: v / 3.6,
-            running_radius_m: c.wheelset.running_radius_m,
-            f_min_hz: c.study.frequency_min_hz,
-            f_max_hz: c.study.frequency_max_hz,
-            points: c.wheelset.receptance_points,
-        };
-        nodes.push(Node::typed(
-            ids::PerSpeed::WheelsetReceptance.at(v),
-            nodes::ReceptanceStage,
-            &p,
-            vec![nodes::MODEL.into()],
-        ));
-    }
-}
-
-/// Parameters of the `wheelset.model` node.
-pub fn wheelset_model_params(study: &LoadedStudy) -> nodes::ModelParams {
-    use rnpipe_wheelset::model::{LossFactors, MaxOrder, Reduction};
-    let c = &study.config;
-    let w = &c.wheelset;
-    let section = match &study.wheelset_mesh {
-        Some(m) => nodes::Section::Mesh(m.clone()),
-        None => nodes::Section::Default {
-            shape: rnpipe_wheelset::geometry::WheelsetShape {
-                running_radius_m: w.running_radius_m,
-                contact_spacing_m: w.contact_spacing_m,
-                dims: w.shape.clone(),
-            },
-            size_m: w.mesh_size_m,
+/// Stage 1.
+pub const STAGE: StageEntry = StageEntry {
+    name: "wheelset",
+    step: 1,
+    add_nodes: graph::add_nodes,
+    check: check::check,
+    tables: &[
+        PublicTable {
+            name: "wheelset.receptance",
+            build: |s, g, st, _, o| export::wheelset_receptance_table(s, g, st, o),
         },
-    };
-    let v_max = c.study.speeds_kmh.iter().fold(0.0f64, |a, b| a.max(*b)) / 3.6;
-    nodes::ModelParams {
-        section,
-        material: rnpipe_wheelset::axisym::Material {
-            youngs_modulus: w.youngs_modulus_pa,
-            poisson_ratio: w.poisson_ratio,
-            density: w.density_kg_per_m3,
+        PublicTable {
+            name: "wheelset.modes",
+            build: |s, g, st, _, o| export::wheelset_modes_table(s, g, st, o),
         },
-        reduction: Reduction {
-            f_max_hz: crate::study::frequencies::source_max_all_hz(c),
-            mode_cutoff_factor: w.mode_cutoff_factor,
-            max_order: match &w.max_order {
-                crate::study::config::OrderSetting::Fixed(n) => MaxOrder::Fixed(*n),
-                crate::study::config::OrderSetting::Auto => MaxOrder::Auto { factor: 1.2 },
-            },
-            max_spin: v_max / w.running_radius_m,
-            prestress: w.prestress,
-            residual_flexibility: w.residual_flexibility,
-            loss: LossFactors {
-                order0: w.loss_factor_order0,
-                order1: w.loss_factor_order1,
-                other: w.loss_factor_other,
-            },
+        PublicTable {
+            name: "wheelset.surface_velocity",
+            build: |s, g, st, _, o| export::surface_velocity_table(s, g, st, o),
         },
-    }
-}
-
-/// Speeds (km/h) with a `wheelset.receptance` node: 0 (not rotating) and the study speeds.
-pub fn wheelset_speeds(c: &StudyConfig) -> Vec<f64> {
-    let mut v = vec![0.0];
-    for s in &c.study.speeds_kmh {
-        if !v.iter().any(|x: &f64| (x - s).abs() < 1e-9) {
-            v.push(*s);
-        }
-    }
-    v
-}
+    ],
+    figures: figures::wheelset_figures,
+};

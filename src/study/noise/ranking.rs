@@ -9,8 +9,8 @@
 //! [`SIGNIFICANT_DB`] of the loudest source), stated with every table.
 
 use crate::study::config::StudyConfig;
+use crate::study::noise::fit::{fit_sweep, Sweep};
 use crate::study::noise::nodes::ReceiverLevels;
-use crate::study::report::{fit_sweep, Sweep};
 use std::fmt::Write as _;
 
 /// The speed of the paper's Fig. 18 (km/h).

@@ -1,0 +1,142 @@
+//! Stage 3's checks of the configuration: the ranges of its sections' values and what they
+//! must agree on with the rest of the study.
+
+use crate::config::Validator;
+use crate::study::config::{SourceReach, StudyConfig};
+use crate::study::stage::FileFacts;
+
+/// Every check of the stage.
+pub fn check(v: &mut Validator<'_>, c: &StudyConfig, facts: &FileFacts) {
+    check_train(v, c);
+    check_contact(v, c);
+    check_roughness_cover(v, c, facts.roughness_range_m);
+}
+
+/// `[train]` and `[forces]` (Fig. 14; stage 3).
+fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
+    let tr = &c.train;
+    v.plausible(
+        "train.length_m",
+        tr.length_m,
+        1.0,
+        2000.0,
+        "an 8-car train: 209 m",
+    );
+    v.check(
+        !tr.wheelset_positions_m.is_empty(),
+        "train.wheelset_positions_m",
+        "[]",
+        "needs at least one wheelset",
+    );
+    v.check(
+        !tr.group_positions_m.is_empty(),
+        "train.group_positions_m",
+        "[]",
+        "needs at least one wheelset",
+    );
+    let extra: Vec<(String, &Vec<f64>)> = c
+        .forces
+        .extra_groups_m
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (format!("forces.extra_groups_m[{i}]"), g))
+        .collect();
+    for (i, g) in c.forces.extra_groups_m.iter().enumerate() {
+        v.check(
+            !g.is_empty() && g.len() <= 16,
+            &format!("forces.extra_groups_m[{i}]"),
+            format!("{} wheelsets", g.len()),
+            "a group needs 1 to 16 wheelsets (its system grows with the square of them)",
+        );
+    }
+    v.check(
+        c.forces.extra_groups_m.len() <= 16,
+        "forces.extra_groups_m",
+        format!("{} groups", c.forces.extra_groups_m.len()),
+        "at most 16 extra groups",
+    );
+    v.check(
+        c.train.wheelset_positions_m.len() <= 256,
+        "train.wheelset_positions_m",
+        format!("{} wheelsets", c.train.wheelset_positions_m.len()),
+        "at most 256 wheelsets (a 400 m train has 64)",
+    );
+    let named = [
+        (
+            "train.wheelset_positions_m".to_string(),
+            &tr.wheelset_positions_m,
+        ),
+        ("train.group_positions_m".to_string(), &tr.group_positions_m),
+    ];
+    for (name, list) in named.iter().cloned().chain(extra) {
+        let name = name.as_str();
+        for (i, x) in list.iter().enumerate() {
+            v.check(x.is_finite(), &format!("{name}[{i}]"), x, "must be finite");
+            for y in &list[..i] {
+                v.check(
+                    (x - y).abs() > 0.1,
+                    &format!("{name}[{i}]"),
+                    x,
+                    "wheelsets must be more than 0.1 m apart",
+                );
+            }
+        }
+    }
+}
+
+/// `[contact]` (Eq. 9).
+fn check_contact(v: &mut Validator<'_>, c: &StudyConfig) {
+    v.check(
+        c.contact.rail_crown_radius_m > 0.0 && c.contact.rail_crown_radius_m.is_finite(),
+        "contact.rail_crown_radius_m",
+        c.contact.rail_crown_radius_m,
+        "must be a finite positive radius in metres (a point contact needs a crowned head)",
+    );
+    v.check(
+        c.contact.wheel_transverse_radius_m > 0.0 && !c.contact.wheel_transverse_radius_m.is_nan(),
+        "contact.wheel_transverse_radius_m",
+        c.contact.wheel_transverse_radius_m,
+        "must be a positive radius in metres (inf for a conical tread)",
+    );
+    if let Some(hc) = c.contact.hertz_constant_m_per_n23 {
+        v.check(
+            hc.is_finite() && hc > 0.0,
+            "contact.hertz_constant_m_per_n23",
+            hc,
+            "must be a positive constant C of Eq. 9 (about 4.9e-8 m N^-2/3 for the default wheel and rail), or left out",
+        );
+    }
+}
+
+/// The roughness data cover every wavelength V/f met by the forces at every speed, from
+/// `frequency_min_hz` to the speed's source reach ([`crate::study::frequencies::source_max_hz`]).
+fn check_roughness_cover(v: &mut Validator<'_>, c: &StudyConfig, roughness_range: (f64, f64)) {
+    let s = &c.study;
+    let (lmin, lmax) = roughness_range;
+    let data = match c.roughness.table.as_str() {
+        "default" | "inline" => "the roughness data".to_string(),
+        file => format!("the roughness data of \"{file}\""),
+    };
+    for sp in &s.speeds_kmh {
+        let v_ms = sp / 3.6;
+        let f_top = crate::study::frequencies::source_max_hz(c, *sp);
+        let (field, value) = match s.source_frequency_max_hz {
+            SourceReach::Auto => ("study.frequency_max_hz", s.frequency_max_hz),
+            SourceReach::Fixed(f) => ("study.source_frequency_max_hz", f),
+        };
+        if v_ms > 0.0 && f_top > 0.0 {
+            v.check(
+                v_ms / f_top >= lmin * (1.0 - 1e-9),
+                field,
+                value,
+                &format!("is above {data} at {sp} km/h: its forces reach {f_top:.0} Hz (the Doppler reach of the top band, study.source_frequency_max_hz), wavelength {:.4} m, the data start at {lmin} m (allowed source reach ≤ {:.0} Hz)", v_ms / f_top, v_ms / lmin),
+            );
+            v.check(
+                v_ms / s.frequency_min_hz <= lmax * (1.0 + 1e-9),
+                "study.frequency_min_hz",
+                s.frequency_min_hz,
+                &format!("is below {data} at {sp} km/h: needs wavelength {:.2} m, the data end at {lmax} m", v_ms / s.frequency_min_hz),
+            );
+        }
+    }
+}

@@ -1,0 +1,56 @@
+//! What the study asks of a stage: the [`StageEntry`] each stage folder declares in its
+//! `mod.rs`, listed once in [`super::STAGES`].
+//!
+//! From that list come the DAG ([`super::graph`]), the configuration's validation
+//! ([`super::validate`]), the public tables of `rnpipe export` and its `--help`
+//! ([`super::export`]), the figures ([`super::plots`]) and the architecture test's list of stage
+//! folders.
+
+use super::chart::FigureError;
+use super::config::StudyConfig;
+use super::loaded::LoadedStudy;
+use super::table::{ExportError, ExportOptions, Table};
+use crate::config::Validator;
+use crate::runner::{Graph, Node};
+use crate::store::Store;
+use std::path::{Path, PathBuf};
+
+/// What the configuration's files tell before its values are checked.
+#[derive(Clone, Copy, Debug)]
+pub struct FileFacts {
+    /// The wavelength range of the roughness data (m).
+    pub roughness_range_m: (f64, f64),
+}
+
+/// Builds a public table: the study, its graph, the store, the table's name, the options.
+pub type TableFn =
+    fn(&LoadedStudy, &Graph, &Store, &str, &ExportOptions) -> Result<Table, ExportError>;
+
+/// Writes figures: the study, its graph, the store, the folder; the files written.
+pub type FiguresFn = fn(&LoadedStudy, &Graph, &Store, &Path) -> Result<Vec<PathBuf>, FigureError>;
+
+/// A public table (`rnpipe export NAME`) and the function that builds it.
+#[derive(Clone, Copy)]
+pub struct PublicTable {
+    /// The table's name (`track.receptance`).
+    pub name: &'static str,
+    /// Builds it.
+    pub build: TableFn,
+}
+
+/// A stage of the study: the paper's step, bound to the pipeline.
+#[derive(Clone, Copy)]
+pub struct StageEntry {
+    /// Its folder under `src/study` (`track`).
+    pub name: &'static str,
+    /// The paper's step (1–6).
+    pub step: u8,
+    /// Appends its nodes, each with its parameters from the configuration.
+    pub add_nodes: fn(&LoadedStudy, &mut Vec<Node>),
+    /// Checks its sections' values (and what they must agree on with the rest).
+    pub check: fn(&mut Validator<'_>, &StudyConfig, &FileFacts),
+    /// Its public tables.
+    pub tables: &'static [PublicTable],
+    /// Writes its figures whose artifacts are in the store into a folder; the files written.
+    pub figures: FiguresFn,
+}
