@@ -7,7 +7,8 @@
 pub use super::interaction::config::{
     ContactConfig, ForcesConfig, RoughnessConfig, TrainConfig, DEFAULT_ROUGHNESS_WAVELENGTHS_M,
 };
-pub use super::noise::config::{NoiseConfig, PassbySet, RailSide, Receiver};
+pub use super::noise::config::{NoiseConfig, PassbySet, RailSide};
+pub use super::receivers::Receiver;
 pub use super::track::config::{Foundation, MovingLoadIntegral, TrackConfig, TrackNumerics};
 pub use super::track_radiation::config::{RadiationConfig, SlabGround};
 pub use super::wheel_radiation::config::{WheelGround, WheelRadiationConfig, WheelRadiationModel};

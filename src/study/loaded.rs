@@ -2,6 +2,8 @@
 //! and checked by [`super::load`].
 
 use super::config::StudyConfig;
+use super::outline;
+use super::receivers::ReceiverPoint;
 
 /// A loaded, validated study.
 #[derive(Clone, Debug)]
@@ -18,4 +20,14 @@ pub struct LoadedStudy {
     pub filter_table: Option<Vec<(f64, f64)>>,
     /// The right rail's outline of `[radiation] rail_outline`, subdivided into panels.
     pub rail_outline: Vec<[f64; 2]>,
+}
+
+impl LoadedStudy {
+    /// The receivers placed on the track ([`ReceiverPoint::place`]): heights from the slab
+    /// surface, through the rail's height above it and the rail outline's height.
+    pub fn receiver_points(&self) -> Vec<ReceiverPoint> {
+        let c = &self.config;
+        let top = c.track.rail_height_above_slab_m + outline::height(&self.rail_outline);
+        ReceiverPoint::place(&c.receivers, top)
+    }
 }

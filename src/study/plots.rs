@@ -1,5 +1,5 @@
 //! Figures, as SVG and PNG: every stage's (each in its folder's `figures.rs`), written in the
-//! order of the paper's steps, and the sweep's.
+//! order of [`super::STAGES`], and the sweep's.
 
 use super::chart::{both_x, linear_panels, Curve};
 use crate::runner::Graph;

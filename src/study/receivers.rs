@@ -1,4 +1,6 @@
-//! Nodes split per receiver.
+//! The receivers: as the configuration lists them ([`Receiver`], `[[receivers]]`), as the
+//! track's radiation and the noise place them ([`ReceiverPoint`]), and the nodes split per
+//! receiver.
 //!
 //! Everything that depends on a receiver is one node per receiver, `<base>/<receiver name>`:
 //! `track.rstf/…`, `track.sstf/…`, `track.noise_transfer/…` and `noise@<v>kmh/…`. A receiver's
@@ -7,10 +9,55 @@
 //! (`track.rstf`, `track.sstf`, `noise@<v>kmh`) join the parts along their `receiver` axis
 //! ([`MergeStage`], a copy of bytes: no arithmetic).
 
-use super::track_radiation::nodes::ReceiverPoint;
 use crate::runner::{Ctx, Node, StageError, TypedStage};
 use crate::store::Payload;
 use serde::{Deserialize, Serialize};
+
+/// `[[receivers]]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Receiver {
+    /// Name used in tables and in the receiver's node ids (`noise@350kmh/<name>`): ASCII
+    /// letters, digits and `. _ + -`.
+    pub name: String,
+    /// Horizontal distance from the track centre line (m).
+    pub distance_m: f64,
+    /// Height above the rail top (m).
+    pub height_above_rail_m: f64,
+}
+
+/// A receiver in the track cross-section: y from the track centre line (towards the right
+/// rail, rail 0), z above the slab surface.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ReceiverPoint {
+    /// Name.
+    pub name: String,
+    /// Lateral position (m).
+    pub y_m: f64,
+    /// Height above the slab surface (m).
+    pub z_m: f64,
+}
+
+impl ReceiverPoint {
+    /// Distance from the track centre on the slab surface (the tables' reference R).
+    pub fn r_ref(&self) -> f64 {
+        self.y_m.hypot(self.z_m)
+    }
+
+    /// The receivers of the configuration placed on the track: `y` the distance from the
+    /// centre line, `z` the height above the rail top plus the rail top's height above the slab
+    /// surface `rail_top_m`.
+    pub fn place(receivers: &[Receiver], rail_top_m: f64) -> Vec<ReceiverPoint> {
+        receivers
+            .iter()
+            .map(|r| ReceiverPoint {
+                name: r.name.clone(),
+                y_m: r.distance_m,
+                z_m: rail_top_m + r.height_above_rail_m,
+            })
+            .collect()
+    }
+}
 
 /// Stage name of the merge nodes.
 pub const MERGE: &str = "receivers.merge";

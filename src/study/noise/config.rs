@@ -108,16 +108,3 @@ fn default_history_step() -> f64 {
 fn default_fit_range() -> [f64; 2] {
     [200.0, 400.0]
 }
-
-/// `[[receivers]]`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Receiver {
-    /// Name used in tables and in the receiver's node ids (`noise@350kmh/<name>`): ASCII
-    /// letters, digits and `. _ + -`.
-    pub name: String,
-    /// Horizontal distance from the track centre line (m).
-    pub distance_m: f64,
-    /// Height above the rail top (m).
-    pub height_above_rail_m: f64,
-}

@@ -16,7 +16,7 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     let model = &track::graph::track_model(c);
     let slab_inputs = track::graph::slab_inputs(model);
     let tp = noise_transfer_params(c, model);
-    let receivers = track_radiation::graph::receiver_points(study);
+    let receivers = study.receiver_points();
     // A receiver's tables: its rail and slab transfer functions, and the slab's modes.
     let tables = |name: &str| -> Vec<String> {
         let mut v = slab_inputs.to_vec();

@@ -12,8 +12,8 @@ use crate::store::{Artifact, Payload};
 use crate::study::ids::PerSpeed;
 use crate::study::noise::config::WheelSource;
 use crate::study::noise::nodes::WheelPower;
+use crate::study::receivers::ReceiverPoint;
 use crate::study::track::nodes::DECAY;
-use crate::study::track_radiation::nodes::ReceiverPoint;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_noise::history::{

@@ -490,7 +490,7 @@ mod tests {
         let sum = |x: &[f64]| 10.0 * x.iter().map(|v| 10f64.powf(v / 10.0)).sum::<f64>().log10();
         let t: Vec<f64> = (0..6).map(|b| sum(&[w[b], r[b], s[b]])).collect();
         ReceiverLevels {
-            receiver: crate::study::track_radiation::nodes::ReceiverPoint {
+            receiver: crate::study::receivers::ReceiverPoint {
                 name: "r".into(),
                 y_m: 25.0,
                 z_m: 3.6,

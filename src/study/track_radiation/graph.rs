@@ -4,7 +4,7 @@ use super::nodes::*;
 use crate::runner::Node;
 use crate::study::config::StudyConfig;
 use crate::study::loaded::LoadedStudy;
-use crate::study::{outline, receivers};
+use crate::study::receivers;
 
 /// Stage 5's nodes: the rails' boundary solutions, and each receiver's rail and slab tables
 /// with their merges.
@@ -31,7 +31,7 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
         k0_max(c),
         r.evanescent_kappa_max_per_m,
     );
-    let receivers = receiver_points(study);
+    let receivers = study.receiver_points();
     for rec in &receivers {
         nodes.push(Node::typed(
             receivers::part_id(RSTF, &rec.name),
@@ -56,20 +56,6 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     }
     nodes.push(receivers::merge_node(RSTF, &receivers));
     nodes.push(receivers::merge_node(SSTF, &receivers));
-}
-
-/// The receivers in the track cross-section (y towards the right rail, z above the slab).
-pub fn receiver_points(study: &LoadedStudy) -> Vec<super::nodes::ReceiverPoint> {
-    let c = &study.config;
-    let top = c.track.rail_height_above_slab_m + outline::height(&study.rail_outline);
-    c.receivers
-        .iter()
-        .map(|r| super::nodes::ReceiverPoint {
-            name: r.name.clone(),
-            y_m: r.distance_m,
-            z_m: top + r.height_above_rail_m,
-        })
-        .collect()
 }
 
 /// Highest acoustic wavenumber the tables cover: the upper edge of the top 1/3-octave band.

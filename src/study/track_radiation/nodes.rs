@@ -12,6 +12,7 @@
 
 use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
+use crate::study::receivers::ReceiverPoint;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_radiation::rail::{RailBoundary, RailLibrary, RailPair};
@@ -25,25 +26,6 @@ pub const RAIL_BOUNDARY: &str = "track.rail_boundary";
 pub const RSTF: &str = "track.rstf";
 /// Node id of the slab sound transfer functions.
 pub const SSTF: &str = "track.sstf";
-
-/// A receiver in the track cross-section: y from the track centre line (towards the right
-/// rail, rail 0), z above the slab surface.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct ReceiverPoint {
-    /// Name.
-    pub name: String,
-    /// Lateral position (m).
-    pub y_m: f64,
-    /// Height above the slab surface (m).
-    pub z_m: f64,
-}
-
-impl ReceiverPoint {
-    /// Distance from the track centre on the slab surface (the tables' reference R).
-    pub fn r_ref(&self) -> f64 {
-        self.y_m.hypot(self.z_m)
-    }
-}
 
 /// Parameters of `track.rail_boundary`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
