@@ -126,7 +126,7 @@ fn check_receivers(v: &mut Validator<'_>, c: &StudyConfig) {
 }
 
 /// The checks that need the rail's height `rail_height_m` (of `[radiation] rail_outline`, known
-/// once the outline is read, so after [`validate`]): every receiver above the ground, and the
+/// once the outline is read, so after [`crate::study::validate`]): every receiver above the ground, and the
 /// evanescent range enough for the nearest one.
 pub fn validate_receivers(
     c: &StudyConfig,

@@ -173,7 +173,7 @@ pub(crate) fn noise_figures(
 
 /// The source ranking of Fig. 18 per receiver: wheel − rail and slab − the louder of the two,
 /// band by band, with the thresholds the report reads the paper's words with
-/// ([`crate::study::ranking`]).
+/// ([`super::ranking`]).
 fn ranking_figure(
     study: &LoadedStudy,
     l: &[crate::study::noise::nodes::ReceiverLevels],
