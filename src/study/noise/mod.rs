@@ -2,7 +2,10 @@
 //!
 //! `config.rs` is the stage's sections of `pipeline.toml`, `check.rs` their checks, `graph.rs`
 //! its nodes with their parameters, `nodes.rs` its stages, `export.rs` its public tables and
-//! `figures.rs` its figures; [`STAGE`] lists them for [`crate::study::STAGES`].
+//! `figures.rs` its figures; [`STAGE`] lists them for [`crate::study::STAGES`]. Stage 6 also
+//! has the stages `history.rs` (the pass-by time histories) and `wheel_transfer.rs` (the wheel's
+//! band integrals per unit source), `fit.rs` (Table 2's level–speed fits) and `ranking.rs`
+//! (Section III.E's source ranking, as band-by-band checks).
 
 pub mod check;
 pub mod config;
