@@ -43,8 +43,6 @@ pub struct PublicTable {
 pub struct StageEntry {
     /// Its folder under `src/study` (`track`).
     pub name: &'static str,
-    /// The paper's step (1–6).
-    pub step: u8,
     /// Appends its nodes, each with its parameters from the configuration.
     pub add_nodes: fn(&LoadedStudy, &mut Vec<Node>),
     /// Checks its sections' values (and what they must agree on with the rest).

@@ -16,7 +16,6 @@ use crate::study::stage::{PublicTable, StageEntry};
 /// Stage 3.
 pub const STAGE: StageEntry = StageEntry {
     name: "interaction",
-    step: 3,
     add_nodes: graph::add_nodes,
     check: check::check,
     tables: &[PublicTable {

@@ -23,7 +23,6 @@ use crate::study::stage::{PublicTable, StageEntry};
 /// Stage 6.
 pub const STAGE: StageEntry = StageEntry {
     name: "noise",
-    step: 6,
     add_nodes: graph::add_nodes,
     check: check::check,
     tables: &[

@@ -16,7 +16,6 @@ use crate::study::stage::{PublicTable, StageEntry};
 /// Stage 2.
 pub const STAGE: StageEntry = StageEntry {
     name: "track",
-    step: 2,
     add_nodes: graph::add_nodes,
     check: check::check,
     tables: &[

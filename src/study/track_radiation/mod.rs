@@ -16,7 +16,6 @@ use crate::study::stage::{PublicTable, StageEntry};
 /// Stage 5.
 pub const STAGE: StageEntry = StageEntry {
     name: "track_radiation",
-    step: 5,
     add_nodes: graph::add_nodes,
     check: check::check,
     tables: &[

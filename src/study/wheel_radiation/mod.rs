@@ -16,7 +16,6 @@ use crate::study::stage::{PublicTable, StageEntry};
 /// Stage 4.
 pub const STAGE: StageEntry = StageEntry {
     name: "wheel_radiation",
-    step: 4,
     add_nodes: graph::add_nodes,
     check: check::check,
     tables: &[PublicTable {

@@ -16,7 +16,6 @@ use crate::study::stage::{PublicTable, StageEntry};
 /// Stage 1.
 pub const STAGE: StageEntry = StageEntry {
     name: "wheelset",
-    step: 1,
     add_nodes: graph::add_nodes,
     check: check::check,
     tables: &[
