@@ -22,6 +22,7 @@ use rnpipe_noise::history::{
 };
 use rnpipe_noise::levels::P_REF;
 use rnpipe_noise::passby::{dipole_strength, monopole_strength, WheelPole};
+use rnpipe_noise::tables::{BandEnergies, BandHistories, ShapeError, Source, StaticShares};
 use rnpipe_noise::track_field::Air;
 use rnpipe_noise::weighting::a_weighting_db;
 use rnpipe_numerics::bands::{bands_between, Band};
@@ -104,17 +105,22 @@ impl TypedStage for HistoryStage {
         ctx.progress.set_total(4);
         let nt = axis.len;
         let nb = bands.len();
-        let mut ms = vec![0.0; 2 * 4 * nb * nt];
+        let mut ms = BandHistories::zeros(nb, nt);
         for (s, set) in forces.sets.iter().enumerate() {
             let x_front = front(&set.positions, p.lengths_m[s]);
             let wheel = wheels(&p, set, &power, forces.f0, x_front, &noise.receiver, &bands)?;
+            for (b, h) in wheel.chunks_exact(nt).enumerate() {
+                ms.band_mut(s, Source::Wheel, b).copy_from_slice(h);
+            }
             let track = track(&p, set, &noise, s, x_front, &decay, &bands, forces.f0)?;
-            let block = |q: usize| (s * 4 + q) * nb * nt;
-            ms[block(0)..block(0) + nb * nt].copy_from_slice(&wheel);
-            ms[block(1)..block(1) + 3 * nb * nt].copy_from_slice(&track);
+            for (b, row) in track.into_iter().enumerate() {
+                for (part, h) in Source::TRACK.into_iter().zip(row) {
+                    ms.band_mut(s, part, b).copy_from_slice(&h);
+                }
+            }
             ctx.progress.inc(2);
         }
-        if ms.iter().any(|v| !v.is_finite() || *v < 0.0) {
+        if !ms.is_mean_square() {
             return Err(StageError::invalid(
                 "a history value is not a finite mean square",
             ));
@@ -128,12 +134,13 @@ impl TypedStage for HistoryStage {
         out.push_f64("band_exact_hz", &["band"], &[nb], "Hz", &exact);
         let tp: Vec<f64> = p.lengths_m.iter().map(|l| l / p.speed_m_per_s).collect();
         out.push_f64("passing_time_s", &["set"], &[2], "s", &tp);
+        let [sets, sources, nb, nt] = ms.dims();
         out.push_f64(
             "mean_square_pa2",
             &["set", "receiver", "source", "band", "time"],
-            &[2, 1, 4, nb, nt],
+            &[sets, 1, sources, nb, nt],
             "Pa2",
-            &ms,
+            ms.values(),
         );
         Ok(out)
     }
@@ -267,7 +274,7 @@ fn wheels(
     Ok(out)
 }
 
-/// The track's `⟨p_b²⟩(t)` `[rail, slab, track][band][time]` of one set: `noise@v`'s band
+/// The track's `⟨p_b²⟩(t)` `[band][rail, slab, track][time]` of one set: `noise@v`'s band
 /// energies spread by the moving pattern (each wheelset's share of the force power whose
 /// Doppler range reaches the band, the static line's shared equally).
 #[allow(clippy::too_many_arguments)]
@@ -280,9 +287,8 @@ fn track(
     decay: &[f64],
     bands: &[Band],
     f0: f64,
-) -> Result<Vec<f64>, StageError> {
+) -> Result<Vec<[Vec<f64>; 3]>, StageError> {
     let axis = p.axis();
-    let (nb, nt) = (bands.len(), axis.len);
     let c = p.speed_m_per_s;
     let m = c / p.air.c0;
     let motion = Motion {
@@ -317,7 +323,7 @@ fn track(
                 })
                 .collect();
             let total: f64 = shares.iter().sum();
-            let part = |q: usize, line: LineGeometry| -> Vec<f64> {
+            let part = |q: Source, line: LineGeometry| -> Vec<f64> {
                 let e = noise.energy(s, q, b);
                 let e_static = noise.static_energy(s, q, b);
                 let dynamic = (e - e_static).max(0.0);
@@ -336,25 +342,15 @@ fn track(
                 };
                 track_history(&pattern, line, motion, e, axis, MAX_REACH_M)
             };
-            let (hr, hs) = (part(1, rail), part(2, slab));
+            let (hr, hs) = (part(Source::Rail, rail), part(Source::Slab, slab));
             // The track (rail and slab coherently): its own energy on their joint shape.
-            let (er, es, et) = (
-                noise.energy(s, 1, b),
-                noise.energy(s, 2, b),
-                noise.energy(s, 3, b),
-            );
+            let [er, es, et] = Source::TRACK.map(|q| noise.energy(s, q, b));
             let scale = if er + es > 0.0 { et / (er + es) } else { 0.0 };
             let ht = hr.iter().zip(&hs).map(|(a, b)| scale * (a + b)).collect();
             [hr, hs, ht]
         })
         .collect();
-    let mut out = vec![0.0; 3 * nb * nt];
-    for (b, row) in rows.iter().enumerate() {
-        for (q, h) in row.iter().enumerate() {
-            out[(q * nb + b) * nt..(q * nb + b + 1) * nt].copy_from_slice(h);
-        }
-    }
-    Ok(out)
+    Ok(rows)
 }
 
 /// The energy decay rate 2α (1/m) of the rail's waves in each band: `track.decay`'s Δ (dB/m)
@@ -439,15 +435,11 @@ impl SetForces {
     }
 }
 
-/// `noise@v/<receiver>` as the history reads it: the band energies of one receiver, both
-/// loadings added.
+/// `noise@v/<receiver>`'s band energies and static shares, for the track's histories.
 struct NoiseEnergies {
     receiver: ReceiverPoint,
-    bands: usize,
-    /// `[set][source][band]`, sources in `nodes::SOURCES` order.
-    energy: Vec<f64>,
-    /// `[set][rail, slab, track][band]`.
-    statics: Vec<f64>,
+    energy: BandEnergies,
+    statics: StaticShares,
 }
 
 impl NoiseEnergies {
@@ -456,35 +448,27 @@ impl NoiseEnergies {
         let receivers: Vec<ReceiverPoint> = pl.bincode("receivers").map_err(StageError::invalid)?;
         let (shape, e) = pl.f64s("energy_pa2s").map_err(StageError::invalid)?;
         let (_, st) = pl.f64s("static_line_pa2s").map_err(StageError::invalid)?;
-        if receivers.len() != 1 || shape != [2, 2, 1, 4, bands] || st.len() != 2 * 3 * bands {
+        if receivers.len() != 1 || shape != [2, 2, 1, 4, bands] {
             return Err(StageError::invalid(format!(
                 "noise@v: one receiver and {bands} bands expected, shape {shape:?}"
             )));
         }
-        let mut energy = vec![0.0; 2 * 4 * bands];
-        for s in 0..2 {
-            for q in 0..4 {
-                for b in 0..bands {
-                    energy[(s * 4 + q) * bands + b] =
-                        (0..2).map(|l| e[(((s * 2 + l) * 4) + q) * bands + b]).sum();
-                }
-            }
-        }
+        let shape_error = |e: ShapeError| StageError::invalid(format!("noise@v: {e}"));
         Ok(NoiseEnergies {
             receiver: receivers[0].clone(),
-            bands,
-            energy,
-            statics: st,
+            energy: BandEnergies::from_values(1, bands, e).map_err(shape_error)?,
+            statics: StaticShares::from_values(1, bands, st).map_err(shape_error)?,
         })
     }
 
-    fn energy(&self, set: usize, source: usize, band: usize) -> f64 {
-        self.energy[(set * 4 + source) * self.bands + band]
+    /// Both loadings' energy of a source in a band.
+    fn energy(&self, set: usize, source: Source, band: usize) -> f64 {
+        self.energy.both_loadings(set, 0, source, band)
     }
 
-    /// The static line's share (symmetric loading) of rail (1), slab (2) or track (3).
-    fn static_energy(&self, set: usize, source: usize, band: usize) -> f64 {
-        self.statics[(set * 3 + source - 1) * self.bands + band]
+    /// The static line's share (symmetric loading) of the rail, the slab or the track.
+    fn static_energy(&self, set: usize, source: Source, band: usize) -> f64 {
+        self.statics.get(set, 0, source, band)
     }
 }
 
@@ -533,25 +517,16 @@ pub fn histories(a: &Payload, set: usize) -> Result<ReceiverHistory, StageError>
         .iter()
         .map(|f| 10f64.powf(a_weighting_db(*f) / 10.0))
         .collect();
-    let band =
-        |q: usize, b: usize| &ms[((set * 4 + q) * nb + b) * nt..((set * 4 + q) * nb + b + 1) * nt];
-    let weighted = |q: usize| -> Vec<f64> {
-        let mut v = vec![0.0; nt];
-        for (b, w) in weights.iter().enumerate() {
-            for (o, x) in v.iter_mut().zip(band(q, b)) {
-                *o += w * x;
-            }
-        }
-        v
-    };
-    // Sources of the array: wheel, rail, slab, track; total = wheel + track.
-    let (wheel, rail, slab, trk) = (weighted(0), weighted(1), weighted(2), weighted(3));
+    let h = BandHistories::from_values(nb, nt, ms)
+        .map_err(|e| StageError::invalid(format!("noise.history: {e}")))?;
+    let [wheel, rail, slab, trk] = Source::ALL.map(|q| h.weighted(set, q, &weights));
+    // total = wheel + track.
     let total: Vec<f64> = wheel.iter().zip(&trk).map(|(a, b)| a + b).collect();
     let total_bands_a = (0..nb)
         .map(|b| {
-            band(0, b)
+            h.band(set, Source::Wheel, b)
                 .iter()
-                .zip(band(3, b))
+                .zip(h.band(set, Source::Track, b))
                 .map(|(x, y)| weights[b] * (x + y))
                 .collect()
         })

@@ -22,15 +22,14 @@ use crate::study::track::nodes::{TrackModel, SLAB_MODES};
 use crate::study::track_radiation::nodes::{Tables, RSTF, SSTF};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
-use rnpipe_noise::levels::{leq_db, sum_db};
 use rnpipe_noise::passby::{
     dipole_strength, monopole_strength, static_breaks, static_line_band, track_node_energies,
     BetaGrid, ForceComb,
 };
+use rnpipe_noise::tables::{BandEnergies, Source, StaticShares};
 use rnpipe_noise::track_field::{
     beta_cut, transfer, transfer_batch, Air, RailSide, ReceiverTables,
 };
-use rnpipe_noise::weighting::a_weighting_db;
 use rnpipe_numerics::bands::{bands_between, Band};
 use rnpipe_numerics::quadrature::gauss_legendre;
 use rnpipe_track::periodic::{Foundation, Loading, SeatModes};
@@ -41,9 +40,6 @@ use std::f64::consts::PI;
 
 /// Node id of the track's noise transfer table.
 pub const NOISE_TRANSFER: &str = "track.noise_transfer";
-/// Sources of the band energies, in array order: the wheel, the rail alone, the slab alone,
-/// the track (rail + slab, coherent: the track part of Eq. 30).
-pub const SOURCES: [&str; 4] = ["wheel", "rail", "slab", "track"];
 /// Pass-by sets, in array order.
 pub const SETS: [&str; 2] = ["train", "group"];
 const LOADINGS: [Loading; 2] = [Loading::Symmetric, Loading::Antisymmetric];
@@ -382,27 +378,6 @@ impl TransferTable {
     }
 }
 
-/// Band energies `[set][loading][receiver][source][band]`, sources in [`SOURCES`] order.
-struct Energies {
-    receivers: usize,
-    bands: usize,
-    values: Vec<f64>,
-}
-
-impl Energies {
-    fn new(receivers: usize, bands: usize) -> Self {
-        let values = vec![0.0; 2 * 2 * receivers * 4 * bands];
-        Energies {
-            receivers,
-            bands,
-            values,
-        }
-    }
-    fn at(&mut self, set: usize, loading: usize, r: usize, source: usize, b: usize) -> &mut f64 {
-        &mut self.values[(((set * 2 + loading) * self.receivers + r) * 4 + source) * self.bands + b]
-    }
-}
-
 /// The inputs of `noise@v` besides the transfer table: the force combs and the wheel's power.
 struct Sources {
     /// Fundamental of the combs (Hz).
@@ -528,13 +503,13 @@ impl TypedStage for NoiseStage {
         let table = TransferTable::read(ctx.input_of(NOISE_TRANSFER)?, &p.transfer)?;
         let nodes = table.frequency_hz.len();
         ctx.progress.set_total((nodes + bands.len() + 1) as u64);
-        let mut energy = Energies::new(table.receivers.len(), bands.len());
+        let mut energy = BandEnergies::zeros(table.receivers.len(), bands.len());
         let transfers = wheel_transfers(ctx, &p, &src, &table.receivers, bands.len())?;
         track_dynamic(ctx, &p, &src, &table, &mut energy);
         let static_part = static_line(ctx, &p, &src, &table.receivers, &mut energy)?;
         wheel(&p, &src, &transfers, bands.len(), &mut energy);
         ctx.progress.inc(1);
-        if energy.values.iter().any(|e| !e.is_finite()) {
+        if !energy.is_finite() {
             return Err(StageError::invalid("a band energy is not finite"));
         }
         Ok(noise_payload(
@@ -554,7 +529,7 @@ fn track_dynamic(
     p: &NoiseParams,
     src: &Sources,
     table: &TransferTable,
-    energy: &mut Energies,
+    energy: &mut BandEnergies,
 ) {
     let nr = table.receivers.len();
     // rows[node][(set, loading, receiver)] = [rail, slab, track].
@@ -589,8 +564,8 @@ fn track_dynamic(
         for s in 0..2 {
             for li in 0..2 {
                 for r in 0..nr {
-                    for (q, e) in row[(s * 2 + li) * nr + r].iter().enumerate() {
-                        *energy.at(s, li, r, q + 1, b) += e;
+                    for (q, e) in Source::TRACK.iter().zip(row[(s * 2 + li) * nr + r]) {
+                        energy.add(s, li, r, *q, b, e);
                     }
                 }
             }
@@ -599,15 +574,14 @@ fn track_dynamic(
 }
 
 /// 2. The static line (k = 0, symmetric case): `|p̂₀|² = S₀ |H(−ω/c, ω)|²/c²`, exact
-///    ([`rnpipe_noise::passby::static_line_band`]). Returns its share `[set][receiver][rail, slab,
-///    track][band]`.
+///    ([`rnpipe_noise::passby::static_line_band`]). Returns its share of the track's energies.
 fn static_line(
     ctx: &Ctx<'_>,
     p: &NoiseParams,
     src: &Sources,
     receivers: &[ReceiverPoint],
-    energy: &mut Energies,
-) -> Result<Vec<f64>, StageError> {
+    energy: &mut BandEnergies,
+) -> Result<StaticShares, StageError> {
     let tp = &p.transfer;
     let c = p.speed_m_per_s;
     let bands = tp.bands();
@@ -638,13 +612,13 @@ fn static_line(
         .collect::<Result<_, String>>()
         .map_err(StageError::invalid)?;
     let p0 = p.static_wheel_load_n * p.static_wheel_load_n;
-    let mut static_part = vec![0.0; 2 * nr * 3 * nb];
+    let mut static_part = StaticShares::zeros(nr, nb);
     for (b, e) in statics.iter().enumerate() {
         for (s, n) in src.wheelsets.iter().enumerate() {
             for r in 0..nr {
-                for q in 0..3 {
-                    static_part[((s * nr + r) * 3 + q) * nb + b] = n * p0 * e[r * 3 + q];
-                    *energy.at(s, 0, r, q + 1, b) += n * p0 * e[r * 3 + q];
+                for (q, part) in Source::TRACK.into_iter().enumerate() {
+                    static_part.set(s, r, part, b, n * p0 * e[r * 3 + q]);
+                    energy.add(s, 0, r, part, b, n * p0 * e[r * 3 + q]);
                 }
             }
         }
@@ -660,7 +634,7 @@ fn wheel(
     src: &Sources,
     transfers: &[WheelTransfer],
     bands: usize,
-    energy: &mut Energies,
+    energy: &mut BandEnergies,
 ) {
     let air = p.transfer.air;
     let kmax = src.comb[0][0].power.len().max(src.comb[1][0].power.len());
@@ -680,7 +654,7 @@ fn wheel(
                         if let Some(dip) = dipole {
                             e += d * dip[b];
                         }
-                        *energy.at(s, li, r, 0, b) += e;
+                        energy.add(s, li, r, Source::Wheel, b, e);
                     }
                 }
             }
@@ -718,10 +692,10 @@ fn noise_payload(
     p: &NoiseParams,
     receivers: &[ReceiverPoint],
     bands: &[Band],
-    energy: &Energies,
-    static_part: &[f64],
+    energy: &BandEnergies,
+    static_part: &StaticShares,
 ) -> Payload {
-    let (nr, nb) = (receivers.len(), bands.len());
+    let nb = bands.len();
     let c = p.speed_m_per_s;
     let mut out = Payload::new();
     out.push_bincode("receivers", &receivers);
@@ -735,16 +709,16 @@ fn noise_payload(
     out.push_f64(
         "energy_pa2s",
         &["set", "loading", "receiver", "source", "band"],
-        &[2, 2, nr, 4, nb],
+        &energy.dims(),
         "Pa2 s",
-        &energy.values,
+        energy.values(),
     );
     out.push_f64(
         "static_line_pa2s",
         &["set", "receiver", "source", "band"],
-        &[2, nr, 3, nb],
+        &static_part.dims(),
         "Pa2 s",
-        static_part,
+        static_part.values(),
     );
     out
 }
@@ -773,35 +747,27 @@ pub fn levels(a: &Payload, set: usize) -> Result<Vec<ReceiverLevels>, StageError
     let (_, exact) = a.f64s("band_exact_hz").map_err(StageError::invalid)?;
     let (_, times) = a.f64s("passing_time_s").map_err(StageError::invalid)?;
     let (shape, e) = a.f64s("energy_pa2s").map_err(StageError::invalid)?;
-    let (nr, nb) = (shape[2], shape[4]);
+    let (nr, nb) = match shape.as_slice() {
+        [2, 2, nr, 4, nb] if *nr == receivers.len() && *nb == bands.len() => (*nr, *nb),
+        _ => {
+            return Err(StageError::invalid(format!(
+                "noise@v: energy_pa2s of shape {shape:?}"
+            )))
+        }
+    };
+    let energy =
+        BandEnergies::from_values(nr, nb, e).map_err(|e| StageError::invalid(e.to_string()))?;
     let t = times[set];
-    let at =
-        |l: usize, r: usize, q: usize, b: usize| e[(((set * 2 + l) * nr + r) * 4 + q) * nb + b];
     Ok(receivers
         .iter()
         .enumerate()
         .map(|(r, rec)| {
-            let band = |q: usize| -> Vec<f64> {
-                (0..nb)
-                    .map(|b| {
-                        let en = at(0, r, q, b) + at(1, r, q, b);
-                        leq_db(en.max(1e-300), t) + a_weighting_db(exact[b])
-                    })
-                    .collect()
-            };
-            let (wheel, rail, slab, track) = (band(0), band(1), band(2), band(3));
-            let total: Vec<f64> = wheel
-                .iter()
-                .zip(&track)
-                .map(|(w, t)| sum_db(&[*w, *t]))
-                .collect();
-            let bands_dba = [total, wheel, rail, slab];
-            let overall_dba = [0, 1, 2, 3].map(|q| sum_db(&bands_dba[q]));
+            let l = energy.levels(set, r, &exact, t);
             ReceiverLevels {
                 receiver: rec.clone(),
                 bands_hz: bands.clone(),
-                bands_dba,
-                overall_dba,
+                bands_dba: l.bands_dba,
+                overall_dba: l.overall_dba,
             }
         })
         .collect())
@@ -811,49 +777,65 @@ pub fn levels(a: &Payload, set: usize) -> Result<Vec<ReceiverLevels>, StageError
 mod tests {
     use super::*;
 
-    /// Eqs. 30–31 as `levels` applies them: the loadings add in energy, the wheel adds to the
-    /// track (rail and slab coherently) in energy, A-weighting per band, L_eq over the set's time.
+    /// `levels` reads `energy_pa2s` in the layout `noise_payload` writes and gives the levels of
+    /// the crate's table (Eqs. 30–31, tested there), with the set's passing time.
     #[test]
-    fn loadings_and_sources_add_in_energy() {
-        let mut p = Payload::new();
-        let rec = vec![ReceiverPoint {
-            name: "r".into(),
-            y_m: 7.5,
-            z_m: 3.78,
-        }];
-        p.push_bincode("receivers", &rec);
-        p.push_f64("band_hz", &["band"], &[2], "Hz", &[1000.0, 100.0]);
-        p.push_f64("band_exact_hz", &["band"], &[2], "Hz", &[1000.0, 100.0]);
-        p.push_f64("passing_time_s", &["set"], &[2], "s", &[2.0, 0.1]);
-        // energy[set][loading][receiver][source][band]: wheel, rail, slab, track.
-        let mut e = vec![0.0; 2 * 2 * 4 * 2];
-        let at = |s: usize, l: usize, q: usize, b: usize| ((s * 2 + l) * 4 + q) * 2 + b;
-        for s in 0..2 {
-            e[at(s, 0, 0, 0)] = 4e-8; // wheel, sym, 1 kHz
-            e[at(s, 1, 0, 0)] = 4e-8; // wheel, anti: equal → +3 dB
-            e[at(s, 0, 1, 0)] = 8e-8; // rail
-            e[at(s, 0, 3, 0)] = 8e-8; // track = rail (no slab)
-            e[at(s, 0, 0, 1)] = 1e-9;
-            e[at(s, 0, 3, 1)] = 1e-9;
+    fn levels_read_the_payload_as_written() {
+        let rec = vec![
+            ReceiverPoint {
+                name: "a".into(),
+                y_m: 7.5,
+                z_m: 3.78,
+            },
+            ReceiverPoint {
+                name: "b".into(),
+                y_m: 25.0,
+                z_m: 3.78,
+            },
+        ];
+        let exact = [100.0, 1000.0, 4000.0];
+        let mut e = BandEnergies::zeros(2, 3);
+        for (i, (set, loading, r, q, b)) in [(0, 0, 0, 0, 0), (1, 1, 1, 3, 2), (1, 0, 1, 1, 1)]
+            .into_iter()
+            .enumerate()
+        {
+            e.add(set, loading, r, Source::ALL[q], b, 1e-8 * (i + 1) as f64);
         }
+        let mut p = Payload::new();
+        p.push_bincode("receivers", &rec);
+        p.push_f64("band_hz", &["band"], &[3], "Hz", &exact);
+        p.push_f64("band_exact_hz", &["band"], &[3], "Hz", &exact);
+        p.push_f64("passing_time_s", &["set"], &[2], "s", &[2.0, 0.1]);
+        let dims = e.dims();
         p.push_f64(
             "energy_pa2s",
             &["set", "loading", "receiver", "source", "band"],
-            &[2, 2, 1, 4, 2],
+            &dims,
             "Pa2 s",
-            &e,
+            e.values(),
         );
-        let l = levels(&p, 1).unwrap();
-        let t: f64 = 0.1;
-        let wheel = 10.0 * (8e-8 / (t * 4e-10)).log10();
-        assert!((l[0].bands_dba[1][0] - wheel).abs() < 1e-9);
-        // Track 8e-8 and wheel 8e-8: the total is 3.01 dB above either.
-        assert!((l[0].bands_dba[0][0] - wheel - 10.0 * 2f64.log10()).abs() < 1e-9);
-        // 100 Hz band: A-weighting −19.1 dB (IEC 61672-1 Table 3).
-        let a100 = l[0].bands_dba[1][1] - 10.0 * (1e-9 / (t * 4e-10)).log10();
-        assert!((a100 + 19.1).abs() < 0.05, "{a100}");
-        // The train's set spreads the same energy over 2 s: 13.01 dB lower.
-        let lt = levels(&p, 0).unwrap();
-        assert!((l[0].overall_dba[0] - lt[0].overall_dba[0] - 10.0 * 20f64.log10()).abs() < 1e-9);
+        for (set, t) in [(0, 2.0), (1, 0.1)] {
+            let l = levels(&p, set).unwrap();
+            for (r, lr) in l.iter().enumerate() {
+                let want = e.levels(set, r, &exact, t);
+                assert_eq!(lr.receiver, rec[r]);
+                assert_eq!(lr.bands_dba, want.bands_dba);
+                assert_eq!(lr.overall_dba, want.overall_dba);
+            }
+        }
+        // A table of another shape is an error, not a misread.
+        let mut q = Payload::new();
+        q.push_bincode("receivers", &rec);
+        q.push_f64("band_hz", &["band"], &[3], "Hz", &exact);
+        q.push_f64("band_exact_hz", &["band"], &[3], "Hz", &exact);
+        q.push_f64("passing_time_s", &["set"], &[2], "s", &[2.0, 0.1]);
+        q.push_f64(
+            "energy_pa2s",
+            &["set", "loading", "receiver", "source", "band"],
+            &[2, 2, 1, 4, 3],
+            "Pa2 s",
+            &[0.0; 48],
+        );
+        assert!(levels(&q, 0).is_err());
     }
 }

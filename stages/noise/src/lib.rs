@@ -9,10 +9,13 @@
 //!   track's moving pattern on stationary radiators) and the ISO 3095 quantities of a history;
 //! - [`weighting`]: the A frequency weighting of IEC 61672-1;
 //! - [`levels`]: band energies of a pressure spectrum, equivalent levels over the passing time
-//!   (Parseval), incoherent sums (Eqs. 30–31), and the speed fit `L = a log10 V + b` (Table 2).
+//!   (Parseval), incoherent sums (Eqs. 30–31), and the speed fit `L = a log10 V + b` (Table 2);
+//! - [`tables`]: the pass-by's band energies, static shares and band histories as typed tables
+//!   (set, loading, receiver, source, band, time), and their levels (Eqs. 30–31).
 
 pub mod history;
 pub mod levels;
 pub mod passby;
+pub mod tables;
 pub mod track_field;
 pub mod weighting;
