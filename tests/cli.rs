@@ -5,7 +5,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{ok, report_nodes, TINY};
+use common::{ok, refused, report_nodes, scratch_store, TINY};
 
 fn rnpipe(store: &Path, extra: &[&str], args: &[&str]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_rnpipe"));
@@ -29,6 +29,12 @@ fn tiny_build_command(store: &Path) -> Command {
     c
 }
 
+/// `status` on the tiny grid with `sets` must be refused (exit 2) naming every one of
+/// `needles`; its standard error.
+fn refused_status(store: &Path, sets: &[&str], needles: &[&str]) -> String {
+    refused(&tiny(store, sets, &["status"]), needles)
+}
+
 /// Every node of the tiny study is fresh.
 fn assert_all_fresh(store: &Path) {
     let st = ok(&tiny(store, &[], &["status"]));
@@ -50,8 +56,7 @@ fn actions(r: &[(String, String, String)]) -> std::collections::BTreeMap<String,
 
 #[test]
 fn incremental_builds_reuse_exactly_what_did_not_change() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let first = report(&store, &[]);
     assert!(first.iter().all(|(_, a, _)| a == "built"), "{first:?}");
     assert!(first.len() >= 4);
@@ -222,8 +227,7 @@ fn object_of(store: &Path, node: &str) -> PathBuf {
 
 #[test]
 fn corrupt_and_truncated_artifacts_are_detected_and_rebuilt() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (_dir, store) = scratch_store();
     ok(&tiny(&store, &[], &["build", "--no-plots"]));
     let flipped = object_of(&store, "track.decay");
     let mut b = std::fs::read(&flipped).unwrap();
@@ -257,8 +261,7 @@ fn corrupt_and_truncated_artifacts_are_detected_and_rebuilt() {
 
 #[test]
 fn kill_during_build_then_rebuild_completes() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (_dir, store) = scratch_store();
     // A longer receptance node (to 1 kHz) so that the kill lands while it is computing.
     let longer = "--set=study.frequency_max_hz=1000.0";
     let mut child = tiny_build_command(&store).arg(longer).spawn().unwrap();
@@ -288,8 +291,7 @@ fn kill_during_build_then_rebuild_completes() {
 
 #[test]
 fn two_builds_on_one_store_at_once() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (_dir, store) = scratch_store();
     let spawn = || tiny_build_command(&store).output().unwrap();
     let (a, b) = std::thread::scope(|s| {
         let a = s.spawn(spawn);
@@ -304,8 +306,7 @@ fn two_builds_on_one_store_at_once() {
 }
 
 fn bad(args: &[&str], config: Option<&str>) -> String {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let mut extra = vec![];
     let path = dir.path().join("study.toml");
     let p = path.to_str().unwrap().to_string();
@@ -412,12 +413,7 @@ fn bad_input_gets_exit_code_2_and_names_the_field() {
         &["--config", path.to_str().unwrap()],
         &["status"],
     );
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("r.csv:3") && err.contains("roughness.table"),
-        "{err}"
-    );
+    refused(&o, &["r.csv:3", "roughness.table"]);
     // Unknown node and unknown profile.
     let err = bad(&["--profile=fast"], None);
     assert!(err.contains("smoke"), "{err}");
@@ -425,8 +421,7 @@ fn bad_input_gets_exit_code_2_and_names_the_field() {
 
 #[test]
 fn exports_dag_and_figures() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let out = dir.path().join("figs");
     ok(&tiny(
         &store,
@@ -545,8 +540,7 @@ fn exports_dag_and_figures() {
         &[],
         &["export", "track.receptance", "--speed-kmh", "123"],
     );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--speed-kmh"));
+    refused(&o, &["--speed-kmh"]);
     let dot = ok(&tiny(&store, &[], &["dag"]));
     assert!(
         dot.contains("\"track.slab_modes\" -> \"track.decay\""),
@@ -589,8 +583,7 @@ fn help_teaches() {
 /// the same code and gives the same receptance), and bad mesh files named with exit code 2.
 #[test]
 fn wheelset_exports_and_user_mesh() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let only = [
         "build",
         "--no-plots",
@@ -688,23 +681,17 @@ fn wheelset_exports_and_user_mesh() {
     // Bad mesh files: named, exit code 2.
     let bad = dir.path().join("bad.msh");
     std::fs::write(&bad, "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n").unwrap();
-    let o = tiny(
+    refused_status(
         &store,
         &[&format!("--set=wheelset.mesh=\"{}\"", bad.display())],
-        &["status"],
-    );
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("wheelset.mesh") && err.contains("version 4"),
-        "{err}"
+        &["wheelset.mesh", "version 4"],
     );
     let o = tiny(
         &store,
         &["--set=wheelset.mesh=\"missing.msh\""],
         &["status"],
     );
-    assert_eq!(o.status.code(), Some(2));
+    refused(&o, &[]);
     // Two bodies (the wheelset and a copy of it 0.5 m further out): named, not a failed solve.
     let mut two = rnpipe_wheelset::gmsh::parse(&std::fs::read_to_string(&msh).unwrap()).unwrap();
     let nn = two.nodes.len();
@@ -727,7 +714,7 @@ fn wheelset_exports_and_user_mesh() {
         &[&format!("--set=wheelset.mesh=\"{}\"", two_msh.display())],
         &["status"],
     );
-    assert_eq!(o.status.code(), Some(2));
+    refused(&o, &[]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("wheelset.mesh")
@@ -736,14 +723,11 @@ fn wheelset_exports_and_user_mesh() {
             && err.matches(" on line ").count() == 2,
         "{err}"
     );
-    let o = tiny(
+    refused_status(
         &store,
         &["--set=wheelset.shape.rim_thickness_m=0.5"],
-        &["status"],
+        &["wheelset.shape.rim_thickness_m"],
     );
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("wheelset.shape.rim_thickness_m"), "{err}");
 }
 
 /// The forces table through the real CLI: the four wheelsets of the group at their
@@ -751,8 +735,7 @@ fn wheelset_exports_and_user_mesh() {
 /// bad contact input named with exit code 2.
 #[test]
 fn forces_export_and_contact_errors() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let only = ["build", "--no-plots", "--only", "forces@350kmh"];
     let sets = ["--set=study.bays_per_roughness_period=[3]"];
     ok(&tiny(&store, &sets, &only));
@@ -798,13 +781,11 @@ fn forces_export_and_contact_errors() {
         }
     }
     // Bad contact geometry: named, exit 2.
-    let o = tiny(
+    refused_status(
         &store,
         &["--set=contact.rail_crown_radius_m=-1.0"],
-        &["status"],
+        &["contact.rail_crown_radius_m"],
     );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("contact.rail_crown_radius_m"));
 }
 
 /// Stage 5 through the CLI: the library nodes, their exports, a new receiver reuses the rail's
@@ -812,8 +793,7 @@ fn forces_export_and_contact_errors() {
 /// artifact), and bad outlines exit with code 2 naming the field.
 #[test]
 fn track_radiation_library_exports_and_outlines() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let only = [
         "build",
         "--no-plots",
@@ -977,8 +957,7 @@ fn track_radiation_library_exports_and_outlines() {
 /// efficiency model needs no BEM node, a new speed reuses the radiation matrices.
 #[test]
 fn wheel_power_exports_and_models() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (_dir, store) = scratch_store();
     let only = ["build", "--no-plots", "--only", "wheel.power@350kmh"];
     ok(&tiny(&store, &[], &only));
     let csv = ok(&tiny(&store, &[], &["export", "wheel.power"]));
@@ -1016,7 +995,7 @@ fn wheel_power_exports_and_models() {
                 .map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap())
                 .sum::<f64>();
         } else {
-            assert_eq!(o.status.code(), Some(2));
+            refused(&o, &[]);
         }
     }
     assert!(
@@ -1030,13 +1009,13 @@ fn wheel_power_exports_and_models() {
     ));
     assert_ne!(anti, csv);
     let o = tiny(&store, &[], &["export", "wheel.power", "--loading", "both"]);
-    assert_eq!(o.status.code(), Some(2));
+    refused(&o, &[]);
     let o = tiny(
         &store,
         &[],
         &["export", "wheel.power", "--speed-kmh", "123"],
     );
-    assert_eq!(o.status.code(), Some(2));
+    refused(&o, &[]);
     // The efficiency model: no wheel.radiation node.
     let dag = ok(&tiny(
         &store,
@@ -1052,13 +1031,11 @@ fn wheel_power_exports_and_models() {
         &["--set=wheel_radiation.model=\"efficiency\""],
         &only,
     ));
-    let o = tiny(
+    refused_status(
         &store,
         &["--set=wheel_radiation.model=\"fast\""],
-        &["status"],
+        &["wheel_radiation.model"],
     );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("wheel_radiation.model"));
 }
 
 /// The pass-by levels through the CLI on the tiny grid. Receivers on a ray from the
@@ -1091,8 +1068,7 @@ fn overall_of_bands(bands: &str) -> String {
 
 #[test]
 fn noise_far_field_exports_and_report() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let sets = [
         "--set=receivers=[{name=\"d25\",distance_m=25.0,height_above_rail_m=12.5},{name=\"d50\",distance_m=50.0,height_above_rail_m=25.0},{name=\"d100\",distance_m=100.0,height_above_rail_m=50.0},{name=\"d200\",distance_m=200.0,height_above_rail_m=100.0}]",
         "--set=radiation.receiver_step_per_m=0.01",
@@ -1174,14 +1150,13 @@ fn noise_far_field_exports_and_report() {
     }
     // One speed: no fit.
     let e = tiny(&store, &sets, &["export", "noise.fit"]);
-    assert_eq!(e.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&e.stderr).contains("at least two speeds"));
+    refused(&e, &["at least two speeds"]);
     let e = tiny(
         &store,
         &sets,
         &["export", "noise.bands", "--group", "bogie"],
     );
-    assert_eq!(e.status.code(), Some(2));
+    refused(&e, &[]);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Overall L_Aeq"), "{md}");
     assert!(out.join("index.html").exists() && out.join("noise_group_overall.svg").exists());
@@ -1299,8 +1274,7 @@ fn export_help_lists_every_public_table() {
 #[test]
 fn noise_fit_uses_the_fit_range_or_the_given_speeds() {
     // Three speeds; the fit over two of them is the two-point slope of noise.overall.
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (_dir, store) = scratch_store();
     let sets = [
         "--set=study.speeds_kmh=[250.0, 300.0, 350.0]",
         "--set=study.bays_per_roughness_period=[1, 1, 1]",
@@ -1384,8 +1358,7 @@ fn noise_fit_uses_the_fit_range_or_the_given_speeds() {
 
 #[test]
 fn exports_name_receivers_and_sources() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     ok(&tiny(&store, &[], &["build", "--no-plots"]));
     let names = ["7.5m_3.5m", "7.5m_1.2m", "25m_3.5m", "25m_1.2m"];
     // CSV: the receiver column holds the names, in [[receivers]] order.
@@ -1452,8 +1425,7 @@ fn exports_name_receivers_and_sources() {
 /// `sweep --differences`, with its slopes.
 #[test]
 fn slope_bands_and_the_differences_section() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let out = dir.path().join("out");
     let sets = [
         "--set=study.speeds_kmh=[250.0, 350.0]",
@@ -1564,8 +1536,7 @@ fn slope_bands_and_the_differences_section() {
 /// is an input error naming the field.
 #[test]
 fn the_source_reach_is_checked() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (_dir, store) = scratch_store();
     for bad in ["100.0", "\"fast\"", "nan"] {
         let set = format!("--set=study.source_frequency_max_hz={bad}");
         let o = rnpipe(&store, &[&set], &["status"]);

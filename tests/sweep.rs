@@ -3,18 +3,23 @@
 //! fresh store; the same sweep through Slurm (when a Slurm cluster runs here) gives the same
 //! table with each node built by one task.
 
-use std::process::Command;
+use std::process::{Command, Output};
 
 mod common;
-use common::TINY;
+use common::{refused, scratch_store, TINY};
 
-fn run(args: &[&str]) -> (String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_rnpipe"))
+/// `rnpipe` on the tiny grid, without a remote from the environment.
+fn output(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rnpipe"))
         .env_remove("RNPIPE_REMOTE")
         .args(TINY)
         .args(args)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+fn run(args: &[&str]) -> (String, String) {
+    let o = output(args);
     let (out, err) = (
         String::from_utf8_lossy(&o.stdout).to_string(),
         String::from_utf8_lossy(&o.stderr).to_string(),
@@ -25,8 +30,7 @@ fn run(args: &[&str]) -> (String, String) {
 
 #[test]
 fn a_two_by_three_sweep_computes_shared_nodes_once() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = dir.path().join("store");
+    let (dir, store) = scratch_store();
     let out = dir.path().join("out");
     let (json, err) = run(&[
         "--store",
@@ -263,53 +267,37 @@ fn a_sweep_on_slurm_equals_the_local_sweep() {
     );
 }
 
-fn fails(args: &[&str]) -> (i32, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_rnpipe"))
-        .env_remove("RNPIPE_REMOTE")
-        .args(TINY)
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stderr).to_string(),
-    )
-}
-
 #[test]
 fn bad_sweeps_are_refused_with_the_field_and_value() {
     let dir = tempfile::tempdir().unwrap();
     let store = dir.path().join("s");
     let store = store.to_str().unwrap();
     // A listed study that is not KEY=VALUE.
-    let (code, err) = fails(&["--store", store, "sweep", "--study", "roughness.seed"]);
-    assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("--study") && err.contains("KEY=VALUE"),
-        "{err}"
+    refused(
+        &output(&["--store", store, "sweep", "--study", "roughness.seed"]),
+        &["--study", "KEY=VALUE"],
     );
     // A key both swept and listed.
-    let (code, err) = fails(&[
-        "--store",
-        store,
-        "--set=roughness.seed=1,2",
-        "sweep",
-        "--study",
-        "roughness.seed=3",
-    ]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("also an axis"), "{err}");
+    refused(
+        &output(&[
+            "--store",
+            store,
+            "--set=roughness.seed=1,2",
+            "sweep",
+            "--study",
+            "roughness.seed=3",
+        ]),
+        &["also an axis"],
+    );
     // A value the study refuses: named with the study it belongs to.
-    let (code, err) = fails(&[
-        "--store",
-        store,
-        "--set=track.pad_stiffness_n_per_m=5e7,-1.0",
-        "sweep",
-    ]);
-    assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("track.pad_stiffness_n_per_m") && err.contains("sweep study 1"),
-        "{err}"
+    refused(
+        &output(&[
+            "--store",
+            store,
+            "--set=track.pad_stiffness_n_per_m=5e7,-1.0",
+            "sweep",
+        ]),
+        &["track.pad_stiffness_n_per_m", "sweep study 1"],
     );
     // An empty axis in [sweep].
     let cfg = dir.path().join("p.toml");
@@ -320,17 +308,19 @@ fn bad_sweeps_are_refused_with_the_field_and_value() {
             "axes = [{ key = \"roughness.seed\", values = [] }]",
         );
     std::fs::write(&cfg, text).unwrap();
-    let (code, err) = fails(&["--config", cfg.to_str().unwrap(), "--store", store, "sweep"]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("sweep.axes[0].values"), "{err}");
+    refused(
+        &output(&["--config", cfg.to_str().unwrap(), "--store", store, "sweep"]),
+        &["sweep.axes[0].values"],
+    );
     // Collecting what was never built: which studies and nodes are missing (exit 1).
-    let (code, err) = fails(&[
+    let o = output(&[
         "--store",
         store,
         "--set=roughness.seed=1,2",
         "sweep",
         "--collect",
     ]);
-    assert_eq!(code, 1, "{err}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("not built: study 0 (noise@350kmh)"), "{err}");
 }

@@ -2,6 +2,7 @@
 //! PNG) that regenerates the paper's Figs. 7–13 and 15–18 and Table 2 from the artifacts in the
 //! store, with the configuration and the artifact keys behind every figure and table.
 
+use super::chart::FigureError;
 use super::config::StudyConfig;
 use super::ids::PerSpeed;
 use super::noise::export::noise_levels;
@@ -181,6 +182,33 @@ fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// Why the report was not written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// An artifact in the store fails its verification (it is quarantined).
+    #[error("{node}: {source}; moved to quarantine, run `rnpipe build` to rebuild it")]
+    Unreadable {
+        /// The node.
+        node: String,
+        /// What the store found.
+        source: crate::store::StoreError,
+    },
+    /// A figure was not written.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    /// The noise levels could not be read.
+    #[error("the report cannot read the noise levels: {0}")]
+    Levels(super::table::ExportError),
+    /// A file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
 /// Write the report into `dir`; returns the files written.
 pub fn write(
     study: &LoadedStudy,
@@ -188,10 +216,9 @@ pub fn write(
     store: &Store,
     variants: &[super::differences::Variant],
     dir: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, ReportError> {
     refuse_unreadable(graph, store)?;
-    let mut files =
-        super::plots::write_figures(study, graph, store, dir).map_err(|e| e.to_string())?;
+    let mut files = super::plots::write_figures(study, graph, store, dir)?;
     let c = &study.config;
     let opts = ExportOptions::default();
     let mut sweeps: Vec<Option<Sweep>> = vec![];
@@ -199,7 +226,7 @@ pub fn write(
         sweeps.push(match noise_levels(study, graph, store, &opts, set) {
             Ok(sw) => Some(sw),
             Err(super::table::ExportError::NotBuilt(_)) => None,
-            Err(e) => return Err(format!("the report cannot read the noise levels: {e}")),
+            Err(e) => return Err(ReportError::Levels(e)),
         });
     }
     let mut md = String::new();
@@ -222,8 +249,12 @@ pub fn write(
     let summary = dir.join("report.md");
     for (p, text) in [(&index, &html), (&summary, &md)] {
         let tmp = p.with_extension("tmp");
-        std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, p).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+        let write = |path: &Path, source| ReportError::Write {
+            path: path.to_path_buf(),
+            source,
+        };
+        std::fs::write(&tmp, text).map_err(|e| write(&tmp, e))?;
+        std::fs::rename(&tmp, p).map_err(|e| write(p, e))?;
     }
     files.push(index);
     files.push(summary);
@@ -233,7 +264,7 @@ pub fn write(
 /// Every artifact of the graph that is present must verify: a section is left out only when its
 /// nodes are not built, never because an artifact is unreadable. A corrupt one is quarantined
 /// (the next build rebuilds it) and the report fails naming it.
-fn refuse_unreadable(graph: &Graph, store: &Store) -> Result<(), String> {
+fn refuse_unreadable(graph: &Graph, store: &Store) -> Result<(), ReportError> {
     for n in graph.nodes() {
         let Ok(key) = graph.key(&n.id) else { continue };
         if !store.exists(key) {
@@ -243,10 +274,10 @@ fn refuse_unreadable(graph: &Graph, store: &Store) -> Result<(), String> {
             if matches!(e, crate::store::StoreError::Corrupt { .. }) {
                 let _ = store.quarantine(key);
             }
-            return Err(format!(
-                "{}: {e}; moved to quarantine, run `rnpipe build` to rebuild it",
-                n.id
-            ));
+            return Err(ReportError::Unreadable {
+                node: n.id.clone(),
+                source: e,
+            });
         }
     }
     Ok(())

@@ -39,3 +39,29 @@ pub fn report_nodes(json: &str) -> Vec<(String, String, String)> {
         })
         .collect()
 }
+
+/// A fresh temporary folder and the store path inside it (the folder lives as long as the
+/// returned guard).
+#[allow(dead_code)]
+pub fn scratch_store() -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let store = dir.path().join("store");
+    (dir, store)
+}
+
+/// The standard error of a command that must have been refused as bad input (exit 2), and
+/// that names every one of `needles`; else a panic with the streams.
+#[allow(dead_code)]
+pub fn refused(o: &std::process::Output, needles: &[&str]) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "stdout:\n{}\nstderr:\n{err}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    for n in needles {
+        assert!(err.contains(n), "{n:?} not in:\n{err}");
+    }
+    err
+}
