@@ -285,9 +285,17 @@ fn combs(forces: &Artifact) -> Result<(f64, Combs, [f64; 2]), StageError> {
         .ok_or_else(|| StageError::invalid("forces: one frequency"))?;
     let one = |name: &str, li: usize| -> Result<ForceComb, StageError> {
         let (shape, v) = forces.payload.c128s(name).map_err(StageError::invalid)?;
-        let (nw, nq) = (shape[1], shape[2]);
-        let rows: Vec<Vec<C64>> = (0..nw)
-            .map(|l| v[(li * nw + l) * nq..(li * nw + l + 1) * nq].to_vec())
+        // [loading][wheelset][harmonic].
+        let [2, nw, nq] = shape[..] else {
+            return Err(StageError::invalid(format!(
+                "forces: {name} of shape {shape:?}"
+            )));
+        };
+        let rows: Vec<Vec<C64>> = v
+            .chunks_exact(nq.max(1))
+            .skip(li * nw)
+            .take(nw)
+            .map(<[C64]>::to_vec)
             .collect();
         Ok(ForceComb::from_forces(f0, &rows))
     };
@@ -532,40 +540,41 @@ fn track_dynamic(
     energy: &mut BandEnergies,
 ) {
     let nr = table.receivers.len();
-    // rows[node][(set, loading, receiver)] = [rail, slab, track].
-    let rows: Vec<Vec<[f64; 3]>> = (0..table.frequency_hz.len())
+    // rows[node][set][loading][receiver] = [rail, slab, track].
+    let rows: Vec<[[Vec<[f64; 3]>; 2]; 2]> = (0..table.frequency_hz.len())
         .into_par_iter()
         .map(|i| {
             let f = table.frequency_hz[i];
             let grid = p.transfer.grid(f);
-            let mut out = vec![[0.0; 3]; 2 * 2 * nr];
-            for li in 0..2 {
-                for r in 0..nr {
-                    let (h_rail, h_slab) = table.samples(li, r, i);
-                    for s in 0..2 {
-                        out[(s * 2 + li) * nr + r] = track_node_energies(
-                            &src.comb[s][li],
-                            p.speed_m_per_s,
-                            f,
-                            table.weight_hz[i],
-                            grid,
-                            h_rail,
-                            h_slab,
-                        );
-                    }
-                }
-            }
+            let out = std::array::from_fn(|s| {
+                std::array::from_fn(|li| {
+                    (0..nr)
+                        .map(|r| {
+                            let (h_rail, h_slab) = table.samples(li, r, i);
+                            track_node_energies(
+                                &src.comb[s][li],
+                                p.speed_m_per_s,
+                                f,
+                                table.weight_hz[i],
+                                grid,
+                                h_rail,
+                                h_slab,
+                            )
+                        })
+                        .collect()
+                })
+            });
             ctx.progress.inc(1);
             out
         })
         .collect();
     for (i, row) in rows.iter().enumerate() {
         let b = table.band[i];
-        for s in 0..2 {
-            for li in 0..2 {
-                for r in 0..nr {
-                    for (q, e) in Source::TRACK.iter().zip(row[(s * 2 + li) * nr + r]) {
-                        energy.add(s, li, r, *q, b, e);
+        for (s, by_loading) in row.iter().enumerate() {
+            for (li, by_receiver) in by_loading.iter().enumerate() {
+                for (r, parts) in by_receiver.iter().enumerate() {
+                    for (q, e) in Source::TRACK.iter().zip(parts) {
+                        energy.add(s, li, r, *q, b, *e);
                     }
                 }
             }
