@@ -82,12 +82,12 @@ pub fn load(
 ) -> Result<LoadedStudy, ConfigErrors> {
     let (name, text, dir) = match file {
         Some(p) => {
-            let text = csv::read_text(p, "the configuration").map_err(|message| {
+            let text = csv::read_text(p, "the configuration").map_err(|e| {
                 ConfigErrors(vec![ConfigError {
                     origin: None,
                     field: "--config".into(),
                     value: p.display().to_string(),
-                    message,
+                    message: e.to_string(),
                 }])
             })?;
             (
@@ -108,12 +108,12 @@ pub fn load(
     let file_error = |field: &str, value: &str| {
         let origin = layered.origin(field);
         let (field, value) = (field.to_string(), format!("\"{value}\""));
-        move |message: String| {
+        move |e: csv::FileError| {
             ConfigErrors(vec![ConfigError {
                 origin,
                 field,
                 value,
-                message,
+                message: e.to_string(),
             }])
         }
     };

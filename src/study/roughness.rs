@@ -3,11 +3,12 @@
 //! file is checked (so a bad file is a configuration error) and its wavelength range returned.
 
 use super::config::{RoughnessConfig, DEFAULT_ROUGHNESS_WAVELENGTHS_M};
+use super::csv::FileError;
 use std::path::Path;
 
 /// The wavelength range of the roughness of `[roughness]`, or a message naming the file, line
 /// and problem.
-pub fn wavelength_range(r: &RoughnessConfig, config_dir: &Path) -> Result<(f64, f64), String> {
+pub fn wavelength_range(r: &RoughnessConfig, config_dir: &Path) -> Result<(f64, f64), FileError> {
     if r.table == "default" {
         return Ok(DEFAULT_ROUGHNESS_WAVELENGTHS_M);
     }
@@ -21,7 +22,7 @@ pub fn wavelength_range(r: &RoughnessConfig, config_dir: &Path) -> Result<(f64, 
 pub fn source(
     r: &RoughnessConfig,
     config_dir: &Path,
-) -> Result<rnpipe_interaction::roughness::RoughnessSource, String> {
+) -> Result<rnpipe_interaction::roughness::RoughnessSource, FileError> {
     use super::interaction::config::RoughnessJoin;
     use rnpipe_interaction::roughness::Join;
     use rnpipe_interaction::roughness::RoughnessSource;
@@ -32,44 +33,46 @@ pub fn source(
         });
     }
     if r.join != RoughnessJoin::default() {
-        return Err(format!(
+        return Err(FileError::Contents(format!(
             "roughness.join = \"log_wavelength\" applies to the default synthesis only, not to roughness.table = \"{}\" (remove it, or use table = \"default\")",
             r.table
-        ));
+        )));
     }
     let (rail, wheel) = spectra(r, config_dir)?;
     Ok(RoughnessSource::Tables { rail, wheel })
 }
 
 /// Rail and wheel spectra of `inline` lists or a CSV file.
-fn spectra(r: &RoughnessConfig, config_dir: &Path) -> Result<Spectra, String> {
+fn spectra(r: &RoughnessConfig, config_dir: &Path) -> Result<Spectra, FileError> {
     use rnpipe_interaction::roughness::BandSpectrum;
     if r.table != "inline" {
         return read_table(&r.table, config_dir);
     }
     let n = r.wavelengths_m.len();
     if n < 2 || r.rail_db.len() != n || r.wheel_db.len() != n {
-        return Err(format!(
+        return Err(FileError::Contents(format!(
             "inline roughness needs roughness.wavelengths_m, rail_db and wheel_db of one length ≥ 2 (they have {}, {}, {})",
             n,
             r.rail_db.len(),
             r.wheel_db.len()
-        ));
+        )));
     }
     for (i, l) in r.wavelengths_m.iter().enumerate() {
         if !(l.is_finite() && *l > 0.0) {
-            return Err(format!(
+            return Err(FileError::Contents(format!(
                 "roughness.wavelengths_m[{i}] = {l}: must be a positive wavelength in metres"
-            ));
+            )));
         }
         if let Some(j) = r.wavelengths_m[..i].iter().position(|o| o == l) {
-            return Err(format!(
+            return Err(FileError::Contents(format!(
                 "roughness.wavelengths_m[{i}] = {l}: the same wavelength as [{j}] (one level per wavelength)"
-            ));
+            )));
         }
     }
     if r.rail_db.iter().chain(&r.wheel_db).any(|v| !v.is_finite()) {
-        return Err("inline roughness levels must be finite (dB re 1 µm)".into());
+        return Err(FileError::Contents(
+            "inline roughness levels must be finite (dB re 1 µm)".into(),
+        ));
     }
     let spec = |levels: &Vec<f64>| BandSpectrum {
         wavelengths_m: r.wavelengths_m.clone(),
@@ -94,7 +97,7 @@ fn read_rows(
     columns: &str,
     what: &str,
     levels: Range,
-) -> Result<Vec<Vec<f64>>, String> {
+) -> Result<Vec<Vec<f64>>, FileError> {
     let rows = super::csv::rows(path, width, columns, what)?;
     let (lo, hi, typical) = levels;
     let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
@@ -133,7 +136,7 @@ fn read_rows(
     Ok(rows.into_iter().map(|r| r.1).collect())
 }
 
-fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
+fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, FileError> {
     use rnpipe_interaction::roughness::BandSpectrum;
     let rows = read_rows(
         &config_dir.join(table),
@@ -154,7 +157,7 @@ fn read_table(table: &str, config_dir: &Path) -> Result<Spectra, String> {
 }
 
 /// The contact filter table of `[roughness] contact_filter` (`None` for `eq32`).
-pub fn filter_table(name: &str, config_dir: &Path) -> Result<Option<Vec<(f64, f64)>>, String> {
+pub fn filter_table(name: &str, config_dir: &Path) -> Result<Option<Vec<(f64, f64)>>, FileError> {
     if name == "eq32" {
         return Ok(None);
     }
