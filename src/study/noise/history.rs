@@ -18,7 +18,10 @@ use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_noise::history::{
     passby_quantities, track_history, wheel_history, LineGeometry, Motion, PassbyQuantities,
-    Pattern, TimeAxis, WheelGeometry, WheelsetSource,
+    TimeAxis, WheelGeometry, WheelsetSource,
+};
+use rnpipe_noise::history_sources::{
+    band_pattern, binned_strengths, coherent_track, harmonics_heard_in,
 };
 use rnpipe_noise::levels::P_REF;
 use rnpipe_noise::passby::{dipole_strength, monopole_strength, WheelPole};
@@ -190,44 +193,35 @@ fn wheels(
             k_max as f64 * f0
         )));
     }
-    // A refined comb (f₀ below 1.5 Hz) is heard in bins of `bin` harmonics at the bin's top
-    // frequency: |p|² ∝ Ω²|Q|², so each harmonic's |Q|² is scaled by (Ω_k/Ω_bin)², which keeps
-    // its energy; only its Doppler sweep moves by less than 1.5 Hz.
+    // A refined comb (f₀ below 1.5 Hz) is heard in bins of `bin` harmonics
+    // (`rnpipe_noise::history_sources::binned_strengths`).
     let bin = ((HISTORY_BIN_HZ / f0).floor() as usize).max(1);
     let poles: &[WheelPole] = match p.wheel_source {
         WheelSource::Monopole => &[WheelPole::Monopole],
         WheelSource::MonopoleDipole => &[WheelPole::Monopole, WheelPole::DipoleY],
     };
-    // (pole, wheelset): the far field grows as Ω² |Q|² for the monopole, Ω⁴ |D|² for the
-    // dipole, which fixes the scaling of a harmonic heard at its bin's frequency.
+    // (pole, wheelset): each harmonic's strength, both loadings added (Eq. 11).
     let mut sources = vec![];
     for pole in poles {
         for (l, x) in set.positions.iter().enumerate() {
-            let mut q2 = vec![0.0; k_max / bin];
-            for k in 1..=bin * q2.len() {
+            let strength = |k: usize| {
                 let omega = 2.0 * PI * k as f64 * f0;
-                let b = k.div_ceil(bin);
-                let ratio = k as f64 / (b * bin) as f64;
-                let scale = match pole {
-                    WheelPole::Monopole => ratio.powi(2),
-                    WheelPole::DipoleY => ratio.powi(4),
-                };
-                q2[b - 1] += scale
-                    * (0..2)
-                        .map(|li| {
-                            let s = set.at(li, l, k).norm_sqr();
-                            let (mono, axial) = power.split(p.wheel_source, li, k as f64 * f0);
-                            match pole {
-                                WheelPole::Monopole => {
-                                    monopole_strength(s, mono, omega, air.rho0, air.c0)
-                                }
-                                WheelPole::DipoleY => {
-                                    dipole_strength(s, axial, omega, air.rho0, air.c0)
-                                }
+                (0..2)
+                    .map(|li| {
+                        let s = set.at(li, l, k).norm_sqr();
+                        let (mono, axial) = power.split(p.wheel_source, li, k as f64 * f0);
+                        match pole {
+                            WheelPole::Monopole => {
+                                monopole_strength(s, mono, omega, air.rho0, air.c0)
                             }
-                        })
-                        .sum::<f64>();
-            }
+                            WheelPole::DipoleY => {
+                                dipole_strength(s, axial, omega, air.rho0, air.c0)
+                            }
+                        }
+                    })
+                    .sum::<f64>()
+            };
+            let q2 = binned_strengths(*pole, k_max, bin, strength);
             sources.push((
                 *pole,
                 WheelsetSource {
@@ -275,8 +269,7 @@ fn wheels(
 }
 
 /// The track's `⟨p_b²⟩(t)` `[band][rail, slab, track][time]` of one set: `noise@v`'s band
-/// energies spread by the moving pattern (each wheelset's share of the force power whose
-/// Doppler range reaches the band, the static line's shared equally).
+/// energies spread by the moving pattern (`rnpipe_noise::history_sources`).
 #[allow(clippy::too_many_arguments)]
 fn track(
     p: &HistoryParams,
@@ -306,15 +299,12 @@ fn track(
         distance: d_slab,
         image_distance: d_slab,
     };
-    let nl = set.positions.len() as f64;
+    let x0: Vec<f64> = set.positions.iter().map(|x| x - x_front).collect();
     let rows: Vec<[Vec<f64>; 3]> = bands
         .par_iter()
         .enumerate()
         .map(|(b, band)| {
-            let (k_lo, k_hi) = (
-                (band.lower_hz / (1.0 + m) / f0).ceil().max(1.0) as usize,
-                (band.upper_hz / (1.0 - m) / f0).floor() as usize,
-            );
+            let (k_lo, k_hi) = harmonics_heard_in(band, m, f0);
             let shares: Vec<f64> = (0..set.positions.len())
                 .map(|l| {
                     (k_lo..=k_hi.min(set.harmonics - 1))
@@ -322,31 +312,14 @@ fn track(
                         .sum::<f64>()
                 })
                 .collect();
-            let total: f64 = shares.iter().sum();
             let part = |q: Source, line: LineGeometry| -> Vec<f64> {
                 let e = noise.energy(s, q, b);
-                let e_static = noise.static_energy(s, q, b);
-                let dynamic = (e - e_static).max(0.0);
-                let wheelsets = set
-                    .positions
-                    .iter()
-                    .zip(&shares)
-                    .map(|(x, w)| {
-                        let dyn_share = if total > 0.0 { w / total } else { 1.0 / nl };
-                        (x - x_front, dynamic * dyn_share + e_static / nl)
-                    })
-                    .collect();
-                let pattern = Pattern {
-                    wheelsets,
-                    energy_decay_per_m: decay[b],
-                };
+                let pattern = band_pattern(&x0, &shares, e, noise.static_energy(s, q, b), decay[b]);
                 track_history(&pattern, line, motion, e, axis, MAX_REACH_M)
             };
             let (hr, hs) = (part(Source::Rail, rail), part(Source::Slab, slab));
-            // The track (rail and slab coherently): its own energy on their joint shape.
             let [er, es, et] = Source::TRACK.map(|q| noise.energy(s, q, b));
-            let scale = if er + es > 0.0 { et / (er + es) } else { 0.0 };
-            let ht = hr.iter().zip(&hs).map(|(a, b)| scale * (a + b)).collect();
+            let ht = coherent_track(&hr, &hs, er, es, et);
             [hr, hs, ht]
         })
         .collect();

@@ -7,6 +7,8 @@
 //!   exact comb of moving monopoles for the wheel, the static line;
 //! - [`history`]: the pass-by time history by band (moving monopoles in the time domain, the
 //!   track's moving pattern on stationary radiators) and the ISO 3095 quantities of a history;
+//! - [`history_sources`]: what the history's kernels are fed with: the wheels' harmonics binned
+//!   to the frequencies they are heard at, the track's moving pattern of each band;
 //! - [`weighting`]: the A frequency weighting of IEC 61672-1;
 //! - [`levels`]: band energies of a pressure spectrum, equivalent levels over the passing time
 //!   (Parseval), incoherent sums (Eqs. 30–31), and the speed fit `L = a log10 V + b` (Table 2);
@@ -14,6 +16,7 @@
 //!   (set, loading, receiver, source, band, time), and their levels (Eqs. 30–31).
 
 pub mod history;
+pub mod history_sources;
 pub mod levels;
 pub mod passby;
 pub mod tables;
