@@ -1,8 +1,7 @@
 //! What every public table shares: the [`Table`] of named columns the writers take, the
 //! options of `rnpipe export`, its errors, and reading a node's artifact for it.
 
-use crate::config::ConfigError;
-use crate::config::ConfigErrors;
+use crate::config::{ConfigError, ConfigErrors};
 use crate::runner::Graph;
 use crate::store::{Artifact, Store};
 use crate::study::loaded::LoadedStudy;
