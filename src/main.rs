@@ -15,5 +15,6 @@ fn main() {
             eprintln!("{msg}");
             std::process::exit(1);
         }
+        Err(CliError::ClosedPipe) => {}
     }
 }

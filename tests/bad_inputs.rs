@@ -70,6 +70,22 @@ const CASES: &[Case] = &[
     set(&["--set=study.frequency_min_hz=-20.0"], "study.frequency_min_hz", "must"),
     set(&["--set=study.speeds_kmh=[1e9]"], "study.speeds_kmh", "must"),
     set(&["--set=study.comb_refinement=100"], "study.comb_refinement", "16"),
+    // Physics the model cannot represent: a supersonic train, air that is not air.
+    set(&["--set=air.sound_speed_m_per_s=90.0"], "study.speeds_kmh[4]", "M < 1"),
+    set(&["--set=air.sound_speed_m_per_s=1e12"], "air.sound_speed_m_per_s", RANGE),
+    set(&["--set=air.density_kg_per_m3=1e9"], "air.density_kg_per_m3", RANGE),
+    // Two speeds that would be one node (350.0000000001 km/h is labelled 350kmh).
+    set(
+        &["--set=study.speeds_kmh=[350.0, 350.0000000001]", "--set=study.bays_per_roughness_period=[4, 4]"],
+        "study.speeds_kmh[1]",
+        "must differ",
+    ),
+    // A speed too slow for the roughness data: the speed is named, with the frequency it meets.
+    set(
+        &["--set=study.speeds_kmh=[0.001]", "--set=study.bays_per_roughness_period=[4]"],
+        "study.speeds_kmh[0]",
+        "study.frequency_max_hz",
+    ),
     // Grids that would exhaust memory or time.
     set(&["--set=track.numerics.plot_points=1000000000"], "track.numerics.plot_points", "must"),
     set(
@@ -305,6 +321,70 @@ fn objects(store: &Path) -> usize {
         .filter_map(|s| std::fs::read_dir(s.ok()?.path()).ok())
         .map(|f| f.count())
         .sum()
+}
+
+/// Bad flags of the commands that do not build, and outputs that cannot be written: exit 2 for
+/// a bad request, 1 (no panic) for a full disk, 0 and nothing said for a reader that closed
+/// its end of the pipe.
+#[test]
+fn bad_flags_and_unwritable_outputs_end_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let rnpipe = |args: &[&str]| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_rnpipe"));
+        c.arg("--store")
+            .arg(&store)
+            .env_remove("RNPIPE_REMOTE")
+            .args(args);
+        c
+    };
+    let refused = |args: &[&str], names: &str| {
+        let o = rnpipe(args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(names) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    };
+    refused(
+        &["gc", "--older-than-days", "nan", "--dry-run"],
+        "--older-than-days",
+    );
+    refused(&["gc", "--max-size-mib=-1", "--dry-run"], "--max-size-mib");
+    refused(
+        &["gc", "--max-size-mib", "inf", "--dry-run"],
+        "--max-size-mib",
+    );
+    refused(&["export", "noise.overall", "--format", "npy"], "-o FILE");
+    for args in [
+        &["status"][..],
+        &["dag"],
+        &["why", "forces@350kmh"],
+        &["sweep", "--dry-run"],
+    ] {
+        let full = std::fs::File::create("/dev/full").unwrap();
+        let o = rnpipe(args).stdout(full).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?} > /dev/full: {err}");
+        assert!(
+            err.contains("standard output") && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+        let mut child = rnpipe(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{args:?} | (closed): {err}");
+        assert!(
+            err.trim().is_empty() || !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
 }
 
 #[test]

@@ -9,6 +9,8 @@ pub enum CliError {
     Input(String),
     /// Anything else: exit 1.
     Failed(String),
+    /// Standard output was closed by its reader (`rnpipe status | head -1`): exit 0, quietly.
+    ClosedPipe,
 }
 
 impl From<ConfigErrors> for CliError {

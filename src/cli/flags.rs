@@ -280,11 +280,12 @@ pub struct GcArgs {
     /// Keep every node of this configuration (repeatable; default: the current one).
     #[arg(long, value_name = "FILE")]
     pub keep_config: Vec<PathBuf>,
-    /// Only remove unreferenced artifacts older than this many days.
-    #[arg(long, default_value_t = 0.0)]
+    /// Only remove unreferenced artifacts older than this many days (a number ≥ 0).
+    #[arg(long, default_value_t = 0.0, value_parser = non_negative)]
     pub older_than_days: f64,
-    /// Then remove the oldest unreferenced artifacts until the store is below this size (MiB).
-    #[arg(long)]
+    /// Then remove the oldest unreferenced artifacts until the store is below this size (MiB, a
+    /// number ≥ 0).
+    #[arg(long, value_parser = non_negative)]
     pub max_size_mib: Option<f64>,
     /// List what would be removed and how many bytes.
     #[arg(long)]
@@ -383,6 +384,14 @@ pub enum StoreAction {
         /// Node ids.
         nodes: Vec<String>,
     },
+}
+
+/// A finite number ≥ 0 (NaN and infinities would make the most aggressive setting).
+fn non_negative(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err(format!("`{s}` is not a finite number ≥ 0")),
+    }
 }
 
 /// The `export` NAME help, from the list of public tables.

@@ -8,6 +8,7 @@ pub mod error;
 pub mod flags;
 pub mod output;
 pub mod progress;
+pub mod stdout;
 
 pub use error::CliError;
 pub use flags::{Cli, Command};

@@ -147,13 +147,38 @@ pub(crate) fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
         "[]",
         "needs at least one speed",
     );
+    let c0 = c.air.sound_speed_m_per_s;
     for (i, sp) in s.speeds_kmh.iter().enumerate() {
+        let field = format!("study.speeds_kmh[{i}]");
         v.check(
             sp.is_finite() && *sp > 0.0 && *sp <= 600.0,
-            &format!("study.speeds_kmh[{i}]"),
+            &field,
             sp,
             "must be in (0, 600] km/h",
         );
+        // The moving sources (Doppler factors 1/(1 − M cos θ), the retarded time) need M < 1.
+        let mach = sp / 3.6 / c0;
+        v.check(
+            c0.is_nan() || c0 <= 0.0 || mach < 1.0,
+            &field,
+            sp,
+            &format!("is Mach {mach:.2} in air of air.sound_speed_m_per_s = {c0} m/s: the moving sources of the model need a subsonic train (M < 1)"),
+        );
+        // Node ids carry the speed's label: two speeds with one label would be one node.
+        let label = super::ids::speed_label(*sp);
+        if let Some(j) = s.speeds_kmh[..i]
+            .iter()
+            .position(|o| super::ids::speed_label(*o) == label)
+        {
+            v.check(
+                false,
+                &field,
+                sp,
+                &format!(
+                    "is study.speeds_kmh[{j}] again (both are {label}): the speeds must differ"
+                ),
+            );
+        }
     }
     v.check(
         s.bays_per_roughness_period.len() == s.speeds_kmh.len(),
@@ -179,8 +204,20 @@ pub(crate) fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
 
 /// `[air]`.
 pub(crate) fn check_air(v: &mut Validator<'_>, c: &StudyConfig) {
-    v.positive("air.density_kg_per_m3", c.air.density_kg_per_m3);
-    v.positive("air.sound_speed_m_per_s", c.air.sound_speed_m_per_s);
+    v.plausible(
+        "air.density_kg_per_m3",
+        c.air.density_kg_per_m3,
+        0.1,
+        10.0,
+        "air at sea level: 1.2 kg/m³",
+    );
+    v.plausible(
+        "air.sound_speed_m_per_s",
+        c.air.sound_speed_m_per_s,
+        100.0,
+        1000.0,
+        "air at 20 °C: 343 m/s",
+    );
 }
 
 /// `study.source_frequency_max_hz`: `"auto"` (the source ceiling of each speed, every band

@@ -5,6 +5,7 @@ use crate::cli::error::CliError;
 use crate::cli::flags::BuildArgs;
 use crate::cli::flags::Cli;
 use crate::cli::progress;
+use crate::cli::stdout::outln;
 use crate::runner::{self, Action, BuildOptions, BuildReport};
 use crate::study;
 
@@ -37,7 +38,7 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
     let rep = runner::build(&g, &store, &opts, &obs).map_err(failed)?;
     obs.clear();
     if a.report.is_some() {
-        println!("{}", serde_json::to_string_pretty(&rep).map_err(failed)?);
+        outln!("{}", serde_json::to_string_pretty(&rep).map_err(failed)?)?;
     }
     eprintln!("{}", summary(&rep));
     if !rep.ok() {

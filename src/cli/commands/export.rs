@@ -5,6 +5,7 @@ use crate::cli::error::CliError;
 use crate::cli::flags::Cli;
 use crate::cli::flags::{ExportArgs, ExportFormat};
 use crate::cli::output;
+use crate::cli::stdout::write_error;
 use crate::study::export::{self, ExportError, ExportOptions};
 use crate::study::table::SpeedSelection;
 
@@ -16,10 +17,15 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
     if a.name == "wheelset.mesh" {
         let (_, mesh) =
             crate::study::wheelset::export::wheelset_model(&g, &store).map_err(usage_or_failed)?;
-        return output::write_mesh(&mesh, a.format, out).map_err(failed);
+        return output::write_mesh(&mesh, a.format, out).map_err(|e| write_error(e, out));
     }
     if matches!(a.format, ExportFormat::Msh) {
         return Err(input("--format msh is only for wheelset.mesh"));
+    }
+    if matches!(a.format, ExportFormat::Npy) && out.is_none() {
+        return Err(input(
+            "--format npy needs -o FILE (binary, not for a terminal)",
+        ));
     }
     if let Some(arr) = &a.array {
         let key = g.key(&a.name).map_err(input)?;
@@ -27,7 +33,7 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
             .read(key)
             .map_err(|e| failed(format!("{}: {e}", a.name)))?;
         let x = art.payload.get(arr).map_err(input)?;
-        return output::write_array(x, a.format, out).map_err(failed);
+        return output::write_array(x, a.format, out).map_err(|e| write_error(e, out));
     }
     let opts = ExportOptions {
         speed_kmh: a.speed_kmh,
@@ -47,7 +53,7 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
         receiver: a.receiver.clone(),
     };
     let t = export::table(&s, &g, &store, &a.name, &opts).map_err(usage_or_failed)?;
-    output::write_table(&t, a.format, out).map_err(failed)
+    output::write_table(&t, a.format, out).map_err(|e| write_error(e, out))
 }
 
 /// A wrong request exits 2, anything else 1.

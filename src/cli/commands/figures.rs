@@ -4,6 +4,7 @@ use super::{failed, load, open_store};
 use crate::cli::error::CliError;
 use crate::cli::flags::Cli;
 use crate::cli::flags::{PlotArgs, ReportArgs};
+use crate::cli::stdout::outln;
 use crate::study;
 
 /// The report (index.html, report.md) and its figures.
@@ -14,7 +15,7 @@ pub fn report(cli: &Cli, a: &ReportArgs) -> Result<(), CliError> {
         study::report::write(&s, &g, &store, &super::variants(cli), &a.out).map_err(failed)?;
     eprintln!("report: {}", a.out.join("index.html").display());
     for f in files {
-        println!("{}", f.display());
+        outln!("{}", f.display())?;
     }
     Ok(())
 }
@@ -30,7 +31,7 @@ pub fn plot(cli: &Cli, a: &PlotArgs) -> Result<(), CliError> {
         ));
     }
     for f in files {
-        println!("{}", f.display());
+        outln!("{}", f.display())?;
     }
     Ok(())
 }

@@ -4,6 +4,7 @@ use super::{failed, input, load, open_store, open_store_for};
 use crate::cli::error::CliError;
 use crate::cli::flags::Cli;
 use crate::cli::flags::{DagArgs, DagFormat, ShowArgs, StatusArgs, StatusFormat, WhyArgs};
+use crate::cli::stdout::outln;
 use crate::runner;
 
 /// Every node fresh, stale or missing, with the reasons (and what the remote has).
@@ -22,16 +23,16 @@ pub fn status(cli: &Cli, a: &StatusArgs) -> Result<(), CliError> {
         }
     }
     match a.format {
-        StatusFormat::Json => println!("{}", serde_json::to_string_pretty(&st).map_err(failed)?),
+        StatusFormat::Json => outln!("{}", serde_json::to_string_pretty(&st).map_err(failed)?)?,
         StatusFormat::Text => {
             for s in &st {
-                println!(
+                outln!(
                     "{:<8} {:<34} {}  {}",
                     s.state,
                     s.node,
                     &s.key[..12],
                     s.reasons.join("; ")
-                );
+                )?;
             }
         }
     }
@@ -74,7 +75,7 @@ pub fn show(cli: &Cli, a: &ShowArgs) -> Result<(), CliError> {
         "payload_blake3": m.payload_blake3, "inputs": m.inputs,
         "params": m.params, "arrays": arrays, "file": store.object_path(&k),
     });
-    println!("{}", serde_json::to_string_pretty(&v).map_err(failed)?);
+    outln!("{}", serde_json::to_string_pretty(&v).map_err(failed)?)?;
     Ok(())
 }
 
@@ -85,27 +86,27 @@ pub fn why(cli: &Cli, a: &WhyArgs) -> Result<(), CliError> {
     let store = open_store(cli)?;
     let i = runner::index_of(&g, node).map_err(input)?;
     let n = &g.nodes()[i];
-    println!("node     {node}");
-    println!(
+    outln!("node     {node}")?;
+    outln!(
         "stage    {} (code version {})",
         n.stage.name(),
         runner::code_version(n.stage.as_ref())
-    );
-    println!("key      {}", g.key(node).map_err(input)?);
+    )?;
+    outln!("key      {}", g.key(node).map_err(input)?)?;
     for (id, k) in g.input_keys(node).map_err(input)? {
-        println!("input    {id} = {}", &k[..16]);
+        outln!("input    {id} = {}", &k[..16])?;
     }
-    println!(
+    outln!(
         "params   {}",
         serde_json::to_string(&n.params).map_err(failed)?
-    );
+    )?;
     let st = runner::status(&g, &store)
         .into_iter()
         .nth(i)
         .expect("status per node");
-    println!("state    {}", st.state);
+    outln!("state    {}", st.state)?;
     for r in st.reasons {
-        println!("  because {r}");
+        outln!("  because {r}")?;
     }
     Ok(())
 }
@@ -113,9 +114,8 @@ pub fn why(cli: &Cli, a: &WhyArgs) -> Result<(), CliError> {
 /// The graph as DOT or Mermaid.
 pub fn dag(cli: &Cli, a: &DagArgs) -> Result<(), CliError> {
     let (_, g) = load(cli)?;
-    match a.format {
-        DagFormat::Dot => print!("{}", g.to_dot()),
-        DagFormat::Mermaid => print!("{}", g.to_mermaid()),
-    }
-    Ok(())
+    crate::cli::stdout::print(&match a.format {
+        DagFormat::Dot => g.to_dot(),
+        DagFormat::Mermaid => g.to_mermaid(),
+    })
 }

@@ -4,6 +4,7 @@ use super::{failed, input, load, open_store, open_store_for};
 use crate::cli::error::CliError;
 use crate::cli::flags::Cli;
 use crate::cli::flags::{CleanArgs, GcArgs, StoreAction, StoreArgs};
+use crate::cli::stdout::outln;
 use crate::store::gc::{self, GcPolicy};
 use crate::store::remote::Upload;
 use crate::store::Store;
@@ -53,7 +54,7 @@ pub fn sync(cli: &Cli, a: &StoreArgs) -> Result<(), CliError> {
             })
         };
         let verb = if push { "push" } else { "pull" };
-        println!("{verb:<8} {id:<34} {}  {what}", &key[..12]);
+        outln!("{verb:<8} {id:<34} {}  {what}", &key[..12])?;
     }
     eprintln!("remote: {}", remote.url());
     if bad > 0 {
@@ -110,17 +111,17 @@ pub fn gc(cli: &Cli, a: &GcArgs) -> Result<(), CliError> {
     let remove = gc::select(&objects, &policy);
     let verb = if a.dry_run { "would remove" } else { "removed" };
     for o in &remove {
-        println!("{verb} {} ({} bytes)", o.path.display(), o.bytes);
+        outln!("{verb} {} ({} bytes)", o.path.display(), o.bytes)?;
         if !a.dry_run {
             store.remove(o).map_err(failed)?;
         }
     }
     let bytes: u64 = remove.iter().map(|o| o.bytes).sum();
-    println!(
+    outln!(
         "{verb} {} objects, {bytes} bytes; kept {}",
         remove.len(),
         objects.len() - remove.len()
-    );
+    )?;
     Ok(())
 }
 
@@ -147,11 +148,11 @@ pub fn clean(cli: &Cli, a: &CleanArgs) -> Result<(), CliError> {
             store.remove(o).map_err(failed)?;
         }
     }
-    println!(
+    outln!(
         "{} {} objects, {bytes} bytes from {}",
         if a.dry_run { "would remove" } else { "removed" },
         objects.len(),
         cli.store.display()
-    );
+    )?;
     Ok(())
 }

@@ -6,6 +6,7 @@ use crate::cli::error::CliError;
 use crate::cli::flags::Cli;
 use crate::cli::flags::{Emit, Per, SweepArgs};
 use crate::cli::progress;
+use crate::cli::stdout::outln;
 use crate::runner::{self, BuildOptions};
 use crate::store::Store;
 use crate::study::sweep::{self as sw, Axis, Definition, Member, Tally};
@@ -64,7 +65,7 @@ pub fn sweep(cli: &Cli, a: &SweepArgs) -> Result<(), CliError> {
     let sweep = define(cli, a)?;
     let store = open_store_for(cli, &sweep.members[0].study)?;
     if a.dry_run {
-        dry_run(&sweep.members, &store);
+        dry_run(&sweep.members, &store)?;
         return Ok(());
     }
     if let Some(Emit::Slurm) = a.emit {
@@ -94,13 +95,13 @@ pub fn sweep(cli: &Cli, a: &SweepArgs) -> Result<(), CliError> {
     if a.report.is_some() {
         let reports = tally.map(|t| t.reports).unwrap_or_default();
         let v = serde_json::json!({ "studies": reports });
-        println!("{}", serde_json::to_string_pretty(&v).map_err(failed)?);
+        outln!("{}", serde_json::to_string_pretty(&v).map_err(failed)?)?;
     }
     Ok(())
 }
 
 /// Each study and how many of its nodes the store lacks.
-fn dry_run(members: &[Member], store: &Store) {
+fn dry_run(members: &[Member], store: &Store) -> Result<(), CliError> {
     let all = sw::layers(members);
     let todo: usize = sw::pending(&all, |k| !store.exists(k))
         .iter()
@@ -115,16 +116,16 @@ fn dry_run(members: &[Member], store: &Store) {
             .iter()
             .filter(|x| !store.exists(m.graph.key(&x.id).expect("node of the graph")))
             .count();
-        println!(
+        outln!(
             "study {:<3} {missing:>3}/{n:<3} nodes to build  {}",
             m.point.index,
             m.point.label()
-        );
+        )?;
     }
-    println!(
+    outln!(
         "{} studies, {all} distinct nodes, {todo} not in the store",
         members.len()
-    );
+    )
 }
 
 /// Build the studies one after the other on one store (shared nodes are computed once).

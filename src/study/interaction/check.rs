@@ -117,25 +117,28 @@ fn check_roughness_cover(v: &mut Validator<'_>, c: &StudyConfig, roughness_range
         "default" | "inline" => "the roughness data".to_string(),
         file => format!("the roughness data of \"{file}\""),
     };
-    for sp in &s.speeds_kmh {
+    // Each speed with the frequency range: the field named is the speed, the message names the
+    // frequency that meets it (either can be what is wrong).
+    for (i, sp) in s.speeds_kmh.iter().enumerate() {
         let v_ms = sp / 3.6;
         let f_top = crate::study::frequencies::source_max_hz(c, *sp);
         let (field, value) = match s.source_frequency_max_hz {
             SourceReach::Auto => ("study.frequency_max_hz", s.frequency_max_hz),
             SourceReach::Fixed(f) => ("study.source_frequency_max_hz", f),
         };
+        let speed = format!("study.speeds_kmh[{i}]");
         if v_ms > 0.0 && f_top > 0.0 {
             v.check(
                 v_ms / f_top >= lmin * (1.0 - 1e-9),
-                field,
-                value,
-                &format!("is above {data} at {sp} km/h: its forces reach {f_top:.0} Hz (the Doppler reach of the top band, study.source_frequency_max_hz), wavelength {:.4} m, the data start at {lmin} m (allowed source reach ≤ {:.0} Hz)", v_ms / f_top, v_ms / lmin),
+                &speed,
+                sp,
+                &format!("with {field} = {value} Hz the forces reach {f_top:.0} Hz (the Doppler reach of the top band, study.source_frequency_max_hz), wavelength {:.4} m, below {data}, which start at {lmin} m (at this speed the source reach must be ≤ {:.0} Hz, or the speed ≥ {:.1} km/h)", v_ms / f_top, v_ms / lmin, lmin * f_top * 3.6),
             );
             v.check(
                 v_ms / s.frequency_min_hz <= lmax * (1.0 + 1e-9),
-                "study.frequency_min_hz",
-                s.frequency_min_hz,
-                &format!("is below {data} at {sp} km/h: needs wavelength {:.2} m, the data end at {lmax} m", v_ms / s.frequency_min_hz),
+                &speed,
+                sp,
+                &format!("with study.frequency_min_hz = {} Hz needs wavelength {:.2} m, beyond {data}, which end at {lmax} m", s.frequency_min_hz, v_ms / s.frequency_min_hz),
             );
         }
     }
