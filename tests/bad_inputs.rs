@@ -357,6 +357,12 @@ fn bad_flags_and_unwritable_outputs_end_cleanly() {
         "--max-size-mib",
     );
     refused(&["export", "noise.overall", "--format", "npy"], "-o FILE");
+    // An option the table does not read is refused, not ignored.
+    refused(
+        &["export", "track.decay", "--loading", "anti"],
+        "is not an option of track.decay",
+    );
+    refused(&["export", "noise.bands", "--receiver", "x"], "--receiver");
     for args in [
         &["status"][..],
         &["dag"],

@@ -74,7 +74,20 @@ pub fn table(
     opts: &ExportOptions,
 ) -> Result<Table, ExportError> {
     match public_tables().find(|t| t.name == name) {
-        Some(t) => (t.build)(study, graph, store, name, opts),
+        Some(t) => {
+            if let Some(f) = opts.given().into_iter().find(|f| !t.options.contains(f)) {
+                let takes: Vec<&str> = t.options.iter().map(|f| f.flag()).collect();
+                return Err(ExportError::Usage(usage_error(
+                    f.flag(),
+                    name,
+                    &format!(
+                        "is not an option of {name} (it takes {})",
+                        if takes.is_empty() { "none".to_string() } else { takes.join(", ") }
+                    ),
+                )));
+            }
+            (t.build)(study, graph, store, name, opts)
+        }
         None => Err(ExportError::Usage(usage_error(
             "NODE",
             name,

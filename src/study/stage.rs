@@ -9,7 +9,7 @@
 use super::chart::FigureError;
 use super::config::StudyConfig;
 use super::loaded::LoadedStudy;
-use super::table::{ExportError, ExportOptions, Table};
+use super::table::{ExportError, ExportFlag, ExportOptions, Table};
 use crate::config::Validator;
 use crate::runner::{Graph, Node};
 use crate::store::Store;
@@ -36,6 +36,8 @@ pub struct PublicTable {
     pub name: &'static str,
     /// Builds it.
     pub build: TableFn,
+    /// The options of `rnpipe export` it reads; any other given is a usage error.
+    pub options: &'static [ExportFlag],
 }
 
 /// A stage of the study: the paper's step, bound to the pipeline.

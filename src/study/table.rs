@@ -90,6 +90,71 @@ pub struct ExportOptions {
     pub receiver: Option<String>,
 }
 
+/// An option of `rnpipe export`, as a public table declares the ones it reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportFlag {
+    /// `--speed-kmh`.
+    Speed,
+    /// `--loading`.
+    Loading,
+    /// `--at`.
+    At,
+    /// `--x-prime`.
+    XPrime,
+    /// `--frequency-hz`.
+    Frequency,
+    /// `--order`.
+    Order,
+    /// `--group`.
+    Group,
+    /// `--rail`.
+    Rail,
+    /// `--speeds`.
+    Speeds,
+    /// `--receiver`.
+    Receiver,
+}
+
+impl ExportFlag {
+    /// The flag as typed.
+    pub const fn flag(self) -> &'static str {
+        match self {
+            ExportFlag::Speed => "--speed-kmh",
+            ExportFlag::Loading => "--loading",
+            ExportFlag::At => "--at",
+            ExportFlag::XPrime => "--x-prime",
+            ExportFlag::Frequency => "--frequency-hz",
+            ExportFlag::Order => "--order",
+            ExportFlag::Group => "--group",
+            ExportFlag::Rail => "--rail",
+            ExportFlag::Speeds => "--speeds",
+            ExportFlag::Receiver => "--receiver",
+        }
+    }
+}
+
+impl ExportOptions {
+    /// The options given.
+    pub fn given(&self) -> Vec<ExportFlag> {
+        use ExportFlag::*;
+        [
+            (self.speed_kmh.is_some(), Speed),
+            (self.loading.is_some(), Loading),
+            (self.at.is_some(), At),
+            (self.x_prime.is_some(), XPrime),
+            (self.frequency_hz.is_some(), Frequency),
+            (self.order.is_some(), Order),
+            (self.group.is_some(), Group),
+            (self.rail.is_some(), Rail),
+            (self.speeds.is_some(), Speeds),
+            (self.receiver.is_some(), Receiver),
+        ]
+        .into_iter()
+        .filter_map(|(given, f)| given.then_some(f))
+        .collect()
+    }
+}
+
 /// Which study speeds a fit uses: a list, or every study speed in a closed range.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SpeedSelection {

@@ -117,8 +117,14 @@ fn check_roughness_cover(v: &mut Validator<'_>, c: &StudyConfig, roughness_range
         "default" | "inline" => "the roughness data".to_string(),
         file => format!("the roughness data of \"{file}\""),
     };
-    // Each speed with the frequency range: the field named is the speed, the message names the
-    // frequency that meets it (either can be what is wrong).
+    // Each speed meets the frequency range: the field named is the one the user set (the speed
+    // when both are), the message names the other.
+    let speeds_set = !v.is_embedded_default("study.speeds_kmh");
+    let users = |field: &str| !v.is_embedded_default(field);
+    let (max_set, min_set) = (
+        users("study.frequency_max_hz") || users("study.source_frequency_max_hz"),
+        users("study.frequency_min_hz"),
+    );
     for (i, sp) in s.speeds_kmh.iter().enumerate() {
         let v_ms = sp / 3.6;
         let f_top = crate::study::frequencies::source_max_hz(c, *sp);
@@ -127,18 +133,27 @@ fn check_roughness_cover(v: &mut Validator<'_>, c: &StudyConfig, roughness_range
             SourceReach::Fixed(f) => ("study.source_frequency_max_hz", f),
         };
         let speed = format!("study.speeds_kmh[{i}]");
+        let blame = |frequency: &'static str, hz: f64, set: bool| {
+            if speeds_set || !set {
+                (speed.clone(), format!("{sp}"))
+            } else {
+                (frequency.to_string(), format!("{hz}"))
+            }
+        };
         if v_ms > 0.0 && f_top > 0.0 {
+            let (f, x) = blame(field, value, max_set);
             v.check(
                 v_ms / f_top >= lmin * (1.0 - 1e-9),
-                &speed,
-                sp,
-                &format!("with {field} = {value} Hz the forces reach {f_top:.0} Hz (the Doppler reach of the top band, study.source_frequency_max_hz), wavelength {:.4} m, below {data}, which start at {lmin} m (at this speed the source reach must be ≤ {:.0} Hz, or the speed ≥ {:.1} km/h)", v_ms / f_top, v_ms / lmin, lmin * f_top * 3.6),
+                &f,
+                x,
+                &format!("at {sp} km/h with {field} = {value} Hz the forces reach {f_top:.0} Hz (the Doppler reach of the top band, study.source_frequency_max_hz), wavelength {:.4} m, below {data}, which start at {lmin} m (at this speed the source reach must be ≤ {:.0} Hz, or the speed ≥ {:.1} km/h)", v_ms / f_top, v_ms / lmin, lmin * f_top * 3.6),
             );
+            let (f, x) = blame("study.frequency_min_hz", s.frequency_min_hz, min_set);
             v.check(
                 v_ms / s.frequency_min_hz <= lmax * (1.0 + 1e-9),
-                &speed,
-                sp,
-                &format!("with study.frequency_min_hz = {} Hz needs wavelength {:.2} m, beyond {data}, which end at {lmax} m", s.frequency_min_hz, v_ms / s.frequency_min_hz),
+                &f,
+                x,
+                &format!("at {sp} km/h with study.frequency_min_hz = {} Hz needs wavelength {:.2} m, beyond {data}, which end at {lmax} m", s.frequency_min_hz, v_ms / s.frequency_min_hz),
             );
         }
     }

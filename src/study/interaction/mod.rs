@@ -12,6 +12,7 @@ pub mod graph;
 pub mod nodes;
 
 use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::table::ExportFlag;
 
 /// Stage 3.
 pub const STAGE: StageEntry = StageEntry {
@@ -21,6 +22,7 @@ pub const STAGE: StageEntry = StageEntry {
     tables: &[PublicTable {
         name: "forces",
         build: |s, g, st, _, o| export::forces_table(s, g, st, o),
+        options: &[ExportFlag::Speed, ExportFlag::Loading, ExportFlag::Group],
     }],
     figures: figures::force_figures,
 };

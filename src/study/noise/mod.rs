@@ -19,6 +19,7 @@ pub mod ranking;
 pub mod wheel_transfer;
 
 use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::table::ExportFlag;
 
 /// Stage 6.
 pub const STAGE: StageEntry = StageEntry {
@@ -29,26 +30,32 @@ pub const STAGE: StageEntry = StageEntry {
         PublicTable {
             name: "noise.bands",
             build: export::noise_table,
+            options: &[ExportFlag::Speed, ExportFlag::Group],
         },
         PublicTable {
             name: "noise.overall",
             build: export::noise_table,
+            options: &[ExportFlag::Speed, ExportFlag::Group],
         },
         PublicTable {
             name: "noise.history",
             build: export::history_table,
+            options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Receiver],
         },
         PublicTable {
             name: "noise.history_bands",
             build: export::history_table,
+            options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Receiver],
         },
         PublicTable {
             name: "noise.fit",
             build: export::noise_table,
+            options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Speeds],
         },
         PublicTable {
             name: "noise.slope_bands",
             build: export::noise_table,
+            options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Speeds],
         },
     ],
     figures: figures::figures,

@@ -12,6 +12,7 @@ pub mod graph;
 pub mod nodes;
 
 use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::table::ExportFlag;
 
 /// Stage 2.
 pub const STAGE: StageEntry = StageEntry {
@@ -22,14 +23,22 @@ pub const STAGE: StageEntry = StageEntry {
         PublicTable {
             name: "track.receptance",
             build: |s, g, st, _, o| export::receptance_table(s, g, st, o),
+            options: &[
+                ExportFlag::Speed,
+                ExportFlag::Loading,
+                ExportFlag::At,
+                ExportFlag::XPrime,
+            ],
         },
         PublicTable {
             name: "track.decay",
             build: |_, g, st, _, _| export::decay_table(g, st),
+            options: &[],
         },
         PublicTable {
             name: "track.slab_modes",
             build: |_, g, st, _, _| export::slab_modes_table(g, st),
+            options: &[],
         },
     ],
     figures: figures::track_figures,

@@ -12,6 +12,7 @@ pub mod graph;
 pub mod nodes;
 
 use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::table::ExportFlag;
 
 /// Stage 5.
 pub const STAGE: StageEntry = StageEntry {
@@ -22,10 +23,12 @@ pub const STAGE: StageEntry = StageEntry {
         PublicTable {
             name: "track.rstf",
             build: export::transfer_table,
+            options: &[ExportFlag::Frequency, ExportFlag::Order, ExportFlag::Rail],
         },
         PublicTable {
             name: "track.sstf",
             build: export::transfer_table,
+            options: &[ExportFlag::Frequency, ExportFlag::Order, ExportFlag::Rail],
         },
     ],
     figures: figures::radiation_figures,

@@ -12,6 +12,7 @@ pub mod graph;
 pub mod nodes;
 
 use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::table::ExportFlag;
 
 /// Stage 4.
 pub const STAGE: StageEntry = StageEntry {
@@ -21,6 +22,7 @@ pub const STAGE: StageEntry = StageEntry {
     tables: &[PublicTable {
         name: "wheel.power",
         build: |s, g, st, _, o| export::wheel_power_table(s, g, st, o),
+        options: &[ExportFlag::Speed, ExportFlag::Loading, ExportFlag::Order],
     }],
     figures: figures::wheel_figures,
 };

@@ -12,6 +12,7 @@ pub mod graph;
 pub mod nodes;
 
 use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::table::ExportFlag;
 
 /// Stage 1.
 pub const STAGE: StageEntry = StageEntry {
@@ -22,14 +23,17 @@ pub const STAGE: StageEntry = StageEntry {
         PublicTable {
             name: "wheelset.receptance",
             build: |s, g, st, _, o| export::wheelset_receptance_table(s, g, st, o),
+            options: &[ExportFlag::Speed],
         },
         PublicTable {
             name: "wheelset.modes",
             build: |s, g, st, _, o| export::wheelset_modes_table(s, g, st, o),
+            options: &[ExportFlag::Speed],
         },
         PublicTable {
             name: "wheelset.surface_velocity",
             build: |s, g, st, _, o| export::surface_velocity_table(s, g, st, o),
+            options: &[ExportFlag::Speed, ExportFlag::Frequency, ExportFlag::Order],
         },
     ],
     figures: figures::wheelset_figures,
