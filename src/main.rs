@@ -1,10 +1,9 @@
 //! The `rnpipe` binary: parse, run, map errors to exit codes (2 = bad input, 1 = failure).
 
-use clap::Parser;
 use rnpipe::cli::{run, Cli, CliError};
 
 fn main() {
-    let cli = Cli::parse();
+    let cli = Cli::parse_checked();
     match run(cli) {
         Ok(()) => {}
         Err(CliError::Input(msg)) => {

@@ -149,6 +149,17 @@ const CASES: &[Case] = &[
         "letters",
     ),
     set(&["--set=receivers=[]"], "receivers", "at least one"),
+    // Names that the store would write to one file, and names too long for a file name.
+    set(
+        &["--set=receivers=[{name = \"r+1\", distance_m = 7.5, height_above_rail_m = 1.0}, {name = \"r_1\", distance_m = 25.0, height_above_rail_m = 1.0}]"],
+        "receivers[1].name",
+        "file name of receivers[0].name",
+    ),
+    set(
+        &["--set=receivers=[{name = \"aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa\", distance_m = 7.5, height_above_rail_m = 1.0}]"],
+        "receivers[0].name",
+        "at most 64 characters",
+    ),
     set(
         &["--set=receivers=[{name = \"low\", distance_m = 12.0, height_above_rail_m = -5.0}]"],
         "receivers[0].height_above_rail_m",
@@ -357,6 +368,17 @@ fn bad_flags_and_unwritable_outputs_end_cleanly() {
         "--max-size-mib",
     );
     refused(&["export", "noise.overall", "--format", "npy"], "-o FILE");
+    // An empty variable that stands for an option is named, not the option.
+    let o = rnpipe(&["status"])
+        .env("RNPIPE_STORE", "")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("RNPIPE_STORE") && !err.contains("a value is required"),
+        "{err}"
+    );
     // An option the table does not read is refused, not ignored.
     refused(
         &["export", "track.decay", "--loading", "anti"],
@@ -391,6 +413,42 @@ fn bad_flags_and_unwritable_outputs_end_cleanly() {
             "{args:?}: {err}"
         );
     }
+}
+
+/// A user file saved by a Windows editor (a byte-order mark, CRLF line ends) reads as the same
+/// file without them: the study's keys are equal.
+#[test]
+fn user_files_with_a_byte_order_mark_and_crlf_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("pipeline.toml");
+    std::fs::write(&cfg, rnpipe::study::EMBEDDED_PIPELINE).unwrap();
+    std::fs::write(dir.path().join("plain.csv"), ROUGH).unwrap();
+    let windows = format!("\u{feff}{}", ROUGH.replace('\n', "\r\n"));
+    std::fs::write(dir.path().join("windows.csv"), windows).unwrap();
+    let keys = |table: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_rnpipe"))
+            .arg("--store")
+            .arg(dir.path().join("store"))
+            .arg("--config")
+            .arg(&cfg)
+            .arg(format!("--set=roughness.table=\"{table}\""))
+            .args(["status", "--format", "json"])
+            .env_remove("RNPIPE_REMOTE")
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{table}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n["key"].to_string())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(keys("windows.csv"), keys("plain.csv"));
 }
 
 #[test]

@@ -386,6 +386,24 @@ pub enum StoreAction {
     },
 }
 
+/// The environment variables that stand for options.
+const OPTION_VARIABLES: [(&str, &str); 2] =
+    [("RNPIPE_STORE", "--store"), ("RNPIPE_REMOTE", "--remote")];
+
+impl Cli {
+    /// [`Parser::parse`], after refusing an environment variable that is set but empty (the
+    /// parser would blame its option, which nobody typed): exit 2 naming the variable.
+    pub fn parse_checked() -> Cli {
+        for (var, option) in OPTION_VARIABLES {
+            if std::env::var_os(var).is_some_and(|v| v.is_empty()) {
+                eprintln!("error: the environment variable {var} is set but empty: unset it, or give it a value (it stands for {option})");
+                std::process::exit(2);
+            }
+        }
+        Cli::parse()
+    }
+}
+
 /// A finite number ≥ 0 (NaN and infinities would make the most aggressive setting).
 fn non_negative(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {

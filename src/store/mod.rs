@@ -105,7 +105,10 @@ pub struct ObjectInfo {
     pub age_seconds: u64,
 }
 
-fn sanitize(node: &str) -> String {
+/// The file name of a node's ref: the id with every character but ASCII letters, digits and
+/// `. _ - @` replaced by `_` (so `noise@350kmh/a` is `noise@350kmh_a`). Not injective: a study
+/// must not hold two ids with one ref name (the study checks its receiver names with it).
+pub fn ref_name(node: &str) -> String {
     node.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || "._-@".contains(c) {
@@ -427,14 +430,14 @@ impl Store {
         atomic_write(
             self.faults(),
             &dir,
-            &dir.join(sanitize(node)),
+            &dir.join(ref_name(node)),
             key.as_bytes(),
         )
     }
 
     /// The key last recorded for `node`.
     pub fn get_ref(&self, node: &str) -> Option<String> {
-        fs::read_to_string(self.root.join("refs").join(sanitize(node)))
+        fs::read_to_string(self.root.join("refs").join(ref_name(node)))
             .ok()
             .map(|s| s.trim().to_string())
             .filter(|s| !s.is_empty())

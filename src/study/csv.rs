@@ -85,15 +85,15 @@ pub fn rows(
     Ok(out)
 }
 
-/// The text of a user's file: a read failure names the file, bytes that are not UTF-8 name the
-/// file and the line.
+/// The text of a user's file, without a leading byte-order mark (editors on Windows write one):
+/// a read failure names the file, bytes that are not UTF-8 name the file and the line.
 pub fn read_text(path: &Path, what: &str) -> Result<String, FileError> {
     let bytes = std::fs::read(path).map_err(|source| FileError::Read {
         what: what.to_string(),
         path: path.to_path_buf(),
         source,
     })?;
-    String::from_utf8(bytes).map_err(|e| {
+    let text = String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let b = e.as_bytes();
         let line = b[..at].iter().filter(|&&c| c == b'\n').count() + 1;
@@ -110,6 +110,10 @@ pub fn read_text(path: &Path, what: &str) -> Result<String, FileError> {
             column,
             byte: b[at],
         }
+    })?;
+    Ok(match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
     })
 }
 

@@ -5,6 +5,10 @@ use crate::config::{ConfigErrors, Layered, Validator};
 use crate::study::config::StudyConfig;
 use crate::study::stage::FileFacts;
 
+/// The longest receiver name: node ids such as `noise.wheel_transfer@327.5kmh/<name>` become
+/// file names, which most file systems bound at 255 bytes.
+const MAX_RECEIVER_NAME: usize = 64;
+
 /// Every check of the stage.
 pub fn check(v: &mut Validator<'_>, c: &StudyConfig, _facts: &FileFacts) {
     check_receivers(v, c);
@@ -109,6 +113,25 @@ fn check_receivers(v: &mut Validator<'_>, c: &StudyConfig) {
             &format!("receivers[{i}].name"),
             format!("\"{}\"", r.name),
             "receiver names must be unique",
+        );
+        // The name is part of node ids and of the store's file names for them.
+        let file = crate::store::ref_name(&r.name);
+        if let Some(j) = c.receivers[..i]
+            .iter()
+            .position(|o| o.name != r.name && crate::store::ref_name(&o.name) == file)
+        {
+            v.check(
+                false,
+                &format!("receivers[{i}].name"),
+                format!("\"{}\"", r.name),
+                &format!("has the store's file name of receivers[{j}].name \"{}\" (both are {file}: `+` is written `_`); rename one", c.receivers[j].name),
+            );
+        }
+        v.check(
+            r.name.len() <= MAX_RECEIVER_NAME,
+            &format!("receivers[{i}].name"),
+            format!("{} characters", r.name.len()),
+            &format!("must be at most {MAX_RECEIVER_NAME} characters (it is part of node ids and file names)"),
         );
         v.check(
             r.distance_m.is_finite() && r.distance_m > half_slab,
