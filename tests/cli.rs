@@ -1553,3 +1553,69 @@ fn the_source_reach_is_checked() {
         &["status"],
     ));
 }
+
+/// The options a table needs on the tiny grid (the rest take their defaults).
+fn example_options(table: &str) -> &'static [&'static str] {
+    match table {
+        "wheelset.surface_velocity" => &["--frequency-hz", "200"],
+        _ => &[],
+    }
+}
+
+#[test]
+fn every_public_table_is_described_by_its_layout() {
+    let (_dir, store) = scratch_store();
+    let two = [
+        "--set=study.speeds_kmh=[300.0, 350.0]",
+        "--set=study.bays_per_roughness_period=[1, 1]",
+    ];
+    ok(&tiny(&store, &two, &["build", "--no-plots"]));
+    for t in rnpipe::study::public_tables() {
+        let mut args = vec!["export", t.name, "--format", "json"];
+        args.extend_from_slice(example_options(t.name));
+        let v: serde_json::Value =
+            serde_json::from_str(&ok(&tiny(&store, &two, &args))).expect("json");
+        let columns: Vec<&str> = v["columns"]
+            .as_array()
+            .expect("columns")
+            .iter()
+            .map(|c| c.as_str().expect("a name"))
+            .collect();
+        let layout = &t.layout;
+        for c in &columns {
+            let described = match c.strip_suffix("im") {
+                Some("") => columns.contains(&"re"),
+                Some(x) if x.ends_with('_') => columns.contains(&format!("{x}re").as_str()),
+                _ => layout.column(c).is_some(),
+            };
+            assert!(described, "{}: column {c} is not in its layout", t.name);
+        }
+        let bare_pair = columns.contains(&"re");
+        assert_eq!(bare_pair, !layout.complex.is_empty(), "{}", t.name);
+        let dims: Vec<usize> = layout
+            .dims
+            .iter()
+            .map(|d| {
+                columns
+                    .iter()
+                    .position(|c| c == d)
+                    .unwrap_or_else(|| panic!("{}: dimension {d} is not a column", t.name))
+            })
+            .collect();
+        if dims.is_empty() {
+            continue;
+        }
+        let rows = v["rows"].as_array().expect("rows");
+        assert!(!rows.is_empty(), "{}: no rows", t.name);
+        let mut seen = std::collections::HashSet::new();
+        for r in rows {
+            let index: Vec<String> = dims.iter().map(|&i| r[i].to_string()).collect();
+            assert!(
+                seen.insert(index.clone()),
+                "{}: the row at {index:?} of {:?} repeats",
+                t.name,
+                layout.dims
+            );
+        }
+    }
+}

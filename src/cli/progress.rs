@@ -71,6 +71,7 @@ impl Observer for TermObserver {
             Action::Failed => "FAILED",
             Action::Skipped => "skipped",
             Action::WouldBuild => "would build",
+            Action::Cancelled => "cancelled",
         };
         let line = format!(
             "{word:<8} {:<34} {:>8.2} s  key {}{}",

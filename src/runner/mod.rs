@@ -364,6 +364,8 @@ pub enum Action {
     Skipped,
     /// `--dry-run`: would be built.
     WouldBuild,
+    /// Not started: the build was cancelled ([`BuildOptions::cancel`]).
+    Cancelled,
 }
 
 /// One line of the build report.
@@ -415,6 +417,18 @@ pub struct BuildOptions {
     pub only: Vec<String>,
     /// Decide but do not compute.
     pub dry_run: bool,
+    /// Once set, no further node starts (each reports [`Action::Cancelled`]); the nodes already
+    /// computing finish and are stored whole. An interrupt handler (Ctrl-C in the Python
+    /// package) sets it.
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl BuildOptions {
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::SeqCst))
+    }
 }
 
 /// The outcome of a build.
@@ -554,7 +568,16 @@ pub fn build(
     let visit = |i: usize| -> bool {
         let n = &graph.nodes[i];
         let failed_input = sched.failed_input(graph, i);
-        let report = if let Some(inp) = failed_input {
+        let report = if opts.cancelled() {
+            NodeReport {
+                node: n.id.clone(),
+                stage: n.stage.name().into(),
+                action: Action::Cancelled,
+                key: graph.keys[i].clone(),
+                seconds: 0.0,
+                message: Some("the build was cancelled".into()),
+            }
+        } else if let Some(inp) = failed_input {
             NodeReport {
                 node: n.id.clone(),
                 stage: n.stage.name().into(),
@@ -567,7 +590,10 @@ pub fn build(
             run_node(graph, store, i, forced(n), opts.dry_run, obs)
         };
         obs.finished(&report);
-        let good = !matches!(report.action, Action::Failed | Action::Skipped);
+        let good = !matches!(
+            report.action,
+            Action::Failed | Action::Skipped | Action::Cancelled
+        );
         reports.lock().expect("report lock").insert(i, report);
         good
     };

@@ -287,3 +287,57 @@ fn corrupt_artifact_is_quarantined_and_rebuilt() {
         .any(|m| m.contains("corrupt artifact for b")));
     assert!(store.read(g.key("b").unwrap()).is_ok());
 }
+
+/// Sets the cancel flag when a given node finishes, as an interrupt arriving then would.
+struct CancelAfter {
+    node: &'static str,
+    cancel: Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl Observer for CancelAfter {
+    fn started(&self, _: &str, _: &str) -> Box<dyn Progress> {
+        Box::new(NoProgress)
+    }
+    fn finished(&self, r: &NodeReport) {
+        if r.node == self.node {
+            self.cancel.store(true, Ordering::SeqCst);
+        }
+    }
+    fn warn(&self, _: &str) {}
+}
+
+#[test]
+fn a_cancelled_build_starts_nothing_more_and_the_next_build_completes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    let stage: Arc<dyn Stage> = Arc::new(Adder {
+        runs: Arc::new(AtomicUsize::new(0)),
+    });
+    let g = Graph::new(diamond(&stage, 100.0)).unwrap();
+    let cancel = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let opts = BuildOptions {
+        jobs: 1,
+        cancel: Some(cancel.clone()),
+        ..Default::default()
+    };
+    let obs = CancelAfter {
+        node: "a",
+        cancel: cancel.clone(),
+    };
+    let r = build(&g, &store, &opts, &obs).unwrap();
+    let acts: HashMap<&str, Action> = r.nodes.iter().map(|n| (n.node.as_str(), n.action)).collect();
+    assert_eq!(acts["a"], Action::Built);
+    for id in ["b", "c", "d"] {
+        assert_eq!(acts[id], Action::Cancelled, "{id}");
+        assert!(!store.exists(g.key(id).unwrap()), "{id} written");
+    }
+    assert!(!r.ok());
+    let again = build_parallel(&g, &store);
+    let acts: HashMap<&str, Action> =
+        again.nodes.iter().map(|n| (n.node.as_str(), n.action)).collect();
+    assert_eq!(acts["a"], Action::Reused);
+    for id in ["b", "c", "d"] {
+        assert_eq!(acts[id], Action::Built, "{id}");
+    }
+    assert_eq!(value(&store, &g, "d"), 1.0 + 1010.0 + 1100.0);
+}

@@ -366,6 +366,37 @@ impl Store {
         Self::decode_verified(key, &bytes)
     }
 
+    /// Read and verify an artifact file wherever it lies (a copy sent by a colleague, a file
+    /// under another store): as [`Store::read`] does, its whole-file checksum against the
+    /// sidecar `<file>.b3` beside it (required), then decoding and the metadata and payload
+    /// hashes. A file named `<key>.mcap` must hold the artifact of that key.
+    pub fn read_file(path: &Path) -> Result<Artifact, StoreError> {
+        let bytes = fs::read(path).map_err(io(path))?;
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+        let named = stem.len() == 64 && stem.bytes().all(|b| b.is_ascii_hexdigit());
+        let label = if named { stem } else { "" };
+        let corrupt = |reason: String| StoreError::Corrupt {
+            key: path.display().to_string(),
+            reason,
+        };
+        let mut sidecar = path.as_os_str().to_owned();
+        sidecar.push(".b3");
+        let recorded = fs::read_to_string(&sidecar).map_err(|e| {
+            corrupt(format!(
+                "its checksum file {} cannot be read ({e}): copy it with the artifact",
+                Path::new(&sidecar).display()
+            ))
+        })?;
+        if recorded.trim() != blake3::hash(&bytes).to_hex().as_str() {
+            return Err(corrupt(
+                "file checksum mismatch (changed or truncated on disk)".into(),
+            ));
+        }
+        let (meta, payload) = mcap_format::decode(&bytes).map_err(|e| corrupt(e.to_string()))?;
+        let key = if named { label.to_string() } else { meta.key.clone() };
+        Self::verified(&key, meta, payload)
+    }
+
     /// Decode `bytes` as the artifact of `key`: it decodes, its metadata names `key`, and the
     /// metadata and payload hashes match.
     fn decode_verified(key: &str, bytes: &[u8]) -> Result<Artifact, StoreError> {
@@ -374,6 +405,15 @@ impl Store {
             reason,
         };
         let (meta, payload) = mcap_format::decode(bytes).map_err(|e| corrupt(e.to_string()))?;
+        Self::verified(key, meta, payload)
+    }
+
+    /// The decoded artifact of `key`, if its metadata names `key` and the payload hash matches.
+    fn verified(key: &str, meta: Meta, payload: Payload) -> Result<Artifact, StoreError> {
+        let corrupt = |reason: String| StoreError::Corrupt {
+            key: key.into(),
+            reason,
+        };
         if meta.key != key {
             return Err(corrupt(format!("metadata names key {}", meta.key)));
         }

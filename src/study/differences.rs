@@ -119,6 +119,11 @@ pub fn study_arg(h: &Hypothesis) -> String {
     h.sets().join(";")
 }
 
+/// The `--study` lists of every hypothesis (`rnpipe sweep --differences`).
+pub fn study_args() -> Vec<String> {
+    HYPOTHESES.iter().map(study_arg).collect()
+}
+
 /// A hypothesis as a study: this study with its overrides, or why it could not be loaded.
 pub struct Variant {
     /// The hypothesis.

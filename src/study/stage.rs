@@ -38,6 +38,53 @@ pub struct PublicTable {
     pub build: TableFn,
     /// The options of `rnpipe export` it reads; any other given is a usage error.
     pub options: &'static [ExportFlag],
+    /// What its columns are: dimensions, units, complex pairs (for labelled arrays).
+    pub layout: Layout,
+}
+
+/// How a public table's rows read as labelled arrays (the Python package's `xarray.Dataset`).
+///
+/// An *array table* names the columns that index its rows (`dims`, outermost first): each
+/// combination of their values occurs at most once, and every other column is a variable over
+/// those dimensions. A *row table* (`dims` empty) is a list of records. A pair of columns
+/// `X_re`, `X_im` is one complex variable `X`; the bare pair `re`, `im` is the variable named
+/// by `complex`.
+#[derive(Clone, Copy, Debug)]
+pub struct Layout {
+    /// The index columns of an array table, outermost first; empty for a row table.
+    pub dims: &'static [&'static str],
+    /// The name of the complex variable of the bare `re`, `im` columns ("" if none).
+    pub complex: &'static str,
+    /// Every column's unit and meaning; a name `*suffix` covers every column ending so.
+    pub columns: &'static [Column],
+}
+
+/// A column of a public table: its unit (SI, `1` when dimensionless, "" for names) and what it
+/// is, with the paper's equation where there is one.
+#[derive(Clone, Copy, Debug)]
+pub struct Column {
+    /// The column (`frequency_hz`), or `*suffix` for every column ending in `suffix`.
+    pub name: &'static str,
+    /// Its unit.
+    pub unit: &'static str,
+    /// What it is.
+    pub about: &'static str,
+}
+
+/// Shorthand for a [`Column`].
+pub const fn col(name: &'static str, unit: &'static str, about: &'static str) -> Column {
+    Column { name, unit, about }
+}
+
+impl Layout {
+    /// The description of `column` (for `X_re` and `X_im`, the one of `X_re`); `None` if the
+    /// layout does not name it.
+    pub fn column(&self, column: &str) -> Option<&Column> {
+        self.columns.iter().find(|c| match c.name.strip_prefix('*') {
+            Some(suffix) => column.ends_with(suffix),
+            None => c.name == column,
+        })
+    }
 }
 
 /// A stage of the study: the paper's step, bound to the pipeline.

@@ -292,6 +292,55 @@ pub struct Member {
     pub graph: Graph,
 }
 
+/// A sweep as `rnpipe sweep` defines it: its definition, its studies loaded, the axes and the
+/// overrides that apply to every study.
+pub struct Sweep {
+    /// The listed studies and the axes.
+    pub def: Definition,
+    /// Every study, loaded.
+    pub members: Vec<Member>,
+    /// The axes of the `--set KEY=V1,V2,...` overrides.
+    pub axes: Vec<Axis>,
+    /// The overrides that are not axes: they apply to every study.
+    pub fixed: Vec<String>,
+    /// Whether the axes or studies came from the caller (else from `[sweep]`).
+    pub from_args: bool,
+}
+
+/// Define and load a sweep: from the axes among `sets` and the `studies` lists
+/// (`KEY=VALUE;KEY=VALUE` each) if there are any, else from `[sweep]` of the configuration. A
+/// sweep without studies is an error.
+pub fn define(
+    config: Option<&Path>,
+    profile: Option<&str>,
+    sets: &[String],
+    studies: &[String],
+) -> Result<Sweep, ConfigErrors> {
+    let (axes, fixed) = self::axes(sets)?;
+    let from_args = !axes.is_empty() || !studies.is_empty();
+    let def = if from_args {
+        Definition::from_args(axes.clone(), studies)?
+    } else {
+        let base = super::load(config, profile, &fixed)?;
+        Definition::from_config(&base.config.sweep)?
+    };
+    if def.is_empty() {
+        return Err(error(
+            "sweep",
+            "",
+            "the sweep has no studies: give axes or studies in [sweep] of the configuration, --set KEY=V1,V2,... axes or --study 'KEY=VALUE;...' lists",
+        ));
+    }
+    let members = load_members(config, profile, &fixed, &def.points())?;
+    Ok(Sweep {
+        def,
+        members,
+        axes,
+        fixed,
+        from_args,
+    })
+}
+
 /// Load every study of a sweep (`fixed`: overrides for all of them). A study whose overrides
 /// are invalid is reported with its number and overrides.
 pub fn load_members(

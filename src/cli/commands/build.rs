@@ -33,6 +33,7 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
         force: a.force.clone(),
         only: a.only.clone(),
         dry_run: a.dry_run,
+        cancel: None,
     };
     let obs = progress::TermObserver::new();
     let rep = runner::build(&g, &store, &opts, &obs).map_err(failed)?;
@@ -45,7 +46,7 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
         let bad: Vec<String> = rep
             .nodes
             .iter()
-            .filter(|n| matches!(n.action, Action::Failed | Action::Skipped))
+            .filter(|n| matches!(n.action, Action::Failed | Action::Skipped | Action::Cancelled))
             .map(|n| format!("{} ({})", n.node, n.message.clone().unwrap_or_default()))
             .collect();
         return Err(CliError::Failed(format!(

@@ -9,55 +9,23 @@ use crate::cli::progress;
 use crate::cli::stdout::outln;
 use crate::runner::{self, BuildOptions};
 use crate::store::Store;
-use crate::study::sweep::{self as sw, Axis, Definition, Member, Tally};
+use crate::study::sweep::{self as sw, Member, Sweep, Tally};
 use crate::study::{self, slurm};
 use std::path::{Path, PathBuf};
 
-/// The sweep's studies: from the command line's axes and `--study` lists, else `[sweep]`.
-struct Sweep {
-    def: Definition,
-    members: Vec<Member>,
-    axes: Vec<Axis>,
-    /// The `--set`s that are not axes: they apply to every study.
-    fixed: Vec<String>,
-    from_args: bool,
-}
-
+/// The sweep's studies: from the command line's axes and `--study` lists (with the report's
+/// hypotheses for `--differences`), else `[sweep]`.
 fn define(cli: &Cli, a: &SweepArgs) -> Result<Sweep, CliError> {
-    let (axes, fixed) = sw::axes(&cli.sets)?;
     let mut studies = a.studies.clone();
     if a.differences {
-        studies.extend(
-            study::differences::HYPOTHESES
-                .iter()
-                .map(study::differences::study_arg),
-        );
+        studies.extend(study::differences::study_args());
     }
-    let from_args = !axes.is_empty() || !studies.is_empty();
-    let def = if from_args {
-        Definition::from_args(axes.clone(), &studies)?
-    } else {
-        let base = study::load(cli.config.as_deref(), cli.profile.as_deref(), &fixed)?;
-        Definition::from_config(&base.config.sweep)?
-    };
-    if def.is_empty() {
-        return Err(input(
-            "the sweep has no studies: give axes or studies in [sweep] of the configuration, --set KEY=V1,V2,... axes or --study 'KEY=VALUE;...' lists",
-        ));
-    }
-    let members = sw::load_members(
+    Ok(sw::define(
         cli.config.as_deref(),
         cli.profile.as_deref(),
-        &fixed,
-        &def.points(),
-    )?;
-    Ok(Sweep {
-        def,
-        members,
-        axes,
-        fixed,
-        from_args,
-    })
+        &cli.sets,
+        &studies,
+    )?)
 }
 
 /// Run `rnpipe sweep` in the mode its options ask for.

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::stage::{col, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 3.
@@ -23,6 +23,16 @@ pub const STAGE: StageEntry = StageEntry {
         name: "forces",
         build: |s, g, st, _, o| export::forces_table(s, g, st, o),
         options: &[ExportFlag::Speed, ExportFlag::Loading, ExportFlag::Group],
+        layout: Layout {
+            dims: &["wheelset", "frequency_hz"],
+            complex: "force",
+            columns: &[
+                col("frequency_hz", "Hz", "frequency"),
+                col("wheelset", "m", "the wheelset's position along the train"),
+                col("re", "N", "wheel/rail contact force of the harmonic, per wheelset (the Fourier-series method, Section II.C)"),
+                col("abs", "N", "magnitude of the contact force"),
+            ],
+        },
     }],
     figures: figures::force_figures,
 };

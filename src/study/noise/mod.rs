@@ -18,7 +18,7 @@ pub mod nodes;
 pub mod ranking;
 pub mod wheel_transfer;
 
-use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::stage::{col, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 6.
@@ -31,31 +31,92 @@ pub const STAGE: StageEntry = StageEntry {
             name: "noise.bands",
             build: export::noise_table,
             options: &[ExportFlag::Speed, ExportFlag::Group],
+            layout: Layout {
+                dims: &["speed_kmh", "receiver", "band_hz"],
+                complex: "",
+                columns: &[
+                    col("receiver", "", "the receiver's name ([[receivers]])"),
+                    col("speed_kmh", "km/h", "train speed"),
+                    col("band_hz", "Hz", "1/3-octave band centre frequency"),
+                    col("*_dba", "dB(A)", "A-weighted sound pressure level of the source at the receiver (Eqs. 30-31)"),
+                ],
+            },
         },
         PublicTable {
             name: "noise.overall",
             build: export::noise_table,
             options: &[ExportFlag::Speed, ExportFlag::Group],
+            layout: Layout {
+                dims: &[],
+                complex: "",
+                columns: &[
+                    col("receiver", "", "the receiver's name ([[receivers]])"),
+                    col("speed_kmh", "km/h", "train speed"),
+                    col("*_lpafmax_dba", "dB(A)", "maximum A-weighted, F-weighted level of the pass-by (ISO 3095)"),
+                    col("*_lpaeq_tp_dba", "dB(A)", "A-weighted equivalent level over the pass-by time T_p (ISO 3095)"),
+                    col("*_tel_dba", "dB(A)", "transit exposure level (ISO 3095)"),
+                    col("*_dba", "dB(A)", "A-weighted sound pressure level of the source at the receiver (Eqs. 30-31)"),
+                ],
+            },
         },
         PublicTable {
             name: "noise.history",
             build: export::history_table,
             options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Receiver],
+            layout: Layout {
+                dims: &["time_s"],
+                complex: "",
+                columns: &[
+                    col("time_s", "s", "time, 0 when the train's middle passes the receiver"),
+                    col("*_dba", "dB(A)", "A-weighted, F-weighted level L_pAF(t) of the source"),
+                ],
+            },
         },
         PublicTable {
             name: "noise.history_bands",
             build: export::history_table,
             options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Receiver],
+            layout: Layout {
+                dims: &["time_s", "band_hz"],
+                complex: "",
+                columns: &[
+                    col("time_s", "s", "time, 0 when the train's middle passes the receiver"),
+                    col("band_hz", "Hz", "1/3-octave band centre frequency"),
+                    col("*_dba", "dB(A)", "A-weighted, F-weighted band level of the whole train"),
+                ],
+            },
         },
         PublicTable {
             name: "noise.fit",
             build: export::noise_table,
             options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Speeds],
+            layout: Layout {
+                dims: &[],
+                complex: "",
+                columns: &[
+                    col("receiver", "", "the receiver's name ([[receivers]])"),
+                    col("source", "", "total, wheel, rail or slab"),
+                    col("a", "dB(A)", "slope of L = a lg(V / 1 km/h) + b over the fitted speeds (Table 2)"),
+                    col("b", "dB(A)", "intercept of the fit L = a lg(V / 1 km/h) + b (Table 2)"),
+                ],
+            },
         },
         PublicTable {
             name: "noise.slope_bands",
             build: export::noise_table,
             options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Speeds],
+            layout: Layout {
+                dims: &["receiver", "source", "band_hz"],
+                complex: "",
+                columns: &[
+                    col("receiver", "", "the receiver's name ([[receivers]])"),
+                    col("source", "", "total, wheel, rail or slab"),
+                    col("band_hz", "Hz", "1/3-octave band centre frequency"),
+                    col("share", "1", "the band's share of the overall energy, averaged over the fitted speeds"),
+                    col("band_slope", "dB(A)", "slope a of the band's own level-speed fit"),
+                    col("contribution", "dB(A)", "share times band slope: the band's part of the overall slope"),
+                ],
+            },
         },
     ],
     figures: figures::figures,

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::stage::{col, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 2.
@@ -29,16 +29,41 @@ pub const STAGE: StageEntry = StageEntry {
                 ExportFlag::At,
                 ExportFlag::XPrime,
             ],
+            layout: Layout {
+                dims: &["frequency_hz"],
+                complex: "receptance",
+                columns: &[
+                    col("frequency_hz", "Hz", "frequency"),
+                    col("re", "m/N", "the rail's receptance under the moving harmonic load, at x' ahead of it (Eq. 2)"),
+                ],
+            },
         },
         PublicTable {
             name: "track.decay",
             build: |_, g, st, _, _| export::decay_table(g, st),
             options: &[],
+            layout: Layout {
+                dims: &["band_hz"],
+                complex: "",
+                columns: &[
+                    col("band_hz", "Hz", "1/3-octave band centre frequency"),
+                    col("decay_db_per_m", "dB/m", "track decay rate of the rail's vertical vibration (EN 15461 from the transfer receptances)"),
+                ],
+            },
         },
         PublicTable {
             name: "track.slab_modes",
             build: |_, g, st, _, _| export::slab_modes_table(g, st),
             options: &[],
+            layout: Layout {
+                dims: &[],
+                complex: "",
+                columns: &[
+                    col("mode", "1", "mode number, in order of frequency"),
+                    col("frequency_free_hz", "Hz", "natural frequency of the free slab"),
+                    col("frequency_on_ca_hz", "Hz", "natural frequency of the slab on its CA layer"),
+                ],
+            },
         },
     ],
     figures: figures::track_figures,

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::stage::{col, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 5.
@@ -24,11 +24,31 @@ pub const STAGE: StageEntry = StageEntry {
             name: "track.rstf",
             build: export::transfer_table,
             options: &[ExportFlag::Frequency, ExportFlag::Order, ExportFlag::Rail],
+            layout: Layout {
+                dims: &["frequency_hz", "beta_per_m", "receiver"],
+                complex: "transfer",
+                columns: &[
+                    col("frequency_hz", "Hz", "frequency"),
+                    col("beta_per_m", "rad/m", "wavenumber beta along the track"),
+                    col("receiver", "", "the receiver's name ([[receivers]])"),
+                    col("re", "Pa s/m", "rail sound transfer function: pressure per unit vertical velocity amplitude of the rail's travelling wave (2.5D BEM, Section II.E)"),
+                ],
+            },
         },
         PublicTable {
             name: "track.sstf",
             build: export::transfer_table,
             options: &[ExportFlag::Frequency, ExportFlag::Order, ExportFlag::Rail],
+            layout: Layout {
+                dims: &["frequency_hz", "beta_per_m", "receiver"],
+                complex: "transfer",
+                columns: &[
+                    col("frequency_hz", "Hz", "frequency"),
+                    col("beta_per_m", "rad/m", "wavenumber beta along the track"),
+                    col("receiver", "", "the receiver's name ([[receivers]])"),
+                    col("re", "Pa s/m", "slab sound transfer function: pressure per unit vertical velocity amplitude of the slab's travelling wave (Rayleigh integral, Section II.E)"),
+                ],
+            },
         },
     ],
     figures: figures::radiation_figures,

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{PublicTable, StageEntry};
+use crate::study::stage::{col, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 4.
@@ -23,6 +23,15 @@ pub const STAGE: StageEntry = StageEntry {
         name: "wheel.power",
         build: |s, g, st, _, o| export::wheel_power_table(s, g, st, o),
         options: &[ExportFlag::Speed, ExportFlag::Loading, ExportFlag::Order],
+        layout: Layout {
+            dims: &["frequency_hz"],
+            complex: "",
+            columns: &[
+                col("frequency_hz", "Hz", "frequency"),
+                col("power_w", "W/N^2", "sound power of one wheel per unit squared contact force, from the axisymmetric BEM (Section II.D)"),
+                col("radiation_efficiency", "1", "radiation efficiency of the wheel"),
+            ],
+        },
     }],
     figures: figures::wheel_figures,
 };
