@@ -5,6 +5,8 @@
 //!    process or console in their library code;
 //! 2. they depend on no application crate, and on each other only downwards, in the order of
 //!    [`CRATE_ORDER`];
+//!    The binding crates ([`BINDINGS`], the Python package's native module) sit above the
+//!    application crate: nothing depends on them;
 //! 3. the store, the runner and the configuration layer know nothing of railways: no stage crate,
 //!    no `study` and no `cli`;
 //! 4. the layers of the application crate point down: `cli` → `study` → `runner` → `store` /
@@ -255,12 +257,40 @@ fn stage_crates_depend_only_downwards() {
     }
     for (n, _) in &packages {
         assert!(
-            n == "rnpipe" || CRATE_ORDER.contains(&n.as_str()),
-            "{n}: a new crate needs its place in CRATE_ORDER"
+            n == "rnpipe" || CRATE_ORDER.contains(&n.as_str()) || BINDINGS.contains(&n.as_str()),
+            "{n}: a new crate needs its place in CRATE_ORDER (or BINDINGS)"
         );
     }
     let v = upward_dependencies(&packages);
     assert!(v.is_empty(), "{}", v.join("\n"));
+    let on_bindings = dependencies_on_bindings(&packages);
+    assert!(on_bindings.is_empty(), "{}", on_bindings.join("\n"));
+}
+
+/// The crates above the application crate: its bindings to other languages (the Python
+/// package's native module). They depend on `rnpipe`; nothing in the workspace depends on them.
+const BINDINGS: &[&str] = &["rnpipe-python"];
+
+/// The dependencies on a binding crate.
+fn dependencies_on_bindings(packages: &[(String, Vec<String>)]) -> Vec<String> {
+    packages
+        .iter()
+        .flat_map(|(n, deps)| {
+            deps.iter()
+                .filter(|d| BINDINGS.contains(&d.as_str()))
+                .map(move |d| format!("{n} depends on the binding crate {d}"))
+        })
+        .collect()
+}
+
+#[test]
+fn a_dependency_on_a_binding_is_found() {
+    let own = |n: &str, d: &[&str]| (n.to_string(), d.iter().map(|s| s.to_string()).collect());
+    assert!(dependencies_on_bindings(&[own("rnpipe-python", &["rnpipe"])]).is_empty());
+    assert_eq!(
+        dependencies_on_bindings(&[own("rnpipe", &["rnpipe-python"])]).len(),
+        1
+    );
 }
 
 #[test]

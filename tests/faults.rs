@@ -32,9 +32,8 @@ fn graph() -> Graph {
 fn try_build(graph: &Graph, store: &Store, only: &[String]) -> Result<BuildReport, String> {
     let opts = BuildOptions {
         jobs: 1,
-        force: vec![],
         only: only.to_vec(),
-        dry_run: false,
+        ..BuildOptions::default()
     };
     runner::build(graph, store, &opts, &Silent).map_err(|e| e.to_string())
 }

@@ -822,6 +822,22 @@ fn ref_failed(e: &StoreError) -> String {
     format!("the artifact is stored but its reference could not be recorded: {e}")
 }
 
+/// [`status`], with what the store's remote holds of each node that is not fresh (what a
+/// build would pull instead of computing).
+pub fn status_with_remote(graph: &Graph, store: &Store) -> Vec<NodeStatus> {
+    let mut st = status(graph, store);
+    if let Some(remote) = store.remote() {
+        for n in st.iter_mut().filter(|n| n.state != "fresh") {
+            n.reasons.push(match remote.contains(&n.key) {
+                Ok(true) => "on the remote: a build pulls it".into(),
+                Ok(false) => "not on the remote".into(),
+                Err(e) => format!("remote unreachable: {e}"),
+            });
+        }
+    }
+    st
+}
+
 /// Freshness of every node (no computation; artifacts are verified).
 pub fn status(graph: &Graph, store: &Store) -> Vec<NodeStatus> {
     graph

@@ -325,7 +325,11 @@ fn a_cancelled_build_starts_nothing_more_and_the_next_build_completes_it() {
         cancel: cancel.clone(),
     };
     let r = build(&g, &store, &opts, &obs).unwrap();
-    let acts: HashMap<&str, Action> = r.nodes.iter().map(|n| (n.node.as_str(), n.action)).collect();
+    let acts: HashMap<&str, Action> = r
+        .nodes
+        .iter()
+        .map(|n| (n.node.as_str(), n.action))
+        .collect();
     assert_eq!(acts["a"], Action::Built);
     for id in ["b", "c", "d"] {
         assert_eq!(acts[id], Action::Cancelled, "{id}");
@@ -333,8 +337,11 @@ fn a_cancelled_build_starts_nothing_more_and_the_next_build_completes_it() {
     }
     assert!(!r.ok());
     let again = build_parallel(&g, &store);
-    let acts: HashMap<&str, Action> =
-        again.nodes.iter().map(|n| (n.node.as_str(), n.action)).collect();
+    let acts: HashMap<&str, Action> = again
+        .nodes
+        .iter()
+        .map(|n| (n.node.as_str(), n.action))
+        .collect();
     assert_eq!(acts["a"], Action::Reused);
     for id in ["b", "c", "d"] {
         assert_eq!(acts[id], Action::Built, "{id}");

@@ -393,7 +393,11 @@ impl Store {
             ));
         }
         let (meta, payload) = mcap_format::decode(&bytes).map_err(|e| corrupt(e.to_string()))?;
-        let key = if named { label.to_string() } else { meta.key.clone() };
+        let key = if named {
+            label.to_string()
+        } else {
+            meta.key.clone()
+        };
         Self::verified(&key, meta, payload)
     }
 

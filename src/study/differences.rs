@@ -14,6 +14,7 @@ use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::loaded::LoadedStudy;
 use std::fmt::Write as _;
+use std::path::Path;
 
 /// One documented hypothesis: what it changes and on what physical ground.
 #[derive(Clone, Copy, Debug)]
@@ -122,6 +123,28 @@ pub fn study_arg(h: &Hypothesis) -> String {
 /// The `--study` lists of every hypothesis (`rnpipe sweep --differences`).
 pub fn study_args() -> Vec<String> {
     HYPOTHESES.iter().map(study_arg).collect()
+}
+
+/// The hypotheses of the report's "Differences from the paper", each the study of
+/// `config`, `profile` and `sets` with its own overrides after them.
+pub fn variants(config: Option<&Path>, profile: Option<&str>, sets: &[String]) -> Vec<Variant> {
+    HYPOTHESES
+        .iter()
+        .map(|h| {
+            let mut sets = sets.to_vec();
+            sets.extend(h.sets());
+            let study = super::load(config, profile, &sets)
+                .map_err(|e| e.to_string())
+                .and_then(|s| {
+                    let g = super::graph(&s).map_err(|e| e.to_string())?;
+                    Ok((s, g))
+                });
+            Variant {
+                hypothesis: *h,
+                study,
+            }
+        })
+        .collect()
 }
 
 /// A hypothesis as a study: this study with its overrides, or why it could not be loaded.

@@ -80,10 +80,12 @@ impl Layout {
     /// The description of `column` (for `X_re` and `X_im`, the one of `X_re`); `None` if the
     /// layout does not name it.
     pub fn column(&self, column: &str) -> Option<&Column> {
-        self.columns.iter().find(|c| match c.name.strip_prefix('*') {
-            Some(suffix) => column.ends_with(suffix),
-            None => c.name == column,
-        })
+        self.columns
+            .iter()
+            .find(|c| match c.name.strip_prefix('*') {
+                Some(suffix) => column.ends_with(suffix),
+                None => c.name == column,
+            })
     }
 }
 

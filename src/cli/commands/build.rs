@@ -46,7 +46,12 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
         let bad: Vec<String> = rep
             .nodes
             .iter()
-            .filter(|n| matches!(n.action, Action::Failed | Action::Skipped | Action::Cancelled))
+            .filter(|n| {
+                matches!(
+                    n.action,
+                    Action::Failed | Action::Skipped | Action::Cancelled
+                )
+            })
             .map(|n| format!("{} ({})", n.node, n.message.clone().unwrap_or_default()))
             .collect();
         return Err(CliError::Failed(format!(

@@ -11,17 +11,7 @@ use crate::runner;
 pub fn status(cli: &Cli, a: &StatusArgs) -> Result<(), CliError> {
     let (s, g) = load(cli)?;
     let store = open_store_for(cli, &s)?;
-    let mut st = runner::status(&g, &store);
-    if let Some(remote) = store.remote() {
-        // What a build would pull instead of computing.
-        for n in st.iter_mut().filter(|n| n.state != "fresh") {
-            n.reasons.push(match remote.contains(&n.key) {
-                Ok(true) => "on the remote: a build pulls it".into(),
-                Ok(false) => "not on the remote".into(),
-                Err(e) => format!("remote unreachable: {e}"),
-            });
-        }
-    }
+    let st = runner::status_with_remote(&g, &store);
     match a.format {
         StatusFormat::Json => outln!("{}", serde_json::to_string_pretty(&st).map_err(failed)?)?,
         StatusFormat::Text => {

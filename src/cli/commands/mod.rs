@@ -35,23 +35,7 @@ pub fn load(cli: &Cli) -> Result<(LoadedStudy, Graph), CliError> {
 /// The hypotheses of the report's "Differences from the paper", each the command line's study
 /// with its overrides.
 pub fn variants(cli: &Cli) -> Vec<study::differences::Variant> {
-    study::differences::HYPOTHESES
-        .iter()
-        .map(|h| {
-            let mut sets = cli.sets.clone();
-            sets.extend(h.sets());
-            let study = study::load(cli.config.as_deref(), cli.profile.as_deref(), &sets)
-                .map_err(|e| e.to_string())
-                .and_then(|s| {
-                    let g = study::graph(&s).map_err(|e| e.to_string())?;
-                    Ok((s, g))
-                });
-            study::differences::Variant {
-                hypothesis: *h,
-                study,
-            }
-        })
-        .collect()
+    study::differences::variants(cli.config.as_deref(), cli.profile.as_deref(), &cli.sets)
 }
 
 /// The store of `--store`, with the remote of `--remote` or `RNPIPE_REMOTE` if given.

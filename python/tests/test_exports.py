@@ -1,0 +1,141 @@
+"""Every public table through Python equals the CLI's export of the same store, bit for bit,
+in each of the package's forms (xarray, pandas, plain numpy)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import rnpipe
+from rnpipe import _study
+from conftest import cli
+
+#: The options a table needs on the tiny grid (as in tests/cli.rs).
+OPTIONS = {"wheelset.surface_velocity": {"frequency_hz": 200.0}}
+NAMES = [t["name"] for t in rnpipe.tables()]
+LAYOUT = {t["name"]: t for t in rnpipe.tables()}
+
+
+def cli_npy(rnpipe_bin, store, tmp_path, table, options):
+    out = tmp_path / (table + ".npy")
+    args = ["export", table, "--format", "npy", "-o", str(out)]
+    for k, v in options.items():
+        args += ["--" + k.replace("_", "-"), str(v)]
+    cli(rnpipe_bin, store, *args)
+    return np.load(out)
+
+
+def same(a, b) -> bool:
+    """Equal bit for bit (NaN where NaN)."""
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype.kind in "fc":
+        return a.shape == b.shape and a.tobytes() == np.asarray(b, dtype=a.dtype).tobytes()
+    return a.shape == b.shape and bool(np.all(a == b))
+
+
+def test_every_public_table_is_listed_with_its_layout():
+    assert "track.receptance" in NAMES and "noise.fit" in NAMES
+    assert "wheelset.mesh" not in NAMES
+    for t in rnpipe.tables():
+        assert t["columns"], t["name"]
+        for c in t["columns"]:
+            assert c["about"], (t["name"], c["name"])
+
+
+@pytest.mark.parametrize("table", NAMES)
+def test_table_equals_the_cli_export(built, rnpipe_bin, tmp_path, table):
+    options = OPTIONS.get(table, {})
+    ref = cli_npy(rnpipe_bin, built.store, tmp_path, table, options)
+    assert len(ref) > 0, table
+    lab = built.export(table, output="numpy", **options)
+    layout = LAYOUT[table]
+    columns = list(ref.dtype.names)
+    if not layout["dims"]:
+        # A row table: each column as it is.
+        assert lab.dims == ("row",)
+        for c in columns:
+            if c == "im" or c.endswith("_im"):
+                continue
+            if c == "re" or (c.endswith("_re") and c[:-3] + "_im" in columns):
+                name = layout["complex"] if c == "re" else c[:-3]
+                im = "im" if c == "re" else c[:-3] + "_im"
+                assert same(lab.data[name].real, ref[c]) and same(lab.data[name].imag, ref[im])
+            else:
+                assert same(lab.data[c], ref[c]), (table, c)
+        df = built.export(table)
+        assert list(df.columns)[: len(lab.data)] == list(lab.data)
+        for c in lab.data:
+            assert same(df[c].to_numpy(), lab.data[c]), (table, c)
+        return
+    # An array table: each CLI row is the cell at its coordinates.
+    dims = layout["dims"]
+    index = []
+    for d in dims:
+        where = {x: i for i, x in enumerate(lab.coords[d].tolist())}
+        index.append(np.array([where[x] for x in ref[d].tolist()]))
+    index = tuple(index)
+    # Each row has a cell of its own; the cells no row fills (a ragged grid: the β range of
+    # track.rstf grows with frequency) are NaN.
+    cells = int(np.prod([len(lab.coords[d]) for d in dims]))
+    assert len(set(zip(*[i.tolist() for i in index]))) == len(ref), table
+    first = next(iter(lab.data.values()))
+    assert int(np.isnan(first).sum()) == cells - len(ref), table
+    ds = built.export(table, **options)
+    assert tuple(ds.dims) == tuple(dims) or set(ds.dims) == set(dims)
+    for c in columns:
+        if c in dims or c == "im" or c.endswith("_im"):
+            continue
+        if c == "re" or (c.endswith("_re") and c[:-3] + "_im" in columns):
+            name = layout["complex"] if c == "re" else c[:-3]
+            im = "im" if c == "re" else c[:-3] + "_im"
+            for v in (lab.data[name], ds[name].transpose(*dims).values):
+                assert v.dtype == np.complex128
+                assert same(v[index].real, ref[c]) and same(v[index].imag, ref[im]), (table, name)
+            unit = ds[name].attrs["units"]
+        else:
+            for v in (lab.data[c], ds[c].transpose(*dims).values):
+                assert same(v[index], ref[c]), (table, c)
+            unit = ds[c].attrs.get("units", "")
+        expected = rnpipe._labelled.describe(layout, c)[0]
+        assert unit == expected, (table, c, unit)
+
+
+def test_units_and_complex_values_are_labelled(built):
+    ds = built.export("track.receptance", speed_kmh=350.0, loading="sym")
+    r = ds["receptance"]
+    assert r.dtype == np.complex128 and r.attrs["units"] == "m/N"
+    assert "Eq. 2" in r.attrs["long_name"]
+    assert ds["frequency_hz"].attrs["units"] == "Hz"
+    bands = built.export("noise.bands", speed_kmh=350.0)
+    assert set(bands.dims) == {"speed_kmh", "receiver", "band_hz"}
+    assert bands["total_dba"].attrs["units"] == "dB(A)"
+    assert list(bands["receiver"].values) == [r["name"] for r in built.config["receivers"]]
+    overall = built.export("noise.overall")
+    assert overall.attrs["units"]["total_lpafmax_dba"] == "dB(A)"
+    assert list(overall["receiver"][:4]) == [r["name"] for r in built.config["receivers"]]
+
+
+def test_without_xarray_and_pandas_the_arrays_come_with_their_coordinates(built, monkeypatch):
+    monkeypatch.setattr(_study, "_has", lambda module: False)
+    lab = built.export("noise.bands")
+    assert isinstance(lab, rnpipe.Labelled)
+    assert lab.dims == ("speed_kmh", "receiver", "band_hz")
+    assert lab["total_dba"].shape == tuple(len(lab.coords[d]) for d in lab.dims)
+    assert lab.units["band_hz"] == "Hz"
+    rows = built.export("noise.fit")
+    assert isinstance(rows, rnpipe.Labelled) and rows.dims == ("row",)
+    assert isinstance(built.status(), list)
+
+
+def test_a_wrong_option_or_table_is_a_usage_error_with_the_cli_message(built, rnpipe_bin):
+    with pytest.raises(rnpipe.UsageError) as e:
+        built.export("track.decay", loading="anti")
+    r = cli(rnpipe_bin, built.store, "export", "track.decay", "--loading", "anti", check=False)
+    assert r.returncode == 2 and str(e.value) in r.stderr
+    assert "--loading" in str(e.value)
+    with pytest.raises(rnpipe.UsageError, match="no public table"):
+        built.export("track.nothing")
+    with pytest.raises(rnpipe.UsageError, match="not an option of export"):
+        built.export("track.decay", speed=3)
+    with pytest.raises(rnpipe.UsageError, match="must be one of sym, anti, single"):
+        built.export("track.receptance", loading="both")
