@@ -65,6 +65,12 @@ const CASES: &[Case] = &[
     set(&["--set=wheelset.density_kg_per_m3=-inf"], "wheelset.density_kg_per_m3", RANGE),
     set(&["--set=train.length_m=1e300"], "train.length_m", RANGE),
     set(&["--set=train.wheelset_positions_m=[]"], "train.wheelset_positions_m", "at least one"),
+    set(
+        &["--set=train.wheelset_positions_m=[500.0, 497.5, -497.5, -500.0]"],
+        "train.wheelset_positions_m",
+        "must fit on the train",
+    ),
+    set(&["--set=train.length_m=20.0"], "train.wheelset_positions_m", "train.length_m = 20 m"),
     set(&["--set=contact.rail_crown_radius_m=0.0"], "contact.rail_crown_radius_m", "positive"),
     set(&["--set=study.frequency_max_hz=20000.0"], "study.frequency_max_hz", "must"),
     set(&["--set=study.frequency_min_hz=-20.0"], "study.frequency_min_hz", "must"),

@@ -548,6 +548,19 @@ fn exports_dag_and_figures() {
     );
     let mer = ok(&tiny(&store, &[], &["dag", "--format", "mermaid"]));
     assert!(mer.starts_with("flowchart LR"));
+    // Mermaid ids are letters, digits and `_` (a receiver's `/` or `.` is only in a label).
+    let is_id = |t: &str| t.starts_with('n') && t[1..].bytes().all(|b| b.is_ascii_digit());
+    for line in mer.lines().skip(1) {
+        let line = line.trim();
+        let ok_line = match line.split_once(" --> ") {
+            Some((a, b)) => is_id(a) && is_id(b),
+            None => line
+                .split_once("[\"")
+                .is_some_and(|(id, label)| is_id(id) && label.ends_with("\"]")),
+        };
+        assert!(ok_line, "not a Mermaid line: {line}");
+    }
+    assert!(mer.contains("[\"noise@350kmh/7.5m_1.2m\"]"), "{mer}");
     // gc with the current configuration as root keeps everything; clean empties the store.
     let g = ok(&tiny(&store, &[], &["gc", "--dry-run"]));
     assert!(g.contains("would remove 0 objects"), "{g}");
@@ -645,6 +658,26 @@ fn wheelset_exports_and_user_mesh() {
         ],
     ));
     assert!(sv.lines().count() > 10);
+    // Above the modal basis' reach (the study's highest source frequency): refused, not a
+    // truncated sum.
+    let far = tiny(
+        &store,
+        &[],
+        &[
+            "export",
+            "wheelset.surface_velocity",
+            "--frequency-hz",
+            "1e12",
+        ],
+    );
+    refused(
+        &far,
+        &[
+            "--frequency-hz",
+            "1000000000000",
+            "above the wheelset model's range",
+        ],
+    );
     // Export the mesh, feed it back as a user mesh: the same receptance.
     let msh = dir.path().join("wheelset.msh");
     ok(&tiny(
@@ -1524,6 +1557,10 @@ fn slope_bands_and_the_differences_section() {
         &["report", "--out", out.to_str().unwrap()],
     ));
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // The tiny grid ends at 300 Hz: the ranges above it are "not covered", never a level of
+    // -inf dB.
+    assert!(!md.contains("-inf") && !md.contains("| inf"), "{md}");
+    assert!(md.contains("| not covered |"), "{md}");
     let section = &md[md.find("## Differences from the paper").unwrap()..];
     assert!(!section.contains("not built"), "{section}");
     assert!(

@@ -331,12 +331,12 @@ impl Graph {
 
     /// The graph as a Mermaid flowchart.
     pub fn to_mermaid(&self) -> String {
-        let id = |s: &str| s.replace(['.', '@', '-'], "_");
+        // Mermaid ids are letters, digits and `_`: each node is `n<position>`, labelled by its id.
         let mut s = String::from("flowchart LR\n");
-        for n in &self.nodes {
-            s += &format!("  {}[\"{}\"]\n", id(&n.id), n.id);
+        for (k, n) in self.nodes.iter().enumerate() {
+            s += &format!("  n{k}[\"{}\"]\n", n.id);
             for i in &n.inputs {
-                s += &format!("  {} --> {}\n", id(i), id(&n.id));
+                s += &format!("  n{} --> n{k}\n", self.index[i]);
             }
         }
         s

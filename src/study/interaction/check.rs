@@ -68,6 +68,20 @@ fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
         ),
         ("train.group_positions_m".to_string(), &tr.group_positions_m),
     ];
+    // The wheelsets are on the train: their span is at most its length, which sets the
+    // passing time of the whole train (Section III.E.1).
+    for (name, list) in &named {
+        let span = span_m(list);
+        v.check(
+            !(span > tr.length_m),
+            name,
+            format!("wheelsets spanning {span} m"),
+            &format!(
+                "the wheelsets must fit on the train: span at most train.length_m = {} m",
+                tr.length_m
+            ),
+        );
+    }
     for (name, list) in named.iter().cloned().chain(extra) {
         let name = name.as_str();
         for (i, x) in list.iter().enumerate() {
@@ -81,6 +95,17 @@ fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
                 );
             }
         }
+    }
+}
+
+/// The distance from the first wheelset to the last (m); 0 for none.
+fn span_m(positions: &[f64]) -> f64 {
+    let lo = positions.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = positions.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if positions.is_empty() {
+        0.0
+    } else {
+        hi - lo
     }
 }
 

@@ -414,6 +414,16 @@ fn overall(c: &StudyConfig, group: &Sweep) -> String {
     md
 }
 
+/// A level in a table cell (0.1 dB), or "not covered" for a range without bands in the study
+/// (a smoke profile's grid ends at 2 kHz: no energy is -inf dB, not a level).
+fn level_cell(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.1}")
+    } else {
+        "not covered".into()
+    }
+}
+
 /// Where the overall wheel/rail ranking is decided at 350 km/h: the two sources' energy in the
 /// paper's three ranges, and a sentence for each receiver whose ranking differs from Fig. 17's.
 fn decided(c: &StudyConfig, at350: &[ReceiverLevels]) -> String {
@@ -433,11 +443,11 @@ fn decided(c: &StudyConfig, at350: &[ReceiverLevels]) -> String {
             let l = &at350[r];
             let e = energy_by_range(l, &RANGES_HZ);
             let o = l.overall_dba;
-            let _ = writeln!(
-                md,
-                "| {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
-                c.receivers[r].name, e[0].0, e[0].1, e[1].0, e[1].1, e[2].0, e[2].1, o[1], o[2]
-            );
+            let cells: Vec<String> = [e[0].0, e[0].1, e[1].0, e[1].1, e[2].0, e[2].1, o[1], o[2]]
+                .into_iter()
+                .map(level_cell)
+                .collect();
+            let _ = writeln!(md, "| {} | {} |", c.receivers[r].name, cells.join(" | "));
             if dom.margin(l).1 {
                 continue;
             }

@@ -193,6 +193,18 @@ pub(crate) fn surface_velocity_table(
             "must be a positive frequency in Hz",
         )));
     }
+    // The modal basis holds the modes to the highest source frequency of the study (times the
+    // cutoff factor); above it the velocity would be a truncated sum.
+    let f_reach = crate::study::frequencies::source_max_all_hz(&study.config);
+    if f > f_reach {
+        return Err(ExportError::Usage(usage_error(
+            "--frequency-hz",
+            &f.to_string(),
+            &format!(
+                "is above the wheelset model's range: its modes reach the study's highest source frequency, {f_reach:.0} Hz (raise study.frequency_max_hz to go further)"
+            ),
+        )));
+    }
     let (model, _) = wheelset_model(graph, store)?;
     let nmax = model.max_order() as i32;
     let orders: Vec<i32> = match opts.order {
