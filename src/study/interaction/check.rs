@@ -73,7 +73,7 @@ fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
     for (name, list) in &named {
         let span = span_m(list);
         v.check(
-            !(span > tr.length_m),
+            span <= tr.length_m || !tr.length_m.is_finite(),
             name,
             format!("wheelsets spanning {span} m"),
             &format!(
