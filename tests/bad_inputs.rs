@@ -65,6 +65,10 @@ const CASES: &[Case] = &[
     set(&["--set=wheelset.density_kg_per_m3=-inf"], "wheelset.density_kg_per_m3", RANGE),
     set(&["--set=train.length_m=1e300"], "train.length_m", RANGE),
     set(&["--set=train.wheelset_positions_m=[]"], "train.wheelset_positions_m", "at least one"),
+    set(&["--set=wheelset.contact_spacing_m=0.0"], "wheelset.contact_spacing_m", "(0, 10] m"),
+    set(&["--set=wheelset.contact_spacing_m=-1.5"], "wheelset.contact_spacing_m", "(0, 10] m"),
+    set(&["--set=wheelset.contact_spacing_m=nan"], "wheelset.contact_spacing_m", "(0, 10] m"),
+    set(&["--set=wheelset.contact_spacing_m=15.0"], "wheelset.contact_spacing_m", "(0, 10] m"),
     set(
         &["--set=train.wheelset_positions_m=[500.0, 497.5, -497.5, -500.0]"],
         "train.wheelset_positions_m",

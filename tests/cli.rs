@@ -1656,3 +1656,114 @@ fn every_public_table_is_described_by_its_layout() {
         }
     }
 }
+
+/// What is only unusual is said, not refused: a warning at load naming the field, the value and
+/// its usual range, in the metadata of every node built under it, and in the report.
+#[test]
+fn unusual_values_are_warnings_recorded_in_the_metadata_and_the_report() {
+    let (dir, store) = scratch_store();
+    let sets = [
+        "--set=track.pad_stiffness_n_per_m=3e9",
+        "--set=air.sound_speed_m_per_s=300.0",
+    ];
+    let o = tiny(
+        &store,
+        &sets,
+        &["build", "--only", "track.decay", "--no-plots"],
+    );
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("warning: --set track.pad_stiffness_n_per_m=3e9: `track.pad_stiffness_n_per_m` = 3e9: outside the usual range [1e7, 1e9]"),
+        "{err}"
+    );
+    assert!(
+        err.contains("`air.sound_speed_m_per_s` = 300: outside the usual range [315, 360]"),
+        "{err}"
+    );
+    let show: serde_json::Value =
+        serde_json::from_str(&ok(&tiny(&store, &sets, &["show", "track.decay"]))).unwrap();
+    let recorded: Vec<&str> = show["warnings"]
+        .as_array()
+        .expect("warnings")
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert_eq!(recorded.len(), 2, "{recorded:?}");
+    assert!(
+        recorded[0].contains("track.pad_stiffness_n_per_m")
+            || recorded[1].contains("track.pad_stiffness_n_per_m")
+    );
+    let out = dir.path().join("out");
+    ok(&tiny(
+        &store,
+        &sets,
+        &["report", "--out", out.to_str().unwrap()],
+    ));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let section = &md[md
+        .find("## Values outside the usual range")
+        .expect("the section")..];
+    assert!(
+        section
+            .contains("| `track.pad_stiffness_n_per_m` | 3e9 | outside the usual range [1e7, 1e9]"),
+        "{section}"
+    );
+    // Without unusual values: no warning, nothing recorded, no section.
+    let (dir2, plain) = scratch_store();
+    let o = tiny(
+        &plain,
+        &[],
+        &["build", "--only", "track.decay", "--no-plots"],
+    );
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
+    let show: serde_json::Value =
+        serde_json::from_str(&ok(&tiny(&plain, &[], &["show", "track.decay"]))).unwrap();
+    assert_eq!(show["warnings"], serde_json::json!([]));
+    let out = dir2.path().join("out");
+    ok(&tiny(
+        &plain,
+        &[],
+        &["report", "--out", out.to_str().unwrap()],
+    ));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(!md.contains("## Values outside the usual range"));
+}
+
+/// A user mesh whose contacts are not `wheelset.contact_spacing_m` apart (a test ring, a rig)
+/// is modelled with the mesh's contacts, with a warning.
+#[test]
+fn a_mesh_with_its_own_contact_spacing_is_a_warning() {
+    let (dir, store) = scratch_store();
+    let msh = dir.path().join("w.msh");
+    ok(&tiny(
+        &store,
+        &[],
+        &["build", "--only", "wheelset.model", "--no-plots"],
+    ));
+    ok(&tiny(
+        &store,
+        &[],
+        &[
+            "export",
+            "wheelset.mesh",
+            "--format",
+            "msh",
+            "-o",
+            msh.to_str().unwrap(),
+        ],
+    ));
+    let mesh = format!("--set=wheelset.mesh=\"{}\"", msh.display());
+    let o = tiny(
+        &store,
+        &[&mesh, "--set=wheelset.contact_spacing_m=1.2"],
+        &["status"],
+    );
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("`wheelset.contact_spacing_m` = 1.2:")
+            && err.contains("the mesh's contacts are used"),
+        "{err}"
+    );
+}

@@ -461,6 +461,7 @@ fn sample() -> (Meta, Payload) {
         created_unix: 0,
         wall_seconds: 0.0,
         payload_blake3: p.hash(),
+        warnings: vec![],
     };
     (meta, p)
 }

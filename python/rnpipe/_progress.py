@@ -15,8 +15,9 @@ ProgressArg = Union[bool, Callback, None]
 
 
 class RnpipeWarning(UserWarning):
-    """Something a build found worth telling: a corrupt artifact moved to quarantine and
-    rebuilt, a remote store that could not be reached."""
+    """Something worth telling that is not an error: a configuration value outside its usual
+    range (at load), a corrupt artifact moved to quarantine and rebuilt, a remote store that
+    could not be reached (during a build)."""
 
 
 class NodeBar:

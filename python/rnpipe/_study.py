@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings as _warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
@@ -87,7 +88,8 @@ class Study:
     track.pad_stiffness_n_per_m=5e7 --store artifacts``. ``config=None`` is the embedded
     default; ``set`` takes Python values (or the CLI's ``"KEY=TOML"`` strings); ``remote`` is a
     shared store's URL (default: ``[store] remote`` of the configuration). A bad key or value
-    raises :class:`rnpipe.ConfigError` with the CLI's message.
+    raises :class:`rnpipe.ConfigError` with the CLI's message; a value that is only unusual
+    (outside its usual range) raises a :class:`rnpipe.RnpipeWarning` instead.
 
     Artifacts are content-addressed: a node is computed once for a given configuration and
     code, in this process, another process, or by a teammate sharing the store.
@@ -110,6 +112,8 @@ class Study:
             remote,
         )
         self._profile = profile
+        for w in self._native.warnings:
+            _warnings.warn(w, _progress.RnpipeWarning, stacklevel=2)
 
     def __repr__(self) -> str:
         parts = [self.source]
@@ -122,6 +126,13 @@ class Study:
     def store(self) -> Path:
         """The artifact store's folder."""
         return Path(self._native.store)
+
+    @property
+    def warnings(self) -> List[str]:
+        """What is possible but unusual in the configuration (values outside their usual
+        ranges), as the CLI says it; each was also raised as a :class:`rnpipe.RnpipeWarning`
+        when the study loaded, and is recorded in the metadata of the nodes it builds."""
+        return list(self._native.warnings)
 
     @property
     def source(self) -> str:

@@ -156,6 +156,7 @@ impl Study {
         only: Vec<String>,
         force: Vec<String>,
         jobs: usize,
+        warnings: Vec<String>,
     ) -> PyResult<BuildOptions> {
         if jobs > 1024 {
             return Err(errors::usage(format!("jobs = {jobs}: at most 1024")));
@@ -181,6 +182,7 @@ impl Study {
             only,
             dry_run: false,
             cancel: None,
+            warnings,
         })
     }
 }
@@ -225,6 +227,13 @@ impl Study {
     #[getter]
     fn source(&self) -> String {
         self.loaded.source.clone()
+    }
+
+    /// What is unusual in the configuration (values outside their usual ranges), as the CLI
+    /// says it.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.loaded.warning_lines()
     }
 
     /// The resolved configuration (profile and overrides applied), as JSON text.
@@ -299,7 +308,7 @@ impl Study {
         let job = Job {
             graph: self.graph.clone(),
             store: self.store.clone(),
-            options: self.options(only, force, jobs)?,
+            options: self.options(only, force, jobs, self.loaded.warning_lines())?,
         };
         let rep = build::run(py, job, callback)?;
         if let Some(m) = failure(&rep) {
@@ -414,7 +423,7 @@ impl Study {
                 let job = Job {
                     graph: Arc::new(study::graph(&m.study).map_err(errors::build)?),
                     store: self.store.clone(),
-                    options: self.options(vec![], vec![], jobs)?,
+                    options: self.options(vec![], vec![], jobs, m.study.warning_lines())?,
                 };
                 let rep = build::run(py, job, callback.as_ref().map(|c| c.clone_ref(py)))?;
                 if let Some(msg) = failure(&rep) {

@@ -162,3 +162,15 @@ def test_the_study_reads_like_the_cli(built, rnpipe_bin):
     assert TINY_SETS[0] in repr(built)
     with pytest.raises(rnpipe.UsageError):
         built.dag("png")
+
+
+def test_an_unusual_value_is_a_warning_with_the_cli_message(rnpipe_bin, tmp_path):
+    with pytest.warns(rnpipe.RnpipeWarning, match="outside the usual range") as w:
+        s = tiny_study(tmp_path, {"track.pad_stiffness_n_per_m": 3e9})
+    msg = str(w[0].message)
+    assert "`track.pad_stiffness_n_per_m` = 3e9" in msg and "[1e7, 1e9]" in msg
+    assert s.warnings == [msg]
+    r = cli(rnpipe_bin, tmp_path, "status", sets=["track.pad_stiffness_n_per_m=3000000000.0"])
+    assert f"warning: {msg}" in r.stderr
+    s.build(only="track.decay", progress=False)
+    assert s.artifact("track.decay").meta["warnings"] == [msg]

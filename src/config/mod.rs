@@ -466,11 +466,22 @@ impl Layered {
     }
 }
 
-/// Collects validation errors with their origins.
+/// A number as a reader takes it in: `5.44e7`, `0.9`, `343`.
+fn compact(x: f64) -> String {
+    if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
+/// Collects validation errors, and warnings for what is only unusual, with their origins.
 pub struct Validator<'a> {
     layered: &'a Layered,
-    /// The errors found.
+    /// The errors found: what is impossible or numerically meaningless.
     pub errors: Vec<ConfigError>,
+    /// What is possible but unusual (a value outside its usual range): said, not refused.
+    pub warnings: Vec<ConfigError>,
 }
 
 impl<'a> Validator<'a> {
@@ -479,6 +490,7 @@ impl<'a> Validator<'a> {
         Validator {
             layered,
             errors: vec![],
+            warnings: vec![],
         }
     }
 
@@ -555,10 +567,37 @@ impl<'a> Validator<'a> {
         );
     }
 
-    /// Finish: the errors, if any.
-    pub fn finish(self) -> Result<(), ConfigErrors> {
+    /// A warning at `field` unless `ok`: the value is possible, only unusual.
+    pub fn warn_unless(&mut self, ok: bool, field: &str, value: impl fmt::Display, message: &str) {
+        if !ok {
+            self.warnings.push(ConfigError {
+                origin: self.layered.origin(field),
+                field: field.into(),
+                value: value.to_string(),
+                message: message.into(),
+            });
+        }
+    }
+
+    /// A finite `v` outside its usual range `[lo, hi]` is a warning naming the range and what is
+    /// `typical`; what is impossible (NaN, a sign) is for the checks that refuse.
+    pub fn usual(&mut self, field: &str, v: f64, lo: f64, hi: f64, typical: &str) {
+        self.warn_unless(
+            !v.is_finite() || (lo..=hi).contains(&v),
+            field,
+            compact(v),
+            &format!(
+                "outside the usual range [{}, {}] ({typical})",
+                compact(lo),
+                compact(hi)
+            ),
+        );
+    }
+
+    /// Finish: the errors if any, else the warnings.
+    pub fn finish(self) -> Result<Vec<ConfigError>, ConfigErrors> {
         if self.errors.is_empty() {
-            Ok(())
+            Ok(self.warnings)
         } else {
             Err(ConfigErrors(self.errors))
         }

@@ -421,6 +421,9 @@ pub struct BuildOptions {
     /// computing finish and are stored whole. An interrupt handler (Ctrl-C in the Python
     /// package) sets it.
     pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// What is unusual in the configuration (the study's warnings), recorded in the metadata of
+    /// every node this build computes.
+    pub warnings: Vec<String>,
 }
 
 impl BuildOptions {
@@ -587,7 +590,7 @@ pub fn build(
                 message: Some(format!("input {inp} failed")),
             }
         } else {
-            run_node(graph, store, i, forced(n), opts.dry_run, obs)
+            run_node(graph, store, i, forced(n), opts, obs)
         };
         obs.finished(&report);
         let good = !matches!(
@@ -700,9 +703,10 @@ fn run_node(
     store: &Store,
     i: usize,
     force: bool,
-    dry_run: bool,
+    opts: &BuildOptions,
     obs: &dyn Observer,
 ) -> NodeReport {
+    let dry_run = opts.dry_run;
     let n = &graph.nodes[i];
     let key = graph.keys[i].clone();
     let t = Instant::now();
@@ -807,6 +811,7 @@ fn run_node(
         created_unix: now_unix(),
         wall_seconds: t.elapsed().as_secs_f64(),
         payload_blake3: payload.hash(),
+        warnings: opts.warnings.clone(),
     };
     if let Err(e) = store.write(&meta, &payload) {
         return mk(Action::Failed, Some(e.to_string()), &t);

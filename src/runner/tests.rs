@@ -239,7 +239,14 @@ fn graph_errors_are_reported() {
         assert_ne!(g.key(id).unwrap(), g2.key(id).unwrap(), "{id}");
     }
     assert!(g.to_dot().contains("\"a\" -> \"b\""));
-    assert!(g.to_mermaid().contains("a --> b"));
+    // Mermaid: each node `n<position>` labelled by its id, the edges between positions.
+    let m = g.to_mermaid();
+    let pos = |id: &str| g.nodes().iter().position(|n| n.id == id).unwrap();
+    assert!(m.contains(&format!("n{}[\"a\"]", pos("a"))), "{m}");
+    assert!(
+        m.contains(&format!("n{} --> n{}", pos("a"), pos("b"))),
+        "{m}"
+    );
 }
 
 #[test]

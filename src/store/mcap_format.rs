@@ -76,6 +76,12 @@ pub fn encode(meta: &Meta, payload: &Payload) -> Result<Vec<u8>, FormatError> {
         m.insert("created_unix".into(), meta.created_unix.to_string());
         m.insert("wall_seconds".into(), format!("{}", meta.wall_seconds));
         m.insert("payload_blake3".into(), meta.payload_blake3.clone());
+        if !meta.warnings.is_empty() {
+            m.insert(
+                "warnings".into(),
+                serde_json::to_string(&meta.warnings).expect("strings"),
+            );
+        }
         let mh = meta_hash(&m);
         m.insert("meta_blake3".into(), mh);
         w.write_metadata(&mcap::records::Metadata {
@@ -260,6 +266,10 @@ pub fn decode(bytes: &[u8]) -> Result<(Meta, Payload), FormatError> {
         created_unix: num("created_unix")? as u64,
         wall_seconds: num("wall_seconds")?,
         payload_blake3: get("payload_blake3")?,
+        warnings: match m.get("warnings") {
+            Some(w) => serde_json::from_str(w).map_err(|e| FormatError::Invalid(e.to_string()))?,
+            None => vec![],
+        },
     };
     arrays.sort_by_key(|(s, _)| *s);
     Ok((

@@ -28,4 +28,8 @@ pub struct Meta {
     pub wall_seconds: f64,
     /// blake3 of the payload ([`super::Payload::hash`]).
     pub payload_blake3: String,
+    /// What the configuration it was built under had that is unusual (values outside their
+    /// usual ranges), as the warnings said them; empty for most artifacts (and then not written).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }

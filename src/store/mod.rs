@@ -725,6 +725,7 @@ mod tests {
             created_unix: 0,
             wall_seconds: 0.0,
             payload_blake3: p.hash(),
+            warnings: vec![],
         };
         (meta, p)
     }

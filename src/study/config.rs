@@ -218,6 +218,20 @@ pub(crate) fn check_air(v: &mut Validator<'_>, c: &StudyConfig) {
         1000.0,
         "air at 20 °C: 343 m/s",
     );
+    v.usual(
+        "air.density_kg_per_m3",
+        c.air.density_kg_per_m3,
+        0.9,
+        1.4,
+        "air from -20 to 40 °C, sea level to 2500 m",
+    );
+    v.usual(
+        "air.sound_speed_m_per_s",
+        c.air.sound_speed_m_per_s,
+        315.0,
+        360.0,
+        "air from -25 to 50 °C",
+    );
 }
 
 /// `study.source_frequency_max_hz`: `"auto"` (the source ceiling of each speed, every band

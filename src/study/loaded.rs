@@ -20,6 +20,16 @@ pub struct LoadedStudy {
     pub filter_table: Option<Vec<(f64, f64)>>,
     /// The right rail's outline of `[radiation] rail_outline`, subdivided into panels.
     pub rail_outline: Vec<[f64; 2]>,
+    /// What is possible but unusual in the configuration (values outside their usual ranges):
+    /// said at load, recorded in the metadata of the nodes built and listed in the report.
+    pub warnings: Vec<crate::config::ConfigError>,
+}
+
+impl LoadedStudy {
+    /// The warnings as they are said: `origin: `field` = value: message`.
+    pub fn warning_lines(&self) -> Vec<String> {
+        self.warnings.iter().map(|w| w.to_string()).collect()
+    }
 }
 
 impl LoadedStudy {

@@ -58,7 +58,12 @@ pub fn graph(study: &LoadedStudy) -> Result<Graph, GraphError> {
 
 /// Validate every value: the study-wide sections, then each stage's, then the source reach
 /// that needs them all.
-pub fn validate(c: &StudyConfig, layered: &Layered, facts: FileFacts) -> Result<(), ConfigErrors> {
+/// Returns the warnings: the values that are possible but unusual.
+pub fn validate(
+    c: &StudyConfig,
+    layered: &Layered,
+    facts: FileFacts,
+) -> Result<Vec<ConfigError>, ConfigErrors> {
     let mut v = Validator::new(layered);
     config::check_study(&mut v, c);
     config::check_air(&mut v, c);
@@ -119,7 +124,7 @@ pub fn load(
     };
     let range = roughness::wavelength_range(&config.roughness, &dir)
         .map_err(file_error("roughness.table", &config.roughness.table))?;
-    validate(
+    let mut warnings = validate(
         &config,
         &layered,
         FileFacts {
@@ -175,13 +180,19 @@ pub fn load(
             )));
         }
         if let Some(left) = one("contact_left")? {
-            if ((right[1] - left[1]).abs() - w.contact_spacing_m).abs() > 1e-3 {
-                return Err(err(format!(
-                    "{file}:{}: contact_left and contact_right are {} m apart but wheelset.contact_spacing_m = {} m",
-                    at("contact_left"),
-                    (right[1] - left[1]).abs(),
-                    w.contact_spacing_m
-                )));
+            // The mesh's contacts are the model's; `contact_spacing_m` only shapes the default
+            // wheelset. A mesh that disagrees (a test ring, a rig) is unusual, not wrong.
+            let apart = (right[1] - left[1]).abs();
+            if (apart - w.contact_spacing_m).abs() > 1e-3 {
+                warnings.push(ConfigError {
+                    origin: layered.origin("wheelset.mesh"),
+                    field: "wheelset.contact_spacing_m".into(),
+                    value: w.contact_spacing_m.to_string(),
+                    message: format!(
+                        "{file}:{}: the mesh's contact_left and contact_right are {apart} m apart: the mesh's contacts are used",
+                        at("contact_left")
+                    ),
+                });
             }
         }
         Some(mesh)
@@ -201,8 +212,13 @@ pub fn load(
         "radiation.rail_outline",
         &config.radiation.rail_outline,
     ))?;
-    noise::check::validate_receivers(&config, &layered, outline::height(&rail_outline))?;
+    warnings.extend(noise::check::validate_receivers(
+        &config,
+        &layered,
+        outline::height(&rail_outline),
+    )?);
     Ok(LoadedStudy {
+        warnings,
         config,
         source: name,
         wheelset_mesh,

@@ -243,6 +243,7 @@ pub fn write(
     md.push_str(&super::differences::section(study, graph, store, variants));
     let (fig_md, fig_html) = figure_sections(graph, &files);
     md.push_str(&fig_md);
+    md.push_str(&unusual_values(study));
     md.push_str(&artifacts(c, graph, store));
     let html = html_page(c, &md, &fig_html);
     let index = dir.join("index.html");
@@ -489,6 +490,29 @@ fn figure_sections(graph: &Graph, files: &[PathBuf]) -> (String, String) {
         );
     }
     (md, fig_html)
+}
+
+/// The configuration's warnings: "Values outside the usual range", each with its field, value,
+/// usual range and where it was set (nothing when there are none).
+fn unusual_values(study: &LoadedStudy) -> String {
+    if study.warnings.is_empty() {
+        return String::new();
+    }
+    let mut md = String::from(
+        "\n## Values outside the usual range\n\nPossible, but unusual: each was accepted with a warning at load and is recorded in the metadata of the artifacts built under it.\n\n| field | value | why it is unusual | set in |\n|---|---|---|---|\n",
+    );
+    for w in &study.warnings {
+        let origin = w.origin.as_ref().map(|o| o.to_string()).unwrap_or_default();
+        let _ = writeln!(
+            md,
+            "| `{}` | {} | {} | {} |",
+            w.field,
+            w.value.replace('|', "/"),
+            w.message.replace('|', "/"),
+            origin.replace('|', "/")
+        );
+    }
+    md
 }
 
 /// The artifact keys and the configuration.

@@ -34,6 +34,7 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
         only: a.only.clone(),
         dry_run: a.dry_run,
         cancel: None,
+        warnings: s.warning_lines(),
     };
     let obs = progress::TermObserver::new();
     let rep = runner::build(&g, &store, &opts, &obs).map_err(failed)?;

@@ -62,7 +62,7 @@ pub fn show(cli: &Cli, a: &ShowArgs) -> Result<(), CliError> {
         "current": k == key, "code_version": m.code_version,
         "rnpipe_version": m.rnpipe_version, "format_version": m.format_version,
         "created_unix": m.created_unix, "wall_seconds": m.wall_seconds,
-        "payload_blake3": m.payload_blake3, "inputs": m.inputs,
+        "payload_blake3": m.payload_blake3, "inputs": m.inputs, "warnings": m.warnings,
         "params": m.params, "arrays": arrays, "file": store.object_path(&k),
     });
     outln!("{}", serde_json::to_string_pretty(&v).map_err(failed)?)?;

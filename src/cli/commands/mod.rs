@@ -25,9 +25,13 @@ pub fn input(e: impl std::fmt::Display) -> CliError {
     CliError::Input(format!("error: {e}"))
 }
 
-/// The study of the command line and its graph.
+/// The study of the command line and its graph; its warnings (values outside their usual
+/// ranges) are said on standard error.
 pub fn load(cli: &Cli) -> Result<(LoadedStudy, Graph), CliError> {
     let s = study::load(cli.config.as_deref(), cli.profile.as_deref(), &cli.sets)?;
+    for w in s.warning_lines() {
+        eprintln!("warning: {w}");
+    }
     let g = study::graph(&s).map_err(failed)?;
     Ok((s, g))
 }

@@ -98,12 +98,13 @@ fn dry_run(members: &[Member], store: &Store) -> Result<(), CliError> {
 
 /// Build the studies one after the other on one store (shared nodes are computed once).
 fn build_all(cli: &Cli, members: &[Member], store: &Store) -> Result<Tally, CliError> {
-    let opts = BuildOptions {
-        jobs: cli.jobs,
-        ..BuildOptions::default()
-    };
     let mut tally = Tally::default();
     for m in members {
+        let opts = BuildOptions {
+            jobs: cli.jobs,
+            warnings: m.study.warning_lines(),
+            ..BuildOptions::default()
+        };
         let label = m.point.label();
         eprintln!("study {}/{}: {label}", m.point.index + 1, members.len());
         let obs = progress::TermObserver::new();

@@ -1,7 +1,7 @@
 //! Stage 6's checks of the configuration: the ranges of its sections' values and what they
 //! must agree on with the rest of the study.
 
-use crate::config::{ConfigErrors, Layered, Validator};
+use crate::config::{ConfigError, ConfigErrors, Layered, Validator};
 use crate::study::config::StudyConfig;
 use crate::study::stage::FileFacts;
 
@@ -155,7 +155,7 @@ pub fn validate_receivers(
     c: &StudyConfig,
     layered: &Layered,
     rail_height_m: f64,
-) -> Result<(), ConfigErrors> {
+) -> Result<Vec<ConfigError>, ConfigErrors> {
     let mut v = Validator::new(layered);
     let (t, r) = (&c.track, &c.radiation);
     let top = rail_height_m + t.rail_height_above_slab_m;

@@ -17,6 +17,13 @@ fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
     for (f, x, lo, hi, typical) in physical_ranges(t) {
         v.plausible(f, x, lo, hi, typical);
     }
+    v.usual(
+        "track.pad_stiffness_n_per_m",
+        t.pad_stiffness_n_per_m,
+        1e7,
+        1e9,
+        "rail pads from soft (slab track) to stiff; Table 1: 5.44e7 N/m",
+    );
     v.plausible(
         "track.rail_height_above_slab_m",
         t.rail_height_above_slab_m,

@@ -17,6 +17,21 @@ fn check_wheelset(v: &mut Validator<'_>, c: &StudyConfig) {
     for (f, x, lo, hi, typical) in physical_ranges(w) {
         v.plausible(f, x, lo, hi, typical);
     }
+    // A test ring with both contacts on its tread, a rig's single wheel or a narrow gauge is
+    // unusual, not wrong: only a non-positive or absurd spacing is refused.
+    v.check(
+        w.contact_spacing_m.is_finite() && w.contact_spacing_m > 0.0 && w.contact_spacing_m <= 10.0,
+        "wheelset.contact_spacing_m",
+        w.contact_spacing_m,
+        "must be a distance in (0, 10] m (standard gauge: 1.5 m)",
+    );
+    v.usual(
+        "wheelset.contact_spacing_m",
+        w.contact_spacing_m,
+        1.0,
+        1.8,
+        "metre to broad gauge; standard gauge: 1.5 m",
+    );
     v.within("wheelset.poisson_ratio", w.poisson_ratio, 0.0, 0.499);
     for (f, x) in [
         ("wheelset.loss_factor_order0", w.loss_factor_order0),

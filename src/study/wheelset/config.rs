@@ -95,10 +95,9 @@ impl<'de> Deserialize<'de> for OrderSetting {
 
 /// The plausible ranges of `[wheelset]`'s physical parameters, with Section III.A's as typical.
 #[rustfmt::skip]
-pub(super) fn physical_ranges(w: &WheelsetConfig) -> [crate::config::PhysicalRange; 5] {
+pub(super) fn physical_ranges(w: &WheelsetConfig) -> [crate::config::PhysicalRange; 4] {
     [
         ("wheelset.running_radius_m", w.running_radius_m, 0.1, 1.0, "0.43 m for a high-speed wheel"),
-        ("wheelset.contact_spacing_m", w.contact_spacing_m, 0.5, 3.0, "standard gauge: 1.5 m"),
         ("wheelset.static_wheel_load_n", w.static_wheel_load_n, 1e3, 1e6, "a 16 t axle: 78.4 kN per wheel"),
         ("wheelset.youngs_modulus_pa", w.youngs_modulus_pa, 1e10, 1e12, "steel: 2.1e11 Pa"),
         ("wheelset.density_kg_per_m3", w.density_kg_per_m3, 1e3, 2e4, "steel: 7850 kg/m³"),
