@@ -35,7 +35,7 @@ stiff, soft = rec["Table 1 (5.44e7 N/m)"], rec["soft (2.72e7 N/m)"]
 gain = 20 * np.log10(abs(soft) / abs(stiff))
 print(f"track receptance at {v:g} km/h, soft / Table 1 pad (dB):")
 for f in (50, 100, 200, 400, 800):
-    print(f"  {f:4d} Hz  {float(gain.sel(frequency_hz=f, method='nearest')):+6.2f}")
+    print(f"  {f:4d} Hz  {float(gain.sel(frequency=f, method='nearest')):+6.2f}")
 delta = overall["soft (2.72e7 N/m)"]["total_dba"] - overall["Table 1 (5.44e7 N/m)"]["total_dba"]
 print("pass-by level L_Aeq,Tp, soft - Table 1 pad (dB(A)):")
 print(delta.unstack("speed_kmh").round(2).to_string())

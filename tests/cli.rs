@@ -1635,8 +1635,8 @@ fn every_public_table_is_described_by_its_layout() {
             .map(|d| {
                 columns
                     .iter()
-                    .position(|c| c == d)
-                    .unwrap_or_else(|| panic!("{}: dimension {d} is not a column", t.name))
+                    .position(|c| *c == d.column)
+                    .unwrap_or_else(|| panic!("{}: dimension {} is not a column", t.name, d.column))
             })
             .collect();
         if dims.is_empty() {

@@ -9,7 +9,7 @@ methods are the CLI's commands, and its results come back labelled::
     soft = rnpipe.Study(profile="smoke", set={"track.pad_stiffness_n_per_m": 5e7})
     soft.build()
     r = soft.export("track.receptance", speed_kmh=350)  # xarray.Dataset
-    r["receptance"]                                      # complex, m/N, over frequency_hz
+    r["receptance"]                                      # complex, m/N, over frequency (Hz)
 
 SI units throughout, complex amplitudes for e^{+i omega t}; every variable carries ``units``
 and a ``long_name`` that names the quantity (and the paper's equation where there is one).

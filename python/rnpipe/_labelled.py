@@ -21,7 +21,9 @@ class Labelled:
     """Named numpy arrays over named dimensions, with units: what an ``xarray.Dataset`` holds,
     for use without xarray.
 
-    ``data[name]`` has the shape ``tuple(len(coords[d]) for d in dims)``; a row table has the
+    ``data[name]`` has the shape ``tuple(len(coords[d]) for d in dims)``; the dimensions are
+    named as the artifacts' axes (``frequency``, ``band``, ``receiver``), ``columns[d]`` is the
+    table column that holds a dimension's coordinates (``frequency_hz``). A row table has the
     single dimension ``row`` and no coordinates. ``units[name]`` and ``about[name]`` describe
     every variable and coordinate.
     """
@@ -33,6 +35,7 @@ class Labelled:
     units: Dict[str, str] = field(default_factory=dict)
     about: Dict[str, str] = field(default_factory=dict)
     attrs: Dict[str, Any] = field(default_factory=dict)
+    columns: Dict[str, str] = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name in self.data:
@@ -48,20 +51,24 @@ class Labelled:
 
         if self.dims == ("row",):
             return xr.Dataset({k: var(k, v, ("row",)) for k, v in self.data.items()}, attrs=self.attrs)
-        coords = {d: (d, self.coords[d], _attrs(self, d)) for d in self.dims}
+        coords = {
+            d: (d, self.coords[d], dict(_attrs(self, d), column=self.columns.get(d, d)))
+            for d in self.dims
+        }
         data = {k: var(k, v, self.dims) for k, v in self.data.items()}
         return xr.Dataset(data, coords=coords, attrs=self.attrs)
 
     def to_pandas(self):
         """A ``pandas.DataFrame``: a row table as it is, an array table in long form (one row per
-        combination of its coordinates). Units are in ``df.attrs["units"]``."""
+        combination of its coordinates, the coordinates under their table columns' names, as
+        ``rnpipe export`` writes them). Units are in ``df.attrs["units"]``."""
         import pandas as pd
 
         if self.dims == ("row",):
             df = pd.DataFrame(self.data)
         else:
             grids = np.meshgrid(*[self.coords[d] for d in self.dims], indexing="ij")
-            cols = {d: g.ravel() for d, g in zip(self.dims, grids)}
+            cols = {self.columns.get(d, d): g.ravel() for d, g in zip(self.dims, grids)}
             cols.update({k: v.ravel() for k, v in self.data.items()})
             df = pd.DataFrame(cols)
         df.attrs = dict(self.attrs, units=dict(self.units))
@@ -125,29 +132,31 @@ def _first_appearance(v: np.ndarray) -> np.ndarray:
 
 
 def table(raw: Mapping[str, Any], layout: Mapping[str, Any], attrs: Mapping[str, Any]) -> Labelled:
-    """A public table as a :class:`Labelled`: dense arrays over the layout's dimensions (a cell
-    no row fills is NaN), or one row dimension for a row table."""
+    """A public table as a :class:`Labelled`: dense arrays over the layout's dimensions (named
+    as the artifacts' axes; a cell no row fills is NaN), or one row dimension for a row table."""
     cols = _column_values(raw)
     columns = list(raw["columns"])
     n = len(next(iter(cols.values()))) if cols else 0
-    dims = tuple(layout["dims"])
+    index_columns = list(layout["dims"])
+    dims = tuple(layout["axes"])
+    by_axis = dict(zip(dims, index_columns))
     units, about = {}, {}
     variables = _variables(columns, layout)
     for name, parts in variables:
         units[name], about[name] = describe(layout, parts[0])
-    for d in dims:
-        units[d], about[d] = describe(layout, d)
+    for d, c in by_axis.items():
+        units[d], about[d] = describe(layout, c)
     data: Dict[str, np.ndarray] = {}
     if not dims:
         for name, parts in variables:
             c = cols[parts[0]]
             data[name] = c + 1j * cols[parts[1]] if len(parts) == 2 else c
         return Labelled(layout["name"], ("row",), {}, data, units, about, dict(attrs))
-    coords = {d: _first_appearance(cols[d]) for d in dims}
+    coords = {d: _first_appearance(cols[c]) for d, c in by_axis.items()}
     index = []
-    for d in dims:
+    for d, c in by_axis.items():
         where = {x: i for i, x in enumerate(coords[d].tolist())}
-        index.append(np.fromiter((where[x] for x in cols[d].tolist()), dtype=np.int64, count=n))
+        index.append(np.fromiter((where[x] for x in cols[c].tolist()), dtype=np.int64, count=n))
     shape = tuple(len(coords[d]) for d in dims)
     for name, parts in variables:
         if len(parts) == 2:
@@ -157,7 +166,7 @@ def table(raw: Mapping[str, Any], layout: Mapping[str, Any], attrs: Mapping[str,
             a = np.full(shape, np.nan)
             a[tuple(index)] = cols[parts[0]]
         data[name] = a
-    return Labelled(layout["name"], dims, coords, data, units, about, dict(attrs))
+    return Labelled(layout["name"], dims, coords, data, units, about, dict(attrs), by_axis)
 
 
 def _coordinate(arrays: List[Mapping[str, Any]], of: Mapping[str, Any], axis: str) -> Optional[Mapping[str, Any]]:

@@ -23,8 +23,9 @@ OUTPUTS = ("auto", "xarray", "pandas", "numpy")
 
 
 def tables() -> List[Dict[str, Any]]:
-    """The public tables: ``name``, the ``options`` export takes, ``dims`` (empty for a row
-    table), ``complex`` and ``columns`` (``name``, ``unit``, ``about`` each)."""
+    """The public tables: ``name``, the ``options`` export takes, ``dims`` (the columns that
+    index an array table's rows; empty for a row table), ``axes`` (the dimensions they are, as
+    the artifacts name them), ``complex`` and ``columns`` (``name``, ``unit``, ``about`` each)."""
     return json.loads(_native.tables())
 
 
@@ -199,8 +200,10 @@ class Study:
         ``receiver``. An option the table does not take raises :class:`rnpipe.UsageError`.
 
         Array tables (``track.receptance``, ``noise.bands``, ...) come as an
-        ``xarray.Dataset`` over the table's dimensions (complex quantities complex, ``units``
-        and ``long_name`` on every variable), row tables (``noise.fit``, ``noise.overall``,
+        ``xarray.Dataset`` over the table's dimensions, named as the artifacts' axes
+        (``frequency``, ``band``, ``receiver``, ``time``; each coordinate's ``column`` attribute
+        is the CLI's column), complex quantities complex, ``units`` and ``long_name`` on every
+        variable; row tables (``noise.fit``, ``noise.overall``,
         ...) as a ``pandas.DataFrame`` with ``df.attrs["units"]``; see ``output``."""
         if output not in OUTPUTS:
             raise _native.UsageError(f"error: output = {output!r}: must be one of {', '.join(OUTPUTS)}")

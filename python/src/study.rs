@@ -443,8 +443,8 @@ impl Study {
     }
 }
 
-/// The public tables and their layouts, as JSON text: `[{name, options, dims, complex,
-/// columns: [{name, unit, about}]}]`.
+/// The public tables and their layouts, as JSON text: `[{name, options, dims, axes, complex,
+/// columns: [{name, unit, about}]}]` (`dims` the index columns, `axes` their axis names).
 #[pyfunction]
 pub fn tables() -> PyResult<String> {
     let v: Vec<serde_json::Value> = study::public_tables()
@@ -460,7 +460,9 @@ pub fn tables() -> PyResult<String> {
                 .iter()
                 .map(|f| f.flag().trim_start_matches("--").replace('-', "_"))
                 .collect();
-            serde_json::json!({"name": t.name, "options": options, "dims": t.layout.dims,
+            let dims: Vec<&str> = t.layout.dims.iter().map(|d| d.column).collect();
+            let axes: Vec<&str> = t.layout.dims.iter().map(|d| d.axis).collect();
+            serde_json::json!({"name": t.name, "options": options, "dims": dims, "axes": axes,
                 "complex": t.layout.complex, "columns": columns})
         })
         .collect();

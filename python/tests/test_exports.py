@@ -68,32 +68,36 @@ def test_table_equals_the_cli_export(built, rnpipe_bin, tmp_path, table):
             assert same(df[c].to_numpy(), lab.data[c]), (table, c)
         return
     # An array table: each CLI row is the cell at its coordinates.
-    dims = layout["dims"]
+    dims, axes = layout["dims"], layout["axes"]
+    assert lab.dims == tuple(axes) and lab.columns == dict(zip(axes, dims))
     index = []
-    for d in dims:
-        where = {x: i for i, x in enumerate(lab.coords[d].tolist())}
+    for d, a in zip(dims, axes):
+        where = {x: i for i, x in enumerate(lab.coords[a].tolist())}
         index.append(np.array([where[x] for x in ref[d].tolist()]))
     index = tuple(index)
     # Each row has a cell of its own; the cells no row fills (a ragged grid: the β range of
     # track.rstf grows with frequency) are NaN.
-    cells = int(np.prod([len(lab.coords[d]) for d in dims]))
+    cells = int(np.prod([len(lab.coords[a]) for a in axes]))
     assert len(set(zip(*[i.tolist() for i in index]))) == len(ref), table
     first = next(iter(lab.data.values()))
     assert int(np.isnan(first).sum()) == cells - len(ref), table
     ds = built.export(table, **options)
-    assert tuple(ds.dims) == tuple(dims) or set(ds.dims) == set(dims)
+    assert set(ds.dims) == set(axes)
+    for d, a in zip(dims, axes):
+        assert ds[a].attrs["column"] == d
+        assert ds[a].attrs.get("units", "") == rnpipe._labelled.describe(layout, d)[0]
     for c in columns:
         if c in dims or c == "im" or c.endswith("_im"):
             continue
         if c == "re" or (c.endswith("_re") and c[:-3] + "_im" in columns):
             name = layout["complex"] if c == "re" else c[:-3]
             im = "im" if c == "re" else c[:-3] + "_im"
-            for v in (lab.data[name], ds[name].transpose(*dims).values):
+            for v in (lab.data[name], ds[name].transpose(*axes).values):
                 assert v.dtype == np.complex128
                 assert same(v[index].real, ref[c]) and same(v[index].imag, ref[im]), (table, name)
             unit = ds[name].attrs["units"]
         else:
-            for v in (lab.data[c], ds[c].transpose(*dims).values):
+            for v in (lab.data[c], ds[c].transpose(*axes).values):
                 assert same(v[index], ref[c]), (table, c)
             unit = ds[c].attrs.get("units", "")
         expected = rnpipe._labelled.describe(layout, c)[0]
@@ -105,9 +109,12 @@ def test_units_and_complex_values_are_labelled(built):
     r = ds["receptance"]
     assert r.dtype == np.complex128 and r.attrs["units"] == "m/N"
     assert "Eq. 2" in r.attrs["long_name"]
-    assert ds["frequency_hz"].attrs["units"] == "Hz"
+    assert ds["frequency"].attrs["units"] == "Hz" and ds["frequency"].attrs["column"] == "frequency_hz"
     bands = built.export("noise.bands", speed_kmh=350.0)
-    assert set(bands.dims) == {"speed_kmh", "receiver", "band_hz"}
+    assert set(bands.dims) == {"speed", "receiver", "band"}
+    # In long form (pandas), the coordinates are the CLI's columns again.
+    long = built.export("noise.bands", output="pandas")
+    assert list(long.columns)[:3] == ["speed_kmh", "receiver", "band_hz"]
     assert bands["total_dba"].attrs["units"] == "dB(A)"
     assert list(bands["receiver"].values) == [r["name"] for r in built.config["receivers"]]
     overall = built.export("noise.overall")
@@ -119,9 +126,9 @@ def test_without_xarray_and_pandas_the_arrays_come_with_their_coordinates(built,
     monkeypatch.setattr(_study, "_has", lambda module: False)
     lab = built.export("noise.bands")
     assert isinstance(lab, rnpipe.Labelled)
-    assert lab.dims == ("speed_kmh", "receiver", "band_hz")
+    assert lab.dims == ("speed", "receiver", "band")
     assert lab["total_dba"].shape == tuple(len(lab.coords[d]) for d in lab.dims)
-    assert lab.units["band_hz"] == "Hz"
+    assert lab.units["band"] == "Hz"
     rows = built.export("noise.fit")
     assert isinstance(rows, rnpipe.Labelled) and rows.dims == ("row",)
     assert isinstance(built.status(), list)
@@ -139,3 +146,34 @@ def test_a_wrong_option_or_table_is_a_usage_error_with_the_cli_message(built, rn
         built.export("track.decay", speed=3)
     with pytest.raises(rnpipe.UsageError, match="must be one of sym, anti, single"):
         built.export("track.receptance", loading="both")
+
+
+BARE = """
+import sys
+for m in ("pandas", "xarray", "tqdm", "tqdm.auto"):
+    sys.modules[m] = None  # import raises ImportError: as if not installed
+import numpy as np
+import rnpipe
+s = rnpipe.Study(profile="smoke", set=sys.argv[2:], store=sys.argv[1])
+bands = s.export("noise.bands")
+assert isinstance(bands, rnpipe.Labelled), type(bands)
+assert bands["total_dba"].shape == tuple(len(bands.coords[d]) for d in bands.dims)
+fit = s.export("noise.fit")
+assert isinstance(fit, rnpipe.Labelled) and fit.dims == ("row",)
+a = s.array("forces@350kmh", "forces_group")
+assert isinstance(a, rnpipe.Labelled) and a.dims == ("loading", "wheelset", "frequency")
+assert isinstance(s.status(), list) and isinstance(s.build(progress=True), list)
+print("bare ok")
+"""
+
+
+def test_without_the_extras_installed_every_call_returns_numpy(built):
+    import subprocess
+    import sys
+
+    from conftest import TINY_SETS
+
+    r = subprocess.run(
+        [sys.executable, "-c", BARE, str(built.store), *TINY_SETS], capture_output=True, text=True
+    )
+    assert r.returncode == 0 and "bare ok" in r.stdout, r.stderr

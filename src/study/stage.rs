@@ -44,19 +44,36 @@ pub struct PublicTable {
 
 /// How a public table's rows read as labelled arrays (the Python package's `xarray.Dataset`).
 ///
-/// An *array table* names the columns that index its rows (`dims`, outermost first): each
-/// combination of their values occurs at most once, and every other column is a variable over
-/// those dimensions. A *row table* (`dims` empty) is a list of records. A pair of columns
+/// An *array table* names the columns that index its rows (`dims`, outermost first), each with
+/// the name of its axis in the artifacts (`frequency_hz` indexes `frequency`): each combination
+/// of their values occurs at most once, and every other column is a variable over those
+/// dimensions. A *row table* (`dims` empty) is a list of records. A pair of columns
 /// `X_re`, `X_im` is one complex variable `X`; the bare pair `re`, `im` is the variable named
 /// by `complex`.
 #[derive(Clone, Copy, Debug)]
 pub struct Layout {
-    /// The index columns of an array table, outermost first; empty for a row table.
-    pub dims: &'static [&'static str],
+    /// The index columns of an array table and their axes, outermost first; empty for a row
+    /// table.
+    pub dims: &'static [Dim],
     /// The name of the complex variable of the bare `re`, `im` columns ("" if none).
     pub complex: &'static str,
     /// Every column's unit and meaning; a name `*suffix` covers every column ending so.
     pub columns: &'static [Column],
+}
+
+/// A dimension of an array table: the column that holds its coordinates and the axis it is (as
+/// the artifacts name it: `frequency`, `band`, `receiver`, `time`).
+#[derive(Clone, Copy, Debug)]
+pub struct Dim {
+    /// The column (`frequency_hz`).
+    pub column: &'static str,
+    /// The axis (`frequency`).
+    pub axis: &'static str,
+}
+
+/// Shorthand for a [`Dim`].
+pub const fn dim(column: &'static str, axis: &'static str) -> Dim {
+    Dim { column, axis }
 }
 
 /// A column of a public table: its unit (SI, `1` when dimensionless, "" for names) and what it

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 3.
@@ -24,7 +24,7 @@ pub const STAGE: StageEntry = StageEntry {
         build: |s, g, st, _, o| export::forces_table(s, g, st, o),
         options: &[ExportFlag::Speed, ExportFlag::Loading, ExportFlag::Group],
         layout: Layout {
-            dims: &["wheelset", "frequency_hz"],
+            dims: &[dim("wheelset", "wheelset"), dim("frequency_hz", "frequency")],
             complex: "force",
             columns: &[
                 col("frequency_hz", "Hz", "frequency"),

@@ -18,7 +18,7 @@ pub mod nodes;
 pub mod ranking;
 pub mod wheel_transfer;
 
-use crate::study::stage::{col, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 6.
@@ -32,7 +32,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: export::noise_table,
             options: &[ExportFlag::Speed, ExportFlag::Group],
             layout: Layout {
-                dims: &["speed_kmh", "receiver", "band_hz"],
+                dims: &[dim("speed_kmh", "speed"), dim("receiver", "receiver"), dim("band_hz", "band")],
                 complex: "",
                 columns: &[
                     col("receiver", "", "the receiver's name ([[receivers]])"),
@@ -64,7 +64,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: export::history_table,
             options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Receiver],
             layout: Layout {
-                dims: &["time_s"],
+                dims: &[dim("time_s", "time")],
                 complex: "",
                 columns: &[
                     col("time_s", "s", "time, 0 when the train's middle passes the receiver"),
@@ -77,7 +77,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: export::history_table,
             options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Receiver],
             layout: Layout {
-                dims: &["time_s", "band_hz"],
+                dims: &[dim("time_s", "time"), dim("band_hz", "band")],
                 complex: "",
                 columns: &[
                     col("time_s", "s", "time, 0 when the train's middle passes the receiver"),
@@ -106,7 +106,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: export::noise_table,
             options: &[ExportFlag::Speed, ExportFlag::Group, ExportFlag::Speeds],
             layout: Layout {
-                dims: &["receiver", "source", "band_hz"],
+                dims: &[dim("receiver", "receiver"), dim("source", "source"), dim("band_hz", "band")],
                 complex: "",
                 columns: &[
                     col("receiver", "", "the receiver's name ([[receivers]])"),

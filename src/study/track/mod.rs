@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 2.
@@ -30,7 +30,7 @@ pub const STAGE: StageEntry = StageEntry {
                 ExportFlag::XPrime,
             ],
             layout: Layout {
-                dims: &["frequency_hz"],
+                dims: &[dim("frequency_hz", "frequency")],
                 complex: "receptance",
                 columns: &[
                     col("frequency_hz", "Hz", "frequency"),
@@ -43,7 +43,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: |_, g, st, _, _| export::decay_table(g, st),
             options: &[],
             layout: Layout {
-                dims: &["band_hz"],
+                dims: &[dim("band_hz", "band")],
                 complex: "",
                 columns: &[
                     col("band_hz", "Hz", "1/3-octave band centre frequency"),

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 5.
@@ -25,7 +25,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: export::transfer_table,
             options: &[ExportFlag::Frequency, ExportFlag::Order, ExportFlag::Rail],
             layout: Layout {
-                dims: &["frequency_hz", "beta_per_m", "receiver"],
+                dims: &[dim("frequency_hz", "frequency"), dim("beta_per_m", "beta"), dim("receiver", "receiver")],
                 complex: "transfer",
                 columns: &[
                     col("frequency_hz", "Hz", "frequency"),
@@ -40,7 +40,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: export::transfer_table,
             options: &[ExportFlag::Frequency, ExportFlag::Order, ExportFlag::Rail],
             layout: Layout {
-                dims: &["frequency_hz", "beta_per_m", "receiver"],
+                dims: &[dim("frequency_hz", "frequency"), dim("beta_per_m", "beta"), dim("receiver", "receiver")],
                 complex: "transfer",
                 columns: &[
                     col("frequency_hz", "Hz", "frequency"),

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 1.
@@ -25,7 +25,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: |s, g, st, _, o| export::wheelset_receptance_table(s, g, st, o),
             options: &[ExportFlag::Speed],
             layout: Layout {
-                dims: &["frequency_hz"],
+                dims: &[dim("frequency_hz", "frequency")],
                 complex: "",
                 columns: &[
                     col("frequency_hz", "Hz", "frequency"),
@@ -63,7 +63,7 @@ pub const STAGE: StageEntry = StageEntry {
             build: |s, g, st, _, o| export::surface_velocity_table(s, g, st, o),
             options: &[ExportFlag::Speed, ExportFlag::Frequency, ExportFlag::Order],
             layout: Layout {
-                dims: &["order", "node"],
+                dims: &[dim("order", "order"), dim("node", "node")],
                 complex: "",
                 columns: &[
                     col("order", "1", "circumferential order n in the contact-fixed frame"),
