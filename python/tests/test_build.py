@@ -55,7 +55,11 @@ def test_the_progress_bar_runs_in_a_terminal_and_says_what_it_built(tmp_path, ca
 
 SCRIPT = textwrap.dedent(
     """
+    import signal
     import sys
+    # A process started in the background by a non-interactive shell inherits SIGINT ignored,
+    # and Python then installs no handler: restore the one that raises KeyboardInterrupt.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     import rnpipe
     s = rnpipe.Study(profile="smoke", set=sys.argv[2:], store=sys.argv[1])
     def tell(event, node, a, b):
