@@ -6,7 +6,7 @@ use crate::build::{self, Job};
 use crate::errors;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rnpipe::runner::{self, Action, BuildOptions, BuildReport, Graph};
+use rnpipe::runner::{self, BuildOptions, Graph};
 use rnpipe::store::remote::Remote;
 use rnpipe::store::{Artifact, Store};
 use rnpipe::study::export::{ExportOptions, LoadingCase, RailChoice};
@@ -39,20 +39,6 @@ fn open_store(dir: PathBuf, remote: Option<&str>, s: &LoadedStudy) -> PyResult<S
     }
     let r = Remote::open(url).map_err(|e| errors::usage(format!("{field}: {e}")))?;
     Ok(store.with_remote(r))
-}
-
-/// The CLI's message for a build whose nodes did not all end well.
-fn failure(rep: &BuildReport) -> Option<String> {
-    if rep.ok() {
-        return None;
-    }
-    let bad: Vec<String> = rep
-        .nodes
-        .iter()
-        .filter(|n| matches!(n.action, Action::Failed | Action::Skipped))
-        .map(|n| format!("{} ({})", n.node, n.message.clone().unwrap_or_default()))
-        .collect();
-    Some(format!("build failed: {}", bad.join("; ")))
 }
 
 /// A string option of `export`.
@@ -311,7 +297,7 @@ impl Study {
             options: self.options(only, force, jobs, self.loaded.warning_lines())?,
         };
         let rep = build::run(py, job, callback)?;
-        if let Some(m) = failure(&rep) {
+        if let Some(m) = rep.failure() {
             return Err(errors::build(m));
         }
         errors::json(&rep)
@@ -426,7 +412,7 @@ impl Study {
                     options: self.options(vec![], vec![], jobs, m.study.warning_lines())?,
                 };
                 let rep = build::run(py, job, callback.as_ref().map(|c| c.clone_ref(py)))?;
-                if let Some(msg) = failure(&rep) {
+                if let Some(msg) = rep.failure() {
                     return Err(errors::build(format!(
                         "study {} ({}): {msg}",
                         m.point.index,

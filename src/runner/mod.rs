@@ -444,6 +444,26 @@ pub struct BuildReport {
 }
 
 impl BuildReport {
+    /// `build failed: NODE (why); ...` for the nodes that failed, were skipped or cancelled;
+    /// `None` if every node was built or reused.
+    pub fn failure(&self) -> Option<String> {
+        if self.ok() {
+            return None;
+        }
+        let bad: Vec<String> = self
+            .nodes
+            .iter()
+            .filter(|n| {
+                matches!(
+                    n.action,
+                    Action::Failed | Action::Skipped | Action::Cancelled
+                )
+            })
+            .map(|n| format!("{} ({})", n.node, n.message.clone().unwrap_or_default()))
+            .collect();
+        Some(format!("build failed: {}", bad.join("; ")))
+    }
+
     /// Whether every node was built or reused.
     pub fn ok(&self) -> bool {
         self.nodes.iter().all(|n| {

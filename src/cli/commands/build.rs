@@ -43,22 +43,8 @@ pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
         outln!("{}", serde_json::to_string_pretty(&rep).map_err(failed)?)?;
     }
     eprintln!("{}", summary(&rep));
-    if !rep.ok() {
-        let bad: Vec<String> = rep
-            .nodes
-            .iter()
-            .filter(|n| {
-                matches!(
-                    n.action,
-                    Action::Failed | Action::Skipped | Action::Cancelled
-                )
-            })
-            .map(|n| format!("{} ({})", n.node, n.message.clone().unwrap_or_default()))
-            .collect();
-        return Err(CliError::Failed(format!(
-            "error: build failed: {}",
-            bad.join("; ")
-        )));
+    if let Some(m) = rep.failure() {
+        return Err(CliError::Failed(format!("error: {m}")));
     }
     if a.dry_run || a.no_plots {
         return Ok(());
