@@ -50,6 +50,24 @@ fn report(store: &Path, sets: &[&str]) -> Vec<(String, String, String)> {
     report_nodes(&out)
 }
 
+/// The tiny study's wheelset cross-section exported to `msh` (Gmsh), and the `--set` that feeds
+/// it back as a user mesh.
+fn exported_mesh(store: &Path, msh: &Path) -> String {
+    ok(&tiny(
+        store,
+        &[],
+        &[
+            "export",
+            "wheelset.mesh",
+            "--format",
+            "msh",
+            "-o",
+            msh.to_str().unwrap(),
+        ],
+    ));
+    format!("--set=wheelset.mesh=\"{}\"", msh.display())
+}
+
 fn actions(r: &[(String, String, String)]) -> std::collections::BTreeMap<String, String> {
     r.iter().map(|(n, a, _)| (n.clone(), a.clone())).collect()
 }
@@ -680,19 +698,7 @@ fn wheelset_exports_and_user_mesh() {
     );
     // Export the mesh, feed it back as a user mesh: the same receptance.
     let msh = dir.path().join("wheelset.msh");
-    ok(&tiny(
-        &store,
-        &[],
-        &[
-            "export",
-            "wheelset.mesh",
-            "--format",
-            "msh",
-            "-o",
-            msh.to_str().unwrap(),
-        ],
-    ));
-    let set = format!("--set=wheelset.mesh=\"{}\"", msh.display());
+    let set = exported_mesh(&store, &msh);
     ok(&tiny(&store, &[&set], &only));
     let rec2 = ok(&tiny(
         &store,
@@ -1735,25 +1741,12 @@ fn unusual_values_are_warnings_recorded_in_the_metadata_and_the_report() {
 #[test]
 fn a_mesh_with_its_own_contact_spacing_is_a_warning() {
     let (dir, store) = scratch_store();
-    let msh = dir.path().join("w.msh");
     ok(&tiny(
         &store,
         &[],
         &["build", "--only", "wheelset.model", "--no-plots"],
     ));
-    ok(&tiny(
-        &store,
-        &[],
-        &[
-            "export",
-            "wheelset.mesh",
-            "--format",
-            "msh",
-            "-o",
-            msh.to_str().unwrap(),
-        ],
-    ));
-    let mesh = format!("--set=wheelset.mesh=\"{}\"", msh.display());
+    let mesh = exported_mesh(&store, &dir.path().join("w.msh"));
     let o = tiny(
         &store,
         &[&mesh, "--set=wheelset.contact_spacing_m=1.2"],
