@@ -93,6 +93,28 @@ pub const fn col(name: &'static str, unit: &'static str, about: &'static str) ->
     Column { name, unit, about }
 }
 
+/// The columns that several public tables share, described once.
+pub mod shared {
+    use super::{col, Column};
+
+    /// `frequency_hz`.
+    pub const FREQUENCY: Column = col("frequency_hz", "Hz", "frequency");
+    /// `band_hz`.
+    pub const BAND: Column = col("band_hz", "Hz", "1/3-octave band centre frequency");
+    /// `receiver`.
+    pub const RECEIVER: Column = col("receiver", "", "the receiver's name ([[receivers]])");
+    /// `speed_kmh`.
+    pub const SPEED: Column = col("speed_kmh", "km/h", "train speed");
+    /// `source`.
+    pub const SOURCE: Column = col("source", "", "total, wheel, rail or slab");
+    /// `time_s`.
+    pub const TIME: Column = col(
+        "time_s",
+        "s",
+        "time, 0 when the train's middle passes the receiver",
+    );
+}
+
 impl Layout {
     /// The description of `column` (for `X_re` and `X_im`, the one of `X_re`); `None` if the
     /// layout does not name it.

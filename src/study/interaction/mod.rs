@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, shared, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 3.
@@ -27,7 +27,7 @@ pub const STAGE: StageEntry = StageEntry {
             dims: &[dim("wheelset", "wheelset"), dim("frequency_hz", "frequency")],
             complex: "force",
             columns: &[
-                col("frequency_hz", "Hz", "frequency"),
+                shared::FREQUENCY,
                 col("wheelset", "m", "the wheelset's position along the train"),
                 col("re", "N", "wheel/rail contact force of the harmonic, per wheelset (the Fourier-series method, Section II.C)"),
                 col("abs", "N", "magnitude of the contact force"),

@@ -18,7 +18,7 @@ pub mod nodes;
 pub mod ranking;
 pub mod wheel_transfer;
 
-use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, shared, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 6.
@@ -35,9 +35,9 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[dim("speed_kmh", "speed"), dim("receiver", "receiver"), dim("band_hz", "band")],
                 complex: "",
                 columns: &[
-                    col("receiver", "", "the receiver's name ([[receivers]])"),
-                    col("speed_kmh", "km/h", "train speed"),
-                    col("band_hz", "Hz", "1/3-octave band centre frequency"),
+                    shared::RECEIVER,
+                    shared::SPEED,
+                    shared::BAND,
                     col("*_dba", "dB(A)", "A-weighted sound pressure level of the source at the receiver (Eqs. 30-31)"),
                 ],
             },
@@ -50,8 +50,8 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[],
                 complex: "",
                 columns: &[
-                    col("receiver", "", "the receiver's name ([[receivers]])"),
-                    col("speed_kmh", "km/h", "train speed"),
+                    shared::RECEIVER,
+                    shared::SPEED,
                     col("*_lpafmax_dba", "dB(A)", "maximum A-weighted, F-weighted level of the pass-by (ISO 3095)"),
                     col("*_lpaeq_tp_dba", "dB(A)", "A-weighted equivalent level over the pass-by time T_p (ISO 3095)"),
                     col("*_tel_dba", "dB(A)", "transit exposure level (ISO 3095)"),
@@ -67,7 +67,7 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[dim("time_s", "time")],
                 complex: "",
                 columns: &[
-                    col("time_s", "s", "time, 0 when the train's middle passes the receiver"),
+                    shared::TIME,
                     col("*_dba", "dB(A)", "A-weighted, F-weighted level L_pAF(t) of the source"),
                 ],
             },
@@ -80,8 +80,8 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[dim("time_s", "time"), dim("band_hz", "band")],
                 complex: "",
                 columns: &[
-                    col("time_s", "s", "time, 0 when the train's middle passes the receiver"),
-                    col("band_hz", "Hz", "1/3-octave band centre frequency"),
+                    shared::TIME,
+                    shared::BAND,
                     col("*_dba", "dB(A)", "A-weighted, F-weighted band level of the whole train"),
                 ],
             },
@@ -94,8 +94,8 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[],
                 complex: "",
                 columns: &[
-                    col("receiver", "", "the receiver's name ([[receivers]])"),
-                    col("source", "", "total, wheel, rail or slab"),
+                    shared::RECEIVER,
+                    shared::SOURCE,
                     col("a", "dB(A)", "slope of L = a lg(V / 1 km/h) + b over the fitted speeds (Table 2)"),
                     col("b", "dB(A)", "intercept of the fit L = a lg(V / 1 km/h) + b (Table 2)"),
                 ],
@@ -109,9 +109,9 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[dim("receiver", "receiver"), dim("source", "source"), dim("band_hz", "band")],
                 complex: "",
                 columns: &[
-                    col("receiver", "", "the receiver's name ([[receivers]])"),
-                    col("source", "", "total, wheel, rail or slab"),
-                    col("band_hz", "Hz", "1/3-octave band centre frequency"),
+                    shared::RECEIVER,
+                    shared::SOURCE,
+                    shared::BAND,
                     col("share", "1", "the band's share of the overall energy, averaged over the fitted speeds"),
                     col("band_slope", "dB(A)", "slope a of the band's own level-speed fit"),
                     col("contribution", "dB(A)", "share times band slope: the band's part of the overall slope"),

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, shared, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 2.
@@ -33,7 +33,7 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[dim("frequency_hz", "frequency")],
                 complex: "receptance",
                 columns: &[
-                    col("frequency_hz", "Hz", "frequency"),
+                    shared::FREQUENCY,
                     col("re", "m/N", "the rail's receptance under the moving harmonic load, at x' ahead of it (Eq. 2)"),
                 ],
             },
@@ -46,7 +46,7 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[dim("band_hz", "band")],
                 complex: "",
                 columns: &[
-                    col("band_hz", "Hz", "1/3-octave band centre frequency"),
+                    shared::BAND,
                     col("decay_db_per_m", "dB/m", "track decay rate of the rail's vertical vibration (EN 15461 from the transfer receptances)"),
                 ],
             },

@@ -11,8 +11,18 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, shared, Column, Dim, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
+
+/// The index of both transfer tables: frequency, wavenumber, receiver.
+const TRANSFER_DIMS: &[Dim] = &[
+    dim("frequency_hz", "frequency"),
+    dim("beta_per_m", "beta"),
+    dim("receiver", "receiver"),
+];
+
+/// `beta_per_m`.
+const BETA: Column = col("beta_per_m", "rad/m", "wavenumber beta along the track");
 
 /// Stage 5.
 pub const STAGE: StageEntry = StageEntry {
@@ -25,12 +35,12 @@ pub const STAGE: StageEntry = StageEntry {
             build: export::transfer_table,
             options: &[ExportFlag::Frequency, ExportFlag::Order, ExportFlag::Rail],
             layout: Layout {
-                dims: &[dim("frequency_hz", "frequency"), dim("beta_per_m", "beta"), dim("receiver", "receiver")],
+                dims: TRANSFER_DIMS,
                 complex: "transfer",
                 columns: &[
-                    col("frequency_hz", "Hz", "frequency"),
-                    col("beta_per_m", "rad/m", "wavenumber beta along the track"),
-                    col("receiver", "", "the receiver's name ([[receivers]])"),
+                    shared::FREQUENCY,
+                    BETA,
+                    shared::RECEIVER,
                     col("re", "Pa s/m", "rail sound transfer function: pressure per unit vertical velocity amplitude of the rail's travelling wave (2.5D BEM, Section II.E)"),
                 ],
             },
@@ -40,12 +50,12 @@ pub const STAGE: StageEntry = StageEntry {
             build: export::transfer_table,
             options: &[ExportFlag::Frequency, ExportFlag::Order, ExportFlag::Rail],
             layout: Layout {
-                dims: &[dim("frequency_hz", "frequency"), dim("beta_per_m", "beta"), dim("receiver", "receiver")],
+                dims: TRANSFER_DIMS,
                 complex: "transfer",
                 columns: &[
-                    col("frequency_hz", "Hz", "frequency"),
-                    col("beta_per_m", "rad/m", "wavenumber beta along the track"),
-                    col("receiver", "", "the receiver's name ([[receivers]])"),
+                    shared::FREQUENCY,
+                    BETA,
+                    shared::RECEIVER,
                     col("re", "Pa s/m", "slab sound transfer function: pressure per unit vertical velocity amplitude of the slab's travelling wave (Rayleigh integral, Section II.E)"),
                 ],
             },

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, shared, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 4.
@@ -27,7 +27,7 @@ pub const STAGE: StageEntry = StageEntry {
             dims: &[dim("frequency_hz", "frequency")],
             complex: "",
             columns: &[
-                col("frequency_hz", "Hz", "frequency"),
+                shared::FREQUENCY,
                 col("power_w", "W/N^2", "sound power of one wheel per unit squared contact force, from the axisymmetric BEM (Section II.D)"),
                 col("radiation_efficiency", "1", "radiation efficiency of the wheel"),
             ],

@@ -11,7 +11,7 @@ pub mod figures;
 pub mod graph;
 pub mod nodes;
 
-use crate::study::stage::{col, dim, Layout, PublicTable, StageEntry};
+use crate::study::stage::{col, dim, shared, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 1.
@@ -28,7 +28,7 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[dim("frequency_hz", "frequency")],
                 complex: "",
                 columns: &[
-                    col("frequency_hz", "Hz", "frequency"),
+                    shared::FREQUENCY,
                     col("a11_re", "m/N", "vertical point receptance at a contact, rotating wheelset (Section II.A)"),
                     col("a21_re", "m/N", "vertical cross receptance: the other contact per unit force at this one"),
                     col("sym_re", "m/N", "a11 + a21: both contacts loaded in phase"),
@@ -44,7 +44,7 @@ pub const STAGE: StageEntry = StageEntry {
                 dims: &[],
                 complex: "",
                 columns: &[
-                    col("speed_kmh", "km/h", "train speed"),
+                    shared::SPEED,
                     col("order", "1", "circumferential order n >= 0"),
                     col("index", "1", "mode index within the order"),
                     col("f0_hz", "Hz", "natural frequency, not rotating"),
