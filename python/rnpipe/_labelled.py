@@ -187,14 +187,26 @@ def _coordinate(arrays: List[Mapping[str, Any]], of: Mapping[str, Any], axis: st
     return shared[0] if len(shared) == 1 else None
 
 
+def _distinct(axes: List[str]) -> tuple:
+    """The axes as distinct dimension names: a repeated axis (the two ``mode`` axes of a
+    matrix) gets ``_2``, ``_3``, ... on its later occurrences."""
+    seen: dict = {}
+    dims = []
+    for a in axes:
+        seen[a] = seen.get(a, 0) + 1
+        dims.append(a if seen[a] == 1 else f"{a}_{seen[a]}")
+    return tuple(dims)
+
+
 def array(raw: Mapping[str, Any], arrays: List[Mapping[str, Any]], attrs: Mapping[str, Any]):
     """One artifact array as an ``xarray.DataArray`` (coordinates from the artifact's other
     arrays, see :func:`_coordinate`) if xarray is installed, else as a :class:`Labelled` of one
-    variable."""
-    dims = tuple(raw["axes"])
+    variable. A repeated axis is a distinct dimension (:func:`_distinct`) with the same
+    coordinate."""
+    dims = _distinct(list(raw["axes"]))
     coords = {}
-    for d in dims:
-        c = _coordinate(arrays, raw, d)
+    for d, axis in zip(dims, raw["axes"]):
+        c = _coordinate(arrays, raw, axis)
         if c is not None and c is not raw:
             coords[d] = (c["name"], np.asarray(c["values"]), c["unit"])
     attrs = dict(attrs, units=raw["unit"]) if raw["unit"] else dict(attrs)

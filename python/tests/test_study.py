@@ -86,6 +86,13 @@ def test_arrays_come_with_their_coordinates_and_units(built):
         art["nothing"]
 
 
+def test_a_matrix_has_distinct_dimensions(built, recwarn):
+    r = built.array("wheel.radiation", "r0")
+    assert r.dims == ("frequency", "mode", "mode_2")
+    assert r.shape[1] == r.shape[2] and r.attrs["units"] == "W s2/m2"
+    assert not [w for w in recwarn if "Duplicate dimension" in str(w.message)]
+
+
 def test_an_artifact_not_built_is_named(built):
     soft = tiny_study(built.store, {"track.pad_stiffness_n_per_m": 5e7})
     with pytest.raises(rnpipe.NotBuiltError, match="track.decay"):

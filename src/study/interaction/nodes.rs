@@ -93,8 +93,9 @@ impl TypedStage for ForcesStage {
     fn version(&self) -> u32 {
         // 2: the wheel receptance through `wheelset::nodes::receptances` (2π f rounded
         // differently: forces change by < 1e-12 relative);
-        // 3: the wheel receptance from each order's eigenvectors or Schur form (within 1e-9).
-        3
+        // 3: the wheel receptance from each order's eigenvectors or Schur form (within 1e-9);
+        // 4: supernodal LU, each family's values written into one shared pattern (2e-15).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: ForcesParams) -> Result<Payload, StageError> {
         let inv = |e: String| StageError::Invalid(e);

@@ -80,6 +80,12 @@ fn check_noise(v: &mut Validator<'_>, c: &StudyConfig) {
         "must lie in [0.001, 0.01] s (the F time weighting's 125 ms needs at most 10 ms)",
     );
     v.check(
+        n.harmonic_tolerance >= 0.0 && n.harmonic_tolerance < 0.1,
+        "noise.harmonic_tolerance",
+        n.harmonic_tolerance,
+        "must lie in [0, 0.1) (0 integrates every harmonic)",
+    );
+    v.check(
         c.train.group_positions_m.len() >= 2,
         "train.group_positions_m",
         format!("{:?}", c.train.group_positions_m),

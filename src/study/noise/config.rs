@@ -61,6 +61,11 @@ pub struct NoiseConfig {
     /// The point source each wheel is heard as (Section II.D).
     #[serde(default)]
     pub wheel_source: WheelSource,
+    /// `noise.wheel_transfer` integrates a force harmonic's band energies where sixth-order
+    /// interpolation from the neighbouring harmonics would miss this in some band (relative to
+    /// that band's energy), and interpolates them elsewhere; 0 integrates every harmonic.
+    #[serde(default = "default_harmonic_tolerance")]
+    pub harmonic_tolerance: f64,
 }
 
 /// `noise.wheel_source`: the point source a wheel is heard as.
@@ -103,6 +108,10 @@ fn default_history_lengths() -> f64 {
 
 fn default_history_step() -> f64 {
     0.01
+}
+
+fn default_harmonic_tolerance() -> f64 {
+    1e-4
 }
 
 fn default_fit_range() -> [f64; 2] {

@@ -68,6 +68,7 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
                 ground,
                 air: tp.air,
                 wheel_source: c.noise.wheel_source,
+                interpolation_tolerance: c.noise.harmonic_tolerance,
             };
             nodes.push(Node::typed(
                 part_id(&wid, &r.name),

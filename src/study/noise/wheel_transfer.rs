@@ -8,7 +8,11 @@
 //! harmonic's source strength `|Q_k|² = S_k W(Ω_k) 8πc₀/ρ₀Ω_k²` (Eq. 11).
 //!
 //! The integrals depend on the speed, the receiver and the wheel's position only, not on the
-//! forces or the wheel's power: a changed pad, roughness, wheel or track reuses them.
+//! forces or the wheel's power: a changed pad, roughness, wheel or track reuses them. They
+//! change over tens of harmonics (the comb's spacing is a fraction of a hertz), so harmonics are
+//! integrated where interpolation from their neighbours would miss `noise.harmonic_tolerance`
+//! in some band and interpolated elsewhere ([`rnpipe_numerics::sampling`]): 13–32 % of them on
+//! the default grid.
 
 use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
@@ -17,9 +21,11 @@ use rayon::prelude::*;
 use rnpipe_noise::passby::{wheel_pair_band_integrals, WheelPole};
 use rnpipe_noise::track_field::Air;
 use rnpipe_numerics::bands::{bands_between, Band};
+use rnpipe_numerics::sampling::{relative_per_component, sample_uniform_grid, Sampling};
 use rnpipe_radiation::moving_source::MovingSource;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Id prefix of the wheel's transfer (`noise.wheel_transfer@<v>kmh/<receiver>`).
 pub const WHEEL_TRANSFER: &str = crate::study::ids::PerSpeed::WheelTransfer.prefix();
@@ -51,6 +57,9 @@ pub struct WheelTransferParams {
     /// the monopole + dipole source.
     #[serde(default, skip_serializing_if = "WheelSource::is_monopole")]
     pub wheel_source: WheelSource,
+    /// Harmonics are integrated where interpolation from their neighbours would miss this in
+    /// some band, relative to the band's energy ([`rnpipe_numerics::sampling`]); 0: all.
+    pub interpolation_tolerance: f64,
 }
 
 impl WheelTransferParams {
@@ -70,6 +79,44 @@ impl WheelTransferParams {
             rho0: self.air.rho0,
             c0: self.air.c0,
         }
+    }
+
+    /// Every harmonic's band integrals, `[k − 1][pole][band]`: integrated where sixth-order
+    /// interpolation in k from the neighbours would miss the tolerance in some band (each band
+    /// against its own energy; bands below [`ENERGY_FLOOR`] of the harmonic's largest against
+    /// that), interpolated elsewhere and clamped at zero (an energy). The integrals are smooth
+    /// in Ω_k but where a Doppler edge `Ω_k/2π(1 ± M)` crosses a band edge; the sampling
+    /// integrates the harmonics there.
+    /// `planned(n)` is called before each batch of n harmonics, `done()` after each harmonic.
+    fn rows(
+        &self,
+        bands: &[Band],
+        planned: &(dyn Fn(u64) + Sync),
+        done: &(dyn Fn() + Sync),
+    ) -> Vec<Vec<f64>> {
+        let sampling = Sampling {
+            coarse_stride: COARSE_STRIDE,
+            rel_tol: self.interpolation_tolerance,
+        };
+        let error = relative_per_component(ENERGY_FLOOR);
+        let sampled = sample_uniform_grid(self.harmonics, sampling, error, |qs: &[usize]| {
+            planned(qs.len() as u64);
+            Ok::<_, std::convert::Infallible>(
+                qs.par_iter()
+                    .map(|&q| {
+                        let row = self.harmonic_row(bands, q + 1);
+                        done();
+                        row
+                    })
+                    .collect(),
+            )
+        });
+        let Ok(sampled) = sampled;
+        sampled
+            .values
+            .into_iter()
+            .map(|row| row.into_iter().map(|e| e.max(0.0)).collect())
+            .collect()
     }
 
     /// Harmonic k's band integrals, `[pole][band]`, both wheels added.
@@ -94,6 +141,12 @@ impl WheelTransferParams {
     }
 }
 
+/// Stride of the first harmonics integrated: the integrals change over tens of harmonics.
+const COARSE_STRIDE: usize = 16;
+/// Bands below this fraction of a harmonic's largest band energy are held to it, not to
+/// themselves: 60 dB down, they add nothing a level can show.
+const ENERGY_FLOOR: f64 = 1e-6;
+
 /// The payload's array of a pole's integrals.
 fn array_name(pole: WheelPole) -> &'static str {
     match pole {
@@ -111,21 +164,23 @@ impl TypedStage for WheelTransferStage {
         "noise.wheel_transfer"
     }
     fn version(&self) -> u32 {
-        1
+        // 2: the arrays named by their unit source (`monopole_per_q2`, `dipole_y_per_d2`).
+        // 3: harmonics integrated where interpolation would not do.
+        3
     }
     fn run(&self, ctx: &Ctx<'_>, p: WheelTransferParams) -> Result<Payload, StageError> {
         let bands = bands_between(p.f_min_hz, p.f_max_hz);
         let nb = bands.len();
-        ctx.progress.set_total(p.harmonics as u64);
         // rows[k − 1] = [pole][band].
-        let rows: Vec<Vec<f64>> = (1..=p.harmonics)
-            .into_par_iter()
-            .map(|k| {
-                let row = p.harmonic_row(&bands, k);
-                ctx.progress.inc(1);
-                row
-            })
-            .collect();
+        let planned = AtomicU64::new(0);
+        let rows = p.rows(
+            &bands,
+            &|n| {
+                ctx.progress
+                    .set_total(planned.fetch_add(n, Ordering::Relaxed) + n)
+            },
+            &|| ctx.progress.inc(1),
+        );
         if rows.iter().flatten().any(|e| !e.is_finite()) {
             return Err(StageError::Failed(
                 "a wheel band integral is not finite".into(),
@@ -245,7 +300,60 @@ mod tests {
                 c0: 343.0,
             },
             wheel_source: source,
+            interpolation_tolerance: 0.0,
         }
+    }
+
+    /// The default comb's spacing at 350 km/h (f_sp / 32): the harmonics integrated where
+    /// interpolation would not do give every band's energy, weighted by a force spectrum with
+    /// a resonance, within 1e-3 dB of all harmonics integrated, and each harmonic's bands
+    /// within a few times the tolerance of their own energy.
+    #[test]
+    fn sampled_harmonics_match_every_harmonic_integrated() {
+        let mut p = params(WheelSource::MonopoleDipole);
+        p.harmonic_spacing_hz = 350.0 / 3.6 / 6.5 / 32.0;
+        p.harmonics = (1200.0 / p.harmonic_spacing_hz) as usize;
+        let bands: Vec<Band> = bands_between(p.f_min_hz, p.f_max_hz);
+        let all = p.rows(&bands, &|_| {}, &|| {});
+        p.interpolation_tolerance = 1e-4;
+        let count = std::sync::atomic::AtomicUsize::new(0);
+        let sampled = p.rows(&bands, &|_| {}, &|| {
+            count.fetch_add(1, Ordering::Relaxed);
+        });
+        let integrated = count.into_inner();
+        assert!(
+            integrated < p.harmonics * 2 / 5,
+            "{integrated} of {} harmonics integrated",
+            p.harmonics
+        );
+        let weight = |k: usize| {
+            let f = k as f64 * p.harmonic_spacing_hz;
+            1.0 / (1.0 + ((f - 640.0) / 15.0).powi(2))
+        };
+        let width = all[0].len();
+        for b in 0..width {
+            let total = |rows: &[Vec<f64>]| -> f64 {
+                rows.iter()
+                    .enumerate()
+                    .map(|(i, r)| weight(i + 1) * r[b])
+                    .sum()
+            };
+            let (a, s) = (total(&all), total(&sampled));
+            if a > 0.0 {
+                let db = 10.0 * (s / a).log10();
+                assert!(db.abs() < 1e-3, "entry {b}: {db} dB");
+            }
+        }
+        let mut worst = 0.0f64;
+        for (a, s) in all.iter().zip(&sampled) {
+            let largest = a.iter().copied().fold(0.0, f64::max);
+            for (x, y) in a.iter().zip(s) {
+                if *x > ENERGY_FLOOR * largest {
+                    worst = worst.max((y - x).abs() / x);
+                }
+            }
+        }
+        assert!(worst < 5e-4, "a band energy off by {worst:e} of itself");
     }
 
     /// Each harmonic's row is the sum over the wheels of the moving source's band integrals,

@@ -108,6 +108,12 @@ fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
         "must lie in [1e-10, 0.1) (double precision ends near 1e-12)",
     );
     v.check(
+        n.load_frequency_tolerance >= 0.0 && n.load_frequency_tolerance < 0.1,
+        "track.numerics.load_frequency_tolerance",
+        n.load_frequency_tolerance,
+        "must lie in [0, 0.1) (0 integrates every load frequency)",
+    );
+    v.check(
         n.beta_core_panel_per_m.is_finite() && (0.01..=10.0).contains(&n.beta_core_panel_per_m),
         "track.numerics.beta_core_panel_per_m",
         n.beta_core_panel_per_m,

@@ -78,6 +78,11 @@ pub struct TrackNumerics {
     /// shared between load frequencies) or "line" (one integral per load frequency).
     #[serde(default = "default_moving_load_integral")]
     pub moving_load_integral: MovingLoadIntegral,
+    /// `track.receptance` integrates a load frequency where sixth-order interpolation in Ω from
+    /// its neighbours would miss this, relative to the largest coefficient, and interpolates
+    /// it elsewhere; 0 integrates every one.
+    #[serde(default = "default_load_frequency_tolerance")]
+    pub load_frequency_tolerance: f64,
     /// Panel width of the β quadrature in the core (rad/m).
     pub beta_core_panel_per_m: f64,
     /// Truncation of the β integral (rad/m).
@@ -92,6 +97,10 @@ pub struct TrackNumerics {
 
 fn default_moving_load_integral() -> MovingLoadIntegral {
     MovingLoadIntegral::Folded
+}
+
+fn default_load_frequency_tolerance() -> f64 {
+    1e-4
 }
 
 /// The plausible ranges of `[track]`'s physical parameters, with Table 1's values as typical.

@@ -87,6 +87,7 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
             x_primes_m: seps.clone(),
             space_harmonics: n.space_harmonics,
             integral: n.moving_load_integral,
+            interpolation_tolerance: n.load_frequency_tolerance,
         };
         nodes.push(Node::typed(
             ids::PerSpeed::TrackReceptance.at(*v),

@@ -6,9 +6,11 @@
 //! - `track.decay` (speed-independent): EN 15461 decay rates from stationary transfer receptances.
 //! - `track.receptance@<v>kmh`: the Fourier coefficients `Q̃_j(x', Ω_q)` (Eqs. 2–3) at the load
 //!   frequencies `Ω_q = 2π q f_sp / N` of the Fourier-series method, for the wheelset separations
-//!   x' of the train, both loading cases: what stage 3 consumes. The β integrals of the whole grid
-//!   are folded onto the first Brillouin zone ([`rnpipe_track::folded`]; "line" integrates each
-//!   load frequency on its own, the reference). Negative load frequencies follow
+//!   x' of the train, both loading cases: what stage 3 consumes. The load frequencies are
+//!   integrated where interpolation in Ω would not do and interpolated elsewhere
+//!   ([`rnpipe_track::sampled`]); the β integrals of those integrated together are folded onto
+//!   the first Brillouin zone ([`rnpipe_track::folded`]; "line" integrates each load frequency
+//!   on its own, the reference). Negative load frequencies follow
 //!   from `Q̃_j(x', −Ω) = conj(Q̃_{−j}(x', Ω))` (a real structure; tested in stage 2).
 
 use crate::runner::{Ctx, StageError, TypedStage};
@@ -18,12 +20,14 @@ use rayon::prelude::*;
 use rnpipe_numerics::bands::bands_between;
 use rnpipe_numerics::grid::{log_grid, refine_where_steep};
 use rnpipe_track::decay::{band_frequencies, decay_rate, single_rail_receptances};
-use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid, MovingLoadIntegral};
+use rnpipe_track::folded::{LoadFrequencyGrid, MovingLoadIntegral};
 use rnpipe_track::moving::{receptance_at, BetaQuadrature, ReceptanceAt, ReceptanceRequest};
 use rnpipe_track::periodic::{Foundation, Loading, SeatModes, Track};
+use rnpipe_track::sampled::{receptances_on_grid, GridReceptances, Work};
 use rnpipe_track::slab_modes::{free_plate_modes, RitzOrder, Slab, SlabModes};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Node id of the slab modes.
 pub const SLAB_MODES: &str = "track.slab_modes";
@@ -105,6 +109,9 @@ pub struct ReceptanceParams {
     pub space_harmonics: usize,
     /// How the β integrals are done.
     pub integral: MovingLoadIntegral,
+    /// Load frequencies are integrated where sixth-order interpolation in Ω would miss this,
+    /// relative to the largest coefficient ([`rnpipe_track::sampled`]); 0 integrates all.
+    pub interpolation_tolerance: f64,
 }
 
 fn seat_modes(ctx: &Ctx<'_>, model: &TrackModel) -> Result<Option<SeatModes>, StageError> {
@@ -339,8 +346,8 @@ impl TypedStage for ReceptanceStage {
         "track.receptance"
     }
     fn version(&self) -> u32 {
-        // 3: twelve zones folded beyond the free-rail wavenumber, the far line on panels [a, 2a].
-        3
+        // 4: load frequencies integrated only where interpolation in Ω would not do.
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: ReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
@@ -367,36 +374,34 @@ impl TypedStage for ReceptanceStage {
                 quadrature: p.model.quadrature,
             })
             .collect();
-        let folded = p.integral == MovingLoadIntegral::Folded
-            && p.speed_m_per_s > 0.0
-            && p.model.track.foundation != Foundation::Continuous;
+        let integral =
+            if p.speed_m_per_s > 0.0 && p.model.track.foundation != Foundation::Continuous {
+                p.integral
+            } else {
+                MovingLoadIntegral::Line
+            };
         let mut data = vec![C64::new(0.0, 0.0); 2 * freqs.len() * nx * nj];
         let mut evals = vec![0.0; 2 * freqs.len()];
-        let rows: Vec<Vec<ReceptanceAt>> = if folded {
-            let plans: Vec<FoldedGrid> =
-                requests.iter().map(|r| FoldedGrid::new(r, grid)).collect();
-            ctx.progress.set_total(plans.iter().map(|g| g.work()).sum());
-            plans
-                .iter()
-                .map(|g| g.run(&|| ctx.progress.inc(1)))
-                .collect::<Result<_, _>>()
-                .map_err(|e| StageError::Failed(e.to_string()))?
-        } else {
-            ctx.progress.set_total((2 * freqs.len()) as u64);
-            requests
-                .iter()
-                .map(|req| {
-                    freqs
-                        .par_iter()
-                        .map(|f| {
-                            let r = receptance_at(req, 2.0 * PI * f);
-                            ctx.progress.inc(1);
-                            r
-                        })
-                        .collect()
-                })
-                .collect()
+        let mut integrated = vec![0.0; 2 * freqs.len()];
+        let planned = AtomicU64::new(0);
+        let work = Work {
+            planned: &|units| {
+                let total = planned.fetch_add(units, Ordering::Relaxed) + units;
+                ctx.progress.set_total(total);
+            },
+            done: &|| ctx.progress.inc(1),
         };
+        let rows: Vec<GridReceptances> = requests
+            .iter()
+            .map(|req| receptances_on_grid(req, grid, integral, p.interpolation_tolerance, &work))
+            .collect::<Result<_, _>>()
+            .map_err(|e| StageError::Failed(e.to_string()))?;
+        for (li, r) in rows.iter().enumerate() {
+            for (qi, &i) in r.integrated.iter().enumerate() {
+                integrated[li * freqs.len() + qi] = if i { 1.0 } else { 0.0 };
+            }
+        }
+        let rows: Vec<Vec<ReceptanceAt>> = rows.into_iter().map(|r| r.at).collect();
         for (li, per_loading) in rows.iter().enumerate() {
             for (qi, r) in per_loading.iter().enumerate() {
                 evals[li * freqs.len() + qi] = r.stats.evaluations as f64;
@@ -437,6 +442,13 @@ impl TypedStage for ReceptanceStage {
             &[2, freqs.len()],
             "",
             &evals,
+        );
+        out.push_f64(
+            "integrated",
+            &["loading", "frequency"],
+            &[2, freqs.len()],
+            "",
+            &integrated,
         );
         Ok(out)
     }

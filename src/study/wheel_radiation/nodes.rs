@@ -371,10 +371,12 @@ pub fn powers_of(
             (p, [0.0f64; 2])
         })
         .collect();
+    // R_|n|(f), interpolated once for ±n.
+    let mut r_of: Vec<Option<Vec<C64>>> = vec![None; nmax as usize + 1];
     for n in -nmax..=nmax {
         let o = n.unsigned_abs() as usize;
         let resps = wheelset.order_responses(n, omega - n as f64 * spin, loads)?;
-        let r_bem = rad.map(|rad| rad.at(o, f));
+        let r_bem = rad.map(|rad| &*r_of[o].get_or_insert_with(|| rad.at(o, f)));
         for (resp, (out, raw)) in resps.iter().zip(all.iter_mut()) {
             let nu: Vec<C64> = resp.q.iter().map(|q| C64::new(0.0, omega) * q).collect();
             let m = nu.len();

@@ -25,9 +25,11 @@
 //!
 //! The matrix is banded (σ couples to σ + j, |j| ≤ J); it is solved by faer's sparse LU.
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuSymbolicParams, NumericLu, SymbolicLu};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMatRef, Triplet};
+use faer::{Conj, MatMut, Par};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -226,78 +228,104 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
     let ns = (2 * sig + 1) as usize;
     let dim = ns * m;
     let idx = |s: i64, l: usize| ((s + sig) as usize) * m + l;
+    // e^{−i2πj x_l/L}, [l][j + J].
+    let seat_phase: Vec<Vec<C64>> = p
+        .positions_m
+        .iter()
+        .map(|xl| {
+            (-jm..=jm)
+                .map(|j| C64::from_polar(1.0, -2.0 * PI * j as f64 * xl / l_bay))
+                .collect()
+        })
+        .collect();
+    // Every family has the entries of row (σ, l): the diagonal and (σ + j, k) for |j| ≤ J,
+    // |σ + j| ≤ Σ (a σ = 0 row of family 0, the identity, leaves its off-diagonal ones zero):
+    // one pattern, one symbolic factorisation, and each family's values written in place.
+    let mut entries: Vec<Triplet<usize, usize, C64>> = vec![];
+    let mut row_start = vec![0; dim];
+    for s in -sig..=sig {
+        for l in 0..m {
+            let row = idx(s, l);
+            row_start[row] = entries.len();
+            entries.push(Triplet::new(row, row, C64::new(1.0, 0.0)));
+            for j in (-jm..=jm).filter(|j| (s + j).abs() <= sig) {
+                for k in 0..m {
+                    entries.push(Triplet::new(row, idx(s + j, k), C64::new(1.0, 0.0)));
+                }
+            }
+        }
+    }
+    let pattern = SparseColMat::<usize, C64>::try_new_from_triplets(dim, dim, &entries)
+        .map_err(|_| FourierError::Singular(0))?
+        .symbolic()
+        .to_owned()
+        .map_err(|_| FourierError::Singular(0))?;
+    let slot = |row: usize, col: usize| -> usize {
+        let (lo, hi) = (pattern.col_ptr()[col], pattern.col_ptr()[col + 1]);
+        lo + pattern.row_idx()[lo..hi]
+            .binary_search(&row)
+            .expect("every entry is in the pattern")
+    };
+    // Where each entry goes in the values, in the order `entries` lists them (row by row from
+    // `row_start[row]`, the order the families are assembled in).
+    let slots: Vec<usize> = entries.iter().map(|t| slot(t.row, t.col)).collect();
+    drop(entries);
     // Family n: the unknowns F_l[σN + n]; each family is its own system.
-    let assemble = |n: i64| -> Result<(SparseColMat<usize, C64>, Vec<C64>), FourierError> {
-        let mut t: Vec<Triplet<usize, usize, C64>> = vec![];
+    let assemble = |n: i64| -> (Vec<C64>, Vec<C64>) {
+        let mut values = vec![C64::new(0.0, 0.0); pattern.row_idx().len()];
         let mut rhs = vec![C64::new(0.0, 0.0); dim];
         for s in -sig..=sig {
             let pq = s * nb + n;
             for l in 0..m {
                 let row = idx(s, l);
+                let mut next = slots[row_start[row]..].iter();
+                let diagonal = *next.next().expect("a slot per entry");
                 if pq == 0 {
-                    t.push(Triplet::new(row, row, C64::new(1.0, 0.0)));
+                    values[diagonal] = C64::new(1.0, 0.0);
                     continue;
                 }
-                t.push(Triplet::new(
-                    row,
-                    row,
-                    C64::new(p.contact_receptance, 0.0) + wheel(pq),
-                ));
+                values[diagonal] += C64::new(p.contact_receptance, 0.0) + wheel(pq);
                 let xl = p.positions_m[l];
-                for j in -jm..=jm {
-                    let s2 = s + j;
-                    if s2.abs() > sig {
-                        continue;
-                    }
+                for j in (-jm..=jm).filter(|j| (s + j).abs() <= sig) {
                     let q2 = pq + j * nb;
-                    let ph = C64::from_polar(1.0, -2.0 * PI * j as f64 * xl / l_bay);
+                    let ph = seat_phase[l][(j + jm) as usize];
                     for k in 0..m {
-                        let v = p.track.get(q2, sep[l][k], j) * ph;
-                        if v != C64::new(0.0, 0.0) {
-                            t.push(Triplet::new(row, idx(s2, k), v));
-                        }
+                        let at = *next.next().expect("a slot per entry");
+                        values[at] += p.track.get(q2, sep[l][k], j) * ph;
                     }
                 }
                 let mut b =
                     zq(pq) * C64::from_polar(1.0, 2.0 * PI * pq as f64 * xl / (nb as f64 * l_bay));
                 if n == 0 && p.static_load_n != 0.0 && (-s).abs() <= jm {
-                    let j = -s;
-                    let ph = C64::from_polar(1.0, -2.0 * PI * j as f64 * xl / l_bay);
+                    let ph = seat_phase[l][(-s + jm) as usize];
                     for k in 0..m {
-                        b -= p.track.get(0, sep[l][k], j) * ph * p.static_load_n;
+                        b -= p.track.get(0, sep[l][k], -s) * ph * p.static_load_n;
                     }
                 }
                 rhs[row] = b;
             }
         }
-        let a = SparseColMat::<usize, C64>::try_new_from_triplets(dim, dim, &t)
-            .map_err(|_| FourierError::Singular(n as u32))?;
-        Ok((a, rhs))
+        (values, rhs)
     };
-    // The families share one sparsity pattern (but family 0, whose σ = 0 row is the identity):
-    // its symbolic factorisation (the column ordering) is computed once. A family of another
-    // pattern is factorised on its own; either way the ordering is the pattern's, so the result
-    // is the same.
-    let shared = assemble(nb.min(2) - 1)?;
-    let shared = (
-        shared
-            .0
-            .symbolic()
-            .to_owned()
-            .map_err(|_| FourierError::Singular(0))?,
-        SymbolicLu::try_new(shared.0.symbolic()).map_err(|_| FourierError::Singular(0))?,
-    );
+    let symbolic = band_lu(pattern.as_ref()).map_err(|_| FourierError::Singular(0))?;
+    let scratch = symbolic
+        .factorize_numeric_lu_scratch::<C64>(Par::Seq, Default::default())
+        .or(symbolic.solve_in_place_scratch::<C64>(1, Par::Seq));
     let family = |n: i64| -> Result<Vec<C64>, FourierError> {
-        let (a, mut rhs) = assemble(n)?;
-        let same = a.symbolic().col_ptr() == shared.0.col_ptr()
-            && a.symbolic().row_idx() == shared.0.row_idx();
-        let lu = if same {
-            Lu::try_new_with_symbolic(shared.1.clone(), a.as_ref())
-        } else {
-            a.sp_lu()
-        }
-        .map_err(|_| FourierError::Singular(n as u32))?;
-        lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut rhs, dim, 1));
+        let (values, mut rhs) = assemble(n);
+        let a = SparseColMatRef::new(pattern.as_ref(), &values);
+        let mut mem = MemBuffer::new(scratch);
+        let stack = MemStack::new(&mut mem);
+        let mut numeric = NumericLu::new();
+        let lu = symbolic
+            .factorize_numeric_lu(&mut numeric, a, Par::Seq, stack, Default::default())
+            .map_err(|_| FourierError::Singular(n as u32))?;
+        lu.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut rhs, dim, 1),
+            Par::Seq,
+            stack,
+        );
         if rhs.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(FourierError::Singular(n as u32));
         }
@@ -322,6 +350,21 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
         q_offset: q_off,
         forces: out,
     })
+}
+
+/// The symbolic LU of a family's pattern, supernodal: the σ-coupling fills a band of
+/// `(2J + 1) M` columns, dense enough that blocked kernels beat the column-by-column
+/// (simplicial) factorisation that faer's heuristic picks for it.
+fn band_lu(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+) -> Result<SymbolicLu<usize>, faer::sparse::FaerError> {
+    factorize_symbolic_lu(
+        pattern,
+        LuSymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        },
+    )
 }
 
 /// The forces of a whole train from two solved groups (the paper's strategy for many

@@ -14,6 +14,8 @@
 //!   adaptive on f alone (spherical-Bessel moments of the Legendre basis).
 //! - [`polyroots`]: roots of complex polynomials (Aberth–Ehrlich iteration with Newton polishing).
 //! - [`bands`]: IEC 61260-1 one-third-octave bands.
+//! - [`sampling`]: a smooth function on a uniform grid, evaluated only where sixth-order
+//!   Lagrange interpolation would miss a tolerance.
 
 // Index loops mirror the equations (sums over i, j, k); iterator chains would hide that.
 #![allow(clippy::needless_range_loop)]
@@ -26,5 +28,6 @@ pub mod legendre;
 pub mod oscillatory;
 pub mod polyroots;
 pub mod quadrature;
+pub mod sampling;
 
 pub use num_complex::Complex64 as C64;

@@ -5,9 +5,10 @@
 //! repeated runs.
 
 use rnpipe_track::fixtures::{table1_ritz, table1_slab, table1_track};
-use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid};
+use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid, MovingLoadIntegral};
 use rnpipe_track::moving::{receptance_at, receptance_on_line, BetaQuadrature, ReceptanceRequest};
 use rnpipe_track::periodic::{harmonic_phases, Foundation, LatticeSum, Loading, SeatModes};
+use rnpipe_track::sampled::{receptances_on_grid, Work};
 use rnpipe_track::slab_modes::free_plate_modes;
 use std::f64::consts::PI;
 use std::hint::black_box;
@@ -96,6 +97,7 @@ fn main() {
     }
     folded_grid(&track, &seats, &xp);
     folded_full_grid(&track, &seats, &xp);
+    sampled_full_grid(&track, &seats, &xp);
 }
 
 /// The whole grid of `track.receptance@350kmh` in the default study (N = 8, 3 958 load
@@ -111,6 +113,30 @@ fn folded_full_grid(track: &rnpipe_track::periodic::Track, seats: &SeatModes, xp
     black_box(&folded);
     println!(
         "folded grid, 350 km/h, the default study's {} load frequencies to 7.4 kHz: {:6.2} s",
+        grid.count,
+        t.elapsed().as_secs_f64()
+    );
+}
+
+/// The same grid integrated where interpolation in Ω would not do (`track.receptance@v` with the
+/// default `load_frequency_tolerance = 1e-4`).
+fn sampled_full_grid(track: &rnpipe_track::periodic::Track, seats: &SeatModes, xp: &[f64]) {
+    let req = default_request(track, seats, xp);
+    let grid = LoadFrequencyGrid {
+        bays_per_period: 8,
+        count: 3958,
+    };
+    let work = Work {
+        planned: &|_| {},
+        done: &|| {},
+    };
+    let t = Instant::now();
+    let sampled =
+        receptances_on_grid(&req, grid, MovingLoadIntegral::Folded, 1e-4, &work).expect("sampled");
+    let integrated = sampled.integrated.iter().filter(|&&i| i).count();
+    black_box(&sampled);
+    println!(
+        "sampled grid, 350 km/h, the same {} load frequencies, {integrated} integrated: {:6.2} s",
         grid.count,
         t.elapsed().as_secs_f64()
     );

@@ -147,6 +147,10 @@ pub struct FoldedGrid<'a> {
     harmonic_rows: Vec<Vec<C64>>,
     m_max: i64,
     segments: Vec<i64>,
+    /// The load frequencies computed, ascending.
+    wanted: Vec<usize>,
+    /// Whether q is among them, for q = 0..count.
+    is_wanted: Vec<bool>,
     period: Option<SeatPeriod>,
     /// [`SeatPeriod::split`] of `k = −(m_max + J)..=m_max + J` (empty without a period).
     seat_split: Vec<(usize, C64)>,
@@ -162,10 +166,21 @@ struct SegmentResult {
 }
 
 impl<'a> FoldedGrid<'a> {
-    /// Plan the computation. `req` must be a moving load (`speed > 0`) on a discrete foundation
-    /// (slab or rigid), without probes.
+    /// Plan the computation of the whole grid. `req` must be a moving load (`speed > 0`) on a
+    /// discrete foundation (slab or rigid), without probes.
     pub fn new(req: &'a ReceptanceRequest<'a>, grid: LoadFrequencyGrid) -> Self {
+        Self::at(req, grid, &(0..grid.count).collect::<Vec<_>>())
+    }
+
+    /// Plan the computation at the load frequencies `qs` of the grid only (ascending, each below
+    /// `grid.count`): the segments are those their core zones need, each integrated until its
+    /// targets among `qs` meet their tolerances, so the cost falls with the number of q.
+    pub fn at(req: &'a ReceptanceRequest<'a>, grid: LoadFrequencyGrid, qs: &[usize]) -> Self {
         assert!(req.speed > 0.0, "the folded integral is for moving loads");
+        assert!(
+            qs.windows(2).all(|w| w[0] < w[1]) && qs.last().is_none_or(|&q| q < grid.count),
+            "the load frequencies must be ascending and on the grid"
+        );
         assert!(grid.bays_per_period > 0, "N must be positive");
         let track = req.track;
         let zone = 2.0 * PI / track.bay_length;
@@ -207,11 +222,17 @@ impl<'a> FoldedGrid<'a> {
             })
             .collect();
         let n = grid.bays_per_period as i64;
-        let mut segments: Vec<i64> = plans
+        let mut segments: Vec<i64> = qs
             .iter()
-            .enumerate()
-            .flat_map(|(q, p)| (-p.core_zones..=p.core_zones).map(move |m| q as i64 - m * n))
+            .flat_map(|&q| {
+                let zones = plans[q].core_zones;
+                (-zones..=zones).map(move |m| q as i64 - m * n)
+            })
             .collect();
+        let mut is_wanted = vec![false; grid.count];
+        for &q in qs {
+            is_wanted[q] = true;
+        }
         segments.sort_unstable();
         segments.dedup();
         let period = SeatPeriod::of(track);
@@ -226,6 +247,8 @@ impl<'a> FoldedGrid<'a> {
             harmonic_rows,
             m_max,
             segments,
+            wanted: qs.to_vec(),
+            is_wanted,
             seat_split: period
                 .as_ref()
                 .map(|p| (-reach..=reach).map(|k| p.split(k)).collect())
@@ -237,10 +260,11 @@ impl<'a> FoldedGrid<'a> {
     /// Units of work [`FoldedGrid::run`] reports through its `tick`: two per segment (coarse
     /// and adaptive pass) and one per load frequency (far line).
     pub fn work(&self) -> u64 {
-        (2 * self.segments.len() + self.grid.count) as u64
+        (2 * self.segments.len() + self.wanted.len()) as u64
     }
 
-    /// `Q̃_j(x', Ω_q)` for every q of the grid (index q), `tick` called once per unit of work.
+    /// `Q̃_j(x', Ω_q)` for every planned q, in the order of the plan's load frequencies,
+    /// `tick` called once per unit of work.
     pub fn run(&self, tick: &(dyn Fn() + Sync)) -> Result<Vec<ReceptanceAt>, FoldError> {
         let nj = 2 * self.req.j_max + 1;
         let nx = self.req.x_primes.len();
@@ -314,17 +338,20 @@ impl<'a> FoldedGrid<'a> {
             }
         }
         // The far line per q, and the asymptote's transform.
-        let far: Vec<(Vec<C64>, QuadratureStats)> = (0..self.grid.count)
-            .into_par_iter()
-            .map(|q| {
+        let far: Vec<(Vec<C64>, QuadratureStats)> = self
+            .wanted
+            .par_iter()
+            .map(|&q| {
                 let r = self.far_line(q, 0.5 * self.tolerance(q, &at_zero[q]));
                 tick();
                 r
             })
             .collect();
-        Ok((0..self.grid.count)
-            .map(|q| {
-                let (far_v, far_st) = &far[q];
+        Ok(self
+            .wanted
+            .iter()
+            .zip(&far)
+            .map(|(&q, (far_v, far_st))| {
                 let plan = &self.plans[q];
                 let q_tilde = (0..nx)
                     .map(|k| {
@@ -365,7 +392,8 @@ impl<'a> FoldedGrid<'a> {
                     return None;
                 }
                 let q = q as usize;
-                (m.abs() <= self.plans[q].core_zones).then_some(Target { q, m })
+                (self.is_wanted[q] && m.abs() <= self.plans[q].core_zones)
+                    .then_some(Target { q, m })
             })
             .collect()
     }

@@ -6,6 +6,8 @@
 //! - [`slab_modes`]: free-plate modes of a slab by Rayleigh–Ritz, on the CA layer;
 //! - [`periodic`]: the Floquet problem per (β, ω) with discrete fasteners and the lattice sum;
 //! - [`moving`]: receptances under moving (and stationary) harmonic loads, Eqs. 1–3;
+//! - [`folded`]: those of a whole load-frequency grid, the β integrals folded onto one zone;
+//! - [`sampled`]: the grid integrated only where interpolation in Ω would not do;
 //! - [`spectra`]: rail and slab velocity spectra as travelling waves (Eqs. 8, 25, 28);
 //! - [`decay`]: track decay rates the EN 15461 way;
 //! - [`validation`]: independent solutions used by the tests (closed-form beam on an elastic
@@ -20,6 +22,7 @@ pub mod decay;
 pub mod folded;
 pub mod moving;
 pub mod periodic;
+pub mod sampled;
 pub mod slab_modes;
 pub mod spectra;
 pub mod timoshenko;
