@@ -1663,6 +1663,56 @@ fn every_public_table_is_described_by_its_layout() {
     }
 }
 
+/// A physical parameter beyond its plausible range (a test rig's 500 N wheel load, a concrete of
+/// 50 MPa) is a warning; three decades beyond, or of the wrong sign, it is refused.
+#[test]
+fn implausible_values_are_warnings_and_impossible_ones_errors() {
+    let (_dir, store) = scratch_store();
+    for (set, field, range) in [
+        (
+            "wheelset.static_wheel_load_n=500.0",
+            "wheelset.static_wheel_load_n",
+            "[1000, 1e6]",
+        ),
+        (
+            "track.slab_youngs_modulus_pa=5e7",
+            "track.slab_youngs_modulus_pa",
+            "[1e8, 1e12]",
+        ),
+    ] {
+        let o = tiny(&store, &[&format!("--set={set}")], &["status"]);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{set}: {err}");
+        assert!(
+            err.contains(&format!("`{field}`"))
+                && err.contains(&format!("outside the plausible range {range}")),
+            "{set}: {err}"
+        );
+    }
+    for (set, field) in [
+        (
+            "wheelset.static_wheel_load_n=0.5",
+            "wheelset.static_wheel_load_n",
+        ),
+        (
+            "wheelset.static_wheel_load_n=-500.0",
+            "wheelset.static_wheel_load_n",
+        ),
+        (
+            "track.slab_youngs_modulus_pa=5e4",
+            "track.slab_youngs_modulus_pa",
+        ),
+    ] {
+        let o = tiny(&store, &[&format!("--set={set}")], &["status"]);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{set}: {err}");
+        assert!(
+            err.contains(&format!("`{field}`")) && err.contains("within 3 decades"),
+            "{set}: {err}"
+        );
+    }
+}
+
 /// What is only unusual is said, not refused: a warning at load naming the field, the value and
 /// its usual range, in the metadata of every node built under it, and in the report.
 #[test]

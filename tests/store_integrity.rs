@@ -159,6 +159,79 @@ fn the_report_fails_on_an_unreadable_artifact_and_names_it() {
     );
 }
 
+#[test]
+fn an_object_replaced_by_a_directory_is_called_corrupt_quarantined_and_rebuilt() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("store");
+    let first = build(&s, &[]);
+    let key = key_of(&first, "track.decay").to_string();
+    let path = object(&s, &key);
+    std::fs::remove_file(&path).unwrap();
+    std::fs::create_dir(&path).unwrap();
+    std::fs::write(path.join("stray"), b"x").unwrap();
+    let st = ok(&rnpipe(&s, &[], &["status"]));
+    let line = st.lines().find(|l| l.contains("track.decay")).unwrap();
+    assert!(
+        line.contains("corrupt") && line.contains("directory") && !line.contains("removed"),
+        "{line}"
+    );
+    let again = build(&s, &[]);
+    assert_eq!(
+        again.iter().find(|n| n.0 == "track.decay").unwrap().1,
+        "built"
+    );
+    assert!(path.is_file(), "the artifact is a file again");
+    let quarantined: Vec<_> = std::fs::read_dir(s.join("quarantine"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(
+        quarantined.iter().any(|n| n.starts_with(&key)),
+        "{quarantined:?}"
+    );
+    let st = ok(&rnpipe(&s, &[], &["status"]));
+    assert!(st.lines().all(|l| l.starts_with("fresh")), "{st}");
+}
+
+/// On a read-only store nothing is moved or removed, and nothing says it was.
+#[test]
+fn a_read_only_store_reports_damage_without_claiming_to_have_moved_or_removed_anything() {
+    if uid() != 0 {
+        return; // a read-only bind mount needs root; the permissions case is tested above
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("store");
+    let first = build(&s, &[]);
+    // Artifacts the tiny study does not reference, for gc to want to remove.
+    build(&s, &["--set=study.speeds_kmh=[300.0]"]);
+    let key = key_of(&first, "noise@350kmh").to_string();
+    let mut bytes = std::fs::read(object(&s, &key)).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x01;
+    plant(&s, &key, &bytes);
+    let ro = dir.path().join("ro");
+    let _mount = ReadOnlyMount::new(&s, &ro).expect("root can bind-mount read-only");
+    let out = dir.path().join("out");
+    let o = rnpipe(&ro, &[], &["report", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("noise@350kmh") && err.contains("left in place") && err.contains("read-only"),
+        "{err}"
+    );
+    assert!(!err.contains("moved to quarantine"), "{err}");
+    assert!(object(&ro, &key).is_file(), "nothing was moved");
+    let o = rnpipe(&ro, &[], &["gc"]);
+    assert_ne!(o.status.code(), Some(0));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(!said.contains("removed"), "gc claimed a removal: {said}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("read-only"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 /// A bind mount of `from` at `to`, read-only, removed on drop (root only).
 struct ReadOnlyMount(PathBuf);
 

@@ -41,6 +41,11 @@ impl fmt::Display for Origin {
 /// plausible value, what is typical.
 pub type PhysicalRange = (&'static str, f64, f64, f64, &'static str);
 
+/// How far beyond its plausible range a physical parameter is still taken, with a warning
+/// ([`Validator::plausible`]): three decades, so that a value in the wrong one of the usual unit
+/// prefixes (mm for m, kN for N, MPa for GPa) is warned about, not refused.
+pub const PLAUSIBLE_DECADES: i32 = 3;
+
 /// The name the embedded default configuration goes by in messages.
 pub const EMBEDDED: &str = "<embedded pipeline.toml>";
 
@@ -555,21 +560,44 @@ impl<'a> Validator<'a> {
         );
     }
 
-    /// A physical parameter: finite and within `[lo, hi]`, a range wide enough for any railway
-    /// design and narrow enough to catch a wrong unit or a typo; `typical` says what the value
-    /// usually is.
+    /// A physical parameter with a plausible range `[lo, hi]`, wide enough for any railway
+    /// design (`typical` says what the value usually is). Outside it the value is only
+    /// unusual, a warning (a test rig, a scale model, a wrong unit: the warning asks). What the
+    /// model cannot take is an error: not finite, a sign (negative; zero too when `lo > 0`), or
+    /// more than [`PLAUSIBLE_DECADES`] decades beyond the range, where a value is a slip of the
+    /// keyboard and the arithmetic nears its limits.
     pub fn plausible(&mut self, field: &str, v: f64, lo: f64, hi: f64, typical: &str) {
+        let margin = 10f64.powi(PLAUSIBLE_DECADES);
+        let (floor, ceiling) = (if lo > 0.0 { lo / margin } else { lo }, hi * margin);
+        let sign = if lo > 0.0 { v > 0.0 } else { v >= lo };
+        let possible = v.is_finite() && sign && v >= floor && v <= ceiling;
         self.check(
-            v.is_finite() && v >= lo && v <= hi,
+            possible,
             field,
             v,
-            &format!("must lie in [{lo:e}, {hi:e}] ({typical}; is the unit right?)"),
+            &format!(
+                "must lie in [{floor:e}, {ceiling:e}], within {PLAUSIBLE_DECADES} decades of the \
+                 plausible [{lo:e}, {hi:e}] ({typical}; is the unit right?)"
+            ),
         );
+        if possible {
+            self.warn_unless(
+                (lo..=hi).contains(&v),
+                field,
+                compact(v),
+                &format!(
+                    "outside the plausible range [{}, {}] ({typical}; is the unit right?)",
+                    compact(lo),
+                    compact(hi)
+                ),
+            );
+        }
     }
 
-    /// A warning at `field` unless `ok`: the value is possible, only unusual.
+    /// A warning at `field` unless `ok`: the value is possible, only unusual. One warning per
+    /// field: the first (the plausible range's comes before a narrower usual one).
     pub fn warn_unless(&mut self, ok: bool, field: &str, value: impl fmt::Display, message: &str) {
-        if !ok {
+        if !ok && !self.warnings.iter().any(|w| w.field == field) {
             self.warnings.push(ConfigError {
                 origin: self.layered.origin(field),
                 field: field.into(),

@@ -538,11 +538,11 @@ fn load_local(
         Ok(()) => Ok(true),
         Err(StoreError::Missing(_)) => Ok(false),
         Err(StoreError::Corrupt { reason, .. }) => {
+            store.quarantine(key)?;
             obs.warn(&format!(
                 "corrupt artifact for {node} ({}): {reason}; moved to quarantine, rebuilding",
                 &key[..12]
             ));
-            store.quarantine(key)?;
             Ok(false)
         }
         Err(e) => Err(e),

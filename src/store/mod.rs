@@ -159,7 +159,9 @@ impl Store {
         self.faults.as_deref()
     }
 
-    fn refuse_if_read_only(&self) -> Result<(), StoreError> {
+    /// [`StoreError::ReadOnly`] on a read-only store: what a command that would change the
+    /// store checks before it does (or says) anything.
+    pub fn refuse_if_read_only(&self) -> Result<(), StoreError> {
         if self.read_only {
             return Err(StoreError::ReadOnly(self.root.clone()));
         }
@@ -275,7 +277,9 @@ impl Store {
 
     /// Whether a file exists for `key` (not verified).
     pub fn exists(&self, key: &str) -> bool {
-        self.object_path(key).is_file()
+        // Anything at the object's path: a directory or another entry there is a damaged
+        // artifact (verification says so and the build quarantines it), not a missing one.
+        fs::symlink_metadata(self.object_path(key)).is_ok()
     }
 
     /// The whole-file checksum beside an object (`<key>.mcap.b3`).
@@ -329,16 +333,27 @@ impl Store {
     /// The object's bytes if they match its sidecar (the caller holds the key's lock).
     fn bytes_matching_sidecar(&self, key: &str) -> Result<Vec<u8>, StoreError> {
         let path = self.object_path(key);
+        let corrupt = |reason: &str| StoreError::Corrupt {
+            key: key.into(),
+            reason: reason.into(),
+        };
+        match fs::metadata(&path) {
+            Ok(m) if !m.is_file() => {
+                return Err(corrupt(
+                    "a directory or another entry that is not a file lies where its file should",
+                ))
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(StoreError::Missing(key.into()))
+            }
+            _ => {}
+        }
         let bytes = match fs::read(&path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 return Err(StoreError::Missing(key.into()))
             }
             Err(e) => return Err(StoreError::Io { path, source: e }),
-        };
-        let corrupt = |reason: &str| StoreError::Corrupt {
-            key: key.into(),
-            reason: reason.into(),
         };
         let recorded = fs::read_to_string(self.checksum_path(key))
             .map_err(|_| corrupt("its checksum file is missing"))?;

@@ -185,13 +185,15 @@ fn html_escape(s: &str) -> String {
 /// Why the report was not written.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
-    /// An artifact in the store fails its verification (it is quarantined).
-    #[error("{node}: {source}; moved to quarantine, run `rnpipe build` to rebuild it")]
+    /// An artifact in the store fails its verification.
+    #[error("{node}: {source}; {fate}")]
     Unreadable {
         /// The node.
         node: String,
         /// What the store found.
         source: crate::store::StoreError,
+        /// What became of it: moved to quarantine, or why not.
+        fate: String,
     },
     /// A figure was not written.
     #[error(transparent)]
@@ -272,12 +274,20 @@ fn refuse_unreadable(graph: &Graph, store: &Store) -> Result<(), ReportError> {
             continue;
         }
         if let Err(e) = store.verify(key) {
-            if matches!(e, crate::store::StoreError::Corrupt { .. }) {
-                let _ = store.quarantine(key);
-            }
+            let fate = if !matches!(e, crate::store::StoreError::Corrupt { .. }) {
+                "run `rnpipe build` to rebuild it".to_string()
+            } else {
+                match store.quarantine(key) {
+                    Ok(()) => "moved to quarantine, run `rnpipe build` to rebuild it".into(),
+                    Err(q) => {
+                        format!("left in place ({q}); a build on a writable store rebuilds it")
+                    }
+                }
+            };
             return Err(ReportError::Unreadable {
                 node: n.id.clone(),
                 source: e,
+                fate,
             });
         }
     }

@@ -110,11 +110,12 @@ pub fn gc(cli: &Cli, a: &GcArgs) -> Result<(), CliError> {
     let objects = store.list().map_err(failed)?;
     let remove = gc::select(&objects, &policy);
     let verb = if a.dry_run { "would remove" } else { "removed" };
+    // Each line is printed once it is true: after the removal.
     for o in &remove {
-        outln!("{verb} {} ({} bytes)", o.path.display(), o.bytes)?;
         if !a.dry_run {
             store.remove(o).map_err(failed)?;
         }
+        outln!("{verb} {} ({} bytes)", o.path.display(), o.bytes)?;
     }
     let bytes: u64 = remove.iter().map(|o| o.bytes).sum();
     outln!(
@@ -126,10 +127,12 @@ pub fn gc(cli: &Cli, a: &GcArgs) -> Result<(), CliError> {
 }
 
 /// The store's exclusive lock for a removal (none for a dry run): it waits for running builds.
+/// A read-only store is refused here, before anything is listed as removed.
 fn exclusive(store: &Store, dry_run: bool) -> Result<Option<crate::store::StoreLock>, CliError> {
     if dry_run {
         return Ok(None);
     }
+    store.refuse_if_read_only().map_err(failed)?;
     store
         .lock(true, || {
             eprintln!("waiting for the builds running on this store to finish")

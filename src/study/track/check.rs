@@ -73,6 +73,14 @@ fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
             "every fastener must sit on the slab (not in the joint gap)",
         );
     }
+    // The slab is a thin (Kirchhoff) plate: one as thick as half its width is a block, which
+    // the plate model cannot represent.
+    v.check(
+        !(t.slab_thickness_m >= 0.5 * t.slab_width_m.min(t.slab_length_m)),
+        "track.slab_thickness_m",
+        t.slab_thickness_m,
+        "must be below half the slab's width and length (a thin plate; Table 1: 0.2 m of 2.55 m)",
+    );
     v.check(
         t.rail_centre_distance_m < t.slab_width_m,
         "track.rail_centre_distance_m",

@@ -239,6 +239,21 @@ impl WheelsetShape {
                 "the web must attach within the rim width",
             );
         }
+        // Wheels so close together that even a centred hub would cross the axle's centre: the
+        // contact spacing, not the hub, is what does not fit this shape.
+        if rim_c - 0.5 * self.dims.hub_width_m <= 1e-3 {
+            return err(
+                "contact_spacing_m",
+                self.contact_spacing_m,
+                &format!(
+                    "puts the rims at y = ±{rim_c:.3} m, too close for the default shape's hubs \
+                     ({:.3} m wide) to sit on the axle: the default shape is a standard-gauge \
+                     wheelset (contact spacing about 1.5 m); for another body give its mesh \
+                     (wheelset.mesh)",
+                    self.dims.hub_width_m
+                ),
+            );
+        }
         let hc = rim_c + self.dims.hub_offset_m;
         let (h1, h2) = (
             hc - 0.5 * self.dims.hub_width_m,
@@ -625,5 +640,13 @@ mod tests {
         assert_eq!(s.mesh(0.02).unwrap_err().field, "bore_radius_m");
         let e = WheelsetShape::default().mesh(0.0).unwrap_err();
         assert_eq!(e.field, "mesh_size_m");
+        // Wheels too close for the default hubs: the spacing is named, not the hub's offset.
+        let s = WheelsetShape {
+            contact_spacing_m: 0.1,
+            ..WheelsetShape::default()
+        };
+        let e = s.mesh(0.02).unwrap_err();
+        assert_eq!(e.field, "contact_spacing_m", "{}", e.message);
+        assert!(e.message.contains("wheelset.mesh"), "{}", e.message);
     }
 }
