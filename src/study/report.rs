@@ -191,7 +191,7 @@ pub enum ReportError {
         /// The node.
         node: String,
         /// What the store found.
-        source: crate::store::StoreError,
+        source: Box<crate::store::StoreError>,
         /// What became of it: moved to quarantine, or why not.
         fate: String,
     },
@@ -286,7 +286,7 @@ fn refuse_unreadable(graph: &Graph, store: &Store) -> Result<(), ReportError> {
             };
             return Err(ReportError::Unreadable {
                 node: n.id.clone(),
-                source: e,
+                source: Box::new(e),
                 fate,
             });
         }

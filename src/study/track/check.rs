@@ -75,8 +75,10 @@ fn check_track(v: &mut Validator<'_>, c: &StudyConfig) {
     }
     // The slab is a thin (Kirchhoff) plate: one as thick as half its width is a block, which
     // the plate model cannot represent.
+    // (A NaN on either side is the plausible ranges' error above, not this one.)
+    let half = 0.5 * t.slab_width_m.min(t.slab_length_m);
     v.check(
-        !(t.slab_thickness_m >= 0.5 * t.slab_width_m.min(t.slab_length_m)),
+        half.is_nan() || t.slab_thickness_m.is_nan() || t.slab_thickness_m < half,
         "track.slab_thickness_m",
         t.slab_thickness_m,
         "must be below half the slab's width and length (a thin plate; Table 1: 0.2 m of 2.55 m)",
