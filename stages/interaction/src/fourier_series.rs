@@ -28,7 +28,9 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuSymbolicParams, NumericLu, SymbolicLu};
 use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMatRef, Triplet};
+use faer::sparse::{
+    SparseColMat, SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef, Triplet,
+};
 use faer::{Conj, MatMut, Par};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
@@ -238,38 +240,11 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
                 .collect()
         })
         .collect();
-    // Every family has the entries of row (σ, l): the diagonal and (σ + j, k) for |j| ≤ J,
-    // |σ + j| ≤ Σ (a σ = 0 row of family 0, the identity, leaves its off-diagonal ones zero):
-    // one pattern, one symbolic factorisation, and each family's values written in place.
-    let mut entries: Vec<Triplet<usize, usize, C64>> = vec![];
-    let mut row_start = vec![0; dim];
-    for s in -sig..=sig {
-        for l in 0..m {
-            let row = idx(s, l);
-            row_start[row] = entries.len();
-            entries.push(Triplet::new(row, row, C64::new(1.0, 0.0)));
-            for j in (-jm..=jm).filter(|j| (s + j).abs() <= sig) {
-                for k in 0..m {
-                    entries.push(Triplet::new(row, idx(s + j, k), C64::new(1.0, 0.0)));
-                }
-            }
-        }
-    }
-    let pattern = SparseColMat::<usize, C64>::try_new_from_triplets(dim, dim, &entries)
-        .map_err(|_| FourierError::Singular(0))?
-        .symbolic()
-        .to_owned()
-        .map_err(|_| FourierError::Singular(0))?;
-    let slot = |row: usize, col: usize| -> usize {
-        let (lo, hi) = (pattern.col_ptr()[col], pattern.col_ptr()[col + 1]);
-        lo + pattern.row_idx()[lo..hi]
-            .binary_search(&row)
-            .expect("every entry is in the pattern")
-    };
-    // Where each entry goes in the values, in the order `entries` lists them (row by row from
-    // `row_start[row]`, the order the families are assembled in).
-    let slots: Vec<usize> = entries.iter().map(|t| slot(t.row, t.col)).collect();
-    drop(entries);
+    let FamilyPattern {
+        pattern,
+        slots,
+        row_start,
+    } = FamilyPattern::new(sig, jm, m)?;
     // Family n: the unknowns F_l[σN + n]; each family is its own system.
     let assemble = |n: i64| -> (Vec<C64>, Vec<C64>) {
         let mut values = vec![C64::new(0.0, 0.0); pattern.row_idx().len()];
@@ -350,6 +325,55 @@ pub fn solve(p: &Problem<'_>) -> Result<Forces, FourierError> {
         q_offset: q_off,
         forces: out,
     })
+}
+
+/// The sparsity pattern every family shares. Row (σ, l), at `(σ + Σ) M + l`, holds the diagonal
+/// and (σ + j, k) for |j| ≤ J, |σ + j| ≤ Σ, k = 0..M (a σ = 0 row of family 0, the identity,
+/// leaves its off-diagonal entries zero): one pattern, one symbolic factorisation, and each
+/// family's values written in place.
+struct FamilyPattern {
+    pattern: SymbolicSparseColMat<usize>,
+    /// The position in the values of each entry, row by row in the order above.
+    slots: Vec<usize>,
+    /// Where row r's entries start in `slots`.
+    row_start: Vec<usize>,
+}
+
+impl FamilyPattern {
+    fn new(sig: i64, jm: i64, m: usize) -> Result<Self, FourierError> {
+        let dim = (2 * sig + 1) as usize * m;
+        let idx = |s: i64, l: usize| ((s + sig) as usize) * m + l;
+        let one = C64::new(1.0, 0.0);
+        let mut entries: Vec<Triplet<usize, usize, C64>> = vec![];
+        let mut row_start = vec![0; dim];
+        for s in -sig..=sig {
+            for l in 0..m {
+                let row = idx(s, l);
+                row_start[row] = entries.len();
+                entries.push(Triplet::new(row, row, one));
+                for j in (-jm..=jm).filter(|j| (s + j).abs() <= sig) {
+                    entries.extend((0..m).map(|k| Triplet::new(row, idx(s + j, k), one)));
+                }
+            }
+        }
+        let pattern = SparseColMat::<usize, C64>::try_new_from_triplets(dim, dim, &entries)
+            .map_err(|_| FourierError::Singular(0))?
+            .symbolic()
+            .to_owned()
+            .map_err(|_| FourierError::Singular(0))?;
+        let slot = |row: usize, col: usize| -> usize {
+            let (lo, hi) = (pattern.col_ptr()[col], pattern.col_ptr()[col + 1]);
+            lo + pattern.row_idx()[lo..hi]
+                .binary_search(&row)
+                .expect("every entry is in the pattern")
+        };
+        let slots = entries.iter().map(|t| slot(t.row, t.col)).collect();
+        Ok(FamilyPattern {
+            pattern,
+            slots,
+            row_start,
+        })
+    }
 }
 
 /// The symbolic LU of a family's pattern, supernodal: the σ-coupling fills a band of

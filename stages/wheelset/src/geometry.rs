@@ -148,6 +148,15 @@ pub struct ShapeError {
     pub message: String,
 }
 
+/// The error naming `field`.
+fn shape_err<T>(field: &'static str, value: f64, message: &str) -> Result<T, ShapeError> {
+    Err(ShapeError {
+        field,
+        value,
+        message: message.into(),
+    })
+}
+
 impl WheelsetShape {
     /// Axial extent of the right rim: (inner face, outer face).
     pub fn rim_y(&self) -> (f64, f64) {
@@ -157,13 +166,7 @@ impl WheelsetShape {
 
     /// Check that the dimensions describe a body that can be meshed.
     pub fn check(&self) -> Result<(), ShapeError> {
-        let err = |field, value, message: &str| {
-            Err(ShapeError {
-                field,
-                value,
-                message: message.into(),
-            })
-        };
+        let err = shape_err::<()>;
         let fields = [
             ("running_radius_m", self.running_radius_m),
             ("contact_spacing_m", self.contact_spacing_m),
@@ -239,53 +242,8 @@ impl WheelsetShape {
                 "the web must attach within the rim width",
             );
         }
-        // Wheels so close together that even a centred hub would cross the axle's centre: the
-        // contact spacing, not the hub, is what does not fit this shape.
-        if rim_c - 0.5 * self.dims.hub_width_m <= 1e-3 {
-            return err(
-                "contact_spacing_m",
-                self.contact_spacing_m,
-                &format!(
-                    "puts the rims at y = ±{rim_c:.3} m, too close for the default shape's hubs \
-                     ({:.3} m wide) to sit on the axle: the default shape is a standard-gauge \
-                     wheelset (contact spacing about 1.5 m); for another body give its mesh \
-                     (wheelset.mesh)",
-                    self.dims.hub_width_m
-                ),
-            );
-        }
-        let hc = rim_c + self.dims.hub_offset_m;
-        let (h1, h2) = (
-            hc - 0.5 * self.dims.hub_width_m,
-            hc + 0.5 * self.dims.hub_width_m,
-        );
-        if h1 <= 1e-3 || h2 >= self.dims.axle_half_length_m - 1e-3 {
-            return err(
-                "hub_offset_m",
-                self.dims.hub_offset_m,
-                "the hub must lie on the axle, outboard of its centre",
-            );
-        }
-        if let Some(yd) = self.dims.brake_disc_y_m {
-            let t = 0.5 * self.dims.brake_disc_thickness_m;
-            if !(yd - t > 1e-3 && yd + t < h1 - 1e-3) {
-                return err(
-                    "brake_disc_y_m",
-                    yd,
-                    "the discs must sit on the axle body between the wheel hubs, clear of the centre",
-                );
-            }
-            let fits = self.dims.brake_disc_radius_m > self.dims.axle_body_radius_m
-                && self.dims.brake_disc_radius_m < self.running_radius_m
-                && self.dims.brake_disc_thickness_m > 0.0;
-            if !fits {
-                return err(
-                    "brake_disc_radius_m",
-                    self.dims.brake_disc_radius_m,
-                    "must lie between the axle body radius and the running radius, with a positive thickness",
-                );
-            }
-        }
+        let (h1, h2) = self.hub_span(rim_c)?;
+        self.check_brake_discs(h1)?;
         let (v1, v2) = self.web_at_hub();
         if !(v1 > h1 + 1e-4 && v2 < h2 - 1e-4) {
             return err(
@@ -306,6 +264,65 @@ impl WheelsetShape {
                 "fillet_radius_m",
                 rho,
                 "must be ≥ 0 and small enough for the fillets to fit on the hub, the rim and the web",
+            );
+        }
+        Ok(())
+    }
+
+    /// The right hub's axial extent `(h1, h2)` for the rim centred at `rim_c`, if it sits on the
+    /// axle outboard of its centre.
+    fn hub_span(&self, rim_c: f64) -> Result<(f64, f64), ShapeError> {
+        // Wheels so close together that even a centred hub would cross the axle's centre: the
+        // contact spacing, not the hub, is what does not fit this shape.
+        if rim_c - 0.5 * self.dims.hub_width_m <= 1e-3 {
+            return shape_err(
+                "contact_spacing_m",
+                self.contact_spacing_m,
+                &format!(
+                    "puts the rims at y = ±{rim_c:.3} m, too close for the default shape's hubs \
+                     ({:.3} m wide) to sit on the axle: the default shape is a standard-gauge \
+                     wheelset (contact spacing about 1.5 m); for another body give its mesh \
+                     (wheelset.mesh)",
+                    self.dims.hub_width_m
+                ),
+            );
+        }
+        let hc = rim_c + self.dims.hub_offset_m;
+        let (h1, h2) = (
+            hc - 0.5 * self.dims.hub_width_m,
+            hc + 0.5 * self.dims.hub_width_m,
+        );
+        if h1 <= 1e-3 || h2 >= self.dims.axle_half_length_m - 1e-3 {
+            return shape_err(
+                "hub_offset_m",
+                self.dims.hub_offset_m,
+                "the hub must lie on the axle, outboard of its centre",
+            );
+        }
+        Ok((h1, h2))
+    }
+
+    /// The brake discs, if any, on the axle body between the hubs (the right hub from `h1`).
+    fn check_brake_discs(&self, h1: f64) -> Result<(), ShapeError> {
+        let Some(yd) = self.dims.brake_disc_y_m else {
+            return Ok(());
+        };
+        let t = 0.5 * self.dims.brake_disc_thickness_m;
+        if !(yd - t > 1e-3 && yd + t < h1 - 1e-3) {
+            return shape_err(
+                "brake_disc_y_m",
+                yd,
+                "the discs must sit on the axle body between the wheel hubs, clear of the centre",
+            );
+        }
+        let fits = self.dims.brake_disc_radius_m > self.dims.axle_body_radius_m
+            && self.dims.brake_disc_radius_m < self.running_radius_m
+            && self.dims.brake_disc_thickness_m > 0.0;
+        if !fits {
+            return shape_err(
+                "brake_disc_radius_m",
+                self.dims.brake_disc_radius_m,
+                "must lie between the axle body radius and the running radius, with a positive thickness",
             );
         }
         Ok(())
