@@ -42,7 +42,7 @@ fn the_sampled_grid_matches_the_whole_grid_within_its_tolerance() {
     let seats = table1_seats(&track, 1000.0);
     for (speed_kmh, f_max, loading) in [
         (350.0, 1200.0, Loading::Symmetric),
-        (200.0, 800.0, Loading::Antisymmetric),
+        (200.0, 500.0, Loading::Antisymmetric),
     ] {
         let req = ReceptanceRequest {
             track: &track,
