@@ -75,6 +75,11 @@ const CASES: &[Case] = &[
         "must fit on the train",
     ),
     set(&["--set=train.length_m=20.0"], "train.wheelset_positions_m", "train.length_m = 20 m"),
+    set(
+        &["--set=train.wheelset_positions_m=[1e300]"],
+        "train.wheelset_positions_m[0]",
+        "within ±train.length_m",
+    ),
     set(&["--set=contact.rail_crown_radius_m=0.0"], "contact.rail_crown_radius_m", "positive"),
     set(&["--set=study.frequency_max_hz=20000.0"], "study.frequency_max_hz", "must"),
     set(&["--set=study.frequency_min_hz=-20.0"], "study.frequency_min_hz", "must"),

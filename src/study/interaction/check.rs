@@ -86,6 +86,17 @@ fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
         let name = name.as_str();
         for (i, x) in list.iter().enumerate() {
             v.check(x.is_finite(), &format!("{name}[{i}]"), x, "must be finite");
+            // A wheelset is on the train: no farther from the origin than the train is long
+            // (a far position only turns the roughness's phases into rounding noise).
+            v.check(
+                !x.is_finite() || !tr.length_m.is_finite() || x.abs() <= tr.length_m,
+                &format!("{name}[{i}]"),
+                x,
+                &format!(
+                    "must lie within ±train.length_m = {} m of the origin (a position on the train)",
+                    tr.length_m
+                ),
+            );
             for y in &list[..i] {
                 v.check(
                     (x - y).abs() > 0.1,
