@@ -82,29 +82,47 @@ fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
             ),
         );
     }
+    for (name, list) in named.iter().cloned().chain(extra.iter().cloned()) {
+        // A wheelset is on the train: no farther from the origin than the train is long (a far
+        // position only turns the roughness's phases into rounding noise). The first one off
+        // the train is named, with how many more there are.
+        let off: Vec<usize> = (0..list.len())
+            .filter(|&i| {
+                list[i].is_finite() && tr.length_m.is_finite() && list[i].abs() > tr.length_m
+            })
+            .collect();
+        if let Some(&i) = off.first() {
+            let more = match off.len() - 1 {
+                0 => String::new(),
+                n => format!("; {n} more beyond it"),
+            };
+            v.check(
+                false,
+                &format!("{name}[{i}]"),
+                list[i],
+                &format!(
+                    "must lie within ±train.length_m = {} m of the origin (a position on the \
+                     train){more}",
+                    tr.length_m
+                ),
+            );
+        }
+    }
     for (name, list) in named.iter().cloned().chain(extra) {
         let name = name.as_str();
         for (i, x) in list.iter().enumerate() {
             v.check(x.is_finite(), &format!("{name}[{i}]"), x, "must be finite");
-            // A wheelset is on the train: no farther from the origin than the train is long
-            // (a far position only turns the roughness's phases into rounding noise).
+        }
+        // The first wheelset too near one before it is named (a list of 500 equal positions
+        // would otherwise give 125 000 errors).
+        let near = (0..list.len()).find(|&i| list[..i].iter().any(|y| (list[i] - y).abs() <= 0.1));
+        if let Some(i) = near {
             v.check(
-                !x.is_finite() || !tr.length_m.is_finite() || x.abs() <= tr.length_m,
+                false,
                 &format!("{name}[{i}]"),
-                x,
-                &format!(
-                    "must lie within ±train.length_m = {} m of the origin (a position on the train)",
-                    tr.length_m
-                ),
+                list[i],
+                "wheelsets must be more than 0.1 m apart",
             );
-            for y in &list[..i] {
-                v.check(
-                    (x - y).abs() > 0.1,
-                    &format!("{name}[{i}]"),
-                    x,
-                    "wheelsets must be more than 0.1 m apart",
-                );
-            }
         }
     }
 }
