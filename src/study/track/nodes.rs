@@ -382,7 +382,6 @@ impl TypedStage for ReceptanceStage {
             };
         let mut data = vec![C64::new(0.0, 0.0); 2 * freqs.len() * nx * nj];
         let mut evals = vec![0.0; 2 * freqs.len()];
-        let mut integrated = vec![0.0; 2 * freqs.len()];
         let planned = AtomicU64::new(0);
         let work = Work {
             planned: &|units| {
@@ -396,11 +395,10 @@ impl TypedStage for ReceptanceStage {
             .map(|req| receptances_on_grid(req, grid, integral, p.interpolation_tolerance, &work))
             .collect::<Result<_, _>>()
             .map_err(|e| StageError::Failed(e.to_string()))?;
-        for (li, r) in rows.iter().enumerate() {
-            for (qi, &i) in r.integrated.iter().enumerate() {
-                integrated[li * freqs.len() + qi] = if i { 1.0 } else { 0.0 };
-            }
-        }
+        let integrated: Vec<f64> = rows
+            .iter()
+            .flat_map(|r| r.integrated.iter().map(|&i| f64::from(u8::from(i))))
+            .collect();
         let rows: Vec<Vec<ReceptanceAt>> = rows.into_iter().map(|r| r.at).collect();
         for (li, per_loading) in rows.iter().enumerate() {
             for (qi, r) in per_loading.iter().enumerate() {

@@ -12,10 +12,10 @@
 //! integrated together: folded ([`FoldedGrid::at`]), their segments are the ones those load
 //! frequencies need, so the cost falls with their number.
 //!
-//! On the default track at 160 and 350 km/h a tolerance of 1e-4 integrates 27–29 % of the grid
+//! On the default grid at 350 km/h a tolerance of 1e-4 integrates 28 % of the load frequencies,
 //! and the largest error of an interpolated coefficient, against the whole grid integrated, is
-//! 4e-4 of the largest coefficient of its load frequency (0.003 dB); the tests compare the two on
-//! a reduced grid (`tests/sampled.rs`).
+//! 3.5e-4 of the largest coefficient of its load frequency (0.0002 dB on `Q̃₀(0)`); the tests
+//! compare the two on a reduced grid (`tests/sampled.rs`).
 
 use crate::folded::{FoldError, FoldedGrid, LoadFrequencyGrid, MovingLoadIntegral};
 use crate::moving::{receptance_at, ReceptanceAt, ReceptanceRequest};
@@ -58,7 +58,14 @@ pub fn receptances_on_grid(
 ) -> Result<GridReceptances, FoldError> {
     let nj = 2 * req.j_max + 1;
     let d_omega = grid.spacing(req.speed, req.track.bay_length);
-    let mut stats = vec![QuadratureStats::default(); grid.count];
+    // An interpolated q has no quadrature of its own: no evaluations, nothing unconverged.
+    let mut stats = vec![
+        QuadratureStats {
+            converged: true,
+            ..QuadratureStats::default()
+        };
+        grid.count
+    ];
     let sampling = Sampling {
         coarse_stride: COARSE_STRIDE,
         rel_tol,
