@@ -18,6 +18,7 @@ pub use crate::study::config::WheelRadiationModel;
 use crate::study::wheelset::nodes::{input_model, MODEL};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
+use rnpipe_radiation::modal_power::{gram_form, radiated_form, FormScratch, SplitMatrix};
 use rnpipe_radiation::wheel::{modal_radiation, surface, velocity_gram, WheelSurface};
 use rnpipe_wheelset::mesh::Mesh;
 use rnpipe_wheelset::model::{ModelError, WheelsetModel};
@@ -248,6 +249,8 @@ pub struct Radiation {
     pub r: Vec<Vec<Vec<C64>>>,
     /// Velocity Gram matrices per order.
     pub s: Vec<Vec<f64>>,
+    /// `r` by columns, real and imaginary parts apart (for [`radiated_form`]).
+    split: Vec<Vec<SplitMatrix>>,
 }
 
 impl Radiation {
@@ -257,7 +260,7 @@ impl Radiation {
             .payload
             .f64s("frequency_hz")
             .map_err(StageError::invalid)?;
-        let mut r = vec![];
+        let mut r: Vec<Vec<Vec<C64>>> = vec![];
         let mut s = vec![];
         for n in 0..orders {
             let (shape, v) = a
@@ -277,7 +280,15 @@ impl Radiation {
                     .1,
             );
         }
-        Ok(Radiation { f, r, s })
+        let split = r
+            .iter()
+            .map(|by_f| {
+                by_f.iter()
+                    .map(|a| SplitMatrix::from_row_major(a.len().isqrt(), a))
+                    .collect()
+            })
+            .collect();
+        Ok(Radiation { f, r, s, split })
     }
 
     /// `R_n(f)` by linear interpolation in log f (a convex combination: Hermitian and positive
@@ -298,6 +309,23 @@ impl Radiation {
             .zip(&self.r[n][i + 1])
             .map(|(a, b)| a * (1.0 - t) + b * t)
             .collect()
+    }
+
+    /// [`Self::at`] by columns, parts apart: the same numbers.
+    pub fn at_split(&self, n: usize, f: f64) -> SplitMatrix {
+        let (fs, r) = (&self.f, &self.split[n]);
+        let last = fs.len() - 1;
+        if f <= fs[0] {
+            return r[0].clone();
+        }
+        if f >= fs[last] {
+            return r[last].clone();
+        }
+        let i = fs.partition_point(|x| *x <= f) - 1;
+        let t = (f / fs[i]).ln() / (fs[i + 1] / fs[i]).ln();
+        let mut out = SplitMatrix::zeros(r[i].m);
+        out.lerp(&r[i], &r[i + 1], t);
+        out
     }
 }
 
@@ -371,43 +399,26 @@ pub fn powers_of(
             (p, [0.0f64; 2])
         })
         .collect();
+    let (mut scratch, mut sv) = (FormScratch::default(), Default::default());
     // R_|n|(f), interpolated once for ±n.
-    let mut r_of: Vec<Option<Vec<C64>>> = vec![None; nmax as usize + 1];
+    let mut r_of: Vec<Option<SplitMatrix>> = vec![None; nmax as usize + 1];
     for n in -nmax..=nmax {
         let o = n.unsigned_abs() as usize;
         let resps = wheelset.order_responses(n, omega - n as f64 * spin, loads)?;
-        let r_bem = rad.map(|rad| &*r_of[o].get_or_insert_with(|| rad.at(o, f)));
+        let r_bem = rad.map(|rad| &*r_of[o].get_or_insert_with(|| rad.at_split(o, f)));
+        let fr = &model.orders[o].energy_fractions;
+        // Class 1: radial and circumferential types; 0: axial.
+        let radial: Vec<bool> = fr.iter().map(|f| !is_axial(*f)).collect();
         for (resp, (out, raw)) in resps.iter().zip(all.iter_mut()) {
             let nu: Vec<C64> = resp.q.iter().map(|q| C64::new(0.0, omega) * q).collect();
             let m = nu.len();
-            let mut e = 0.0;
-            for a in 0..m {
-                for b in 0..m {
-                    e += (nu[a].conj() * nu[b]).re * gram[o][a * m + b];
-                }
-            }
             // Half the wheelset: one wheel.
-            out.v2 += 0.25 * e;
-            let fr = &model.orders[o].energy_fractions;
+            out.v2 += 0.25 * gram_form(&gram[o], &nu, &mut sv);
             if let Some(r) = &r_bem {
-                // ν^H R ν, and its axial–axial and radial–radial parts: per row a, the sums of
-                // R_ab ν_b over the axial and the other modes b.
-                let axial: Vec<bool> = fr.iter().map(|f| is_axial(*f)).collect();
-                let mut pw = C64::new(0.0, 0.0);
-                let mut part = [C64::new(0.0, 0.0); 2];
-                for a in 0..m {
-                    let mut y = [C64::new(0.0, 0.0); 2];
-                    for (b, (rab, nb)) in r[a * m..(a + 1) * m].iter().zip(&nu).enumerate() {
-                        y[usize::from(!axial[b])] += rab * nb;
-                    }
-                    let u = nu[a].conj();
-                    pw += u * (y[0] + y[1]);
-                    let t = usize::from(!axial[a]);
-                    part[t] += u * y[t];
-                }
-                out.bem.push(0.5 * pw.re);
-                raw[0] += 0.5 * part[0].re;
-                raw[1] += 0.5 * part[1].re;
+                let form = radiated_form(r, &radial, &nu, &mut scratch);
+                out.bem.push(0.5 * form.total);
+                raw[0] += 0.5 * form.blocks[0];
+                raw[1] += 0.5 * form.blocks[1];
             }
             if let Some((rho0, c0, radius)) = air {
                 let k = omega / c0;
@@ -422,7 +433,7 @@ pub fn powers_of(
                 out.model.push((0..m).map(mode).sum());
                 if rad.is_none() {
                     for a in 0..m {
-                        raw[usize::from(!is_axial(fr[a]))] += mode(a);
+                        raw[usize::from(radial[a])] += mode(a);
                     }
                 }
             }

@@ -3,6 +3,7 @@
 //! - [`bem_axisym`]: the BEM for bodies of revolution, one problem per circumferential order
 //!   (the wheelset);
 //! - [`wheel`]: the wheelset's acoustic surface and modal radiation matrices per order;
+//! - [`modal_power`]: the power and velocity forms in the modal velocities;
 //! - [`moving_source`]: the wheel as a moving monopole over the ground (Eqs. 11–19);
 //! - [`bem2p5d`]: the 2.5D (wavenumber-domain) boundary element method for a body uniform along
 //!   x, with the kernel `K₀(κr)/2π`, `κ = √(β² − k₀²)`, an optional rigid plane by image
@@ -17,6 +18,7 @@
 pub mod bem2p5d;
 pub mod bem_axisym;
 pub mod gmsh_outline;
+pub mod modal_power;
 pub mod moving_source;
 pub mod rail;
 pub mod rail_section;

@@ -3,7 +3,8 @@
 //! 5 kHz and 400 km/h, pre-stress on): the cold build of the reduced model (mesh, pre-stress,
 //! per-order assembly and Lanczos, projections), then what a speed costs once the model is
 //! cached (the 4000-point receptance table of `wheelset.receptance@v`, by a factorisation per
-//! order and frequency and from each order's eigenvectors), and the kernels.
+//! order and frequency and from each order's eigenvectors; the modal coordinates that
+//! `wheel.power@v` needs), and the kernels.
 
 use rnpipe_wheelset::axisym::Material;
 use rnpipe_wheelset::geometry::WheelsetShape;
@@ -96,6 +97,28 @@ fn main() {
          {:8.3} s with the decomposition ({:.1} ms of it)",
         t.elapsed().as_secs_f64(),
         t_decompose * 1e3
+    );
+    // What `wheel.power@v` asks at each force harmonic: every order's modal coordinates under
+    // both loadings (symmetric and antisymmetric contact forces).
+    let loads: [&[f64]; 2] = [&[1.0, 1.0], &[1.0, -1.0]];
+    let nmax = model.max_order() as i32;
+    let t = Instant::now();
+    let s: f64 = freqs
+        .par_iter()
+        .map(|f| {
+            let omega = 2.0 * PI * f;
+            (-nmax..=nmax)
+                .map(|n| {
+                    let r = spinning.order_responses(n, omega - n as f64 * spin, &loads);
+                    r.unwrap().iter().map(|x| x.q[0].norm()).sum::<f64>()
+                })
+                .sum::<f64>()
+        })
+        .sum();
+    black_box(s);
+    println!(
+        "modal coordinates of every order, both loadings, 4000 frequencies at 350 km/h: {:8.3} s",
+        t.elapsed().as_secs_f64()
     );
     let t = Instant::now();
     let mut count = 0;

@@ -42,8 +42,51 @@ enum Factor {
     /// `L = Z T Z^H`: back substitution with T − ωI in the Schur basis.
     Schur {
         /// T: 2m × 2m, upper triangular.
-        t: DMatrix<C64>,
+        t: Split,
     },
+}
+
+/// A complex matrix by columns with its real and imaginary parts apart, so that a column times
+/// a scalar, the kernel of the solves below, runs on contiguous `f64`s (vectorised). Each
+/// operation is written as `num_complex` writes it, so the results are the same to the bit.
+struct Split {
+    rows: usize,
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl Split {
+    fn new(a: &DMatrix<C64>) -> Split {
+        Split {
+            rows: a.nrows(),
+            re: a.iter().map(|z| z.re).collect(),
+            im: a.iter().map(|z| z.im).collect(),
+        }
+    }
+
+    fn at(&self, i: usize, j: usize) -> C64 {
+        let k = j * self.rows + i;
+        C64::new(self.re[k], self.im[k])
+    }
+
+    /// `y[..len] += A[..len, j] · x`, or `−=` with `sub`; y by parts.
+    #[inline]
+    fn axpy(&self, j: usize, len: usize, x: C64, y_re: &mut [f64], y_im: &mut [f64], sub: bool) {
+        let col = j * self.rows;
+        let (a_re, a_im) = (&self.re[col..col + len], &self.im[col..col + len]);
+        let (y_re, y_im) = (&mut y_re[..len], &mut y_im[..len]);
+        if sub {
+            for i in 0..len {
+                y_re[i] -= a_re[i] * x.re - a_im[i] * x.im;
+                y_im[i] -= a_re[i] * x.im + a_im[i] * x.re;
+            }
+        } else {
+            for i in 0..len {
+                y_re[i] += a_re[i] * x.re - a_im[i] * x.im;
+                y_im[i] += a_re[i] * x.im + a_im[i] * x.re;
+            }
+        }
+    }
 }
 
 /// One order at one spin and damping sign in a basis X of the state space (V or Z): the modal
@@ -52,11 +95,11 @@ enum Factor {
 struct OrderSolver {
     factor: Factor,
     /// `X_q`: m × 2m.
-    xq: DMatrix<C64>,
+    xq: Split,
     /// `Φ_cᵀ X_q`: contacts × 2m.
     contact: DMatrix<C64>,
     /// Unit loads at the contacts: 2m × contacts.
-    unit: DMatrix<C64>,
+    unit: Split,
 }
 
 impl OrderSolver {
@@ -83,7 +126,7 @@ impl OrderSolver {
                 // criterion): to rounding, so that the rigid-body roots near 0 keep their digits.
                 let (z, t) = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 100_000)?.unpack();
                 let unit = z.adjoint() * DMatrix::from_fn(2 * m, nc, |i, d| loads[(i, d)]);
-                (Factor::Schur { t }, z, unit)
+                (Factor::Schur { t: Split::new(&t) }, z, unit)
             }
         };
         let xq = x.rows(0, m).into_owned();
@@ -91,71 +134,90 @@ impl OrderSolver {
         Some(OrderSolver {
             factor,
             contact: phi_c * &xq,
-            xq,
-            unit,
+            xq: Split::new(&xq),
+            unit: Split::new(&unit),
         })
     }
 
-    /// x = (T − ωI)⁻¹ y or y ./ (μ − ω), in place; none if singular.
-    fn solve_in_place(&self, x: &mut [C64], omega_b: f64) -> Option<()> {
+    /// x = (T − ωI)⁻¹ y or y ./ (μ − ω), in place, x by parts; none if singular.
+    fn solve_in_place(&self, re: &mut [f64], im: &mut [f64], omega_b: f64) -> Option<()> {
         match &self.factor {
             Factor::Eigen { mu } => {
-                for (x, mu) in x.iter_mut().zip(mu) {
-                    *x /= mu - omega_b;
+                // x / (μ − ω) as num_complex divides: x·conj(d)/|d|².
+                for ((re, im), mu) in re.iter_mut().zip(im.iter_mut()).zip(mu) {
+                    let (d_re, d_im) = (mu.re - omega_b, mu.im);
+                    let norm = d_re * d_re + d_im * d_im;
+                    let (a, b) = (*re, *im);
+                    *re = (a * d_re + b * d_im) / norm;
+                    *im = (b * d_re - a * d_im) / norm;
                 }
             }
             Factor::Schur { t } => {
                 // Back substitution by columns: x_j, then its column out of the rows above.
-                for j in (0..x.len()).rev() {
-                    let d = t[(j, j)] - omega_b;
+                for j in (0..re.len()).rev() {
+                    let d = t.at(j, j) - omega_b;
                     if d == C64::new(0.0, 0.0) {
                         return None;
                     }
-                    let xj = x[j] / d;
-                    x[j] = xj;
-                    for (xi, tij) in x[..j].iter_mut().zip(t.column(j).iter()) {
-                        *xi -= tij * xj;
-                    }
+                    let xj = C64::new(re[j], im[j]) / d;
+                    (re[j], im[j]) = (xj.re, xj.im);
+                    t.axpy(j, j, xj, re, im, true);
                 }
             }
         }
-        x.iter()
-            .all(|v| v.re.is_finite() && v.im.is_finite())
+        re.iter()
+            .chain(im.iter())
+            .all(|v| v.is_finite())
             .then_some(())
     }
 
-    /// The state x of the load `weights` at ω.
-    fn state(&self, weights: &[f64], omega_b: f64) -> Option<Vec<C64>> {
-        let n2 = self.unit.nrows();
-        let mut x = vec![C64::new(0.0, 0.0); n2];
+    /// The state x of the load `weights` at ω, by parts.
+    fn state(&self, weights: &[f64], omega_b: f64) -> Option<(Vec<f64>, Vec<f64>)> {
+        let n2 = self.unit.rows;
+        let (mut re, mut im) = (vec![0.0; n2], vec![0.0; n2]);
         for (d, w) in weights.iter().enumerate() {
-            for (xi, u) in x.iter_mut().zip(self.unit.column(d).iter()) {
-                *xi += u * *w;
+            let col = d * n2;
+            let (u_re, u_im) = (&self.unit.re[col..col + n2], &self.unit.im[col..col + n2]);
+            for i in 0..n2 {
+                re[i] += u_re[i] * w;
+                im[i] += u_im[i] * w;
             }
         }
-        self.solve_in_place(&mut x, omega_b)?;
-        Some(x)
+        self.solve_in_place(&mut re, &mut im, omega_b)?;
+        Some((re, im))
     }
 
     /// `q(ω)` of the load `weights`.
     fn modal(&self, weights: &[f64], omega_b: f64) -> Option<DVector<C64>> {
-        let x = self.state(weights, omega_b)?;
-        let mut q = DVector::<C64>::zeros(self.xq.nrows());
-        for (r, xr) in x.iter().enumerate() {
-            for (qi, v) in q.iter_mut().zip(self.xq.column(r).iter()) {
-                *qi += v * xr;
-            }
+        let (x_re, x_im) = self.state(weights, omega_b)?;
+        let m = self.xq.rows;
+        let (mut re, mut im) = (vec![0.0; m], vec![0.0; m]);
+        for (r, xr) in x_re.iter().zip(&x_im).enumerate() {
+            self.xq
+                .axpy(r, m, C64::new(*xr.0, *xr.1), &mut re, &mut im, false);
         }
-        Some(q)
+        Some(DVector::from_iterator(
+            m,
+            re.into_iter().zip(im).map(|(a, b)| C64::new(a, b)),
+        ))
     }
 
     /// The contacts' modal displacement under a unit force at contact d, at ω.
     fn contact_column(&self, d: usize, omega_b: f64) -> Option<Vec<C64>> {
-        let mut x: Vec<C64> = self.unit.column(d).iter().copied().collect();
-        self.solve_in_place(&mut x, omega_b)?;
+        let n2 = self.unit.rows;
+        let col = d * n2;
+        let mut re = self.unit.re[col..col + n2].to_vec();
+        let mut im = self.unit.im[col..col + n2].to_vec();
+        self.solve_in_place(&mut re, &mut im, omega_b)?;
         Some(
             (0..self.contact.nrows())
-                .map(|c| self.contact.row(c).iter().zip(&x).map(|(a, b)| a * b).sum())
+                .map(|c| {
+                    let row = self.contact.row(c);
+                    row.iter()
+                        .zip(re.iter().zip(&im))
+                        .map(|(a, (x, y))| a * C64::new(*x, *y))
+                        .sum()
+                })
                 .collect(),
         )
     }
