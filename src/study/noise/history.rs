@@ -95,8 +95,9 @@ impl TypedStage for HistoryStage {
     }
     fn version(&self) -> u32 {
         // 2: the track's pattern integrated on a step that divides c Δt (the kernel tabulated
-        // once: within 0.005 dB), the wheels' band sums by pairs of points (rounding).
-        2
+        // once: within 0.005 dB), the wheels' band sums by pairs of points (rounding);
+        // 3: those sums in four SIMD lanes (rounding: 3e-12).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>, p: HistoryParams) -> Result<Payload, StageError> {
         let bands = p.bands();

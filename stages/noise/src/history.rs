@@ -39,6 +39,7 @@ use crate::passby::WheelPole;
 use num_complex::Complex64 as C64;
 use rnpipe_numerics::bands::Band;
 use std::f64::consts::PI;
+use wide::f64x4;
 
 /// Time constant of the F (fast) time weighting (s), IEC 61672-1.
 pub const TAU_FAST_S: f64 = 0.125;
@@ -194,7 +195,8 @@ impl WheelGeometry {
 /// τ_j, harmonic k's mean square is a quadratic in Ω_k over the diagonal plus, for each pair
 /// j < j', `2 Re[w_j w_j' (u_j + iΩv_j)(u_j' − iΩv_j') e^{−iΩ_k(τ_j' − τ_j)}]`. So a band's sum
 /// over its harmonics needs only `Σ q_k`, `Σ k² q_k` and, per pair, `Σ k^m q_k e^{−ikφ}`
-/// (m = 0, 1, 2), one phasor rotation per harmonic: no division in the loop. The same sums
+/// (m = 0, 1, 2), one phasor rotation per harmonic, four harmonics at a time ([`band_sums`]):
+/// no division in the loop. The same sums
 /// term by term are [`wheel_history_direct`], the reference of the tests.
 pub fn wheel_history(
     wheelsets: &[WheelsetSource],
@@ -218,8 +220,8 @@ pub fn wheel_history(
     // Per point (w u, w v); per pair the rotation e^{−iφ}, the running phasor, and the sums
     // Σ k^m q_k e^{−ikφ}.
     let mut uv = vec![(0.0, 0.0); np];
-    let mut rot = vec![C64::new(0.0, 0.0); pairs.len()];
-    let mut phasor = vec![C64::new(0.0, 0.0); pairs.len()];
+    let mut rot4 = vec![C64::new(0.0, 0.0); pairs.len()];
+    let mut phasor = vec![[C64::new(0.0, 0.0); LANES]; pairs.len()];
     let mut sums = vec![[C64::new(0.0, 0.0); 3]; pairs.len()];
     for ws in wheelsets {
         for i in 0..axis.len {
@@ -235,8 +237,10 @@ pub fn wheel_history(
             }
             for (p, &(j, jj)) in pairs.iter().enumerate() {
                 let phi = w0 * (g[jj].tau - g[j].tau);
-                rot[p] = C64::from_polar(1.0, -phi);
-                phasor[p] = C64::from_polar(1.0, -phi * range.k_lo as f64);
+                rot4[p] = C64::from_polar(1.0, -phi * LANES as f64);
+                for (l, z) in phasor[p].iter_mut().enumerate() {
+                    *z = C64::from_polar(1.0, -phi * (range.k_lo + l) as f64);
+                }
             }
             let diag_u: f64 = uv.iter().map(|(u, _)| u * u).sum();
             let diag_v: f64 = uv.iter().map(|(_, v)| v * v).sum();
@@ -251,23 +255,7 @@ pub fn wheel_history(
                 {
                     end += 1;
                 }
-                let (mut s0, mut s2) = (0.0, 0.0);
-                for s in sums.iter_mut() {
-                    *s = [C64::new(0.0, 0.0); 3];
-                }
-                for kk in k..end {
-                    let q = ws.q2[kk - 1];
-                    let kf = kk as f64;
-                    s0 += q;
-                    s2 += q * kf * kf;
-                    for p in 0..pairs.len() {
-                        let e = phasor[p] * q;
-                        sums[p][0] += e;
-                        sums[p][1] += e * kf;
-                        sums[p][2] += e * (kf * kf);
-                        phasor[p] *= rot[p];
-                    }
-                }
+                let (s0, s2) = band_sums(&ws.q2, k..end, &rot4, &mut phasor, &mut sums);
                 let mut ms = diag_u * s0 + w0 * w0 * diag_v * s2;
                 for (p, &(j, jj)) in pairs.iter().enumerate() {
                     let ((u, v), (uu, vv)) = (uv[j], uv[jj]);
@@ -286,6 +274,91 @@ pub fn wheel_history(
         }
     }
     out
+}
+
+/// Harmonics summed side by side in [`band_sums`]: four lanes of a SIMD vector, each its own
+/// chain of rotations and sums.
+const LANES: usize = 4;
+
+/// One band's sums over its harmonics `ks`: `(Σ q_k, Σ k² q_k)` and, per pair p,
+/// `sums[p] = Σ k^m q_k e^{−ikφ_p}` (m = 0, 1, 2). `phasor[p][l]` holds `e^{−ikφ_p}` of the
+/// harmonic `ks.start + l` on entry and of `ks.end + l` on return; `rot4[p] = e^{−iLφ_p}`, L =
+/// [`LANES`]. Harmonic k is summed in lane `(k − ks.start) mod L`, the lanes added at the end.
+fn band_sums(
+    q2: &[f64],
+    ks: std::ops::Range<usize>,
+    rot4: &[C64],
+    phasor: &mut [[C64; LANES]],
+    sums: &mut [[C64; 3]],
+) -> (f64, f64) {
+    let (n, first) = (ks.len(), ks.start);
+    let chunks = n / LANES;
+    // Harmonics k and strengths q_k, chunk by chunk.
+    let lane = f64x4::from([0.0, 1.0, 2.0, 3.0]);
+    let chunk = |c: usize| {
+        let k0 = first + c * LANES;
+        let q: [f64; LANES] = q2[k0 - 1..k0 - 1 + LANES]
+            .try_into()
+            .expect("four strengths");
+        (f64x4::from(q), f64x4::splat(k0 as f64) + lane)
+    };
+    for ((s, ph), rot) in sums.iter_mut().zip(phasor.iter_mut()).zip(rot4) {
+        let mut pr = f64x4::from(ph.map(|z| z.re));
+        let mut pi = f64x4::from(ph.map(|z| z.im));
+        let (rr, ri) = (f64x4::splat(rot.re), f64x4::splat(rot.im));
+        let mut acc = [f64x4::ZERO; 6];
+        for c in 0..chunks {
+            let (q, kf) = chunk(c);
+            let (er, ei) = (pr * q, pi * q);
+            let k2 = kf * kf;
+            acc[0] += er;
+            acc[1] += ei;
+            acc[2] += er * kf;
+            acc[3] += ei * kf;
+            acc[4] += er * k2;
+            acc[5] += ei * k2;
+            (pr, pi) = (pr * rr - pi * ri, pr * ri + pi * rr);
+        }
+        let acc = acc.map(|v| v.to_array());
+        let mut lanes: [[C64; 3]; LANES] = std::array::from_fn(|l| {
+            std::array::from_fn(|m| C64::new(acc[2 * m][l], acc[2 * m + 1][l]))
+        });
+        let (pr, pi) = (pr.to_array(), pi.to_array());
+        for l in 0..LANES {
+            ph[l] = C64::new(pr[l], pi[l]);
+        }
+        for l in 0..n - chunks * LANES {
+            let k = first + chunks * LANES + l;
+            let (q, kf) = (q2[k - 1], k as f64);
+            let e = ph[l] * q;
+            lanes[l][0] += e;
+            lanes[l][1] += e * kf;
+            lanes[l][2] += e * (kf * kf);
+            ph[l] *= rot;
+        }
+        // Lane l was left at the first harmonic of its class at or after ks.end, which is
+        // ks.end + ((l − n) mod L): turned so that lane l holds ks.end + l again.
+        ph.rotate_left(n % LANES);
+        for m in 0..3 {
+            s[m] = lanes.iter().map(|lane| lane[m]).sum();
+        }
+    }
+    let (mut s0, mut s2) = (f64x4::ZERO, f64x4::ZERO);
+    for c in 0..chunks {
+        let (q, kf) = chunk(c);
+        s0 += q;
+        s2 += q * kf * kf;
+    }
+    let (mut s0, mut s2) = (
+        s0.to_array().iter().sum::<f64>(),
+        s2.to_array().iter().sum::<f64>(),
+    );
+    for k in first + chunks * LANES..ks.end {
+        let (q, kf) = (q2[k - 1], k as f64);
+        s0 += q;
+        s2 += q * kf * kf;
+    }
+    (s0, s2)
 }
 
 /// [`wheel_history`] term by term: every harmonic's amplitude summed over the points and
@@ -1015,6 +1088,58 @@ mod tests {
                     assert!(worst < 5e-3, "c {speed}, 2α {decay}, d {d}: {worst} dB");
                 }
             }
+        }
+    }
+
+    /// Consecutive bands of every length from 0 to 9 harmonics: each band's sums in lanes equal
+    /// the sums harmonic by harmonic, and the phasors carried from band to band stay those of
+    /// the next harmonic.
+    #[test]
+    fn band_sums_in_lanes_are_the_sums_harmonic_by_harmonic() {
+        let q2: Vec<f64> = (1..=100)
+            .map(|k| 1.0 + (k as f64 * 0.61).sin().powi(2))
+            .collect();
+        let phis = [0.37, -1.9];
+        let rot4: Vec<C64> = phis
+            .iter()
+            .map(|p| C64::from_polar(1.0, -4.0 * p))
+            .collect();
+        let mut phasor: Vec<[C64; LANES]> = phis
+            .iter()
+            .map(|p| std::array::from_fn(|l| C64::from_polar(1.0, -p * (1 + l) as f64)))
+            .collect();
+        let mut sums = vec![[C64::new(0.0, 0.0); 3]; 2];
+        let mut k = 1;
+        for len in (0..10).chain((0..10).rev()) {
+            let ks = k..k + len;
+            let (s0, s2) = band_sums(&q2, ks.clone(), &rot4, &mut phasor, &mut sums);
+            let e0: f64 = ks.clone().map(|k| q2[k - 1]).sum();
+            let e2: f64 = ks.clone().map(|k| q2[k - 1] * (k * k) as f64).sum();
+            assert!(
+                (s0 - e0).abs() <= 1e-13 * e0.max(1.0) && (s2 - e2).abs() <= 1e-13 * e2.max(1.0)
+            );
+            for (p, phi) in phis.iter().enumerate() {
+                for m in 0..3usize {
+                    let want: C64 = ks
+                        .clone()
+                        .map(|k| {
+                            q2[k - 1]
+                                * (k as f64).powi(m as i32)
+                                * C64::from_polar(1.0, -phi * k as f64)
+                        })
+                        .sum();
+                    let err = (sums[p][m] - want).norm();
+                    assert!(
+                        err <= 1e-12 * (1.0 + want.norm()),
+                        "len {len}, pair {p}, m {m}: {err}"
+                    );
+                }
+                for l in 0..LANES {
+                    let want = C64::from_polar(1.0, -phi * (ks.end + l) as f64);
+                    assert!((phasor[p][l] - want).norm() < 1e-12, "len {len}, lane {l}");
+                }
+            }
+            k = ks.end;
         }
     }
 
