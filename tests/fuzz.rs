@@ -640,3 +640,77 @@ fn kept_regressions_stay_fixed() {
         guarded(t.check, &input).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }
 }
+
+/// The node keys of the smoke study with `file` written as `name` beside the configuration.
+fn keys_with(config: &[u8], name: &str, file: &[u8], sets: &[String]) -> Vec<String> {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("pipeline.toml"), config).unwrap();
+    if name != "pipeline.toml" {
+        std::fs::write(dir.path().join(name), file).unwrap();
+    }
+    let cfg = dir.path().join("pipeline.toml");
+    let study = rnpipe::study::load(Some(&cfg), Some("smoke"), sets)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let graph = rnpipe::study::graph(&study).unwrap_or_else(|e| panic!("{name}: {e}"));
+    graph
+        .nodes()
+        .iter()
+        .map(|n| format!("{} {}", n.id, graph.key(&n.id).unwrap()))
+        .collect()
+}
+
+/// Every file a user can hand in (the configuration, the roughness and contact-filter tables,
+/// the rail outline as CSV and as Gmsh, the wheelset mesh), generated from the fuzz targets'
+/// seeds: saved with a UTF-8 byte-order mark, with CRLF line ends, or both, it reads as the
+/// same file (the study's keys are equal); so 6 files × 3 variants.
+#[test]
+fn every_file_input_reads_the_same_with_a_bom_and_crlf() {
+    let inputs: [(&str, &str, Vec<String>); 6] = [
+        ("config", "pipeline.toml", vec![]),
+        ("roughness", "r.csv", set("roughness.table", "r.csv")),
+        (
+            "contact_filter",
+            "f.csv",
+            set("roughness.contact_filter", "f.csv"),
+        ),
+        (
+            "rail_outline_csv",
+            "rail.csv",
+            set("radiation.rail_outline", "rail.csv"),
+        ),
+        (
+            "rail_outline_msh",
+            "rail.msh",
+            set("radiation.rail_outline", "rail.msh"),
+        ),
+        ("wheel_msh", "wheel.msh", set("wheelset.mesh", "wheel.msh")),
+    ];
+    let mut cases = 0;
+    for (target_name, file, sets) in &inputs {
+        let seed = (target(target_name).seed)();
+        let text = String::from_utf8(seed).unwrap();
+        assert!(
+            !text.contains('\r'),
+            "{target_name}: the seed has LF line ends"
+        );
+        let crlf = text.replace('\n', "\r\n");
+        let run = |body: &str| {
+            let config = if *file == "pipeline.toml" {
+                body
+            } else {
+                PIPELINE
+            };
+            keys_with(config.as_bytes(), file, body.as_bytes(), sets)
+        };
+        let plain = run(&text);
+        for (variant, body) in [
+            ("BOM", format!("\u{feff}{text}")),
+            ("CRLF", crlf.clone()),
+            ("BOM and CRLF", format!("\u{feff}{crlf}")),
+        ] {
+            assert_eq!(run(&body), plain, "{target_name} with a {variant}");
+            cases += 1;
+        }
+    }
+    assert_eq!(cases, 18);
+}
