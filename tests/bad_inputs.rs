@@ -225,6 +225,40 @@ const CASES: &[Case] = &[
         "study.frequency_min_hz",
         "the roughness data of \"r.csv\"",
     ),
+    set(
+        &["--set=receivers=[{name=\"..\",distance_m=7.5,height_above_rail_m=1.2}]"],
+        "receivers[0].name",
+        "not beginning with a dot",
+    ),
+    // A typo in a profile that is not applied is said all the same.
+    file(
+        &["--config", "{dir}/c.toml"],
+        &[(
+            "c.toml",
+            concat!(
+                include_str!("../pipeline.toml"),
+                "\n[profile.fast.study]\nfrequncy_max_hz = 100.0\n"
+            ),
+        )],
+        "study.frequncy_max_hz",
+        "in profile `fast`",
+    ),
+    // A device for a file: refused before it is read (reading /dev/zero never ends).
+    set(
+        &["--set=wheelset.mesh=\"/dev/zero\""],
+        "wheelset.mesh",
+        "not a regular file",
+    ),
+    set(
+        &["--config", "/dev/zero"],
+        "/dev/zero",
+        "not a regular file",
+    ),
+    set(
+        &["--set=roughness.table=\"/dev/urandom\""],
+        "roughness.table",
+        "not a regular file",
+    ),
     file(
         &["--set=roughness.contact_filter=\"f.csv\""],
         &[("f.csv", "wavelength_m,filter_db\n0.01,-500\n1.0,0\n")],

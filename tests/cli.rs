@@ -1457,6 +1457,71 @@ fn exports_name_receivers_and_sources() {
     assert_eq!(name, "25m_3.5m");
     let speed = f64::from_le_bytes(data[record + 36..record + 44].try_into().unwrap());
     assert_eq!(speed, 350.0);
+    // NetCDF: the same table along `row`, names as UTF-8 chars, units from the names; equal to
+    // the CSV's numbers to the printed digits.
+    let nc = dir.path().join("overall.nc");
+    let nc_arg = nc.to_str().unwrap();
+    ok(&tiny(
+        &store,
+        &[],
+        &["export", "noise.overall", "--format", "nc", "-o", nc_arg],
+    ));
+    let mut r = netcdf3::FileReader::open(&nc).unwrap();
+    let vars = r.read_all_vars().unwrap();
+    let ds = r.data_set();
+    assert_eq!(ds.dim_size("row"), Some(4));
+    assert_eq!(ds.dim_size("receiver_strlen"), Some(9));
+    let chars = vars["receiver"].get_u8().unwrap();
+    assert_eq!(&chars[18..26], b"25m_3.5m");
+    assert_eq!(
+        ds.get_var_attr_as_string("total_dba", "units").unwrap(),
+        "dB(A)"
+    );
+    assert_eq!(
+        ds.get_var_attr_as_string("speed_kmh", "units").unwrap(),
+        "km/h"
+    );
+    let (cols, rows) = csv_table(&csv);
+    let c = cols.iter().position(|c| c == "total_dba").unwrap();
+    for (row, v) in rows.iter().zip(vars["total_dba"].get_f64().unwrap()) {
+        assert!((row[c] - v).abs() <= 1e-9 * v.abs(), "{} {v}", row[c]);
+    }
+    // A raw complex array: its axes as dimensions, `_re`/`_im`, the frequency coordinate.
+    let nc = dir.path().join("a11.nc");
+    let nc_arg = nc.to_str().unwrap();
+    ok(&tiny(
+        &store,
+        &[],
+        &[
+            "export",
+            "wheelset.receptance@350kmh",
+            "--array",
+            "a11",
+            "--format",
+            "nc",
+            "-o",
+            nc_arg,
+        ],
+    ));
+    let mut r = netcdf3::FileReader::open(&nc).unwrap();
+    let vars = r.read_all_vars().unwrap();
+    let ds = r.data_set();
+    assert_eq!(ds.dim_names(), ["frequency"]);
+    assert_eq!(ds.get_var_attr_as_string("a11_re", "units").unwrap(), "m/N");
+    assert_eq!(
+        ds.get_var_attr_as_string("frequency", "units").unwrap(),
+        "Hz"
+    );
+    let n = ds.dim_size("frequency").unwrap();
+    assert!(n > 10 && vars["a11_im"].get_f64().unwrap().len() == n);
+    // Without -o: a usage error.
+    let o = tiny(&store, &[], &["export", "noise.overall", "--format", "nc"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 /// `noise.slope_bands` splits each slope of `noise.fit` over the bands, and the report's

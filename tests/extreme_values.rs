@@ -105,3 +105,73 @@ fn every_number_at_every_extreme_is_accepted_or_refused_naming_a_field() {
     // NaN and the infinities are never a physical value: refused wherever a number is read.
     assert!(refused >= 3 * fields.len(), "{refused} refused");
 }
+
+/// Every `--set FIELD=V` of the extremes above that loads (with the smoke profile), each as
+/// given.
+fn accepted_on_smoke() -> Vec<String> {
+    let table: toml::Table = include_str!("../pipeline.toml").parse().unwrap();
+    let mut fields = vec![];
+    numbers(&table, "", &mut fields);
+    let mut out = vec![];
+    for (field, array) in &fields {
+        for v in VALUES {
+            let set = if *array {
+                format!("{field}=[{v}]")
+            } else {
+                format!("{field}={v}")
+            };
+            let loads = catch_unwind(AssertUnwindSafe(|| {
+                rnpipe::study::load(None, Some("smoke"), std::slice::from_ref(&set)).is_ok()
+            }));
+            if matches!(loads, Ok(true)) {
+                out.push(set);
+            }
+        }
+    }
+    out
+}
+
+/// The accepted extremes built: each study of the smoke profile with one of them, on one store
+/// (what it does not change is reused), ends in a built study or a clean failure (exit 1, an
+/// `error:` line), never a panic, and no artifact holds a non-finite number (the runner refuses
+/// to store one; `rnpipe status` then finds every artifact it built intact). Long (a smoke
+/// build each): run by `scripts/reliability`.
+#[test]
+#[ignore]
+fn accepted_extremes_build_or_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let run = |sets: &[&str]| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_rnpipe"));
+        c.arg("--store").arg(&store).args(["--profile", "smoke"]);
+        for s in sets {
+            c.arg("--set").arg(s);
+        }
+        c.args(["build", "--no-plots"]).env_remove("RNPIPE_REMOTE");
+        c.output().unwrap()
+    };
+    let base = run(&[]);
+    assert!(
+        base.status.success(),
+        "{}",
+        String::from_utf8_lossy(&base.stderr)
+    );
+    let cases = accepted_on_smoke();
+    let (mut built, mut failed) = (0, 0);
+    let mut defects = vec![];
+    for set in &cases {
+        let o = run(&[set.as_str()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        match o.status.code() {
+            Some(0) => built += 1,
+            Some(1) if err.contains("error:") && !err.contains("panicked") => failed += 1,
+            code => defects.push(format!("{set}: exit {code:?}: {err}")),
+        }
+    }
+    println!(
+        "accepted extremes built: {} cases, {built} built, {failed} failed cleanly",
+        cases.len()
+    );
+    assert!(defects.is_empty(), "{}", defects.join("\n"));
+    assert!(cases.len() >= 10, "{} accepted cases", cases.len());
+}

@@ -48,11 +48,7 @@ fn radiation(
         }
     }
     let s = surface_at(model, mesh, &p, *freqs.last().unwrap()).unwrap();
-    Radiation {
-        f: freqs.to_vec(),
-        r,
-        s: velocity_gram(&s, &md),
-    }
+    Radiation::new(freqs.to_vec(), r, velocity_gram(&s, &md))
 }
 
 /// Panels of 40, 20 and 10 mm (the wavelength criterion relaxed so that the size governs): the

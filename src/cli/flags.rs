@@ -34,7 +34,8 @@ pub struct Cli {
     /// Apply the profile `[profile.NAME]` of the configuration (e.g. `smoke`).
     #[arg(long, global = true, value_name = "NAME")]
     pub profile: Option<String>,
-    /// Override a value: `--set track.pad_stiffness_n_per_m=6e7` (repeatable; value in TOML syntax).
+    /// Override a value: `--set track.pad_stiffness_n_per_m=6e7` (repeatable; value in TOML
+    /// syntax); a list's element by index: `--set 'receivers[1].distance_m=12.0'`.
     #[arg(long = "set", global = true, value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Artifact store directory (a shared folder works for a team).
@@ -95,6 +96,9 @@ pub enum ExportFormat {
     Json,
     /// NumPy .npy (tables as structured arrays with named fields).
     Npy,
+    /// NetCDF-3 (xarray, MATLAB's ncread): named dimensions, `units` and `long_name`; a table
+    /// along `row`, an array along its axes with its coordinates, complex as `_re`/`_im`.
+    Nc,
     /// Gmsh .msh v4 ASCII (only for `wheelset.mesh`: the cross-section, to edit and feed back
     /// through `wheelset.mesh = "file.msh"`).
     Msh,

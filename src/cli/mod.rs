@@ -6,6 +6,7 @@
 mod commands;
 pub mod error;
 pub mod flags;
+pub mod netcdf;
 pub mod output;
 pub mod progress;
 pub mod stdout;

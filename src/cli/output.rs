@@ -1,4 +1,5 @@
-//! Writers for exported tables and arrays: CSV, JSON and NumPy `.npy` (format version 1.0:
+//! Writers for exported tables and arrays: CSV, JSON, NetCDF ([`super::netcdf`]) and NumPy
+//! `.npy` (format version 1.0:
 //! magic, header dict padded to a multiple of 64 bytes, raw little-endian data). Written here
 //! rather than with a crate because tables are structured arrays with named fields, which is a
 //! ten-line header, and the result is checked by reading it back in the tests.
@@ -39,13 +40,34 @@ pub fn npy_header(descr: &str, shape: &[usize]) -> Vec<u8> {
     out
 }
 
+/// The output file a binary format needs.
+fn needs_file<'a>(path: Option<&'a Path>, format: &str) -> std::io::Result<&'a Path> {
+    path.ok_or_else(|| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{format} needs -o FILE"),
+        )
+    })
+}
+
 fn invalid(e: String) -> std::io::Error {
     std::io::Error::new(std::io::ErrorKind::InvalidData, e)
 }
 
-/// Write a table: named columns as strings (CSV, JSON) or fixed-width unicode fields (NPY).
-pub fn write_table(t: &Table, format: ExportFormat, path: Option<&Path>) -> std::io::Result<()> {
+/// Write table `title`: named columns as strings (CSV, JSON, NetCDF) or fixed-width unicode
+/// fields (NPY).
+pub fn write_table(
+    t: &Table,
+    title: &str,
+    format: ExportFormat,
+    path: Option<&Path>,
+) -> std::io::Result<()> {
     match format {
+        ExportFormat::Nc => Ok(super::netcdf::write_table(
+            t,
+            title,
+            needs_file(path, "nc")?,
+        )?),
         ExportFormat::Msh => Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
             "--format msh is only for wheelset.mesh",
@@ -86,15 +108,7 @@ pub fn write_table(t: &Table, format: ExportFormat, path: Option<&Path>) -> std:
             writeln!(w, "{v}")?;
             w.flush()
         }
-        ExportFormat::Npy => {
-            let Some(p) = path else {
-                return Err(std::io::Error::new(
-                    std::io::ErrorKind::InvalidInput,
-                    "npy needs -o FILE",
-                ));
-            };
-            write_npy_table(t, p)
-        }
+        ExportFormat::Npy => write_npy_table(t, needs_file(path, "npy")?),
     }
 }
 
@@ -144,8 +158,15 @@ fn write_npy_table(t: &Table, p: &Path) -> std::io::Result<()> {
     w.flush()
 }
 
-/// Write one raw array (npy keeps dtype and shape; CSV/JSON flatten to `index…,value` rows).
-pub fn write_array(a: &Array, format: ExportFormat, path: Option<&Path>) -> std::io::Result<()> {
+/// Write one raw array of node `node` (npy keeps dtype and shape, NetCDF also the axes and the
+/// coordinates among `payload`'s arrays; CSV/JSON flatten to `index…,value` rows).
+pub fn write_array(
+    a: &Array,
+    payload: &crate::store::Payload,
+    node: &str,
+    format: ExportFormat,
+    path: Option<&Path>,
+) -> std::io::Result<()> {
     if a.dtype == DType::Bincode {
         return Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
@@ -160,14 +181,14 @@ pub fn write_array(a: &Array, format: ExportFormat, path: Option<&Path>) -> std:
             std::io::ErrorKind::InvalidInput,
             "--format msh is only for wheelset.mesh",
         )),
+        ExportFormat::Nc => Ok(super::netcdf::write_array(
+            a,
+            payload,
+            node,
+            needs_file(path, "nc")?,
+        )?),
         ExportFormat::Npy => {
-            let Some(p) = path else {
-                return Err(std::io::Error::new(
-                    std::io::ErrorKind::InvalidInput,
-                    "npy needs -o FILE",
-                ));
-            };
-            let mut w = sink(Some(p))?;
+            let mut w = sink(Some(needs_file(path, "npy")?))?;
             w.write_all(&npy_header(&format!("'{}'", a.dtype.numpy()), &a.shape))?;
             w.write_all(&a.data)?;
             w.flush()
@@ -218,6 +239,7 @@ pub fn write_array(a: &Array, format: ExportFormat, path: Option<&Path>) -> std:
                     rows,
                     labels: Default::default(),
                 },
+                &format!("{node}: {}", a.name),
                 format,
                 path,
             )
@@ -249,7 +271,7 @@ pub fn write_mesh(
                     .collect(),
                 labels: Default::default(),
             };
-            write_table(&t, other, path)
+            write_table(&t, "wheelset.mesh", other, path)
         }
     }
 }

@@ -206,6 +206,15 @@ fn one(origin: Option<Origin>, field: &str, value: &str, message: String) -> Con
     }])
 }
 
+/// A `--set` key segment: `name` or `name[index]`; none if it is neither (or the name is empty).
+fn key_and_index(part: &str) -> Option<(&str, Option<usize>)> {
+    let (name, index) = match part.split_once('[') {
+        Some((name, rest)) => (name, Some(rest.strip_suffix(']')?.parse::<usize>().ok()?)),
+        None => (part, None),
+    };
+    (!name.is_empty() && !name.contains(']')).then_some((name, index))
+}
+
 /// Where each dotted path of a configuration came from.
 type Origins = HashMap<String, Origin>;
 
@@ -353,33 +362,49 @@ impl Layered {
         };
         let path = path.trim();
         let value = Self::set_value(s, path, raw)?;
+        let err = |msg: String| one(Some(Origin::Override(s.to_string())), path, raw, msg);
         let parts: Vec<&str> = path.split('.').collect();
         let mut cur = table;
         for (i, part) in parts.iter().enumerate() {
-            if part.is_empty() {
-                return Err(one(
-                    Some(Origin::Override(s.to_string())),
-                    path,
-                    raw,
-                    "empty key segment".into(),
-                ));
-            }
-            if i + 1 == parts.len() {
-                cur.insert(part.to_string(), value.clone());
-            } else {
-                let e = cur
-                    .entry(part.to_string())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                let toml::Value::Table(t) = e else {
-                    return Err(one(
-                        Some(Origin::Override(s.to_string())),
-                        path,
-                        raw,
-                        format!("`{}` is not a table", parts[..=i].join(".")),
-                    ));
-                };
-                cur = t;
-            }
+            let so_far = parts[..=i].join(".");
+            let (name, index) = key_and_index(part).ok_or_else(|| {
+                err(format!(
+                    "`{so_far}`: a key segment is a name, or a name and an index `name[2]`"
+                ))
+            })?;
+            let last = i + 1 == parts.len();
+            let slot: &mut toml::Value = match index {
+                None if last => {
+                    cur.insert(name.to_string(), value.clone());
+                    break;
+                }
+                None => cur
+                    .entry(name.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+                Some(k) => {
+                    let Some(toml::Value::Array(list)) = cur.get_mut(name) else {
+                        return Err(err(format!(
+                            "`{name}` is not a list here, so `{so_far}` has no element to set"
+                        )));
+                    };
+                    let len = list.len();
+                    let Some(element) = list.get_mut(k) else {
+                        return Err(err(format!(
+                            "`{so_far}`: the list has {len} element(s), indices 0 to {} (set the whole list to add one)",
+                            len.saturating_sub(1)
+                        )));
+                    };
+                    if last {
+                        *element = value.clone();
+                        break;
+                    }
+                    element
+                }
+            };
+            let toml::Value::Table(t) = slot else {
+                return Err(err(format!("`{so_far}` is not a table")));
+            };
+            cur = t;
         }
         origins.retain(|k, _| {
             k != path && !k.starts_with(&format!("{path}.")) && !k.starts_with(&format!("{path}["))
@@ -674,6 +699,34 @@ mod tests {
             l.origin("a.x_m").unwrap(),
             Origin::Override("a.x_m=2".into())
         );
+    }
+
+    /// `--set` reaches into lists by index: an element's key, or the element itself; an index
+    /// past the end or into a non-list is an error naming the path.
+    #[test]
+    fn set_paths_index_into_lists() {
+        let doc = "speeds = [1.0, 2.0]\n[[r]]\nname = \"a\"\nd_m = 7.5\n[[r]]\nname = \"b\"\nd_m = 25.0\n";
+        let sets = ["r[1].d_m=12.0".to_string(), "speeds[0]=3.0".to_string()];
+        let l = Layered::load("p.toml", doc, None, &sets).unwrap();
+        assert_eq!(l.value_at("r[1].d_m").unwrap(), "12.0");
+        assert_eq!(l.value_at("r[0].d_m").unwrap(), "7.5");
+        assert_eq!(l.value_at("speeds").unwrap(), "[3.0, 2.0]");
+        assert_eq!(
+            l.origin("r[1].d_m").unwrap(),
+            Origin::Override(sets[0].clone())
+        );
+        for (set, needle) in [
+            ("r[2].d_m=1.0", "indices 0 to 1"),
+            ("speeds[0].x=1.0", "`speeds[0]` is not a table"),
+            ("name[0]=1.0", "not a list"),
+            ("r[x].d_m=1.0", "name and an index"),
+            ("r[1.d_m=1.0", "name and an index"),
+        ] {
+            let e = Layered::load("p.toml", doc, None, &[set.to_string()])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle) && e.contains(set), "{set}: {e}");
+        }
     }
 
     #[test]

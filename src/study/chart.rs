@@ -5,49 +5,33 @@
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// Where the TrueType font for the figures' text is looked for (Debian: fonts-dejavu-core).
-pub const FONT_PATHS: [&str; 2] = [
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-];
+/// The figures' typeface, DejaVu Sans (Bitstream Vera licence, `assets/fonts/LICENSE`), carried
+/// in the binary: the same text on every machine, with no font installed.
+pub const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-/// Register a TrueType font for bitmap rendering; false if none is installed (PNGs are skipped).
+/// Register [`FONT`] for bitmap rendering (once); false only if its bytes were not a font.
 pub fn ensure_font() -> bool {
-    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *FONT.get_or_init(|| {
-        for p in FONT_PATHS {
-            if let Ok(bytes) = std::fs::read(p) {
-                let leaked: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font("sans-serif", FontStyle::Normal, leaked).is_ok() {
-                    return true;
-                }
-            }
-        }
-        false
+    static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *REGISTERED.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
     })
 }
 
-/// [`ensure_font`] as the error every figure reports when no font is installed (text layout,
-/// SVG and PNG alike, needs a TrueType font; Debian: fonts-dejavu-core).
+/// [`ensure_font`] as the error a figure reports (text layout, SVG and PNG alike, needs it).
 pub fn require_font() -> Result<(), FigureError> {
     if ensure_font() {
         Ok(())
     } else {
-        Err(FigureError::NoFont {
-            looked: FONT_PATHS.join(", "),
-        })
+        Err(FigureError::NoFont)
     }
 }
 
 /// Why a figure was not written.
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
-    /// No TrueType font for the text.
-    #[error("no font found for the figures (looked for {looked}); install fonts-dejavu-core or use --no-plots")]
-    NoFont {
-        /// The paths looked at.
-        looked: String,
-    },
+    /// The embedded TrueType font could not be registered.
+    #[error("the embedded font (DejaVu Sans) could not be registered for the figures' text; use --no-plots")]
+    NoFont,
     /// The drawing backend failed (the message is the backend's).
     #[error("{0}")]
     Draw(String),
@@ -324,4 +308,26 @@ where
     }))
     .map_err(drawing)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod font_tests {
+    use super::*;
+
+    /// The embedded font registers and draws: text on a white bitmap darkens pixels, with no
+    /// font installed on the machine needed.
+    #[test]
+    fn the_embedded_font_draws_text() {
+        assert!(ensure_font(), "DejaVu Sans registers");
+        let (w, h) = (120u32, 40u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            let style = ("sans-serif", 24).into_font().color(&BLACK);
+            root.draw_text("250 Hz", &style, (4, 8)).unwrap();
+            root.present().unwrap();
+        }
+        let dark = buf.chunks(3).filter(|px| px[0] < 128).count();
+        assert!(dark > 100, "{dark} dark pixels");
+    }
 }

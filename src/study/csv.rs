@@ -18,6 +18,17 @@ pub enum FileError {
         /// The error.
         source: std::io::Error,
     },
+    /// The path is not a regular file (a device, a pipe, a socket) or is larger than any file
+    /// rnpipe reads ([`MAX_USER_FILE_BYTES`]): reading it could never end.
+    #[error("cannot read {what} {}: {reason}", path.display())]
+    NotAFile {
+        /// The file's role.
+        what: String,
+        /// The file.
+        path: PathBuf,
+        /// What it is instead.
+        reason: String,
+    },
     /// The file is not UTF-8 text.
     #[error("{}:{line}: byte 0x{byte:02x} at column {column} is not UTF-8 text (save {what} as UTF-8)", path.display())]
     NotUtf8 {
@@ -85,14 +96,57 @@ pub fn rows(
     Ok(out)
 }
 
+/// The largest user file read (bytes): a Gmsh mesh of a wheelset at 1 mm elements is a few
+/// tens of MiB; a table or a configuration a few KiB.
+pub const MAX_USER_FILE_BYTES: u64 = 256 << 20;
+
 /// The text of a user's file, without a leading byte-order mark (editors on Windows write one):
 /// a read failure names the file, bytes that are not UTF-8 name the file and the line.
+///
+/// Only a regular file of at most [`MAX_USER_FILE_BYTES`] is read: `/dev/zero`, a named pipe
+/// or a runaway file are refused before a byte is read, never read until memory runs out.
 pub fn read_text(path: &Path, what: &str) -> Result<String, FileError> {
-    let bytes = std::fs::read(path).map_err(|source| FileError::Read {
+    let read_error = |source| FileError::Read {
         what: what.to_string(),
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    let not_a_file = |reason: String| FileError::NotAFile {
+        what: what.to_string(),
+        path: path.to_path_buf(),
+        reason,
+    };
+    let meta = std::fs::metadata(path).map_err(read_error)?;
+    if meta.is_dir() {
+        return Err(not_a_file("it is a directory".into()));
+    }
+    if !meta.is_file() {
+        return Err(not_a_file(
+            "it is not a regular file (a device, a pipe or a socket)".into(),
+        ));
+    }
+    if meta.len() > MAX_USER_FILE_BYTES {
+        return Err(not_a_file(format!(
+            "{} bytes, more than the {} MiB of the largest mesh or table rnpipe reads",
+            meta.len(),
+            MAX_USER_FILE_BYTES >> 20
+        )));
+    }
+    let mut bytes = vec![];
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(
+            std::fs::File::open(path).map_err(read_error)?,
+            MAX_USER_FILE_BYTES + 1,
+        ),
+        &mut bytes,
+    )
+    .map_err(read_error)?;
+    if bytes.len() as u64 > MAX_USER_FILE_BYTES {
+        return Err(not_a_file(format!(
+            "it grew past {} MiB while read",
+            MAX_USER_FILE_BYTES >> 20
+        )));
+    }
     let text = String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let b = e.as_bytes();

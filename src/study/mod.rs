@@ -79,6 +79,36 @@ pub fn public_tables() -> impl Iterator<Item = &'static PublicTable> {
     STAGES.iter().flat_map(|s| s.tables.iter())
 }
 
+/// Every profile of the configuration besides the one applied deserializes too: a typo in
+/// `[profile.fast]` is said now, not when someone first runs `--profile fast`.
+fn check_other_profiles(name: &str, text: &str, applied: Option<&str>) -> Result<(), ConfigErrors> {
+    let Ok(table) = text.parse::<toml::Table>() else {
+        return Ok(());
+    };
+    let Some(toml::Value::Table(profiles)) = table.get("profile") else {
+        return Ok(());
+    };
+    for other in profiles.keys().filter(|p| Some(p.as_str()) != applied) {
+        Layered::load(name, text, Some(other), &[])
+            .and_then(|l| l.deserialize::<StudyConfig>().map(|_| ()))
+            .map_err(|ConfigErrors(errors)| {
+                ConfigErrors(
+                    errors
+                        .into_iter()
+                        .map(|mut e| {
+                            e.message = format!(
+                                "{} (in profile `{other}`, applied with --profile {other})",
+                                e.message
+                            );
+                            e
+                        })
+                        .collect(),
+                )
+            })?;
+    }
+    Ok(())
+}
+
 /// Load a study from a file (or the embedded default), with a profile and overrides.
 pub fn load(
     file: Option<&Path>,
@@ -109,6 +139,7 @@ pub fn load(
     };
     let layered = Layered::load(&name, &text, profile, sets)?;
     let config: StudyConfig = layered.deserialize()?;
+    check_other_profiles(&name, &text, profile)?;
     // An error in a file the configuration names: the field, its value, the file's problem.
     let file_error = |field: &str, value: &str| {
         let origin = layered.origin(field);

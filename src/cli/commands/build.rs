@@ -12,6 +12,9 @@ use crate::study;
 /// Build the study: the stale nodes, then (unless `--no-plots` or `--dry-run`) the figures and
 /// the report.
 pub fn build(cli: &Cli, a: &BuildArgs) -> Result<(), CliError> {
+    if !a.no_plots && !a.dry_run {
+        super::existing_dir_or_none("--out", &a.out)?;
+    }
     let (s, g) = load(cli)?;
     for n in &a.only {
         g.node(n).map_err(input)?;

@@ -22,10 +22,15 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
     if matches!(a.format, ExportFormat::Msh) {
         return Err(input("--format msh is only for wheelset.mesh"));
     }
-    if matches!(a.format, ExportFormat::Npy) && out.is_none() {
-        return Err(input(
-            "--format npy needs -o FILE (binary, not for a terminal)",
-        ));
+    if matches!(a.format, ExportFormat::Npy | ExportFormat::Nc) && out.is_none() {
+        return Err(input(format!(
+            "--format {} needs -o FILE (binary, not for a terminal)",
+            if a.format == ExportFormat::Nc {
+                "nc"
+            } else {
+                "npy"
+            }
+        )));
     }
     if let Some(arr) = &a.array {
         let key = g.key(&a.name).map_err(input)?;
@@ -33,7 +38,8 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
             .read(key)
             .map_err(|e| failed(format!("{}: {e}", a.name)))?;
         let x = art.payload.get(arr).map_err(input)?;
-        return output::write_array(x, a.format, out).map_err(|e| write_error(e, out));
+        return output::write_array(x, &art.payload, &a.name, a.format, out)
+            .map_err(|e| write_error(e, out));
     }
     let opts = ExportOptions {
         speed_kmh: a.speed_kmh,
@@ -53,7 +59,7 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
         receiver: a.receiver.clone(),
     };
     let t = export::table(&s, &g, &store, &a.name, &opts).map_err(usage_or_failed)?;
-    output::write_table(&t, a.format, out).map_err(|e| write_error(e, out))
+    output::write_table(&t, &a.name, a.format, out).map_err(|e| write_error(e, out))
 }
 
 /// A wrong request exits 2, anything else 1.

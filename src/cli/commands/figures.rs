@@ -1,6 +1,6 @@
 //! `rnpipe report` and `rnpipe plot`: documents from the artifacts in the store.
 
-use super::{failed, load, open_store};
+use super::{existing_dir_or_none, failed, load, open_store};
 use crate::cli::error::CliError;
 use crate::cli::flags::Cli;
 use crate::cli::flags::{PlotArgs, ReportArgs};
@@ -9,6 +9,7 @@ use crate::study;
 
 /// The report (index.html, report.md) and its figures.
 pub fn report(cli: &Cli, a: &ReportArgs) -> Result<(), CliError> {
+    existing_dir_or_none("--out", &a.out)?;
     let (s, g) = load(cli)?;
     let store = open_store(cli)?;
     let files =
@@ -22,6 +23,7 @@ pub fn report(cli: &Cli, a: &ReportArgs) -> Result<(), CliError> {
 
 /// The figures alone.
 pub fn plot(cli: &Cli, a: &PlotArgs) -> Result<(), CliError> {
+    existing_dir_or_none("--out", &a.out)?;
     let (s, g) = load(cli)?;
     let store = open_store(cli)?;
     let files = study::plots::write_figures(&s, &g, &store, &a.out).map_err(failed)?;

@@ -42,8 +42,22 @@ pub fn variants(cli: &Cli) -> Vec<study::differences::Variant> {
     study::differences::variants(cli.config.as_deref(), cli.profile.as_deref(), &cli.sets)
 }
 
+/// A folder flag (`--store`, `--out`) that names something other than a folder is a usage
+/// error (exit 2) said before anything is written; a path that does not exist yet is created
+/// later.
+pub fn existing_dir_or_none(flag: &str, path: &std::path::Path) -> Result<(), CliError> {
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_dir() => Err(input(format!(
+            "`{flag}` = {}: exists and is not a folder (give a folder, new or existing)",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// The store of `--store`, with the remote of `--remote` or `RNPIPE_REMOTE` if given.
 pub fn open_store(cli: &Cli) -> Result<Store, CliError> {
+    existing_dir_or_none("--store", &cli.store)?;
     let store = Store::open(&cli.store).map_err(failed)?;
     match &cli.remote {
         Some(url) if !url.is_empty() => {

@@ -30,6 +30,7 @@ fn define(cli: &Cli, a: &SweepArgs) -> Result<Sweep, CliError> {
 
 /// Run `rnpipe sweep` in the mode its options ask for.
 pub fn sweep(cli: &Cli, a: &SweepArgs) -> Result<(), CliError> {
+    super::existing_dir_or_none("--out", &a.out)?;
     let sweep = define(cli, a)?;
     let store = open_store_for(cli, &sweep.members[0].study)?;
     if a.dry_run {

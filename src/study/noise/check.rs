@@ -106,13 +106,14 @@ fn check_receivers(v: &mut Validator<'_>, c: &StudyConfig) {
     for (i, r) in c.receivers.iter().enumerate() {
         v.check(
             !r.name.is_empty()
+                && !r.name.starts_with('.')
                 && r
                     .name
                     .chars()
                     .all(|ch| ch.is_ascii_alphanumeric() || "._+-".contains(ch)),
             &format!("receivers[{i}].name"),
             format!("\"{}\"", r.name),
-            "must be non-empty ASCII letters, digits and . _ + - (it names the receiver's nodes, e.g. noise@350kmh/<name>)",
+            "must be non-empty ASCII letters, digits and . _ + -, not beginning with a dot (it names the receiver's nodes, e.g. noise@350kmh/<name>, and their files: `..` would be a folder's parent)",
         );
         v.check(
             c.receivers[..i].iter().all(|o| o.name != r.name),

@@ -254,6 +254,19 @@ pub struct Radiation {
 }
 
 impl Radiation {
+    /// The matrices `r[n][i]` (row-major M_n × M_n at `f[i]`) and Gram matrices `s[n]`.
+    pub fn new(f: Vec<f64>, r: Vec<Vec<Vec<C64>>>, s: Vec<Vec<f64>>) -> Radiation {
+        let split = r
+            .iter()
+            .map(|by_f| {
+                by_f.iter()
+                    .map(|a| SplitMatrix::from_row_major(a.len().isqrt(), a))
+                    .collect()
+            })
+            .collect();
+        Radiation { f, r, s, split }
+    }
+
     /// Read from `wheel.radiation`.
     pub fn read(a: &crate::store::Artifact, orders: usize) -> Result<Radiation, StageError> {
         let (_, f) = a
@@ -280,15 +293,7 @@ impl Radiation {
                     .1,
             );
         }
-        let split = r
-            .iter()
-            .map(|by_f| {
-                by_f.iter()
-                    .map(|a| SplitMatrix::from_row_major(a.len().isqrt(), a))
-                    .collect()
-            })
-            .collect();
-        Ok(Radiation { f, r, s, split })
+        Ok(Radiation::new(f, r, s))
     }
 
     /// `R_n(f)` by linear interpolation in log f (a convex combination: Hermitian and positive
