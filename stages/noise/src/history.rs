@@ -1119,7 +1119,7 @@ mod tests {
                 (s0 - e0).abs() <= 1e-13 * e0.max(1.0) && (s2 - e2).abs() <= 1e-13 * e2.max(1.0)
             );
             for (p, phi) in phis.iter().enumerate() {
-                for m in 0..3usize {
+                for (m, got) in sums[p].iter().enumerate() {
                     let want: C64 = ks
                         .clone()
                         .map(|k| {
@@ -1128,15 +1128,15 @@ mod tests {
                                 * C64::from_polar(1.0, -phi * k as f64)
                         })
                         .sum();
-                    let err = (sums[p][m] - want).norm();
+                    let err = (got - want).norm();
                     assert!(
                         err <= 1e-12 * (1.0 + want.norm()),
                         "len {len}, pair {p}, m {m}: {err}"
                     );
                 }
-                for l in 0..LANES {
+                for (l, got) in phasor[p].iter().enumerate() {
                     let want = C64::from_polar(1.0, -phi * (ks.end + l) as f64);
-                    assert!((phasor[p][l] - want).norm() < 1e-12, "len {len}, lane {l}");
+                    assert!((got - want).norm() < 1e-12, "len {len}, lane {l}");
                 }
             }
             k = ks.end;
