@@ -215,6 +215,53 @@ fn key_and_index(part: &str) -> Option<(&str, Option<usize>)> {
     (!name.is_empty() && !name.contains(']')).then_some((name, index))
 }
 
+/// Put `value` at the dotted `path` of `table` (segments `name` or `name[index]`), creating the
+/// tables on the way; the error says which segment cannot be reached.
+fn place(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let mut cur = table;
+    for (i, part) in parts.iter().enumerate() {
+        let so_far = parts[..=i].join(".");
+        let (name, index) = key_and_index(part).ok_or_else(|| {
+            format!("`{so_far}`: a key segment is a name, or a name and an index `name[2]`")
+        })?;
+        let last = i + 1 == parts.len();
+        let slot: &mut toml::Value = match index {
+            None if last => {
+                cur.insert(name.to_string(), value.clone());
+                break;
+            }
+            None => cur
+                .entry(name.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            Some(k) => {
+                let Some(toml::Value::Array(list)) = cur.get_mut(name) else {
+                    return Err(format!(
+                        "`{name}` is not a list here, so `{so_far}` has no element to set"
+                    ));
+                };
+                let len = list.len();
+                let Some(element) = list.get_mut(k) else {
+                    return Err(format!(
+                        "`{so_far}`: the list has {len} element(s), indices 0 to {} (set the whole list to add one)",
+                        len.saturating_sub(1)
+                    ));
+                };
+                if last {
+                    *element = value.clone();
+                    break;
+                }
+                element
+            }
+        };
+        let toml::Value::Table(t) = slot else {
+            return Err(format!("`{so_far}` is not a table"));
+        };
+        cur = t;
+    }
+    Ok(())
+}
+
 /// Where each dotted path of a configuration came from.
 type Origins = HashMap<String, Origin>;
 
@@ -362,50 +409,8 @@ impl Layered {
         };
         let path = path.trim();
         let value = Self::set_value(s, path, raw)?;
-        let err = |msg: String| one(Some(Origin::Override(s.to_string())), path, raw, msg);
-        let parts: Vec<&str> = path.split('.').collect();
-        let mut cur = table;
-        for (i, part) in parts.iter().enumerate() {
-            let so_far = parts[..=i].join(".");
-            let (name, index) = key_and_index(part).ok_or_else(|| {
-                err(format!(
-                    "`{so_far}`: a key segment is a name, or a name and an index `name[2]`"
-                ))
-            })?;
-            let last = i + 1 == parts.len();
-            let slot: &mut toml::Value = match index {
-                None if last => {
-                    cur.insert(name.to_string(), value.clone());
-                    break;
-                }
-                None => cur
-                    .entry(name.to_string())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new())),
-                Some(k) => {
-                    let Some(toml::Value::Array(list)) = cur.get_mut(name) else {
-                        return Err(err(format!(
-                            "`{name}` is not a list here, so `{so_far}` has no element to set"
-                        )));
-                    };
-                    let len = list.len();
-                    let Some(element) = list.get_mut(k) else {
-                        return Err(err(format!(
-                            "`{so_far}`: the list has {len} element(s), indices 0 to {} (set the whole list to add one)",
-                            len.saturating_sub(1)
-                        )));
-                    };
-                    if last {
-                        *element = value.clone();
-                        break;
-                    }
-                    element
-                }
-            };
-            let toml::Value::Table(t) = slot else {
-                return Err(err(format!("`{so_far}` is not a table")));
-            };
-            cur = t;
-        }
+        place(table, path, value)
+            .map_err(|msg| one(Some(Origin::Override(s.to_string())), path, raw, msg))?;
         origins.retain(|k, _| {
             k != path && !k.starts_with(&format!("{path}.")) && !k.starts_with(&format!("{path}["))
         });
