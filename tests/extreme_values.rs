@@ -39,96 +39,93 @@ fn numbers(table: &toml::Table, prefix: &str, out: &mut Vec<(String, bool)>) {
 
 #[test]
 fn every_number_at_every_extreme_is_accepted_or_refused_naming_a_field() {
-    let text = include_str!("../pipeline.toml");
-    let table: toml::Table = text.parse().expect("the embedded configuration parses");
-    let mut fields = vec![];
-    numbers(&table, "", &mut fields);
-    assert!(fields.len() > 60, "{} numeric fields", fields.len());
+    let (fields, sets) = extreme_sets();
+    assert!(fields > 60, "{fields} numeric fields");
     let (mut accepted, mut warned, mut refused) = (0, 0, 0);
     let mut failures = vec![];
-    for (field, array) in &fields {
-        for v in VALUES {
-            let value = if *array {
-                format!("[{v}]")
-            } else {
-                v.to_string()
-            };
-            let set = format!("{field}={value}");
-            let start = Instant::now();
-            let outcome = catch_unwind(AssertUnwindSafe(|| {
-                match rnpipe::study::load(None, None, std::slice::from_ref(&set)) {
-                    Ok(study) => rnpipe::study::graph(&study)
-                        .map(|g| (g.nodes().len(), !study.warnings.is_empty()))
-                        .map_err(|e| vec![format!("graph: {e}")]),
-                    Err(errors) => Err(errors
-                        .0
-                        .iter()
-                        .map(|e| {
-                            if e.field.is_empty() || e.message.is_empty() {
-                                format!("an error without a field or a message: {e}")
-                            } else {
-                                String::new()
-                            }
-                        })
-                        .collect()),
-                }
-            }));
-            let took = start.elapsed();
-            if took > CASE_LIMIT {
-                failures.push(format!("{set}: {took:?}"));
+    for set in &sets {
+        let start = Instant::now();
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            match rnpipe::study::load(None, None, std::slice::from_ref(set)) {
+                Ok(study) => rnpipe::study::graph(&study)
+                    .map(|g| (g.nodes().len(), !study.warnings.is_empty()))
+                    .map_err(|e| vec![format!("graph: {e}")]),
+                Err(errors) => Err(errors
+                    .0
+                    .iter()
+                    .map(|e| {
+                        if e.field.is_empty() || e.message.is_empty() {
+                            format!("an error without a field or a message: {e}")
+                        } else {
+                            String::new()
+                        }
+                    })
+                    .collect()),
             }
-            match outcome {
-                Err(_) => failures.push(format!("{set}: panicked")),
-                Ok(Ok((nodes, warnings))) => {
-                    accepted += 1;
-                    warned += usize::from(warnings);
-                    if nodes == 0 {
-                        failures.push(format!("{set}: accepted with an empty graph"));
-                    }
+        }));
+        let took = start.elapsed();
+        if took > CASE_LIMIT {
+            failures.push(format!("{set}: {took:?}"));
+        }
+        match outcome {
+            Err(_) => failures.push(format!("{set}: panicked")),
+            Ok(Ok((nodes, warnings))) => {
+                accepted += 1;
+                warned += usize::from(warnings);
+                if nodes == 0 {
+                    failures.push(format!("{set}: accepted with an empty graph"));
                 }
-                Ok(Err(messages)) => {
-                    refused += 1;
-                    let bad: Vec<String> = messages.into_iter().filter(|m| !m.is_empty()).collect();
-                    if !bad.is_empty() {
-                        failures.push(format!("{set}: {}", bad.join("; ")));
-                    }
+            }
+            Ok(Err(messages)) => {
+                refused += 1;
+                let bad: Vec<String> = messages.into_iter().filter(|m| !m.is_empty()).collect();
+                if !bad.is_empty() {
+                    failures.push(format!("{set}: {}", bad.join("; ")));
                 }
             }
         }
     }
     println!(
-        "{} fields × {} values: {accepted} accepted ({warned} with warnings), {refused} refused",
-        fields.len(),
+        "{fields} fields × {} values: {accepted} accepted ({warned} with warnings), {refused} refused",
         VALUES.len()
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // NaN and the infinities are never a physical value: refused wherever a number is read.
-    assert!(refused >= 3 * fields.len(), "{refused} refused");
+    assert!(refused >= 3 * fields, "{refused} refused");
 }
 
-/// Every `--set FIELD=V` of the extremes above that loads (with the smoke profile), each as
-/// given.
-fn accepted_on_smoke() -> Vec<String> {
-    let table: toml::Table = include_str!("../pipeline.toml").parse().unwrap();
+/// The numeric fields of the embedded configuration, and every `--set FIELD=V` of them at the
+/// extremes (an array of numbers as a one-element array).
+fn extreme_sets() -> (usize, Vec<String>) {
+    let table: toml::Table = include_str!("../pipeline.toml")
+        .parse()
+        .expect("the embedded configuration parses");
     let mut fields = vec![];
     numbers(&table, "", &mut fields);
-    let mut out = vec![];
-    for (field, array) in &fields {
-        for v in VALUES {
-            let set = if *array {
-                format!("{field}=[{v}]")
-            } else {
-                format!("{field}={v}")
-            };
+    let sets = fields
+        .iter()
+        .flat_map(|(field, array)| {
+            VALUES.iter().map(move |v| match array {
+                true => format!("{field}=[{v}]"),
+                false => format!("{field}={v}"),
+            })
+        })
+        .collect();
+    (fields.len(), sets)
+}
+
+/// Every extreme of [`extreme_sets`] that loads with the smoke profile.
+fn accepted_on_smoke() -> Vec<String> {
+    extreme_sets()
+        .1
+        .into_iter()
+        .filter(|set| {
             let loads = catch_unwind(AssertUnwindSafe(|| {
-                rnpipe::study::load(None, Some("smoke"), std::slice::from_ref(&set)).is_ok()
+                rnpipe::study::load(None, Some("smoke"), std::slice::from_ref(set)).is_ok()
             }));
-            if matches!(loads, Ok(true)) {
-                out.push(set);
-            }
-        }
-    }
-    out
+            matches!(loads, Ok(true))
+        })
+        .collect()
 }
 
 /// The accepted extremes built: each study of the smoke profile with one of them, on one store

@@ -245,18 +245,17 @@ impl TypedStage for RadiationStage {
 pub struct Radiation {
     /// Frequencies (Hz), ascending.
     pub f: Vec<f64>,
-    /// `r[n][i]` row-major M_n × M_n at f_i.
-    pub r: Vec<Vec<Vec<C64>>>,
     /// Velocity Gram matrices per order.
     pub s: Vec<Vec<f64>>,
-    /// `r` by columns, real and imaginary parts apart (for [`radiated_form`]).
-    split: Vec<Vec<SplitMatrix>>,
+    /// `R_n(f_i)` as `r[n][i]`, by columns with real and imaginary parts apart (for
+    /// [`radiated_form`]).
+    r: Vec<Vec<SplitMatrix>>,
 }
 
 impl Radiation {
     /// The matrices `r[n][i]` (row-major M_n × M_n at `f[i]`) and Gram matrices `s[n]`.
     pub fn new(f: Vec<f64>, r: Vec<Vec<Vec<C64>>>, s: Vec<Vec<f64>>) -> Radiation {
-        let split = r
+        let r = r
             .iter()
             .map(|by_f| {
                 by_f.iter()
@@ -264,7 +263,7 @@ impl Radiation {
                     .collect()
             })
             .collect();
-        Radiation { f, r, s, split }
+        Radiation { f, s, r }
     }
 
     /// Read from `wheel.radiation`.
@@ -298,27 +297,8 @@ impl Radiation {
 
     /// `R_n(f)` by linear interpolation in log f (a convex combination: Hermitian and positive
     /// semi-definite like the samples); constant beyond the grid.
-    pub fn at(&self, n: usize, f: f64) -> Vec<C64> {
-        let fs = &self.f;
-        if f <= fs[0] {
-            return self.r[n][0].clone();
-        }
-        let last = fs.len() - 1;
-        if f >= fs[last] {
-            return self.r[n][last].clone();
-        }
-        let i = fs.partition_point(|x| *x <= f) - 1;
-        let t = (f / fs[i]).ln() / (fs[i + 1] / fs[i]).ln();
-        self.r[n][i]
-            .iter()
-            .zip(&self.r[n][i + 1])
-            .map(|(a, b)| a * (1.0 - t) + b * t)
-            .collect()
-    }
-
-    /// [`Self::at`] by columns, parts apart: the same numbers.
-    pub fn at_split(&self, n: usize, f: f64) -> SplitMatrix {
-        let (fs, r) = (&self.f, &self.split[n]);
+    pub fn at(&self, n: usize, f: f64) -> SplitMatrix {
+        let (fs, r) = (&self.f, &self.r[n]);
         let last = fs.len() - 1;
         if f <= fs[0] {
             return r[0].clone();
@@ -410,7 +390,7 @@ pub fn powers_of(
     for n in -nmax..=nmax {
         let o = n.unsigned_abs() as usize;
         let resps = wheelset.order_responses(n, omega - n as f64 * spin, loads)?;
-        let r_bem = rad.map(|rad| &*r_of[o].get_or_insert_with(|| rad.at_split(o, f)));
+        let r_bem = rad.map(|rad| &*r_of[o].get_or_insert_with(|| rad.at(o, f)));
         let fr = &model.orders[o].energy_fractions;
         // Class 1: radial and circumferential types; 0: axial.
         let radial: Vec<bool> = fr.iter().map(|f| !is_axial(*f)).collect();
