@@ -141,7 +141,15 @@ const CASES: &[Case] = &[
     set(
         &["--set=roughness.join=\"log_wavelength\"", "--set=roughness.table=\"inline\"", "--set=roughness.wavelengths_m=[0.001, 100.0]", "--set=roughness.rail_db=[0.0, 0.0]", "--set=roughness.wheel_db=[0.0, 0.0]"],
         "roughness.join",
-        "default synthesis only",
+        "default synthesis and named spectra only",
+    ),
+    set(&["--set=roughness.table=\"named\"", "--set=roughness.rail=\"cnossos_x\"", "--set=roughness.wheel=\"none\""], "roughness.rail", "cnossos_m"),
+    set(&["--set=roughness.table=\"named\"", "--set=roughness.wheel=\"cnossos_disc\""], "roughness.rail", "iso3095_limit"),
+    set(&["--set=roughness.wheel=\"cnossos_disc\""], "roughness.wheel", "table = \"named\""),
+    set(
+        &["--set=roughness.table=\"named\"", "--set=roughness.rail=\"cnossos_m\"", "--set=roughness.wheel=\"none\"", "--set=roughness.long_wavelength=\"none\""],
+        "study.speeds_kmh",
+        "which end at 1.99",
     ),
     set(&["--set=wheel_radiation.model=\"magic\""], "wheel_radiation.model", "bem"),
     set(&["--set=track.foundation=\"sand\""], "track.foundation", "slab"),

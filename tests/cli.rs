@@ -1571,8 +1571,8 @@ fn slope_bands_and_the_differences_section() {
     let section = &md[md
         .find("## Differences from the paper")
         .expect("the section")..];
-    // The smoke profile has the paper's comb already: that hypothesis is this study, built.
-    assert_eq!(section.matches("| not built |").count(), 11, "{section}");
+    // Thirteen hypotheses; the smoke profile has the paper's comb already: that one is this study.
+    assert_eq!(section.matches("| not built |").count(), 12, "{section}");
     // Fig. 18's words, checked at 350 km/h: the tiny grid reaches the 50-500 Hz statement at
     // 25 m in part and not the 630-2000 Hz one.
     let ranking = &section[section.find("### The source ranking").expect("the ranking")..];

@@ -47,7 +47,7 @@ impl Hypothesis {
 pub const FLAT_ROUGHNESS: &str = "roughness of one level (diagnostic)";
 
 /// The hypotheses, in the order the report lists them.
-pub const HYPOTHESES: [Hypothesis; 12] = [
+pub const HYPOTHESES: [Hypothesis; 13] = [
     Hypothesis {
         id: "slab damping 0.02",
         change: Change::Sets(&["track.slab_loss_factor=0.02"]),
@@ -97,6 +97,15 @@ pub const HYPOTHESES: [Hypothesis; 12] = [
         id: "roughness joined in lg λ",
         change: Change::Sets(&["roughness.join=\"log_wavelength\""]),
         basis: "Between 0.5 m and 2 m the paper's roughness is \"linearly dependent on wavelength\"; read as linear in lg λ instead (the straight line of a band plot), the join lies up to 2.6 dB higher (at 1 m). It excites the bands V/λ, 28-222 Hz over 200-400 km/h: does the slab's or the wheel's low-frequency part carry any slope?",
+    },
+    Hypothesis {
+        id: "rail of a maintained network (CNOSSOS-EU M)",
+        change: Change::Sets(&[
+            "roughness.table=\"named\"",
+            "roughness.rail=\"cnossos_m\"",
+            "roughness.wheel=\"cnossos_disc\"",
+        ]),
+        basis: "The paper measured the line's rail (Fig. 7); the default takes the ISO 3095:2013 limit, a reference-track roughness. CNOSSOS-EU's rail of an average, normally maintained network (Directive (EU) 2015/996 Appendix G, Table G-2, class M) lies 1-4.5 dB below the limit from 8 to 40 cm and up to 4 dB above it from 2.5 to 6 cm, as measured high-speed rails are reported to lie below the limit above about 8 cm: it rises 12 dB per decade of wavelength from 2.5 to 25 cm where the limit rises 19. With the same wheel and long-wave part, does a flatter measured-type rail explain the slab's and the rail's slopes and the ranking at 25 m?",
     },
     Hypothesis {
         id: FLAT_ROUGHNESS,

@@ -4,13 +4,18 @@
 
 use super::config::{RoughnessConfig, DEFAULT_ROUGHNESS_WAVELENGTHS_M};
 use super::csv::FileError;
+use rnpipe_interaction::roughness_classes::NamedRoughness;
 use std::path::Path;
 
 /// The wavelength range of the roughness of `[roughness]`, or a message naming the file, line
 /// and problem.
 pub fn wavelength_range(r: &RoughnessConfig, config_dir: &Path) -> Result<(f64, f64), FileError> {
+    check_named_fields(r)?;
     if r.table == "default" {
         return Ok(DEFAULT_ROUGHNESS_WAVELENGTHS_M);
+    }
+    if r.table == "named" {
+        return Ok(named(r)?.wavelength_range_m());
     }
     let (rail, _) = spectra(r, config_dir)?;
     let lo = rail.wavelengths_m.iter().copied().fold(f64::MAX, f64::min);
@@ -32,14 +37,63 @@ pub fn source(
             RoughnessJoin::LogWavelength => RoughnessSource::Synthesis(Join::LogWavelength),
         });
     }
+    check_named_fields(r)?;
+    if r.table == "named" {
+        return Ok(RoughnessSource::Named(named(r)?));
+    }
     if r.join != RoughnessJoin::default() {
         return Err(FileError::Contents(format!(
-            "roughness.join = \"log_wavelength\" applies to the default synthesis only, not to roughness.table = \"{}\" (remove it, or use table = \"default\")",
+            "roughness.join = \"log_wavelength\" applies to the default synthesis and named spectra only, not to roughness.table = \"{}\" (remove it, or use table = \"default\" or \"named\")",
             r.table
         )));
     }
     let (rail, wheel) = spectra(r, config_dir)?;
     Ok(RoughnessSource::Tables { rail, wheel })
+}
+
+/// `roughness.rail`, `wheel` and `long_wavelength` belong to `table = "named"`: elsewhere they
+/// would be silently ignored.
+fn check_named_fields(r: &RoughnessConfig) -> Result<(), FileError> {
+    if r.table == "named" {
+        return Ok(());
+    }
+    let set = [
+        ("roughness.rail", r.rail.is_some()),
+        ("roughness.wheel", r.wheel.is_some()),
+        ("roughness.long_wavelength", r.long_wavelength.is_some()),
+    ];
+    match set.iter().find(|(_, s)| *s) {
+        Some((field, _)) => Err(FileError::Contents(format!(
+            "{field} names a published spectrum, which applies to roughness.table = \"named\" only, not to \"{}\" (remove it, or use table = \"named\")",
+            r.table
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The named spectra of `table = "named"`.
+fn named(r: &RoughnessConfig) -> Result<NamedRoughness, FileError> {
+    use super::interaction::config::RoughnessJoin;
+    use rnpipe_interaction::roughness::Join;
+    let rail = r.rail.ok_or_else(|| {
+        FileError::Contents(
+            "roughness.table = \"named\" needs roughness.rail: \"iso3095_limit\", \"cnossos_e\" or \"cnossos_m\"".into(),
+        )
+    })?;
+    let wheel = r.wheel.ok_or_else(|| {
+        FileError::Contents(
+            "roughness.table = \"named\" needs roughness.wheel: \"cnossos_disc\", \"cnossos_cast_iron\", \"cnossos_composite\" or \"none\"".into(),
+        )
+    })?;
+    Ok(NamedRoughness {
+        rail,
+        wheel,
+        long_wavelength: r.long_wavelength.unwrap_or_default(),
+        join: match r.join {
+            RoughnessJoin::Wavelength => Join::Wavelength,
+            RoughnessJoin::LogWavelength => Join::LogWavelength,
+        },
+    })
 }
 
 /// Rail and wheel spectra of `inline` lists or a CSV file.

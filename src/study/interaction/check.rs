@@ -168,7 +168,7 @@ fn check_roughness_cover(v: &mut Validator<'_>, c: &StudyConfig, roughness_range
     let s = &c.study;
     let (lmin, lmax) = roughness_range;
     let data = match c.roughness.table.as_str() {
-        "default" | "inline" => "the roughness data".to_string(),
+        "default" | "inline" | "named" => "the roughness data".to_string(),
         file => format!("the roughness data of \"{file}\""),
     };
     // Each speed meets the frequency range: the field named is the one the user set (the speed

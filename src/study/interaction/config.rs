@@ -1,5 +1,6 @@
 //! `[train]`, `[forces]`, `[roughness]` and `[contact]` of `pipeline.toml` (stage 3, Fig. 14, Eq. 9): the schema and its checks.
 
+use rnpipe_interaction::roughness_classes::{LongWavelength, RailSpectrum, WheelSpectrum};
 use serde::{Deserialize, Serialize};
 
 /// `[train]` (Fig. 14).
@@ -18,9 +19,20 @@ pub struct TrainConfig {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoughnessConfig {
-    /// `default`, `inline` (the three lists below) or a CSV file `wavelength_m,rail_db,wheel_db`
-    /// (path relative to the config).
+    /// `default`, `named` (the published spectra `rail` and `wheel` below), `inline` (the three
+    /// lists below) or a CSV file `wavelength_m,rail_db,wheel_db` (path relative to the config).
     pub table: String,
+    /// `named`: the rail spectrum (`iso3095_limit`, `cnossos_e`, `cnossos_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rail: Option<RailSpectrum>,
+    /// `named`: the wheel spectrum (`cnossos_disc`, `cnossos_cast_iron`, `cnossos_composite`,
+    /// `none`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel: Option<WheelSpectrum>,
+    /// `named`: `synthesis` (the named sum up to 0.5 m, the synthesis' long-wave part from 2 m;
+    /// the default) or `none` (the table alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub long_wavelength: Option<LongWavelength>,
     /// `inline`: 1/3-octave centre wavelengths (m).
     #[serde(default)]
     pub wavelengths_m: Vec<f64>,
@@ -35,7 +47,8 @@ pub struct RoughnessConfig {
     /// `eq32` (the filter of Eq. 32 with the Hertz half-length) or a CSV file
     /// `wavelength_m,filter_db` (attenuation in dB, interpolated in log wavelength).
     pub contact_filter: String,
-    /// The default synthesis's join between 0.5 m and 2 m.
+    /// The join between 0.5 m and 2 m of the default synthesis (and of a named spectrum with
+    /// the synthesis' long-wave part).
     #[serde(default)]
     pub join: RoughnessJoin,
 }

@@ -5,6 +5,8 @@
 //!   contact-patch half-length;
 //! - [`roughness`]: 1/3-octave wavelength spectra, the default synthesis, the contact filter
 //!   (Eq. 32) and the periodic narrow-band roughness `z_q` with seeded random phases;
+//! - [`roughness_classes`]: published spectra by name (the ISO 3095:2013 limit, the CNOSSOS-EU
+//!   rail and wheel classes) and their combination with the synthesis' long-wave part;
 //! - [`fourier_series`]: the linear systems of the Fourier-series method for one or several
 //!   wheelsets interacting through the rail, with parametric excitation.
 //!
@@ -15,3 +17,4 @@
 pub mod fourier_series;
 pub mod hertz;
 pub mod roughness;
+pub mod roughness_classes;

@@ -108,12 +108,12 @@ impl BandSpectrum {
     }
 }
 
-fn exact(nominal_m: f64) -> f64 {
+pub(crate) fn exact(nominal_m: f64) -> f64 {
     10f64.powf((10.0 * nominal_m.log10()).round() / 10.0)
 }
 
 /// Linear interpolation of a table (x ascending) with flat extension.
-fn interp(table: &[(f64, f64)], x: f64) -> f64 {
+pub(crate) fn interp(table: &[(f64, f64)], x: f64) -> f64 {
     if x <= table[0].0 {
         return table[0].1;
     }
@@ -181,7 +181,7 @@ pub enum Join {
 
 impl Join {
     /// The fraction of the way from 0.5 m (`lo`) to 2 m (`hi`) at λ.
-    fn fraction(self, lam: f64, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn fraction(self, lam: f64, lo: f64, hi: f64) -> f64 {
         match self {
             Join::Wavelength => (lam - lo) / (hi - lo),
             Join::LogWavelength => (lam / lo).ln() / (hi / lo).ln(),
@@ -243,6 +243,8 @@ pub enum RoughnessSource {
     /// [`synthesis`] with another join (a variant of its own, so that `Default`'s cache keys
     /// stay what they are).
     Synthesis(Join),
+    /// Published rail and wheel spectra by name ([`crate::roughness_classes`]).
+    Named(crate::roughness_classes::NamedRoughness),
     /// Rail and wheel spectra, combined incoherently.
     Tables {
         /// Rail.
@@ -258,6 +260,7 @@ impl RoughnessSource {
         match self {
             RoughnessSource::Default => default_combined(),
             RoughnessSource::Synthesis(join) => synthesis(*join),
+            RoughnessSource::Named(named) => named.combined(),
             RoughnessSource::Tables { rail, wheel } => combine(rail, wheel),
         }
     }
