@@ -158,4 +158,24 @@ mod tests {
         );
         assert_eq!(lines, vec!["t.k: 1.0 -> 2.0".to_string()]);
     }
+
+    /// Parameters read back from an artifact's JSON metadata are the bits that were written
+    /// (serde_json's `float_roundtrip`): `why` and `status` compare them with the graph's and
+    /// must not report a parameter as changed by a parse one ulp off.
+    #[test]
+    fn parameters_round_trip_through_json_to_the_bit() {
+        let mut x = 0.0f64;
+        let mut values = vec![350.0 / 3.6, 0.325 + 0.65, 0.1 + 0.2, 1.0 / 3.0];
+        for _ in 0..2000 {
+            // A deterministic spread of magnitudes and mantissas.
+            x = (x * 1.618_033_988_749_895 + 0.414_213_562_373_095).fract();
+            values.push((x - 0.5) * 10f64.powi((x * 40.0) as i32 - 20));
+        }
+        let v = serde_json::to_value(&values).unwrap();
+        let text = serde_json::to_string(&v).unwrap();
+        let back: Value = serde_json::from_str(&text).unwrap();
+        let mut lines = vec![];
+        diff(&v, &back, "", &mut lines);
+        assert!(lines.is_empty(), "{lines:?}");
+    }
 }
