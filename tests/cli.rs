@@ -1030,6 +1030,7 @@ fn wheel_power_exports_and_models() {
         if o.status.success() {
             by_order += String::from_utf8_lossy(&o.stdout)
                 .lines()
+                .filter(|l| !l.starts_with('#'))
                 .skip(1)
                 .map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap())
                 .sum::<f64>();
@@ -1395,6 +1396,62 @@ fn noise_fit_uses_the_fit_range_or_the_given_speeds() {
     }
 }
 
+/// Every export carries its columns' units and references: a CSV header comment without a
+/// comma, a JSON `units` list beside `columns`, NPY field titles `column [unit]`.
+#[test]
+fn exports_carry_their_units() {
+    let (dir, store) = scratch_store();
+    ok(&tiny(
+        &store,
+        &[],
+        &["build", "--no-plots", "--only", "track.decay"],
+    ));
+    let out = tiny(&store, &[], &["export", "track.decay"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let comment = lines.next().unwrap();
+    assert_eq!(
+        comment,
+        "# rnpipe export track.decay; units: band_hz [Hz]; decay_db_per_m [dB/m]"
+    );
+    assert!(!comment.contains(','));
+    assert_eq!(lines.next(), Some("band_hz,decay_db_per_m"));
+    let json = ok(&tiny(
+        &store,
+        &[],
+        &["export", "track.decay", "--format", "json"],
+    ));
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["units"], serde_json::json!(["Hz", "dB/m"]));
+    let npy = dir.path().join("decay.npy");
+    let npy_arg = npy.to_str().unwrap();
+    ok(&tiny(
+        &store,
+        &[],
+        &["export", "track.decay", "--format", "npy", "-o", npy_arg],
+    ));
+    let bytes = std::fs::read(&npy).unwrap();
+    let header = String::from_utf8_lossy(&bytes[10..200]);
+    assert!(
+        header.contains("(('band_hz [Hz]', 'band_hz'), '<f8'), (('decay_db_per_m [dB/m]', 'decay_db_per_m'), '<f8')"),
+        "{header}"
+    );
+    // A raw array: its unit on the value column, none on the index.
+    let raw = tiny(
+        &store,
+        &[],
+        &["export", "--array", "frequency_free_hz", "track.slab_modes"],
+    );
+    let raw = String::from_utf8(raw.stdout).unwrap();
+    assert!(
+        raw.starts_with(
+            "# rnpipe export track.slab_modes --array frequency_free_hz; units: value [Hz]\n"
+        ),
+        "{raw}"
+    );
+}
+
 #[test]
 fn exports_name_receivers_and_sources() {
     let (dir, store) = scratch_store();
@@ -1441,7 +1498,7 @@ fn exports_name_receivers_and_sources() {
     let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
     let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
     assert!(
-        header.contains("('receiver', '<U9'), ('speed_kmh', '<f8')"),
+        header.contains("('receiver', '<U9'), (('speed_kmh [km/h]', 'speed_kmh'), '<f8')"),
         "{header}"
     );
     // The name, then speed, four L_Aeq,T and twelve ISO 3095 columns.
@@ -1475,7 +1532,7 @@ fn exports_name_receivers_and_sources() {
     assert_eq!(&chars[18..26], b"25m_3.5m");
     assert_eq!(
         ds.get_var_attr_as_string("total_dba", "units").unwrap(),
-        "dB(A)"
+        "dB(A) re 20 uPa"
     );
     assert_eq!(
         ds.get_var_attr_as_string("speed_kmh", "units").unwrap(),

@@ -130,6 +130,7 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
     ]);
     let totals: Vec<f64> = overall
         .lines()
+        .filter(|l| !l.starts_with('#'))
         .skip(1)
         .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
         .collect();

@@ -6,6 +6,8 @@ from typing import Any, Callable, Dict, List, Optional
 import numpy as np
 
 __version__: str
+#: The most worker threads a build takes (as the CLI's `--jobs`).
+MAX_JOBS: int
 
 class RnpipeError(Exception): ...
 class ConfigError(RnpipeError): ...

@@ -32,6 +32,18 @@ def tables() -> List[Dict[str, Any]]:
 _LAYOUTS = {t["name"]: t for t in tables()}
 
 
+def _jobs(jobs: Optional[int]) -> int:
+    """``jobs`` as the native layer takes it: a count of threads, 0 for every core."""
+    if jobs is None:
+        return 0
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or not 0 <= jobs <= _native.MAX_JOBS:
+        raise _native.UsageError(
+            f"error: jobs = {jobs!r}: give a number of threads from 1 to {_native.MAX_JOBS}"
+            " (None or 0: every core)"
+        )
+    return jobs
+
+
 def _has(module: str) -> bool:
     try:
         __import__(module)
@@ -186,7 +198,7 @@ class Study:
         force_l = [force] if isinstance(force, str) else list(force or [])
         cb, bar = _progress.observer(progress, self._native.count(only_l), "rnpipe build")
         try:
-            rep = self._native.build_json(only_l, force_l, jobs or 0, cb)
+            rep = self._native.build_json(only_l, force_l, _jobs(jobs), cb)
         finally:
             if bar is not None:
                 bar.close()
@@ -286,7 +298,7 @@ class Study:
         cb, bar = _progress.observer(progress, 0, "rnpipe sweep")
         try:
             text = self._native.sweep_json(
-                axis_args(axes), study_args(studies), differences, collect, jobs or 0, cb
+                axis_args(axes), study_args(studies), differences, collect, _jobs(jobs), cb
             )
         finally:
             if bar is not None:

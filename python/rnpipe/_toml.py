@@ -49,10 +49,18 @@ def set_args(sets: Sets) -> list[str]:
 
 def axis_args(axes: Mapping[str, Iterable[Any]] | None) -> list[str]:
     """Sweep axes ``{"track.pad_stiffness_n_per_m": [5e7, 8e7]}`` as ``KEY=V1,V2`` arguments."""
-    if not axes:
+    if axes is None:
         return []
+    if not isinstance(axes, Mapping):
+        raise TypeError(
+            f"sweep axes must be a mapping {{KEY: [values]}}, not {type(axes).__name__}"
+        )
     out = []
     for k, values in axes.items():
+        if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+            raise TypeError(
+                f"sweep axis {k}: give a list of values, not {type(values).__name__} {values!r}"
+            )
         vs = [toml_value(v) for v in values]
         if len(vs) < 2:
             raise ValueError(f"sweep axis {k}: give at least two values, got {vs}")
@@ -62,9 +70,22 @@ def axis_args(axes: Mapping[str, Iterable[Any]] | None) -> list[str]:
 
 def study_args(studies: Iterable[Mapping[str, Any] | str] | None) -> list[str]:
     """Listed studies ``[{"KEY": value, ...}, ...]`` as ``KEY=VALUE;KEY=VALUE`` arguments."""
-    if not studies:
+    if studies is None:
         return []
-    return [
-        s if isinstance(s, str) else ";".join(f"{k}={toml_value(v)}" for k, v in s.items())
-        for s in studies
-    ]
+    if isinstance(studies, (str, bytes, Mapping)) or not isinstance(studies, Iterable):
+        raise TypeError(
+            f"sweep studies must be a list of overrides ([{{KEY: value}}, ...] or "
+            f"[\"KEY=VALUE;KEY=VALUE\", ...]), not {type(studies).__name__}"
+        )
+    out = []
+    for i, s in enumerate(studies):
+        if isinstance(s, str):
+            out.append(s)
+        elif isinstance(s, Mapping):
+            out.append(";".join(f"{k}={toml_value(v)}" for k, v in s.items()))
+        else:
+            raise TypeError(
+                f"sweep studies[{i}]: a mapping {{KEY: value}} or a string "
+                f"\"KEY=VALUE;KEY=VALUE\", not {type(s).__name__}"
+            )
+    return out

@@ -26,5 +26,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::tables, m)?)?;
     m.add_function(wrap_pyfunction!(study::embedded_config, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_JOBS", rnpipe::runner::MAX_JOBS)?;
     errors::register(m)
 }

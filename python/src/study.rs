@@ -7,7 +7,7 @@ use crate::errors;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rnpipe::runner::{self, BuildOptions, Graph};
-use rnpipe::store::remote::Remote;
+use rnpipe::store::open::open_named;
 use rnpipe::store::{Artifact, Store};
 use rnpipe::study::export::{ExportOptions, LoadingCase, RailChoice};
 use rnpipe::study::table::SpeedSelection;
@@ -29,16 +29,17 @@ pub struct Study {
 /// The store at `dir` with the remote of `remote` (else the configuration's `[store] remote`),
 /// as the CLI opens it.
 fn open_store(dir: PathBuf, remote: Option<&str>, s: &LoadedStudy) -> PyResult<Store> {
-    let store = Store::open(&dir).map_err(errors::artifact)?;
-    let (url, field) = match remote.filter(|r| !r.is_empty()) {
-        Some(r) => (r, "remote"),
-        None => (s.config.store.remote.as_str(), "store.remote"),
-    };
-    if url.is_empty() {
-        return Ok(store);
-    }
-    let r = Remote::open(url).map_err(|e| errors::usage(format!("{field}: {e}")))?;
-    Ok(store.with_remote(r))
+    let remotes = [
+        ("remote", remote.unwrap_or("")),
+        ("store.remote", s.config.store.remote.as_str()),
+    ];
+    open_named(&dir, "store", &remotes).map_err(|e| {
+        if e.is_input() {
+            errors::usage(e)
+        } else {
+            errors::artifact(e)
+        }
+    })
 }
 
 /// A string option of `export`.

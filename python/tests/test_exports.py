@@ -115,10 +115,10 @@ def test_units_and_complex_values_are_labelled(built):
     # In long form (pandas), the coordinates are the CLI's columns again.
     long = built.export("noise.bands", output="pandas")
     assert list(long.columns)[:3] == ["speed_kmh", "receiver", "band_hz"]
-    assert bands["total_dba"].attrs["units"] == "dB(A)"
+    assert bands["total_dba"].attrs["units"] == "dB(A) re 20 uPa"
     assert list(bands["receiver"].values) == [r["name"] for r in built.config["receivers"]]
     overall = built.export("noise.overall")
-    assert overall.attrs["units"]["total_lpafmax_dba"] == "dB(A)"
+    assert overall.attrs["units"]["total_lpafmax_dba"] == "dB(A) re 20 uPa"
     assert list(overall["receiver"][:4]) == [r["name"] for r in built.config["receivers"]]
 
 
@@ -177,3 +177,70 @@ def test_without_the_extras_installed_every_call_returns_numpy(built):
         [sys.executable, "-c", BARE, str(built.store), *TINY_SETS], capture_output=True, text=True
     )
     assert r.returncode == 0 and "bare ok" in r.stdout, r.stderr
+
+
+def cli_export(rnpipe_bin, store, tmp_path, table, fmt, options, array=None):
+    out = tmp_path / f"{table}.{fmt}"
+    args = ["export", table, "--format", fmt, "-o", str(out)]
+    if array:
+        args += ["--array", array]
+    for k, v in options.items():
+        args += ["--" + k.replace("_", "-"), str(v)]
+    cli(rnpipe_bin, store, *args)
+    return out
+
+
+def nc_names(var) -> list[str]:
+    """A NetCDF-3 `char (row, strlen)` variable's UTF-8 names."""
+    return [b"".join(r).decode("utf-8").rstrip("\x00") for r in var.data]
+
+
+@pytest.mark.parametrize("table", NAMES)
+def test_netcdf_export_reads_back_as_the_npy_export(built, rnpipe_bin, tmp_path, table):
+    """`--format nc` of every public table, read by scipy's NetCDF-3 reader and by xarray, holds
+    the NPY export's columns bit for bit along `row`, each number with a `units` attribute where
+    its name carries one."""
+    from scipy.io import netcdf_file
+    import xarray as xr
+
+    options = OPTIONS.get(table, {})
+    ref = np.load(cli_export(rnpipe_bin, built.store, tmp_path, table, "npy", options))
+    path = cli_export(rnpipe_bin, built.store, tmp_path, table, "nc", options)
+    with netcdf_file(path, "r", mmap=False) as f:
+        assert f.dimensions["row"] == len(ref), table
+        for c in ref.dtype.names:
+            v = f.variables[c]
+            if ref[c].dtype.kind in "US":
+                assert v.dimensions == ("row", c + "_strlen")
+                assert nc_names(v) == [str(x) for x in ref[c]], (table, c)
+            else:
+                assert v.dimensions == ("row",)
+                assert same(v.data, ref[c]), (table, c)
+                assert v.long_name.decode() == c
+    ds = xr.open_dataset(path, engine="scipy")
+    for c in ref.dtype.names:
+        if ref[c].dtype.kind not in "US":
+            assert same(ds[c].values, ref[c]), (table, c)
+            if c.endswith("_hz"):
+                assert ds[c].attrs["units"] == "Hz", (table, c)
+            if c.endswith("_dba"):
+                assert ds[c].attrs["units"] == "dB(A) re 20 uPa", (table, c)
+    ds.close()
+
+
+def test_netcdf_array_export_has_the_axes_and_both_parts(built, rnpipe_bin, tmp_path):
+    """A complex raw array (`--array`) as `<name>_re` / `<name>_im` over its axes, the
+    frequency axis with its coordinate, equal to the NPY export of the same array."""
+    from scipy.io import netcdf_file
+
+    node = "track.point_receptance@0kmh"
+    ref = np.load(cli_export(rnpipe_bin, built.store, tmp_path, node, "npy", {}, "receptance"))
+    freq = np.load(cli_export(rnpipe_bin, built.store, tmp_path, node, "npy", {}, "frequency_hz"))
+    path = cli_export(rnpipe_bin, built.store, tmp_path, node, "nc", {}, "receptance")
+    with netcdf_file(path, "r", mmap=False) as f:
+        re, im = f.variables["receptance_re"], f.variables["receptance_im"]
+        assert re.dimensions == ("loading", "position", "frequency") == im.dimensions
+        assert re.units.decode() == "m/N"
+        assert same(re.data, ref.real) and same(im.data, ref.imag)
+        assert same(f.variables["frequency"].data, freq)
+        assert f.variables["frequency"].units.decode() == "Hz"

@@ -181,3 +181,36 @@ def test_an_unusual_value_is_a_warning_with_the_cli_message(rnpipe_bin, tmp_path
     assert f"warning: {msg}" in r.stderr
     s.build(only="track.decay", progress=False)
     assert s.artifact("track.decay").meta["warnings"] == [msg]
+
+
+def test_a_store_must_be_a_folder_named(tmp_path):
+    """As the CLI's ``--store``: an empty name or a file is a usage error naming ``store``."""
+    with pytest.raises(rnpipe.UsageError, match=r"`store` = \"\": empty"):
+        rnpipe.Study(profile="smoke", store="")
+    f = tmp_path / "a-file"
+    f.write_text("x")
+    with pytest.raises(rnpipe.UsageError, match="exists and is not a folder"):
+        rnpipe.Study(profile="smoke", store=f)
+
+
+@pytest.mark.parametrize("jobs", [-1, 10**20, 2.5, "2", True])
+def test_jobs_out_of_range_is_a_usage_error(built, jobs):
+    with pytest.raises(rnpipe.UsageError, match="jobs = "):
+        built.build(jobs=jobs, progress=False)
+
+
+@pytest.mark.parametrize(
+    "axes, studies, needle",
+    [
+        (["track.pad_stiffness_n_per_m"], None, "axes must be a mapping"),
+        ({"track.pad_stiffness_n_per_m": "5e7,8e7"}, None, "give a list of values"),
+        ({"track.pad_stiffness_n_per_m": 5e7}, None, "give a list of values"),
+        (None, {"track.pad_stiffness_n_per_m": 5e7}, "a list of overrides"),
+        (None, [3], r"studies\[0\]"),
+    ],
+)
+def test_sweep_arguments_of_the_wrong_shape_are_refused(built, axes, studies, needle):
+    """A string iterated as values, or a mapping taken for a list, would sweep something else
+    without a word: refused before anything is built."""
+    with pytest.raises(TypeError, match=needle):
+        built.sweep(axes=axes, studies=studies, progress=False)

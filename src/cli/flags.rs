@@ -55,7 +55,7 @@ pub struct Cli {
     pub remote: Option<String>,
     /// Worker threads, at most 1024 (default 0: all cores).
     #[arg(long, short = 'j', global = true, default_value_t = 0,
-          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(0..=1024))]
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(0..=crate::runner::MAX_JOBS as u64))]
     pub jobs: usize,
     /// Command.
     #[command(subcommand)]

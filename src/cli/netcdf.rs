@@ -3,8 +3,9 @@
 //! `units` and `long_name` attributes, and no C library on either side.
 //!
 //! - A table: one dimension `row`; each numeric column a `double` variable over it, named as the
-//!   column, with the unit its name's suffix carries (`_hz` → Hz, `_dba` → dB(A), ...); a named
-//!   column (receiver, source) a `char` variable `(row, <column>_strlen)` of UTF-8 names.
+//!   column, with the unit of the table's layout (else the one its name's suffix carries,
+//!   `_hz` → Hz); a named column (receiver, source) a `char` variable `(row,
+//!   <column>_strlen)` of UTF-8 names.
 //! - A raw array (`--array`): its axes as dimensions (an axis repeated, as in `[mode, mode]`,
 //!   gets `mode_2`), the values in `double` with the array's unit; a complex array as the two
 //!   variables `<name>_re` and `<name>_im`; each axis for which the artifact holds a 1-D real
@@ -50,7 +51,7 @@ fn def(e: impl std::fmt::Debug) -> NetcdfError {
 pub fn column_unit(name: &str) -> Option<&'static str> {
     const SUFFIXES: [(&str, &str); 14] = [
         ("_db_per_m", "dB/m"),
-        ("_dba", "dB(A)"),
+        ("_dba", "dB(A) re 20 uPa"),
         ("_db", "dB"),
         ("_hz", "Hz"),
         ("_kmh", "km/h"),
@@ -71,7 +72,12 @@ pub fn column_unit(name: &str) -> Option<&'static str> {
 }
 
 /// Write `t` (public table `title`) to `path`.
-pub fn write_table(t: &Table, title: &str, path: &Path) -> Result<(), NetcdfError> {
+pub fn write_table(
+    t: &Table,
+    title: &str,
+    units: &[String],
+    path: &Path,
+) -> Result<(), NetcdfError> {
     let rows = t.rows.len();
     let mut ds = DataSet::new();
     ds.add_fixed_dim("row", rows).map_err(def)?;
@@ -98,7 +104,8 @@ pub fn write_table(t: &Table, title: &str, path: &Path) -> Result<(), NetcdfErro
             chars.push((name.clone(), bytes));
         } else {
             ds.add_var_f64(name, &["row"]).map_err(def)?;
-            if let Some(u) = column_unit(name) {
+            let unit = units.get(c).filter(|u| !u.is_empty()).map(String::as_str);
+            if let Some(u) = unit.or_else(|| column_unit(name)) {
                 ds.add_var_attr_string(name, "units", u).map_err(def)?;
             }
         }
@@ -255,7 +262,7 @@ mod tests {
             labels: [(0, vec!["7.5m_1.2m".to_string(), "25m".to_string()])].into(),
         };
         let p = dir.path().join("t.nc");
-        write_table(&t, "noise.bands", &p).unwrap();
+        write_table(&t, "noise.bands", &[], &p).unwrap();
         let mut r = FileReader::open(&p).unwrap();
         let vars = r.read_all_vars().unwrap();
         let ds = r.data_set();
@@ -264,7 +271,7 @@ mod tests {
         assert_eq!(ds.get_var_attr_as_string("band_hz", "units").unwrap(), "Hz");
         assert_eq!(
             ds.get_var_attr_as_string("total_dba", "units").unwrap(),
-            "dB(A)"
+            "dB(A) re 20 uPa"
         );
         let names = vars["receiver"].get_u8().unwrap();
         assert_eq!(&names[..9], b"7.5m_1.2m");
@@ -297,7 +304,7 @@ mod tests {
     fn column_units_follow_the_suffix() {
         assert_eq!(column_unit("decay_db_per_m"), Some("dB/m"));
         assert_eq!(column_unit("frequency_hz"), Some("Hz"));
-        assert_eq!(column_unit("wheel_lpafmax_dba"), Some("dB(A)"));
+        assert_eq!(column_unit("wheel_lpafmax_dba"), Some("dB(A) re 20 uPa"));
         assert_eq!(column_unit("beta_per_m"), Some("1/m"));
         assert_eq!(column_unit("re"), None);
     }

@@ -54,11 +54,30 @@ fn invalid(e: String) -> std::io::Error {
     std::io::Error::new(std::io::ErrorKind::InvalidData, e)
 }
 
-/// Write table `title`: named columns as strings (CSV, JSON, NetCDF) or fixed-width unicode
-/// fields (NPY).
+/// The CSV header comment: the table and each column's unit (`# rnpipe export noise.bands;
+/// units: band_hz [Hz]; total_dba [dB(A) re 20 uPa]`), for readers that skip `#` lines
+/// (numpy's `loadtxt`, pandas' `comment="#"`, MATLAB's `CommentStyle`). Without a comma, so
+/// that a reader that does not skip it fails on the next line rather than taking it for the
+/// header.
+fn csv_comment(t: &Table, title: &str, units: &[String]) -> String {
+    let with: Vec<String> = t
+        .columns
+        .iter()
+        .zip(units)
+        .filter(|(_, u)| !u.is_empty())
+        .map(|(c, u)| format!("{c} [{u}]"))
+        .collect();
+    format!("# rnpipe export {title}; units: {}", with.join("; "))
+}
+
+/// Write table `title`, each column with its unit from `units` (parallel to the columns, ""
+/// for names and indices): named columns as strings (CSV, JSON, NetCDF) or fixed-width unicode
+/// fields (NPY); the units in a CSV header comment, a JSON `units` list, NPY field titles
+/// (`column [unit]`) and NetCDF `units` attributes.
 pub fn write_table(
     t: &Table,
     title: &str,
+    units: &[String],
     format: ExportFormat,
     path: Option<&Path>,
 ) -> std::io::Result<()> {
@@ -66,6 +85,7 @@ pub fn write_table(
         ExportFormat::Nc => Ok(super::netcdf::write_table(
             t,
             title,
+            units,
             needs_file(path, "nc")?,
         )?),
         ExportFormat::Msh => Err(std::io::Error::new(
@@ -74,6 +94,7 @@ pub fn write_table(
         )),
         ExportFormat::Csv => {
             let mut w = sink(path)?;
+            writeln!(w, "{}", csv_comment(t, title, units))?;
             writeln!(w, "{}", t.columns.join(","))?;
             for (i, r) in t.rows.iter().enumerate() {
                 let cells = r
@@ -104,17 +125,18 @@ pub fn write_table(
                 })
                 .collect::<Result<Vec<_>, String>>()
                 .map_err(invalid)?;
-            let v = serde_json::json!({"columns": t.columns, "rows": rows});
+            let v = serde_json::json!({"columns": t.columns, "units": units, "rows": rows});
             writeln!(w, "{v}")?;
             w.flush()
         }
-        ExportFormat::Npy => write_npy_table(t, needs_file(path, "npy")?),
+        ExportFormat::Npy => write_npy_table(t, units, needs_file(path, "npy")?),
     }
 }
 
 /// A structured array with one field per column: `<f8`, or `<U{n}` (n UTF-32 code units, the
-/// longest name) for a named column.
-fn write_npy_table(t: &Table, p: &Path) -> std::io::Result<()> {
+/// longest name) for a named column; a column with a unit has the title `column [unit]`
+/// (`a.dtype.fields["band_hz"][2]`).
+fn write_npy_table(t: &Table, units: &[String], p: &Path) -> std::io::Result<()> {
     let width: Vec<Option<usize>> = (0..t.columns.len())
         .map(|c| {
             t.labels.get(&c).map(|names| {
@@ -132,9 +154,17 @@ fn write_npy_table(t: &Table, p: &Path) -> std::io::Result<()> {
         t.columns
             .iter()
             .zip(&width)
-            .map(|(c, w)| match w {
-                Some(n) => format!("('{c}', '<U{n}')"),
-                None => format!("('{c}', '<f8')"),
+            .zip(units)
+            .map(|((c, w), u)| {
+                let field = if u.is_empty() {
+                    format!("'{c}'")
+                } else {
+                    format!("('{c} [{u}]', '{c}')")
+                };
+                match w {
+                    Some(n) => format!("({field}, '<U{n}')"),
+                    None => format!("({field}, '<f8')"),
+                }
             })
             .collect::<Vec<_>>()
             .join(", ")
@@ -233,13 +263,16 @@ pub fn write_array(
                 idx.extend(v);
                 rows.push(idx);
             }
+            let mut units = vec![String::new(); a.axes.len()];
+            units.resize(columns.len(), a.unit.clone());
             write_table(
                 &Table {
                     columns,
                     rows,
                     labels: Default::default(),
                 },
-                &format!("{node}: {}", a.name),
+                &format!("{node} --array {}", a.name),
+                &units,
                 format,
                 path,
             )
@@ -271,7 +304,8 @@ pub fn write_mesh(
                     .collect(),
                 labels: Default::default(),
             };
-            write_table(&t, "wheelset.mesh", other, path)
+            let units = [String::new(), "m".into(), "m".into()];
+            write_table(&t, "wheelset.mesh", &units, other, path)
         }
     }
 }

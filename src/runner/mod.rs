@@ -406,6 +406,9 @@ impl Observer for Silent {
     fn warn(&self, _: &str) {}
 }
 
+/// The most worker threads a build takes (`--jobs`, `Study.build(jobs=)`).
+pub const MAX_JOBS: usize = 1024;
+
 /// Build options.
 #[derive(Clone, Debug, Default)]
 pub struct BuildOptions {

@@ -20,6 +20,7 @@ pub mod gc;
 pub mod mcap_format;
 mod mcap_lengths;
 mod meta;
+pub mod open;
 pub mod payload;
 pub mod remote;
 

@@ -65,6 +65,29 @@ pub fn public_names() -> Vec<&'static str> {
     public_tables().map(|t| t.name).collect()
 }
 
+/// The unit of each of `columns` of public table `name`, from its layout (`X_im` and `im`
+/// have the unit of `X_re` and `re`); "" where the layout names none (names, or a table not
+/// public).
+pub fn column_units(name: &str, columns: &[String]) -> Vec<String> {
+    let layout = public_tables().find(|t| t.name == name).map(|t| t.layout);
+    columns
+        .iter()
+        .map(|c| {
+            let Some(l) = layout else {
+                return String::new();
+            };
+            let key = match c.strip_suffix("_im") {
+                Some(x) => format!("{x}_re"),
+                None if c == "im" => "re".to_string(),
+                None => c.clone(),
+            };
+            l.column(&key)
+                .or_else(|| l.column(c))
+                .map_or(String::new(), |col| col.unit.to_string())
+        })
+        .collect()
+}
+
 /// Build the public table `name`.
 pub fn table(
     study: &LoadedStudy,

@@ -22,7 +22,15 @@ pub fn ok(o: &std::process::Output) -> String {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
-    String::from_utf8_lossy(&o.stdout).into_owned()
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    // An export's CSV header comment (`# rnpipe export TABLE; units: ...`, checked by
+    // `cli::exports_carry_their_units`) is left out: the tables read from their header line.
+    match out.strip_prefix("# rnpipe export ") {
+        Some(rest) => rest
+            .split_once('\n')
+            .map_or(String::new(), |(_, t)| t.to_string()),
+        None => out,
+    }
 }
 
 /// `(node, action, key)` of every node of a `build --report json` report.

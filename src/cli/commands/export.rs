@@ -59,7 +59,8 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
         receiver: a.receiver.clone(),
     };
     let t = export::table(&s, &g, &store, &a.name, &opts).map_err(usage_or_failed)?;
-    output::write_table(&t, &a.name, a.format, out).map_err(|e| write_error(e, out))
+    let units = crate::study::export::column_units(&a.name, &t.columns);
+    output::write_table(&t, &a.name, &units, a.format, out).map_err(|e| write_error(e, out))
 }
 
 /// A wrong request exits 2, anything else 1.

@@ -11,7 +11,7 @@ pub mod sweep;
 use crate::cli::error::CliError;
 use crate::cli::flags::Cli;
 use crate::runner::Graph;
-use crate::store::remote::Remote;
+use crate::store::open::{open_named, OpenError};
 use crate::store::Store;
 use crate::study::{self, LoadedStudy};
 
@@ -55,25 +55,28 @@ pub fn existing_dir_or_none(flag: &str, path: &std::path::Path) -> Result<(), Cl
     }
 }
 
+/// `open_named`'s error as the CLI says it: a mistake typed (exit 2) or a failure (exit 1).
+fn open_error(e: OpenError) -> CliError {
+    if e.is_input() {
+        input(e)
+    } else {
+        failed(e)
+    }
+}
+
 /// The store of `--store`, with the remote of `--remote` or `RNPIPE_REMOTE` if given.
 pub fn open_store(cli: &Cli) -> Result<Store, CliError> {
-    existing_dir_or_none("--store", &cli.store)?;
-    let store = Store::open(&cli.store).map_err(failed)?;
-    match &cli.remote {
-        Some(url) if !url.is_empty() => {
-            Ok(store.with_remote(Remote::open(url).map_err(|e| input(format!("--remote: {e}")))?))
-        }
-        _ => Ok(store),
-    }
+    let remote = cli.remote.as_deref().unwrap_or("");
+    open_named(&cli.store, "--store", &[("--remote", remote)]).map_err(open_error)
 }
 
 /// The store with the configuration's `[store] remote` when neither `--remote` nor
 /// `RNPIPE_REMOTE` is given.
 pub fn open_store_for(cli: &Cli, s: &LoadedStudy) -> Result<Store, CliError> {
-    let store = open_store(cli)?;
-    let url = &s.config.store.remote;
-    if store.remote().is_some() || url.is_empty() {
-        return Ok(store);
-    }
-    Ok(store.with_remote(Remote::open(url).map_err(|e| input(format!("store.remote: {e}")))?))
+    let remote = cli.remote.as_deref().unwrap_or("");
+    let remotes = [
+        ("--remote", remote),
+        ("store.remote", s.config.store.remote.as_str()),
+    ];
+    open_named(&cli.store, "--store", &remotes).map_err(open_error)
 }

@@ -22,6 +22,11 @@ use crate::study::stage::{col, dim, shared, Layout, PublicTable, StageEntry};
 use crate::study::table::ExportFlag;
 
 /// Stage 6.
+/// The unit of an A-weighted sound pressure level.
+const LEVEL: &str = "dB(A) re 20 uPa";
+/// The unit of a level's slope against lg V: dB(A) per decade of speed.
+const SLOPE: &str = "dB(A) per decade of V";
+
 pub const STAGE: StageEntry = StageEntry {
     name: "noise",
     add_nodes: graph::add_nodes,
@@ -38,7 +43,7 @@ pub const STAGE: StageEntry = StageEntry {
                     shared::RECEIVER,
                     shared::SPEED,
                     shared::BAND,
-                    col("*_dba", "dB(A)", "A-weighted sound pressure level of the source at the receiver (Eqs. 30-31)"),
+                    col("*_dba", LEVEL, "A-weighted sound pressure level of the source at the receiver (Eqs. 30-31)"),
                 ],
             },
         },
@@ -52,10 +57,10 @@ pub const STAGE: StageEntry = StageEntry {
                 columns: &[
                     shared::RECEIVER,
                     shared::SPEED,
-                    col("*_lpafmax_dba", "dB(A)", "maximum A-weighted, F-weighted level of the pass-by (ISO 3095)"),
-                    col("*_lpaeq_tp_dba", "dB(A)", "A-weighted equivalent level over the pass-by time T_p (ISO 3095)"),
-                    col("*_tel_dba", "dB(A)", "transit exposure level (ISO 3095)"),
-                    col("*_dba", "dB(A)", "A-weighted sound pressure level of the source at the receiver (Eqs. 30-31)"),
+                    col("*_lpafmax_dba", LEVEL, "maximum A-weighted, F-weighted level of the pass-by (ISO 3095)"),
+                    col("*_lpaeq_tp_dba", LEVEL, "A-weighted equivalent level over the pass-by time T_p (ISO 3095)"),
+                    col("*_tel_dba", LEVEL, "transit exposure level (ISO 3095)"),
+                    col("*_dba", LEVEL, "A-weighted sound pressure level of the source at the receiver (Eqs. 30-31)"),
                 ],
             },
         },
@@ -68,7 +73,7 @@ pub const STAGE: StageEntry = StageEntry {
                 complex: "",
                 columns: &[
                     shared::TIME,
-                    col("*_dba", "dB(A)", "A-weighted, F-weighted level L_pAF(t) of the source"),
+                    col("*_dba", LEVEL, "A-weighted, F-weighted level L_pAF(t) of the source"),
                 ],
             },
         },
@@ -82,7 +87,7 @@ pub const STAGE: StageEntry = StageEntry {
                 columns: &[
                     shared::TIME,
                     shared::BAND,
-                    col("*_dba", "dB(A)", "A-weighted, F-weighted band level of the whole train"),
+                    col("*_dba", LEVEL, "A-weighted, F-weighted band level of the whole train"),
                 ],
             },
         },
@@ -96,8 +101,8 @@ pub const STAGE: StageEntry = StageEntry {
                 columns: &[
                     shared::RECEIVER,
                     shared::SOURCE,
-                    col("a", "dB(A)", "slope of L = a lg(V / 1 km/h) + b over the fitted speeds (Table 2)"),
-                    col("b", "dB(A)", "intercept of the fit L = a lg(V / 1 km/h) + b (Table 2)"),
+                    col("a", SLOPE, "slope of L = a lg(V / 1 km/h) + b over the fitted speeds (Table 2)"),
+                    col("b", LEVEL, "intercept of the fit L = a lg(V / 1 km/h) + b (Table 2)"),
                 ],
             },
         },
@@ -113,8 +118,8 @@ pub const STAGE: StageEntry = StageEntry {
                     shared::SOURCE,
                     shared::BAND,
                     col("share", "1", "the band's share of the overall energy, averaged over the fitted speeds"),
-                    col("band_slope", "dB(A)", "slope a of the band's own level-speed fit"),
-                    col("contribution", "dB(A)", "share times band slope: the band's part of the overall slope"),
+                    col("band_slope", SLOPE, "slope a of the band's own level-speed fit"),
+                    col("contribution", SLOPE, "share times band slope: the band's part of the overall slope"),
                 ],
             },
         },
