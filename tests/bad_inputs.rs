@@ -522,3 +522,42 @@ fn every_bad_input_is_a_clear_error() {
     );
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
+
+/// A configuration holding a hundred thousand speeds (every one the same, or all distinct) is
+/// refused within two seconds with a message of a few lines: the count named, the list quoted
+/// by its start.
+#[test]
+fn a_list_of_a_hundred_thousand_speeds_is_refused_at_once() {
+    let embedded = rnpipe::study::EMBEDDED_PIPELINE;
+    let default = "speeds_kmh = [160.0, 200.0, 250.0, 300.0, 350.0, 400.0]";
+    assert!(embedded.contains(default));
+    let same = vec!["350.0".to_string(); 100_000];
+    let distinct: Vec<String> = (0..100_000)
+        .map(|i| format!("{}", 200.0 + i as f64 * 1e-3))
+        .collect();
+    for speeds in [same, distinct] {
+        let dir = tempfile::tempdir().unwrap();
+        let cfg = dir.path().join("many.toml");
+        let list = format!("speeds_kmh = [{}]", speeds.join(", "));
+        std::fs::write(&cfg, embedded.replace(default, &list)).unwrap();
+        let t = Instant::now();
+        let o = Command::new(env!("CARGO_BIN_EXE_rnpipe"))
+            .arg("--store")
+            .arg(dir.path().join("store"))
+            .arg("--config")
+            .arg(&cfg)
+            .args(["build", "--dry-run", "--no-plots"])
+            .output()
+            .unwrap();
+        let took = t.elapsed();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{}", &err[..err.len().min(2000)]);
+        assert!(
+            err.contains("`study.speeds_kmh` = [100000 speeds]: at most 1000"),
+            "{}",
+            &err[..err.len().min(2000)]
+        );
+        assert!(err.len() < 20_000, "{} bytes of message", err.len());
+        assert!(took < Duration::from_secs(2), "{took:?}");
+    }
+}

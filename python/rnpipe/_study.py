@@ -38,7 +38,7 @@ def _jobs(jobs: Optional[int]) -> int:
         return 0
     if isinstance(jobs, bool) or not isinstance(jobs, int) or not 0 <= jobs <= _native.MAX_JOBS:
         raise _native.UsageError(
-            f"error: jobs = {jobs!r}: give a number of threads from 1 to {_native.MAX_JOBS}"
+            f"error: jobs = {jobs!r}: a number of threads, at most {_native.MAX_JOBS}"
             " (None or 0: every core)"
         )
     return jobs

@@ -7,7 +7,7 @@ use crate::errors;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rnpipe::runner::{self, BuildOptions, Graph};
-use rnpipe::store::open::open_named;
+use rnpipe::store::open::{new_or_existing_folder, open_named};
 use rnpipe::store::{Artifact, Store};
 use rnpipe::study::export::{ExportOptions, LoadingCase, RailChoice};
 use rnpipe::study::table::SpeedSelection;
@@ -145,8 +145,9 @@ impl Study {
         jobs: usize,
         warnings: Vec<String>,
     ) -> PyResult<BuildOptions> {
-        if jobs > 1024 {
-            return Err(errors::usage(format!("jobs = {jobs}: at most 1024")));
+        if jobs > runner::MAX_JOBS {
+            let most = runner::MAX_JOBS;
+            return Err(errors::usage(format!("jobs = {jobs}: at most {most}")));
         }
         for n in &only {
             self.graph.node(n).map_err(errors::usage)?;
@@ -356,6 +357,7 @@ impl Study {
 
     /// `rnpipe plot --out OUT`: every figure whose artifacts are built; the files written.
     fn figures(&self, py: Python<'_>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
+        new_or_existing_folder(&out, "out").map_err(errors::usage)?;
         let (l, g, s) = (self.loaded.clone(), self.graph.clone(), self.store.clone());
         py.detach(|| study::plots::write_figures(&l, &g, &s, &out))
             .map_err(errors::build)
@@ -363,6 +365,7 @@ impl Study {
 
     /// `rnpipe report --out OUT`: the report and its figures; the files written.
     fn report(&self, py: Python<'_>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
+        new_or_existing_folder(&out, "out").map_err(errors::usage)?;
         let (l, g, s) = (self.loaded.clone(), self.graph.clone(), self.store.clone());
         let (c, p, sets) = (self.config.clone(), self.profile.clone(), self.sets.clone());
         py.detach(|| {

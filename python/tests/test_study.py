@@ -214,3 +214,11 @@ def test_sweep_arguments_of_the_wrong_shape_are_refused(built, axes, studies, ne
     without a word: refused before anything is built."""
     with pytest.raises(TypeError, match=needle):
         built.sweep(axes=axes, studies=studies, progress=False)
+
+
+def test_figures_and_report_need_a_folder(built, tmp_path):
+    f = tmp_path / "a-file"
+    f.write_text("x")
+    for write in (built.figures, built.report):
+        with pytest.raises(rnpipe.UsageError, match="`out` = .*exists and is not a folder"):
+            write(out=f)

@@ -32,10 +32,35 @@ impl fmt::Display for Origin {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Origin::File { file, line, column } => write!(f, "{file}:{line}:{column}"),
-            Origin::Override(s) => write!(f, "--set {s}"),
+            Origin::Override(s) => write!(f, "--set {}", clip(s)),
         }
     }
 }
+
+/// Longest value (characters) a message quotes whole.
+const QUOTED_MAX: usize = 200;
+
+/// `s`, or its first characters and its length when it is longer than [`QUOTED_MAX`]: a message
+/// about a list of a hundred thousand speeds quotes its start, not the list.
+fn clip(s: &str) -> std::borrow::Cow<'_, str> {
+    clip_to(s, QUOTED_MAX)
+}
+
+/// Longest message (characters) said whole: one that quotes a long list is cut.
+const MESSAGE_MAX: usize = 1000;
+
+/// [`clip`] at `max` characters.
+fn clip_to(s: &str, max: usize) -> std::borrow::Cow<'_, str> {
+    let n = s.chars().count();
+    if n <= max {
+        return s.into();
+    }
+    let head: String = s.chars().take(max - 40).collect();
+    format!("{head}… ({n} characters)").into()
+}
+
+/// Most errors (and warnings) a validation keeps; the rest are counted.
+const REPORTED_MAX: usize = 50;
 
 /// A physical parameter for [`Validator::plausible`]: field, value, lowest and highest
 /// plausible value, what is typical.
@@ -67,10 +92,11 @@ impl fmt::Display for ConfigError {
         if let Some(o) = &self.origin {
             write!(f, "{o}: ")?;
         }
-        if self.value.is_empty() {
-            write!(f, "`{}`: {}", self.field, self.message)
-        } else {
-            write!(f, "`{}` = {}: {}", self.field, self.value, self.message)
+        let message = clip_to(&self.message, MESSAGE_MAX);
+        match (self.field.is_empty(), self.value.is_empty()) {
+            (true, _) => write!(f, "{message}"),
+            (false, true) => write!(f, "`{}`: {message}", self.field),
+            (false, false) => write!(f, "`{}` = {}: {message}", self.field, clip(&self.value)),
         }
     }
 }
@@ -105,26 +131,59 @@ pub struct Layered {
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before
-        .rsplit('\n')
-        .next()
-        .map(|s| s.chars().count())
-        .unwrap_or(0)
-        + 1;
-    (line, column)
+    Positions::new(text).at(offset)
+}
+
+/// 1-based (line, column) of byte offsets in a text, for offsets asked mostly in increasing
+/// order (a document's values): each is counted on from the last, so that the spans of a
+/// list of a hundred thousand values on one line take one pass, not one pass each.
+struct Positions<'t> {
+    text: &'t str,
+    offset: usize,
+    line: usize,
+    column: usize,
+}
+
+impl<'t> Positions<'t> {
+    fn new(text: &'t str) -> Self {
+        Positions {
+            text,
+            offset: 0,
+            line: 1,
+            column: 1,
+        }
+    }
+
+    fn at(&mut self, offset: usize) -> (usize, usize) {
+        let mut offset = offset.min(self.text.len());
+        while !self.text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        if offset < self.offset {
+            *self = Positions::new(self.text);
+        }
+        for ch in self.text[self.offset..offset].chars() {
+            if ch == '\n' {
+                self.line += 1;
+                self.column = 1;
+            } else {
+                self.column += 1;
+            }
+        }
+        self.offset = offset;
+        (self.line, self.column)
+    }
 }
 
 fn collect_spans(
     v: &toml::de::DeValue<'_>,
     span: std::ops::Range<usize>,
     path: &str,
-    text: &str,
+    pos: &mut Positions<'_>,
     file: &str,
     out: &mut HashMap<String, Origin>,
 ) {
-    let (line, column) = line_col(text, span.start);
+    let (line, column) = pos.at(span.start);
     out.insert(
         path.to_string(),
         Origin::File {
@@ -140,7 +199,7 @@ fn collect_spans(
             } else {
                 format!("{path}.{}", k.get_ref())
             };
-            collect_spans(val.get_ref(), val.span(), &p, text, file, out);
+            collect_spans(val.get_ref(), val.span(), &p, pos, file, out);
         }
     } else if let Some(a) = v.as_array() {
         for (i, val) in a.iter().enumerate() {
@@ -148,7 +207,7 @@ fn collect_spans(
                 val.get_ref(),
                 val.span(),
                 &format!("{path}[{i}]"),
-                text,
+                pos,
                 file,
                 out,
             );
@@ -302,7 +361,7 @@ impl Layered {
         if let Ok(doc) = toml::de::DeTable::parse(text) {
             let span = doc.span();
             let v = toml::de::DeValue::Table(doc.into_inner());
-            collect_spans(&v, span, "", text, file, &mut origins);
+            collect_spans(&v, span, "", &mut Positions::new(text), file, &mut origins);
         }
         Ok((table, origins))
     }
@@ -517,6 +576,8 @@ pub struct Validator<'a> {
     pub errors: Vec<ConfigError>,
     /// What is possible but unusual (a value outside its usual range): said, not refused.
     pub warnings: Vec<ConfigError>,
+    /// Errors found beyond the first [`REPORTED_MAX`], counted only.
+    unreported: usize,
 }
 
 impl<'a> Validator<'a> {
@@ -526,12 +587,15 @@ impl<'a> Validator<'a> {
             layered,
             errors: vec![],
             warnings: vec![],
+            unreported: 0,
         }
     }
 
     /// Record an error at `field` unless `ok`.
     pub fn check(&mut self, ok: bool, field: &str, value: impl fmt::Display, allowed: &str) {
-        if !ok {
+        if !ok && self.errors.len() >= REPORTED_MAX {
+            self.unreported += 1;
+        } else if !ok {
             self.errors.push(ConfigError {
                 origin: self.layered.origin(field),
                 field: field.into(),
@@ -627,7 +691,10 @@ impl<'a> Validator<'a> {
     /// A warning at `field` unless `ok`: the value is possible, only unusual. One warning per
     /// field: the first (the plausible range's comes before a narrower usual one).
     pub fn warn_unless(&mut self, ok: bool, field: &str, value: impl fmt::Display, message: &str) {
-        if !ok && !self.warnings.iter().any(|w| w.field == field) {
+        if !ok
+            && self.warnings.len() < REPORTED_MAX
+            && !self.warnings.iter().any(|w| w.field == field)
+        {
             self.warnings.push(ConfigError {
                 origin: self.layered.origin(field),
                 field: field.into(),
@@ -653,12 +720,22 @@ impl<'a> Validator<'a> {
     }
 
     /// Finish: the errors if any, else the warnings.
-    pub fn finish(self) -> Result<Vec<ConfigError>, ConfigErrors> {
+    pub fn finish(mut self) -> Result<Vec<ConfigError>, ConfigErrors> {
         if self.errors.is_empty() {
-            Ok(self.warnings)
-        } else {
-            Err(ConfigErrors(self.errors))
+            return Ok(self.warnings);
         }
+        if self.unreported > 0 {
+            self.errors.push(ConfigError {
+                origin: None,
+                field: String::new(),
+                value: String::new(),
+                message: format!(
+                    "and {} more errors (the first {REPORTED_MAX} are shown)",
+                    self.unreported
+                ),
+            });
+        }
+        Err(ConfigErrors(self.errors))
     }
 }
 
@@ -756,5 +833,44 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("p.toml:1:"), "{e}");
+    }
+
+    /// Positions counted on from the last equal the count from the start, across multi-byte
+    /// characters and for offsets asked out of order.
+    #[test]
+    fn positions_are_counted_on_from_the_last() {
+        let text = "a = 1\nµ = [1, 2,\n  3]\n\n  é = \"ü\"\n";
+        let naive = |o: usize| {
+            let before = &text[..o];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().unwrap().chars().count() + 1;
+            (line, column)
+        };
+        let mut p = Positions::new(text);
+        let offsets: Vec<usize> = (0..=text.len())
+            .filter(|o| text.is_char_boundary(*o))
+            .collect();
+        for &o in offsets.iter().chain(offsets.iter().rev().step_by(3)) {
+            assert_eq!(p.at(o), naive(o), "offset {o}");
+        }
+    }
+
+    /// A list of a hundred thousand values is quoted by its start and length, and a validation
+    /// keeps its first errors and counts the rest: the message of a hostile input stays short.
+    #[test]
+    fn long_values_are_clipped_and_errors_counted() {
+        let speeds = vec!["350.0"; 100_000].join(", ");
+        let text = format!("[a]\nx_m = 1.0\nname = \"[{speeds}]\"\n");
+        let l = Layered::load("p.toml", &text, None, &[]).unwrap();
+        let mut v = Validator::new(&l);
+        for i in 0..2000 {
+            v.check(false, &format!("a.x_m[{i}]"), &speeds, "must differ");
+        }
+        let e = v.finish().unwrap_err();
+        assert_eq!(e.0.len(), REPORTED_MAX + 1);
+        let said = e.to_string();
+        assert!(said.len() < 60 * 400, "{} bytes", said.len());
+        assert!(said.contains("… (699998 characters)"), "{}", &said[..400]);
+        assert!(said.ends_with("and 1950 more errors (the first 50 are shown)"));
     }
 }

@@ -44,6 +44,21 @@ impl OpenError {
     }
 }
 
+/// `dir` (named by `field`) can be a folder to write into: not empty, and either absent (it
+/// will be created) or a folder.
+pub fn new_or_existing_folder(dir: &Path, field: &'static str) -> Result<(), OpenError> {
+    if dir.as_os_str().is_empty() {
+        return Err(OpenError::Empty { field });
+    }
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(OpenError::NotAFolder {
+            field,
+            path: dir.display().to_string(),
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// The store in folder `dir` (named by `field`), with the remote of the first non-empty URL of
 /// `remotes` (`(where it came from, url)`, in order of precedence), if any.
 pub fn open_named(
@@ -51,17 +66,7 @@ pub fn open_named(
     field: &'static str,
     remotes: &[(&'static str, &str)],
 ) -> Result<Store, OpenError> {
-    if dir.as_os_str().is_empty() {
-        return Err(OpenError::Empty { field });
-    }
-    if let Ok(m) = std::fs::metadata(dir) {
-        if !m.is_dir() {
-            return Err(OpenError::NotAFolder {
-                field,
-                path: dir.display().to_string(),
-            });
-        }
-    }
+    new_or_existing_folder(dir, field)?;
     let store = Store::open(dir)?;
     match remotes.iter().find(|(_, url)| !url.is_empty()) {
         Some((from, url)) => {

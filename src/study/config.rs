@@ -124,6 +124,9 @@ pub struct AirConfig {
     pub sound_speed_m_per_s: f64,
 }
 
+/// Most speeds of one study.
+pub const MAX_SPEEDS: usize = 1000;
+
 /// `[study]`: the frequency range and the speeds.
 pub(crate) fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
     let s = &c.study;
@@ -147,7 +150,17 @@ pub(crate) fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
         "[]",
         "needs at least one speed",
     );
+    v.check(
+        s.speeds_kmh.len() <= MAX_SPEEDS,
+        "study.speeds_kmh",
+        format!("[{} speeds]", s.speeds_kmh.len()),
+        &format!("at most {MAX_SPEEDS} speeds in one study (each builds its own nodes; for more, `rnpipe sweep` over studies)"),
+    );
+    if s.speeds_kmh.len() > MAX_SPEEDS {
+        return;
+    }
     let c0 = c.air.sound_speed_m_per_s;
+    let mut labels: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     for (i, sp) in s.speeds_kmh.iter().enumerate() {
         let field = format!("study.speeds_kmh[{i}]");
         v.check(
@@ -166,10 +179,7 @@ pub(crate) fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
         );
         // Node ids carry the speed's label: two speeds with one label would be one node.
         let label = super::ids::speed_label(*sp);
-        if let Some(j) = s.speeds_kmh[..i]
-            .iter()
-            .position(|o| super::ids::speed_label(*o) == label)
-        {
+        if let Some(&j) = labels.get(&label) {
             v.check(
                 false,
                 &field,
@@ -178,6 +188,8 @@ pub(crate) fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
                     "is study.speeds_kmh[{j}] again (both are {label}): the speeds must differ"
                 ),
             );
+        } else {
+            labels.insert(label, i);
         }
     }
     v.check(

@@ -11,7 +11,7 @@ pub mod sweep;
 use crate::cli::error::CliError;
 use crate::cli::flags::Cli;
 use crate::runner::Graph;
-use crate::store::open::{open_named, OpenError};
+use crate::store::open::{new_or_existing_folder, open_named, OpenError};
 use crate::store::Store;
 use crate::study::{self, LoadedStudy};
 
@@ -45,14 +45,8 @@ pub fn variants(cli: &Cli) -> Vec<study::differences::Variant> {
 /// A folder flag (`--store`, `--out`) that names something other than a folder is a usage
 /// error (exit 2) said before anything is written; a path that does not exist yet is created
 /// later.
-pub fn existing_dir_or_none(flag: &str, path: &std::path::Path) -> Result<(), CliError> {
-    match std::fs::metadata(path) {
-        Ok(m) if !m.is_dir() => Err(input(format!(
-            "`{flag}` = {}: exists and is not a folder (give a folder, new or existing)",
-            path.display()
-        ))),
-        _ => Ok(()),
-    }
+pub fn existing_dir_or_none(flag: &'static str, path: &std::path::Path) -> Result<(), CliError> {
+    new_or_existing_folder(path, flag).map_err(open_error)
 }
 
 /// `open_named`'s error as the CLI says it: a mistake typed (exit 2) or a failure (exit 1).

@@ -8,6 +8,8 @@ use crate::study::stage::FileFacts;
 /// The longest receiver name: node ids such as `noise.wheel_transfer@327.5kmh/<name>` become
 /// file names, which most file systems bound at 255 bytes.
 const MAX_RECEIVER_NAME: usize = 64;
+/// Most receivers of one study.
+const MAX_RECEIVERS: usize = 1000;
 
 /// Every check of the stage.
 pub fn check(v: &mut Validator<'_>, c: &StudyConfig, _facts: &FileFacts) {
@@ -102,6 +104,15 @@ fn check_receivers(v: &mut Validator<'_>, c: &StudyConfig) {
         "[]",
         "needs at least one receiver",
     );
+    v.check(
+        c.receivers.len() <= MAX_RECEIVERS,
+        "receivers",
+        format!("[{} receivers]", c.receivers.len()),
+        &format!("at most {MAX_RECEIVERS} receivers in one study (each builds its own nodes)"),
+    );
+    if c.receivers.len() > MAX_RECEIVERS {
+        return;
+    }
     let half_slab = 0.5 * t.slab_width_m;
     for (i, r) in c.receivers.iter().enumerate() {
         v.check(
