@@ -187,8 +187,9 @@ impl TypedStage for PointReceptanceStage {
         "track.point_receptance"
     }
     fn version(&self) -> u32 {
-        // 2: the log grid refined where the curves are steep or peak (every resonance drawn).
-        2
+        // 2: the log grid refined where the curves are steep or peak (every resonance drawn);
+        // 3: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>, p: PointReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
@@ -277,7 +278,8 @@ impl TypedStage for DecayStage {
         DECAY
     }
     fn version(&self) -> u32 {
-        1
+        // 2: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change).
+        2
     }
     fn run(&self, ctx: &Ctx<'_>, p: DecayParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
@@ -346,8 +348,9 @@ impl TypedStage for ReceptanceStage {
         "track.receptance"
     }
     fn version(&self) -> u32 {
-        // 4: load frequencies integrated only where interpolation in Ω would not do.
-        4
+        // 4: load frequencies integrated only where interpolation in Ω would not do;
+        // 5: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change).
+        5
     }
     fn run(&self, ctx: &Ctx<'_>, p: ReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;

@@ -276,6 +276,25 @@ impl LatticeSum {
         }
     }
 
+    /// `S(jΔ)`, j = 0..n, on `[0, L)` (nΔ ≤ L): the exponentials `e^{±ip jΔ}` as powers of
+    /// `e^{±ipΔ}`, two exponentials for all n points instead of two per point (within a few
+    /// ulps of [`Self::eval`] each, tested).
+    pub fn eval_steps(&self, step: f64, n: usize) -> Vec<C64> {
+        let i = C64::i();
+        let mut out = vec![C64::new(0.0, 0.0); n];
+        for k in 0..2 {
+            let z = (i * self.waves.p[k] * step).exp();
+            let w = (-i * self.waves.p[k] * step).exp();
+            let (mut zj, mut wj) = (C64::new(1.0, 0.0), C64::new(1.0, 0.0));
+            for o in out.iter_mut() {
+                *o += self.alpha[k] * zj + self.gamma[k] * wj;
+                zj *= z;
+                wj *= w;
+            }
+        }
+        out
+    }
+
     /// `S(y)` for any real y.
     pub fn eval(&self, y: f64) -> C64 {
         let m = (y / self.period).floor();
@@ -424,21 +443,10 @@ impl Track {
         )
     }
 
-    /// `I/k_p* + R(β, ω) + H(ω)` for the discrete foundations.
-    fn system_matrix(
-        &self,
-        lattice: &LatticeSum,
-        omega: f64,
-        loading: Loading,
-        seats: Option<&SeatModes>,
-    ) -> DMatrix<C64> {
+    /// `R(β, ω)`, the rail's lattice sums between seats, added to `m`: each distinct
+    /// difference `x_s − x_s'` evaluated once.
+    fn add_lattice(&self, lattice: &LatticeSum, m: &mut DMatrix<C64>) {
         let s = self.fasteners.len();
-        let mut m = match (self.foundation, seats) {
-            (Foundation::Slab, Some(seats)) => seats.seat_receptance(omega, loading),
-            _ => DMatrix::<C64>::zeros(s, s),
-        };
-        let kp_inv = 1.0 / self.pad(omega);
-        // R depends only on x_s − x_s': evaluate each distinct difference once.
         let mut uniq: Vec<(f64, C64)> = Vec::with_capacity(2 * s);
         for a in 0..s {
             for b in 0..s {
@@ -453,6 +461,56 @@ impl Track {
                 };
                 m[(a, b)] += v;
             }
+        }
+    }
+
+    /// [`Self::add_lattice`] for seats Δ apart around the bay (L = SΔ): `x_a − x_b` is
+    /// `(a − b)Δ`, folded into `[0, L)` as `(a − b)Δ` or `(S + a − b)Δ` one period back, and
+    /// the S values come from [`LatticeSum::eval_steps`].
+    fn add_lattice_uniform(&self, lattice: &LatticeSum, step: f64, m: &mut DMatrix<C64>) {
+        let s = self.fasteners.len();
+        let v = lattice.eval_steps(step, s);
+        for a in 0..s {
+            for b in 0..s {
+                m[(a, b)] += if a >= b {
+                    v[a - b]
+                } else {
+                    v[s + a - b] / lattice.shift
+                };
+            }
+        }
+    }
+
+    /// Δ when the seats lie Δ = L/S apart (`x_s = x_0 + sΔ`, the default track), for
+    /// [`LatticeSum::eval_steps`]; `None` for any other layout.
+    fn uniform_step(&self) -> Option<f64> {
+        let s = self.fasteners.len();
+        let step = self.bay_length / s as f64;
+        let x0 = *self.fasteners.first()?;
+        let uniform = (0..s)
+            .all(|k| (self.fasteners[k] - (x0 + k as f64 * step)).abs() <= 1e-12 * self.bay_length);
+        (s >= 2 && uniform).then_some(step)
+    }
+
+    /// `I/k_p* + R(β, ω) + H(ω)` for the discrete foundations.
+    fn system_matrix(
+        &self,
+        lattice: &LatticeSum,
+        omega: f64,
+        loading: Loading,
+        seats: Option<&SeatModes>,
+    ) -> DMatrix<C64> {
+        let s = self.fasteners.len();
+        let mut m = match (self.foundation, seats) {
+            (Foundation::Slab, Some(seats)) => seats.seat_receptance(omega, loading),
+            _ => DMatrix::<C64>::zeros(s, s),
+        };
+        let kp_inv = 1.0 / self.pad(omega);
+        match self.uniform_step() {
+            Some(step) => self.add_lattice_uniform(lattice, step, &mut m),
+            None => self.add_lattice(lattice, &mut m),
+        }
+        for a in 0..s {
             m[(a, a)] += kp_inv;
         }
         m
@@ -605,6 +663,40 @@ mod tests {
                 "y={y}: {cf} vs {direct}"
             );
         }
+    }
+
+    /// The lattice sums of seats Δ apart by powers of `e^{±ipΔ}` equal the sums evaluated one
+    /// by one, to rounding, from 20 Hz to 8 kHz and across the Brillouin zone (propagating and
+    /// strongly evanescent free waves alike); so does the seat matrix built from them.
+    #[test]
+    fn lattice_sums_by_powers_equal_the_direct_sums() {
+        let track = table1_track(Foundation::Rigid);
+        let step = track.uniform_step().expect("Table 1's seats are uniform");
+        let s = track.fasteners.len();
+        for f in [20.0, 180.0, 1000.0, 3000.0, 8000.0] {
+            let omega = 2.0 * PI * f;
+            for beta in [-3.0, -0.4, 0.0, 0.2, 0.48] {
+                let lat =
+                    LatticeSum::new(track.rail.at(omega).free_waves(), beta, track.bay_length);
+                let powers = lat.eval_steps(step, s);
+                let scale = powers.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                for (j, v) in powers.iter().enumerate() {
+                    let direct = lat.eval(j as f64 * step);
+                    assert!(
+                        (v - direct).norm() <= 1e-13 * scale,
+                        "{f} Hz, β = {beta}, j = {j}: {v} vs {direct}"
+                    );
+                }
+                let (mut a, mut b) = (DMatrix::zeros(s, s), DMatrix::zeros(s, s));
+                track.add_lattice_uniform(&lat, step, &mut a);
+                track.add_lattice(&lat, &mut b);
+                assert!((&a - &b).norm() <= 1e-13 * b.norm(), "{f} Hz, β = {beta}");
+            }
+        }
+        // Seats not Δ apart take the direct sums.
+        let mut uneven = track.clone();
+        uneven.fasteners[3] += 0.01;
+        assert!(uneven.uniform_step().is_none());
     }
 
     #[test]
