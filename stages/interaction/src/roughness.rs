@@ -96,7 +96,7 @@ impl BandSpectrum {
     }
 
     /// `(lg λ, level)` in ascending λ.
-    fn log_table(&self) -> Vec<(f64, f64)> {
+    pub(crate) fn log_table(&self) -> Vec<(f64, f64)> {
         let mut t: Vec<(f64, f64)> = self
             .wavelengths_m
             .iter()
@@ -268,17 +268,7 @@ impl RoughnessSource {
 
 /// Combine rail and wheel spectra incoherently on the rail's band centres.
 pub fn combine(rail: &BandSpectrum, wheel: &BandSpectrum) -> BandSpectrum {
-    let table = |s: &BandSpectrum| {
-        let mut t: Vec<(f64, f64)> = s
-            .wavelengths_m
-            .iter()
-            .map(|l| l.log10())
-            .zip(s.levels_db.iter().copied())
-            .collect();
-        t.sort_by(|a, b| a.0.total_cmp(&b.0));
-        t
-    };
-    let tw = table(wheel);
+    let tw = wheel.log_table();
     BandSpectrum {
         wavelengths_m: rail.wavelengths_m.clone(),
         levels_db: rail

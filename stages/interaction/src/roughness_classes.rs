@@ -161,18 +161,6 @@ fn energetic_sum(a: f64, b: f64) -> f64 {
     10.0 * (10f64.powf(a / 10.0) + 10f64.powf(b / 10.0)).log10()
 }
 
-/// A spectrum as `(lg λ, level)` in ascending λ.
-fn log_table(s: &BandSpectrum) -> Vec<(f64, f64)> {
-    let mut t: Vec<(f64, f64)> = s
-        .wavelengths_m
-        .iter()
-        .map(|l| l.log10())
-        .zip(s.levels_db.iter().copied())
-        .collect();
-    t.sort_by(|a, b| a.0.total_cmp(&b.0));
-    t
-}
-
 impl NamedRoughness {
     /// The wavelength range (m) of [`Self::combined`]'s bands.
     pub fn wavelength_range_m(&self) -> (f64, f64) {
@@ -184,8 +172,8 @@ impl NamedRoughness {
 
     /// The combined spectrum (module docs), bands in ascending wavelength.
     pub fn combined(&self) -> BandSpectrum {
-        let rail = log_table(&self.rail.spectrum());
-        let wheel = self.wheel.spectrum().map(|w| log_table(&w));
+        let rail = self.rail.spectrum().log_table();
+        let wheel = self.wheel.spectrum().map(|w| w.log_table());
         let with_wheel = |lam: f64, r: f64| match &wheel {
             Some(w) => energetic_sum(r, interp(w, lam.log10())),
             None => r,
