@@ -605,6 +605,25 @@ impl<'a> Validator<'a> {
         }
     }
 
+    /// Whether the list at `field` holds at most `max` `items` (its length `n`); an error
+    /// naming the count and `why` otherwise, so that the caller skips its per-item checks.
+    pub fn count_at_most(
+        &mut self,
+        field: &str,
+        n: usize,
+        max: usize,
+        items: &str,
+        why: &str,
+    ) -> bool {
+        self.check(
+            n <= max,
+            field,
+            format!("[{n} {items}]"),
+            &format!("at most {max} {items} in one study ({why})"),
+        );
+        n <= max
+    }
+
     /// Whether the value at `field` is the embedded default's (not written by the user in a
     /// file of theirs or a `--set`).
     pub fn is_embedded_default(&self, field: &str) -> bool {

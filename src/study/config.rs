@@ -150,13 +150,14 @@ pub(crate) fn check_study(v: &mut Validator<'_>, c: &StudyConfig) {
         "[]",
         "needs at least one speed",
     );
-    v.check(
-        s.speeds_kmh.len() <= MAX_SPEEDS,
+    let why = "each builds its own nodes; for more, `rnpipe sweep` over studies";
+    if !v.count_at_most(
         "study.speeds_kmh",
-        format!("[{} speeds]", s.speeds_kmh.len()),
-        &format!("at most {MAX_SPEEDS} speeds in one study (each builds its own nodes; for more, `rnpipe sweep` over studies)"),
-    );
-    if s.speeds_kmh.len() > MAX_SPEEDS {
+        s.speeds_kmh.len(),
+        MAX_SPEEDS,
+        "speeds",
+        why,
+    ) {
         return;
     }
     let c0 = c.air.sound_speed_m_per_s;

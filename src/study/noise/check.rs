@@ -104,13 +104,14 @@ fn check_receivers(v: &mut Validator<'_>, c: &StudyConfig) {
         "[]",
         "needs at least one receiver",
     );
-    v.check(
-        c.receivers.len() <= MAX_RECEIVERS,
+    let why = "each builds its own nodes";
+    if !v.count_at_most(
         "receivers",
-        format!("[{} receivers]", c.receivers.len()),
-        &format!("at most {MAX_RECEIVERS} receivers in one study (each builds its own nodes)"),
-    );
-    if c.receivers.len() > MAX_RECEIVERS {
+        c.receivers.len(),
+        MAX_RECEIVERS,
+        "receivers",
+        why,
+    ) {
         return;
     }
     let half_slab = 0.5 * t.slab_width_m;

@@ -208,21 +208,31 @@ pub fn synthesis(join: Join) -> BandSpectrum {
         .map(|&(mm, l)| (exact(mm / 1000.0), l))
         .collect();
     wheel.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut out = BandSpectrum {
-        wavelengths_m: vec![],
-        levels_db: vec![],
-    };
     let at_short = |lam: f64| {
         let r = interp(&rail, lam);
         let w = interp(&wheel, lam);
         10.0 * (10f64.powf(r / 10.0) + 10f64.powf(w / 10.0)).log10()
     };
+    joined_to_long_waves(at_short, -25, join)
+}
+
+/// The bands `10^{k/10}` m from `k0` to 10 m: `short(λ)` up to 0.5 m, the ERRI B176 low level
+/// from 2 m, and `join` between the two (the synthesis' recipe, Section III.A).
+pub(crate) fn joined_to_long_waves(
+    short: impl Fn(f64) -> f64,
+    k0: i32,
+    join: Join,
+) -> BandSpectrum {
+    let mut out = BandSpectrum {
+        wavelengths_m: vec![],
+        levels_db: vec![],
+    };
     let (e05, e2) = (exact(0.5), exact(2.0));
-    let (s05, s2) = (at_short(e05), erri_low_level_db(e2));
-    for k in -25..=10 {
+    let (s05, s2) = (short(e05), erri_low_level_db(e2));
+    for k in k0..=10 {
         let lam = 10f64.powf(k as f64 / 10.0);
         let level = if lam <= e05 * (1.0 + 1e-9) {
-            at_short(lam)
+            short(lam)
         } else if lam >= e2 * (1.0 - 1e-9) {
             erri_low_level_db(lam)
         } else {

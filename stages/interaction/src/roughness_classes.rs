@@ -20,7 +20,7 @@
 //! synthesis' join ([`Join`]) in between; with [`LongWavelength::None`] the table stands alone
 //! over its own bands.
 
-use crate::roughness::{erri_low_level_db, exact, interp, BandSpectrum, Join, ISO3095_LIMIT};
+use crate::roughness::{exact, interp, joined_to_long_waves, BandSpectrum, Join, ISO3095_LIMIT};
 use serde::{Deserialize, Serialize};
 
 /// CNOSSOS-EU nominal band-centre wavelengths (mm) of Tables G-1 and G-2, longest first.
@@ -178,46 +178,27 @@ impl NamedRoughness {
             Some(w) => energetic_sum(r, interp(w, lam.log10())),
             None => r,
         };
-        let short = |lam: f64| with_wheel(lam, interp(&rail, lam.log10()));
-        let mut out = BandSpectrum {
-            wavelengths_m: vec![],
-            levels_db: vec![],
-        };
-        let shortest = 10f64.powf(rail[0].0);
         match self.long_wavelength {
-            LongWavelength::None => {
-                for &(lg, r) in &rail {
-                    let lam = 10f64.powf(lg);
-                    out.wavelengths_m.push(lam);
-                    out.levels_db.push(with_wheel(lam, r));
-                }
-            }
+            LongWavelength::None => BandSpectrum {
+                wavelengths_m: rail.iter().map(|&(lg, _)| 10f64.powf(lg)).collect(),
+                levels_db: rail
+                    .iter()
+                    .map(|&(lg, r)| with_wheel(10f64.powf(lg), r))
+                    .collect(),
+            },
             LongWavelength::Synthesis => {
-                let (e05, e2) = (exact(0.5), exact(2.0));
-                let (s05, s2) = (short(e05), erri_low_level_db(e2));
-                let k0 = (10.0 * shortest.log10()).round() as i32;
-                for k in k0..=10 {
-                    let lam = 10f64.powf(k as f64 / 10.0);
-                    let level = if lam <= e05 * (1.0 + 1e-9) {
-                        short(lam)
-                    } else if lam >= e2 * (1.0 - 1e-9) {
-                        erri_low_level_db(lam)
-                    } else {
-                        s05 + (s2 - s05) * self.join.fraction(lam, e05, e2)
-                    };
-                    out.wavelengths_m.push(lam);
-                    out.levels_db.push(level);
-                }
+                let short = |lam: f64| with_wheel(lam, interp(&rail, lam.log10()));
+                let k0 = (10.0 * rail[0].0).round() as i32;
+                joined_to_long_waves(short, k0, self.join)
             }
         }
-        out
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::roughness::{synthesis, CNOSSOS_DISC_WHEEL};
+    use crate::roughness::{erri_low_level_db, synthesis, CNOSSOS_DISC_WHEEL};
 
     fn nominal_mm(lam_m: f64) -> f64 {
         lam_m * 1e3
