@@ -96,8 +96,9 @@ impl TypedStage for HistoryStage {
     fn version(&self) -> u32 {
         // 2: the track's pattern integrated on a step that divides c Δt (the kernel tabulated
         // once: within 0.005 dB), the wheels' band sums by pairs of points (rounding);
-        // 3: those sums in four SIMD lanes (rounding: 3e-12).
-        3
+        // 3: those sums in four SIMD lanes (rounding: 3e-12);
+        // 4: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: HistoryParams) -> Result<Payload, StageError> {
         let bands = p.bands();

@@ -185,8 +185,9 @@ impl TypedStage for TransferStage {
         // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
         // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15), the slab's
         // Legendre transforms in closed form (1e-14);
-        // 4: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change).
-        4
+        // 4: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
+        // 5: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15).
+        5
     }
     fn run(&self, ctx: &Ctx<'_>, p: TransferParams) -> Result<Payload, StageError> {
         let parts = slab_parts(ctx, &p.model)?;
@@ -504,8 +505,9 @@ impl TypedStage for NoiseStage {
         // band integrals on panels mapped towards the Doppler edges (within their 1e-8);
         // 5: the wheel's band integrals read from noise.wheel_transfer (both wheels summed
         // before the strength multiplies them: rounding-level change);
-        // 6: the static line's track waves with the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change).
-        6
+        // 6: the static line's track waves with the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
+        // 7: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15).
+        7
     }
     fn run(&self, ctx: &Ctx<'_>, p: NoiseParams) -> Result<Payload, StageError> {
         let bands = p.transfer.bands();

@@ -165,8 +165,9 @@ impl TypedStage for WheelTransferStage {
     }
     fn version(&self) -> u32 {
         // 2: the arrays named by their unit source (`monopole_per_q2`, `dipole_y_per_d2`).
-        // 3: harmonics integrated where interpolation would not do.
-        3
+        // 3: harmonics integrated where interpolation would not do;
+        // 4: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: WheelTransferParams) -> Result<Payload, StageError> {
         let bands = bands_between(p.f_min_hz, p.f_max_hz);

@@ -101,8 +101,9 @@ impl TypedStage for RailBoundaryStage {
     }
     fn version(&self) -> u32 {
         // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
-        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
-        3
+        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15);
+        // 4: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: RailBoundaryParams) -> Result<Payload, StageError> {
         let rails = RailPair::new(&p.outline, p.rail_y_m, p.foot_height_m, p.ground);
@@ -211,8 +212,9 @@ impl TypedStage for RstfStage {
     }
     fn version(&self) -> u32 {
         // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
-        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
-        3
+        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15);
+        // 4: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: RstfParams) -> Result<Payload, StageError> {
         let lib = read_library(ctx.input(RAIL_BOUNDARY)?)?;
@@ -242,8 +244,9 @@ impl TypedStage for SstfStage {
     }
     fn version(&self) -> u32 {
         // 2: K₀, K₁ from rnpipe_numerics::bessel_k (within 1e-14 of the Amos values);
-        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15).
-        3
+        // 3: K₀, K₁ on the real and imaginary axes by real-argument methods (1e-15);
+        // 4: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: SstfParams) -> Result<Payload, StageError> {
         let kappas = p.grid.kappas();

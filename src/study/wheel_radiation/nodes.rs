@@ -172,8 +172,10 @@ impl TypedStage for RadiationStage {
         // 2: cos φ of the ring integrals from sin(φ/2) (rounding-level change);
         // 3: eight φ points at once, SIMD sines (rounding-level change);
         // 4: φ pieces by the phase of e^{−ikR} cos Nφ, the trapezoidal rule where it is cheaper,
-        // the far-field kernels by Bessel functions (the high orders' kernels to 3e-10).
-        4
+        // the far-field kernels by Bessel functions (the high orders' kernels to 3e-10);
+        // 5: the kernels' sums over φ in SIMD lanes, added across the lanes once per ring
+        // integral, sin(φ/2) of the trapezoidal rule from a table (rounding-level change).
+        5
     }
     fn run(&self, ctx: &Ctx<'_>, p: RadiationParams) -> Result<Payload, StageError> {
         let input = ctx.input(MODEL)?;

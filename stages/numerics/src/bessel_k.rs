@@ -20,7 +20,9 @@
 //!   variable `x (cosh t − 1) = u²`, which makes the integrand a Gaussian times a slowly varying
 //!   factor (error `~e^{−38}`, see [`real_integral`]);
 //! - `z = iy, y > 0` (A&S 9.6.4, `K_ν(z) = (π/2)(−i)^{ν+1} H_ν⁽²⁾(−iz)`):
-//!   `K₀(iy) = −(π/2)(Y₀(y) + i J₀(y))`, `K₁(iy) = −(π/2)(J₁(y) − i Y₁(y))`.
+//!   `K₀(iy) = −(π/2)(Y₀(y) + i J₀(y))`, `K₁(iy) = −(π/2)(J₁(y) − i Y₁(y))` from libm below
+//!   y = 2, and beyond as `√(π/2y) e^{−i(y + π/4)}` times a smooth factor tabulated once
+//!   ([`crate::hankel_factor`]).
 //!
 //! About 1e-15 relative to Amos everywhere (the tests of `rnpipe-radiation`). Results in the
 //! subnormal range (`Re z ≳ 708`) are returned as 0.
@@ -126,21 +128,20 @@ fn real_integral(x: f64) -> [f64; 2] {
     [s0 * e, s1 * e]
 }
 
-/// `[K₀(iy), K₁(iy)]` for real y > 0: from `J₀, Y₀, J₁, Y₁` of real argument (`libm`) up to
-/// y = 17, by Hankel's expansion in real arithmetic beyond.
+/// `[K₀(iy), K₁(iy)]` for real y > 0: from `J₀, Y₀, J₁, Y₁` of real argument (`libm`) below
+/// y = 2, from the tabulated smooth factor of [`crate::hankel_factor`] beyond.
 fn imaginary_axis(y: f64) -> [C64; 2] {
-    if y >= 17.0 {
-        // Both orders share the front factor's sincos.
-        return imaginary_asymptotic(y);
+    if y >= 1.0 / crate::hankel_factor::W_MAX {
+        return crate::hankel_factor::k0_k1_imaginary(y);
     }
     [imaginary_order(y, 0), imaginary_order(y, 1)]
 }
 
-/// `K_ν(iy)`, ν = 0 or 1, alone: `K₀(iy) = −(π/2)(Y₀ + iJ₀)`, `K₁(iy) = −(π/2)(J₁ − iY₁)` up to
-/// y = 17, Hankel's expansion beyond.
+/// `K_ν(iy)`, ν = 0 or 1, alone: `K₀(iy) = −(π/2)(Y₀ + iJ₀)`, `K₁(iy) = −(π/2)(J₁ − iY₁)` below
+/// y = 2, [`imaginary_axis`] beyond.
 fn imaginary_order(y: f64, nu: usize) -> C64 {
-    if y >= 17.0 {
-        return imaginary_front(y) * imaginary_hankel_sum(y, nu);
+    if y >= 1.0 / crate::hankel_factor::W_MAX {
+        return crate::hankel_factor::k0_k1_imaginary(y)[nu];
     }
     let h = std::f64::consts::FRAC_PI_2;
     if nu == 0 {
@@ -150,22 +151,8 @@ fn imaginary_order(y: f64, nu: usize) -> C64 {
     }
 }
 
-/// [`asymptotic`] at z = iy with one `sincos`: `K_ν(iy) ~ sqrt(π/2y) e^{−i(y + π/4)} Σ_k a_k(ν)
-/// (−i)^k y^{−k}`, the powers of −i sorted into real and imaginary parts.
-fn imaginary_asymptotic(y: f64) -> [C64; 2] {
-    let front = imaginary_front(y);
-    [0, 1].map(|nu| front * imaginary_hankel_sum(y, nu))
-}
-
-/// `sqrt(π/2y) e^{−i(y + π/4)}`.
-fn imaginary_front(y: f64) -> C64 {
-    let (sin, cos) = y.sin_cos();
-    let rot = std::f64::consts::FRAC_1_SQRT_2 * (std::f64::consts::PI / (2.0 * y)).sqrt();
-    C64::new(rot * (cos - sin), -rot * (cos + sin))
-}
-
 /// `Σ_k a_k(ν) (−i)^k y^{−k}` to its smallest term.
-fn imaginary_hankel_sum(y: f64, nu: usize) -> C64 {
+pub(crate) fn imaginary_hankel_sum(y: f64, nu: usize) -> C64 {
     let w = 1.0 / y;
     let a = &hankel_coefficients()[nu];
     let (mut re, mut im) = (1.0f64, 0.0f64);

@@ -8,6 +8,8 @@
 //!   far-field ring integrals of the axisymmetric BEM).
 //! - [`bessel_k`]: `K₀(z)`, `K₁(z)` in the right half plane (Temme's series and continued
 //!   fraction), the 2.5D acoustic kernels.
+//! - [`hankel_factor`]: `K₀(iy)`, `K₁(iy)` for y ≥ 2 as `e^{−iy}` times a tabulated smooth factor
+//!   (the radiating branch of those kernels).
 //! - [`legendre`]: orthonormal Legendre polynomials with first and second derivatives, the Ritz
 //!   basis of the slab plate model.
 //! - [`oscillatory`]: `∫ f(β) e^{iβx} dβ` for many x by a Filon-type rule on the Kronrod nodes,
@@ -24,6 +26,7 @@ pub mod bands;
 pub mod bessel_j;
 pub mod bessel_k;
 pub mod grid;
+pub mod hankel_factor;
 pub mod legendre;
 pub mod oscillatory;
 pub mod polyroots;

@@ -74,14 +74,20 @@ fn axisymmetric() {
     };
     let row = panels.len() / 3;
     let x = panels[row].mid;
-    let t = Instant::now();
-    for (j, p) in panels.iter().enumerate() {
-        std::hint::black_box(problem.ring_integrals(x, p, j == row));
-    }
+    // The fastest of ten rows (the machine's other work only ever adds time).
+    let best = (0..10)
+        .map(|_| {
+            let t = Instant::now();
+            for (j, p) in panels.iter().enumerate() {
+                std::hint::black_box(problem.ring_integrals(x, p, j == row));
+            }
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min);
     println!(
         "axisymmetric BEM, ring integrals of one row ({} panels, 7.7 kHz, orders 0-11): {:8.3} ms",
         panels.len(),
-        t.elapsed().as_secs_f64() * 1e3
+        best * 1e3
     );
     let t = Instant::now();
     let reps = 5;

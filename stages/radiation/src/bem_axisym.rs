@@ -112,10 +112,62 @@ fn rules() -> &'static Rules {
 /// Kernel rows of one collocation point, `[order][panel]`.
 type OrderRows = Vec<Vec<C64>>;
 
-/// Accumulates `w·G cos nφ` and `w·∂G/∂n' cos nφ` for all orders.
-struct Acc<'a> {
-    g: &'a mut [C64],
-    h: &'a mut [C64],
+/// Accumulates `w·G cos nφ` and `w·∂G/∂n' cos nφ` for all orders: single points
+/// ([`AxisymProblem::point`]) into `g`, `h`; the eight points of [`AxisymProblem::points`] into
+/// SIMD lanes, four points to a lane vector (per order the real and imaginary parts of G and H),
+/// summed across the lanes once, by [`Acc::finish`].
+struct Acc {
+    g: Vec<C64>,
+    h: Vec<C64>,
+    /// `lanes[n] = [Re G, Im G, Re H, Im H]`, four partial sums each.
+    lanes: Vec<[f64x4; 4]>,
+}
+
+impl Acc {
+    fn new(orders: usize) -> Acc {
+        Acc {
+            g: vec![C64::new(0.0, 0.0); orders],
+            h: vec![C64::new(0.0, 0.0); orders],
+            lanes: vec![[f64x4::ZERO; 4]; orders],
+        }
+    }
+
+    /// `(G_n, H_n)`, n = 0..=N: the single points' sums plus the lanes'.
+    fn finish(mut self) -> (Vec<C64>, Vec<C64>) {
+        for ((g, h), l) in self.g.iter_mut().zip(self.h.iter_mut()).zip(&self.lanes) {
+            let [gre, gim, hre, him] = l.map(|v| v.reduce_add());
+            *g += C64::new(gre, gim);
+            *h += C64::new(hre, him);
+        }
+        (self.g, self.h)
+    }
+}
+
+/// Calls `f` with `sin(φ_j/2)` of the trapezoidal rule's angles `φ_j = jπ/m`, j = 0..=m, from a
+/// table kept per thread and m (the same m recurs for source points at similar distances).
+fn half_angle_sines<R>(m: usize, f: impl FnOnce(&[f64]) -> R) -> R {
+    /// Larger m (only the convergence tests' reference rules) are computed each time.
+    const CACHED: usize = 4096;
+    let make = || -> Vec<f64> {
+        (0..=m)
+            .map(|j| (0.5 * PI * j as f64 / m as f64).sin())
+            .collect()
+    };
+    if m > CACHED {
+        return f(&make());
+    }
+    thread_local! {
+        static TABLES: std::cell::RefCell<Vec<Vec<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    TABLES.with_borrow_mut(|tables| {
+        if tables.len() <= m {
+            tables.resize(m + 1, Vec::new());
+        }
+        if tables[m].is_empty() {
+            tables[m] = make();
+        }
+        f(&tables[m])
+    })
 }
 
 impl AxisymProblem<'_> {
@@ -146,69 +198,60 @@ impl AxisymProblem<'_> {
         }
     }
 
-    /// [`Self::point`] at the eight angles of one Gauss piece, the sines and `e^{−ikR}` four at a
-    /// time (`wide`'s SIMD `sin_cos`, the libm call being most of the cost of a point).
+    /// [`Self::point`] at eight angles φ given by their `sin(φ/2)`, in two SIMD vectors of four
+    /// (`wide`: `e^{−ikR}` and the kernels four at a time, the libm calls being most of the cost
+    /// of a scalar point), every order accumulated lane by lane into `acc.lanes`.
     #[inline]
     fn points(
         &self,
         x: [f64; 2],
         p: &RingPanel,
         src: [f64; 2],
-        phi: &[f64; 8],
+        half_sines: &[f64; 8],
         w: &[f64; 8],
         acc: &mut Acc,
     ) {
         let (dr, dy) = (src[0] - x[0], src[1] - x[1]);
-        let meridian = dr * dr + dy * dy;
-        let ring = 4.0 * x[0] * src[0];
-        let dot0 = p.normal[0] * dr + p.normal[1] * dy;
-        let mut s = [0.0; 8];
-        let mut kr = [0.0; 8];
-        let mut r2 = [0.0; 8];
-        let mut r = [0.0; 8];
+        let meridian = f64x4::splat(dr * dr + dy * dy);
+        let ring = f64x4::splat(4.0 * x[0] * src[0]);
+        let dot0 = f64x4::splat(p.normal[0] * dr + p.normal[1] * dy);
+        let bend = f64x4::splat(2.0 * p.normal[0] * x[0]);
+        let k = f64x4::splat(self.k);
+        let one = f64x4::ONE;
+        // Per half: the kernels' parts [Re G, Im G, Re H, Im H] and cos φ.
+        let mut kern = [[f64x4::ZERO; 4]; 2];
+        let mut c1 = [f64x4::ZERO; 2];
         for h in 0..2 {
-            let half = f64x4::from([
-                0.5 * phi[4 * h],
-                0.5 * phi[4 * h + 1],
-                0.5 * phi[4 * h + 2],
-                0.5 * phi[4 * h + 3],
-            ]);
-            let sh = half.sin().to_array();
-            s[4 * h..4 * h + 4].copy_from_slice(&sh);
+            let four =
+                |a: &[f64; 8]| f64x4::from([a[4 * h], a[4 * h + 1], a[4 * h + 2], a[4 * h + 3]]);
+            let s = four(half_sines);
+            let s2 = s * s;
+            let r2 = ring.mul_add(s2, meridian);
+            let r = r2.sqrt();
+            let kr = k * r;
+            let (sin, cos) = kr.sin_cos();
+            // e = e^{−ikR}/(4πR) times the weight.
+            let scale = four(w) / (f64x4::splat(4.0 * PI) * r);
+            // ∂G/∂n' = −(1 + ikR) e^{−ikR}/(4πR²) · dot/R, dot = dot0 + 2 n'_r r sin²(φ/2).
+            let fac = -(bend.mul_add(s2, dot0) / r2) * scale;
+            kern[h] = [
+                cos * scale,
+                -sin * scale,
+                sin.mul_add(kr, cos) * fac,
+                cos.mul_add(kr, -sin) * fac,
+            ];
+            // cos φ = 1 − 2 sin²(φ/2).
+            c1[h] = f64x4::splat(-2.0).mul_add(s2, one);
         }
-        for i in 0..8 {
-            r2[i] = meridian + ring * s[i] * s[i];
-            r[i] = r2[i].sqrt();
-            kr[i] = self.k * r[i];
-        }
-        let mut sin_kr = [0.0; 8];
-        let mut cos_kr = [0.0; 8];
-        for h in 0..2 {
-            let (sn, cs) =
-                f64x4::from([kr[4 * h], kr[4 * h + 1], kr[4 * h + 2], kr[4 * h + 3]]).sin_cos();
-            sin_kr[4 * h..4 * h + 4].copy_from_slice(&sn.to_array());
-            cos_kr[4 * h..4 * h + 4].copy_from_slice(&cs.to_array());
-        }
-        // Kernel values per point, then all orders with cos nφ of the eight points side by side.
-        let (mut gre, mut gim, mut hre, mut him) = ([0.0; 8], [0.0; 8], [0.0; 8], [0.0; 8]);
-        let mut c1 = [0.0; 8];
-        for i in 0..8 {
-            let dot = dot0 + p.normal[0] * x[0] * 2.0 * s[i] * s[i];
-            let e = C64::new(cos_kr[i], -sin_kr[i]) / (4.0 * PI * r[i]);
-            let g = e * w[i];
-            let h = -e * C64::new(1.0, kr[i]) * (dot / r2[i]) * w[i];
-            (gre[i], gim[i], hre[i], him[i]) = (g.re, g.im, h.re, h.im);
-            c1[i] = 1.0 - 2.0 * s[i] * s[i];
-        }
-        let (mut cm, mut c) = (c1, [1.0; 8]);
-        for (gn, hn) in acc.g.iter_mut().zip(acc.h.iter_mut()) {
-            let dot = |a: &[f64; 8]| (0..8).map(|i| a[i] * c[i]).sum::<f64>();
-            *gn += C64::new(dot(&gre), dot(&gim));
-            *hn += C64::new(dot(&hre), dot(&him));
-            for i in 0..8 {
-                let next = 2.0 * c1[i] * c[i] - cm[i];
-                cm[i] = c[i];
-                c[i] = next;
+        let (mut cm, mut c) = (c1, [one; 2]);
+        for lanes in acc.lanes.iter_mut() {
+            for (h, kh) in kern.iter().enumerate() {
+                for (l, v) in lanes.iter_mut().zip(kh) {
+                    *l = v.mul_add(c[h], *l);
+                }
+                let next = (c1[h] + c1[h]).mul_add(c[h], -cm[h]);
+                cm[h] = c[h];
+                c[h] = next;
             }
         }
     }
@@ -217,10 +260,11 @@ impl AxisymProblem<'_> {
     /// the even integrand. By the trapezoidal rule ([`Self::trapezoid_points`]) where it takes
     /// fewer points than the graded Gauss pieces of [`Self::phi_range`], else by those.
     fn phi_integral(&self, x: [f64; 2], p: &RingPanel, src: [f64; 2], w: f64, acc: &mut Acc) {
-        let pieces = self.graded_pieces(x, src, 0.0, PI);
         match self.trapezoid_points(x, src) {
-            Some(m) if m + 1 < 8 * pieces.len() => self.phi_trapezoid(x, p, src, m, w, acc),
-            _ => self.phi_pieces(x, p, src, &pieces, w, acc),
+            Some(m) if m + 1 < 8 * self.piece_count(x, src, 0.0, PI) => {
+                self.phi_trapezoid(x, p, src, m, w, acc)
+            }
+            _ => self.phi_range(x, p, src, 0.0, PI, w, acc),
         }
     }
 
@@ -269,20 +313,24 @@ impl AxisymProblem<'_> {
     ) {
         let h = PI / m as f64;
         let points = m + 1;
-        for start in (0..points).step_by(8) {
-            let mut phi = [0.0; 8];
-            let mut wts = [0.0; 8];
-            for i in 0..8 {
-                let j = start + i;
-                if j < points {
-                    phi[i] = j as f64 * h;
-                    wts[i] = if j == 0 || j == m { w * h } else { 2.0 * w * h };
+        half_angle_sines(m, |sines| {
+            for start in (0..points).step_by(8) {
+                let mut wts = [0.0; 8];
+                let mut half = [0.0; 8];
+                for i in 0..8 {
+                    let j = start + i;
+                    if j < points {
+                        half[i] = sines[j];
+                        wts[i] = if j == 0 || j == m { w * h } else { 2.0 * w * h };
+                    }
                 }
+                self.points(x, p, src, &half, &wts, acc);
             }
-            self.points(x, p, src, &phi, &wts, acc);
-        }
+        });
     }
 
+    /// 8-point Gauss on each of the graded pieces of `[lo, hi]` ([`Self::graded_intervals`]);
+    /// ×2 for the even integrand.
     #[allow(clippy::too_many_arguments)]
     fn phi_range(
         &self,
@@ -294,81 +342,77 @@ impl AxisymProblem<'_> {
         w: f64,
         acc: &mut Acc,
     ) {
-        let pieces = self.graded_pieces(x, src, lo, hi);
-        self.phi_pieces(x, p, src, &pieces, w, acc);
+        let g8 = &rules().g8;
+        self.graded_intervals(x, src, lo, hi, |a, b, m| {
+            for j in 0..m {
+                let u = a + (b - a) * j as f64 / m as f64;
+                let v = a + (b - a) * (j + 1) as f64 / m as f64;
+                let mut half = [0.0; 8];
+                let mut wts = [0.0; 8];
+                for (i, &(t, wt)) in g8.iter().enumerate() {
+                    half[i] = 0.5 * (u + (v - u) * t);
+                    wts[i] = 2.0 * w * wt * (v - u);
+                }
+                let sines = [0, 4].map(|o| {
+                    f64x4::from([half[o], half[o + 1], half[o + 2], half[o + 3]])
+                        .sin()
+                        .to_array()
+                });
+                let half_sines = std::array::from_fn(|i| sines[i / 4][i % 4]);
+                self.points(x, p, src, &half_sines, &wts, acc);
+            }
+        });
     }
 
-    /// The Gauss pieces of `[lo, hi]` in φ: graded towards φ = 0 by the point's meridian distance
-    /// d from x (breakpoints doubling from the peak width `d/√(rr')`), each split so that the
-    /// phase of `e^{−ikR} cos Nφ`, `k ΔR + N Δφ`, changes by less than [`PIECE_PHASE`] on a piece.
-    fn graded_pieces(&self, x: [f64; 2], src: [f64; 2], lo: f64, hi: f64) -> Vec<(f64, f64)> {
+    /// The number of Gauss pieces [`Self::phi_range`] takes on `[lo, hi]`.
+    fn piece_count(&self, x: [f64; 2], src: [f64; 2], lo: f64, hi: f64) -> usize {
+        let mut count = 0;
+        self.graded_intervals(x, src, lo, hi, |_, _, m| count += m);
+        count
+    }
+
+    /// The intervals of `[lo, hi]` in φ, each with its number of equal Gauss pieces, as
+    /// `piece(a, b, m)`: graded towards φ = 0 by the point's meridian distance d from x
+    /// (breakpoints doubling from the peak width `d/√(rr')`), each split so that the phase of
+    /// `e^{−ikR} cos Nφ`, `k ΔR + N Δφ`, changes by less than [`PIECE_PHASE`] on a piece.
+    fn graded_intervals(
+        &self,
+        x: [f64; 2],
+        src: [f64; 2],
+        lo: f64,
+        hi: f64,
+        mut piece: impl FnMut(f64, f64, usize),
+    ) {
         let d = (src[0] - x[0]).hypot(src[1] - x[1]);
         let rr = (x[0] * src[0]).sqrt().max(1e-300);
         // Angular width of the peak at φ = 0.
         let width = (d / rr).max(1e-12);
-        // Breakpoints doubling from the peak width (or from lo) up to hi.
-        let mut bps = vec![lo];
-        let mut a = if lo > 0.0 { lo.max(width) } else { width };
-        while a < hi {
-            if a > lo {
-                bps.push(a);
-            }
-            a *= 2.0;
-        }
-        bps.push(hi);
         let rad = |phi: f64| {
             let s = (0.5 * phi).sin();
             (d * d + 4.0 * x[0] * src[0] * s * s).sqrt()
         };
-        let mut pieces = vec![];
         let n = self.max_order as f64;
-        for iv in bps.windows(2) {
-            let (a, b) = (iv[0], iv[1]);
-            // Oscillation: split so that the phase of e^{−ikR} cos Nφ changes by less than
-            // PIECE_PHASE per piece.
+        let mut split = |a: f64, b: f64| {
             let phase = self.k * (rad(b) - rad(a)).abs() + n * (b - a);
-            let m = (phase / PIECE_PHASE).ceil().max(1.0) as usize;
-            pieces.extend((0..m).map(|j| {
-                (
-                    a + (b - a) * j as f64 / m as f64,
-                    a + (b - a) * (j + 1) as f64 / m as f64,
-                )
-            }));
-        }
-        pieces
-    }
-
-    /// 8-point Gauss on each piece; ×2 for the even integrand.
-    fn phi_pieces(
-        &self,
-        x: [f64; 2],
-        p: &RingPanel,
-        src: [f64; 2],
-        pieces: &[(f64, f64)],
-        w: f64,
-        acc: &mut Acc,
-    ) {
-        let rl = rules();
-        for &(u, v) in pieces {
-            let mut phi = [0.0; 8];
-            let mut wts = [0.0; 8];
-            for (i, &(t, wt)) in rl.g8.iter().enumerate() {
-                phi[i] = u + (v - u) * t;
-                wts[i] = 2.0 * w * wt * (v - u);
+            piece(a, b, (phase / PIECE_PHASE).ceil().max(1.0) as usize);
+        };
+        // Breakpoints doubling from the peak width (or from lo) up to hi.
+        let mut prev = lo;
+        let mut a = if lo > 0.0 { lo.max(width) } else { width };
+        while a < hi {
+            if a > lo {
+                split(prev, a);
+                prev = a;
             }
-            self.points(x, p, src, &phi, &wts, acc);
+            a *= 2.0;
         }
+        split(prev, hi);
     }
 
     /// Ring integrals of all orders over panel `p` for the field point x (`own`: x is the
     /// panel's midpoint). Returns `(G_n, H_n)`, n = 0..=N.
     pub fn ring_integrals(&self, x: [f64; 2], p: &RingPanel, own: bool) -> (Vec<C64>, Vec<C64>) {
-        let no = self.max_order + 1;
-        let (mut g, mut h) = (vec![C64::new(0.0, 0.0); no], vec![C64::new(0.0, 0.0); no]);
-        let mut acc = Acc {
-            g: &mut g,
-            h: &mut h,
-        };
+        let mut acc = Acc::new(self.max_order + 1);
         let rl = rules();
         let at = |t: f64| {
             [
@@ -408,7 +452,7 @@ impl AxisymProblem<'_> {
                     }
                 }
             }
-            return (g, h);
+            return acc.finish();
         }
         // Distance from x to the panel.
         let d = {
@@ -436,7 +480,7 @@ impl AxisymProblem<'_> {
                 self.phi_integral(x, p, src, w, &mut acc);
             }
         }
-        (g, h)
+        acc.finish()
     }
 
     /// Surface pressure per order for the normal derivatives `dpdn[n]` (n = 0..=N;
@@ -733,20 +777,13 @@ mod tests {
             let no = problem.max_order + 1;
             for src in sources {
                 let run = |rule: &dyn Fn(&mut Acc)| {
-                    let (mut g, mut h) =
-                        (vec![C64::new(0.0, 0.0); no], vec![C64::new(0.0, 0.0); no]);
-                    rule(&mut Acc {
-                        g: &mut g,
-                        h: &mut h,
-                    });
-                    (g, h)
+                    let mut acc = Acc::new(no);
+                    rule(&mut acc);
+                    acc.finish()
                 };
                 let (g0, h0) =
                     run(&|acc| problem.phi_trapezoid(x, &panels[1], src, 20_000, 1.0, acc));
-                let graded = run(&|acc| {
-                    let pieces = problem.graded_pieces(x, src, 0.0, PI);
-                    problem.phi_pieces(x, &panels[1], src, &pieces, 1.0, acc)
-                });
+                let graded = run(&|acc| problem.phi_range(x, &panels[1], src, 0.0, PI, 1.0, acc));
                 let chosen = run(&|acc| problem.phi_integral(x, &panels[1], src, 1.0, acc));
                 let mut rules = vec![("graded", graded), ("chosen", chosen)];
                 if let Some(m) = problem.trapezoid_points(x, src) {
@@ -830,26 +867,15 @@ mod tests {
             let phi: [f64; 8] = std::array::from_fn(|i| lo + (hi - lo) * i as f64 / 7.0);
             let w: [f64; 8] = std::array::from_fn(|i| 0.1 + 0.01 * i as f64);
             let no = problem.max_order + 1;
-            let (mut g1, mut h1) = (vec![C64::new(0.0, 0.0); no], vec![C64::new(0.0, 0.0); no]);
-            let (mut g2, mut h2) = (g1.clone(), h1.clone());
-            problem.points(
-                x,
-                &panels[1],
-                src,
-                &phi,
-                &w,
-                &mut Acc {
-                    g: &mut g1,
-                    h: &mut h1,
-                },
-            );
-            let mut acc = Acc {
-                g: &mut g2,
-                h: &mut h2,
-            };
+            let mut eight = Acc::new(no);
+            let half_sines = phi.map(|p| (0.5 * p).sin());
+            problem.points(x, &panels[1], src, &half_sines, &w, &mut eight);
+            let (g1, h1) = eight.finish();
+            let mut single = Acc::new(no);
             for i in 0..8 {
-                problem.point(x, &panels[1], src, phi[i], w[i], &mut acc);
+                problem.point(x, &panels[1], src, phi[i], w[i], &mut single);
             }
+            let (g2, h2) = single.finish();
             let scale = |v: &[C64]| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
             let (sg, sh) = (scale(&g2), scale(&h2));
             for n in 0..no {
