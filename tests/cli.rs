@@ -1932,3 +1932,33 @@ fn a_mesh_with_its_own_contact_spacing_is_a_warning() {
         "{err}"
     );
 }
+
+/// The receivers' `track.noise_transfer` nodes are one batch (they share the track's waves):
+/// built together, each table is the one built alone, to the bit, under the same key.
+#[test]
+fn receivers_built_together_equal_receivers_built_alone() {
+    let receivers = "--set=receivers=[{name=\"near\",distance_m=7.5,height_above_rail_m=1.2},{name=\"far\",distance_m=25.0,height_above_rail_m=3.5}]";
+    let parts = ["track.noise_transfer/near", "track.noise_transfer/far"];
+    let (_together_dir, together) = scratch_store();
+    let (_alone_dir, alone) = scratch_store();
+    let mut both = vec!["build", "--no-plots"];
+    for p in parts {
+        both.extend(["--only", p]);
+    }
+    ok(&tiny(&together, &[receivers], &both));
+    for p in parts {
+        ok(&tiny(
+            &alone,
+            &[receivers],
+            &["build", "--no-plots", "--only", p],
+        ));
+    }
+    let meta = |store: &Path, node: &str| -> serde_json::Value {
+        serde_json::from_str(&ok(&tiny(store, &[receivers], &["show", node]))).expect("JSON")
+    };
+    for p in parts {
+        let (a, b) = (meta(&together, p), meta(&alone, p));
+        assert_eq!(a["key"], b["key"], "{p}");
+        assert_eq!(a["payload_blake3"], b["payload_blake3"], "{p}");
+    }
+}

@@ -104,6 +104,13 @@ pub trait Stage: Send + Sync {
     fn version(&self) -> u32;
     /// Run the stage.
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError>;
+    /// Run several nodes of this stage at once (the wanted, stale members of one batch,
+    /// [`Node::batched`]): one result per context, in their order, each the payload
+    /// [`Stage::run`] gives for that context alone. The default runs them one by one; a stage
+    /// overrides it to compute what its nodes share once.
+    fn run_batch(&self, ctxs: &[Ctx<'_>]) -> Vec<Result<Payload, StageError>> {
+        ctxs.iter().map(|c| self.run(c)).collect()
+    }
 }
 
 /// A stage with typed parameters: [`Node::typed`] takes only `Params` for it, and `run` gets
@@ -117,6 +124,14 @@ pub trait TypedStage: Send + Sync {
     fn version(&self) -> u32;
     /// Run the stage on its node's parameters.
     fn run(&self, ctx: &Ctx<'_>, params: Self::Params) -> Result<Payload, StageError>;
+    /// [`Stage::run_batch`] with the parameters decoded: one result per item, in order, each
+    /// what [`TypedStage::run`] gives for that item alone.
+    fn run_batch(&self, items: Vec<(&Ctx<'_>, Self::Params)>) -> Vec<Result<Payload, StageError>> {
+        items
+            .into_iter()
+            .map(|(ctx, params)| TypedStage::run(self, ctx, params))
+            .collect()
+    }
 }
 
 impl<T: TypedStage> Stage for T {
@@ -128,6 +143,30 @@ impl<T: TypedStage> Stage for T {
     }
     fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
         TypedStage::run(self, ctx, ctx.params_as()?)
+    }
+    fn run_batch(&self, ctxs: &[Ctx<'_>]) -> Vec<Result<Payload, StageError>> {
+        // Contexts whose parameters do not decode fail alone; the rest run together.
+        let mut out: Vec<Option<Result<Payload, StageError>>> = Vec::with_capacity(ctxs.len());
+        let mut items = vec![];
+        let mut slots = vec![];
+        for (i, ctx) in ctxs.iter().enumerate() {
+            match ctx.params_as() {
+                Ok(p) => {
+                    items.push((ctx, p));
+                    slots.push(i);
+                    out.push(None);
+                }
+                Err(e) => out.push(Some(Err(e))),
+            }
+        }
+        for (i, r) in slots.into_iter().zip(TypedStage::run_batch(self, items)) {
+            out[i] = Some(r);
+        }
+        out.into_iter()
+            .map(|r| {
+                r.unwrap_or_else(|| Err(StageError::Failed("no result from the batch".into())))
+            })
+            .collect()
     }
 }
 
@@ -142,9 +181,20 @@ pub struct Node {
     pub params: Value,
     /// Input node ids.
     pub inputs: Vec<String>,
+    /// The batch this node belongs to ([`Node::batched`]), if any.
+    pub batch: Option<String>,
 }
 
 impl Node {
+    /// This node as a member of the batch `name`: the wanted, stale members of one batch run
+    /// together through [`Stage::run_batch`] once all their inputs are ready, each stored under
+    /// its own key (which the batch does not enter). Members share one stage and do not read
+    /// each other.
+    pub fn batched(mut self, name: impl Into<String>) -> Node {
+        self.batch = Some(name.into());
+        self
+    }
+
     /// A node of the typed stage `stage` with its parameters.
     pub fn typed<S: TypedStage + 'static>(
         id: impl Into<String>,
@@ -157,6 +207,7 @@ impl Node {
             stage: Arc::new(stage),
             params: serde_json::to_value(params).expect("parameters are plain data"),
             inputs,
+            batch: None,
         }
     }
 }
@@ -178,6 +229,14 @@ pub enum GraphError {
     /// The graph has a cycle.
     #[error("dependency cycle through {0}")]
     Cycle(String),
+    /// The members of a batch have different stages or one reads another.
+    #[error("batch {batch}: {why}")]
+    Batch {
+        /// The batch.
+        batch: String,
+        /// What is wrong with it.
+        why: String,
+    },
     /// A requested node does not exist.
     #[error("no node named {0} (see `rnpipe dag`)")]
     NoSuchNode(String),
@@ -187,6 +246,41 @@ pub enum GraphError {
     /// The worker pool could not start.
     #[error("cannot start worker threads: {0}")]
     Pool(String),
+}
+
+/// Every batch's members share one stage and none reads another.
+fn check_batches(nodes: &[Node]) -> Result<(), GraphError> {
+    let mut members: BTreeMap<&str, Vec<&Node>> = BTreeMap::new();
+    for n in nodes {
+        if let Some(b) = &n.batch {
+            members.entry(b).or_default().push(n);
+        }
+    }
+    for (batch, ms) in members {
+        let err = |why: String| GraphError::Batch {
+            batch: batch.into(),
+            why,
+        };
+        let stage = ms[0].stage.name();
+        if let Some(m) = ms.iter().find(|m| m.stage.name() != stage) {
+            return Err(err(format!(
+                "{} runs {}, {} runs {stage}",
+                m.id,
+                m.stage.name(),
+                ms[0].id
+            )));
+        }
+        let ids: HashSet<&str> = ms.iter().map(|m| m.id.as_str()).collect();
+        for m in &ms {
+            if let Some(inp) = m.inputs.iter().find(|i| ids.contains(i.as_str())) {
+                return Err(err(format!(
+                    "{} reads {inp}, a member of the same batch",
+                    m.id
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A validated DAG, nodes in topological order, with their keys.
@@ -215,6 +309,7 @@ impl Graph {
                 }
             }
         }
+        check_batches(&nodes)?;
         // Kahn's algorithm, stable in declaration order.
         let mut indeg: Vec<usize> = nodes.iter().map(|n| n.inputs.len()).collect();
         let mut order = vec![];
@@ -589,44 +684,47 @@ pub fn build(
         .num_threads(opts.jobs)
         .build()
         .map_err(|e| GraphError::Pool(e.to_string()))?;
-    // Dynamic scheduling: a node is spawned as soon as its last input is resolved (no layer
-    // barrier); inside a node, rayon's work stealing gives its parallel loops every idle worker.
-    let visit = |i: usize| -> bool {
-        let n = &graph.nodes[i];
-        let failed_input = sched.failed_input(graph, i);
-        let report = if opts.cancelled() {
-            NodeReport {
+    // Dynamic scheduling: a unit (a node, or the members of a batch) is spawned as soon as its
+    // last input is resolved (no layer barrier); inside a node, rayon's work stealing gives its
+    // parallel loops every idle worker.
+    let visit = |u: usize| -> Vec<(usize, bool)> {
+        let mut done = vec![];
+        let mut runnable = vec![];
+        for &i in &sched.units[u] {
+            let n = &graph.nodes[i];
+            let early = |action, message: &str| NodeReport {
                 node: n.id.clone(),
                 stage: n.stage.name().into(),
-                action: Action::Cancelled,
+                action,
                 key: graph.keys[i].clone(),
                 seconds: 0.0,
-                message: Some("the build was cancelled".into()),
+                message: Some(message.into()),
+            };
+            if opts.cancelled() {
+                done.push((i, early(Action::Cancelled, "the build was cancelled")));
+            } else if let Some(inp) = sched.failed_input(graph, i) {
+                done.push((i, early(Action::Skipped, &format!("input {inp} failed"))));
+            } else {
+                runnable.push(i);
             }
-        } else if let Some(inp) = failed_input {
-            NodeReport {
-                node: n.id.clone(),
-                stage: n.stage.name().into(),
-                action: Action::Skipped,
-                key: graph.keys[i].clone(),
-                seconds: 0.0,
-                message: Some(format!("input {inp} failed")),
-            }
-        } else {
-            run_node(graph, store, i, forced(n), opts, obs)
-        };
-        obs.finished(&report);
-        let good = !matches!(
-            report.action,
-            Action::Failed | Action::Skipped | Action::Cancelled
-        );
-        reports.lock().expect("report lock").insert(i, report);
-        good
+        }
+        done.extend(run_nodes(graph, store, &runnable, &forced, opts, obs));
+        done.into_iter()
+            .map(|(i, report)| {
+                obs.finished(&report);
+                let good = !matches!(
+                    report.action,
+                    Action::Failed | Action::Skipped | Action::Cancelled
+                );
+                reports.lock().expect("report lock").insert(i, report);
+                (i, good)
+            })
+            .collect()
     };
     pool.install(|| {
         rayon::scope(|scope| {
-            for i in sched.initially_ready() {
-                spawn_node(scope, &sched, &visit, i);
+            for u in sched.initially_ready() {
+                spawn_unit(scope, &sched, &visit, u);
             }
         })
     });
@@ -641,31 +739,44 @@ pub fn build(
     })
 }
 
-/// Dependency counting for [`build`]: how many inputs of each wanted node are unresolved, and
-/// which nodes failed.
+/// Dependency counting for [`build`]: the units of work (a wanted node alone, or the wanted
+/// members of one batch together), how many of their inputs are unresolved, and which nodes
+/// failed.
 struct Scheduler {
-    /// Unresolved inputs per node (wanted nodes only; others never run).
+    /// Node indices of each unit.
+    units: Vec<Vec<usize>>,
+    /// Unresolved input edges per unit.
     waiting: Vec<std::sync::atomic::AtomicUsize>,
-    /// Wanted dependants of each node.
+    /// The units that read each node, once per input edge.
     dependants: Vec<Vec<usize>>,
-    wanted: Vec<bool>,
     failed: Mutex<HashSet<usize>>,
 }
 
 impl Scheduler {
     fn new(graph: &Graph, wanted: &[usize]) -> Self {
-        let n = graph.nodes.len();
-        let mut is_wanted = vec![false; n];
+        let mut units: Vec<Vec<usize>> = vec![];
+        let mut by_batch: HashMap<&str, usize> = HashMap::new();
         for &i in wanted {
-            is_wanted[i] = true;
+            match graph.nodes[i].batch.as_deref() {
+                Some(b) => {
+                    let u = *by_batch.entry(b).or_insert_with(|| {
+                        units.push(vec![]);
+                        units.len() - 1
+                    });
+                    units[u].push(i);
+                }
+                None => units.push(vec![i]),
+            }
         }
-        let mut dependants = vec![vec![]; n];
-        let waiting = (0..n)
-            .map(|i| {
+        let mut dependants = vec![vec![]; graph.nodes.len()];
+        let waiting = units
+            .iter()
+            .enumerate()
+            .map(|(u, members)| {
                 let mut count = 0;
-                if is_wanted[i] {
+                for &i in members {
                     for inp in &graph.nodes[i].inputs {
-                        dependants[graph.index[inp]].push(i);
+                        dependants[graph.index[inp]].push(u);
                         count += 1;
                     }
                 }
@@ -673,18 +784,16 @@ impl Scheduler {
             })
             .collect();
         Scheduler {
+            units,
             waiting,
             dependants,
-            wanted: is_wanted,
             failed: Mutex::new(HashSet::new()),
         }
     }
 
     fn initially_ready(&self) -> Vec<usize> {
-        (0..self.waiting.len())
-            .filter(|&i| {
-                self.wanted[i] && self.waiting[i].load(std::sync::atomic::Ordering::SeqCst) == 0
-            })
+        (0..self.units.len())
+            .filter(|&u| self.waiting[u].load(std::sync::atomic::Ordering::SeqCst) == 0)
             .collect()
     }
 
@@ -696,7 +805,7 @@ impl Scheduler {
             .find(|inp| failed.contains(&graph.index[*inp]))
     }
 
-    /// Record that `i` resolved (`good` or not) and return the dependants it made ready.
+    /// Record that node `i` resolved (`good` or not) and return the units it made ready.
     fn resolve(&self, i: usize, good: bool) -> Vec<usize> {
         if !good {
             self.failed.lock().expect("failed lock").insert(i);
@@ -704,70 +813,195 @@ impl Scheduler {
         self.dependants[i]
             .iter()
             .copied()
-            .filter(|&d| self.waiting[d].fetch_sub(1, std::sync::atomic::Ordering::SeqCst) == 1)
+            .filter(|&u| self.waiting[u].fetch_sub(1, std::sync::atomic::Ordering::SeqCst) == 1)
             .collect()
     }
 }
 
-fn spawn_node<'s, F>(scope: &rayon::Scope<'s>, sched: &'s Scheduler, visit: &'s F, i: usize)
+fn spawn_unit<'s, F>(scope: &rayon::Scope<'s>, sched: &'s Scheduler, visit: &'s F, u: usize)
 where
-    F: Fn(usize) -> bool + Sync,
+    F: Fn(usize) -> Vec<(usize, bool)> + Sync,
 {
     scope.spawn(move |scope| {
-        let good = visit(i);
-        for d in sched.resolve(i, good) {
-            spawn_node(scope, sched, visit, d);
+        for (i, good) in visit(u) {
+            for d in sched.resolve(i, good) {
+                spawn_unit(scope, sched, visit, d);
+            }
         }
     });
 }
 
-fn run_node(
+/// A node about to compute: its key locked, its inputs read.
+struct Prepared {
+    i: usize,
+    t: Instant,
+    inputs: BTreeMap<String, Artifact>,
+    _building: Option<crate::store::BuildLock>,
+}
+
+/// The report of node `i` with this action, timed from `t`.
+fn report(
+    graph: &Graph,
+    i: usize,
+    action: Action,
+    message: Option<String>,
+    t: &Instant,
+) -> NodeReport {
+    let n = &graph.nodes[i];
+    NodeReport {
+        node: n.id.clone(),
+        stage: n.stage.name().into(),
+        action,
+        key: graph.keys[i].clone(),
+        seconds: t.elapsed().as_secs_f64(),
+        message,
+    }
+}
+
+/// Build the nodes `ids` (one node, or the runnable members of a batch): each reused or pulled
+/// when valid, the rest computed by one [`Stage::run_batch`] and stored under their own keys.
+fn run_nodes(
+    graph: &Graph,
+    store: &Store,
+    ids: &[usize],
+    forced: &dyn Fn(&Node) -> bool,
+    opts: &BuildOptions,
+    obs: &dyn Observer,
+) -> Vec<(usize, NodeReport)> {
+    let mut done = vec![];
+    let mut ready = vec![];
+    for &i in ids {
+        match prepare(graph, store, i, forced(&graph.nodes[i]), opts, obs) {
+            Ok(p) => ready.push(p),
+            Err(r) => done.push((i, r)),
+        }
+    }
+    let Some(first) = ready.first() else {
+        return done;
+    };
+    let stage = graph.nodes[first.i].stage.clone();
+    let progress: Vec<Box<dyn Progress>> = ready
+        .iter()
+        .map(|p| obs.started(&graph.nodes[p.i].id, stage.name()))
+        .collect();
+    let ctxs: Vec<Ctx<'_>> = ready
+        .iter()
+        .zip(&progress)
+        .map(|(p, pr)| Ctx {
+            node: &graph.nodes[p.i].id,
+            params: &graph.nodes[p.i].params,
+            inputs: &p.inputs,
+            progress: pr.as_ref(),
+        })
+        .collect();
+    let mut results = run_guarded(stage.as_ref(), &ctxs);
+    if ctxs.len() > 1
+        && results
+            .iter()
+            .any(|r| r.as_ref().is_err_and(|e| e.panicked))
+    {
+        // A panic is the panicking node's alone: the members again, one by one.
+        results = ctxs
+            .iter()
+            .flat_map(|c| run_guarded(stage.as_ref(), std::slice::from_ref(c)))
+            .collect();
+    }
+    drop(ctxs);
+    let results = results.into_iter().map(|r| r.map_err(|e| e.message));
+    for (p, result) in ready.into_iter().zip(results) {
+        let i = p.i;
+        done.push((i, finish(graph, store, p, result, opts)));
+    }
+    done
+}
+
+/// Why a node of a batch produced no payload.
+struct RunFailure {
+    message: String,
+    panicked: bool,
+}
+
+/// [`Stage::run_batch`] with a panic caught (every context then fails with its message) and
+/// one result per context.
+fn run_guarded(stage: &dyn Stage, ctxs: &[Ctx<'_>]) -> Vec<Result<Payload, RunFailure>> {
+    let fail_all = |message: String, panicked: bool| {
+        ctxs.iter()
+            .map(|_| {
+                Err(RunFailure {
+                    message: message.clone(),
+                    panicked,
+                })
+            })
+            .collect()
+    };
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stage.run_batch(ctxs))) {
+        Ok(rs) if rs.len() == ctxs.len() => rs
+            .into_iter()
+            .map(|r| {
+                r.map_err(|e| RunFailure {
+                    message: e.to_string(),
+                    panicked: false,
+                })
+            })
+            .collect(),
+        Ok(rs) => fail_all(
+            format!(
+                "stage {} returned {} results for {} nodes",
+                stage.name(),
+                rs.len(),
+                ctxs.len()
+            ),
+            false,
+        ),
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "panic".into());
+            fail_all(format!("stage panicked: {msg}"), true)
+        }
+    }
+}
+
+/// Lock node `i`'s key and read its inputs, or its final report: reused or pulled when a valid
+/// artifact exists (unless `force`), would-build in a dry run, failed when an input is unreadable.
+fn prepare(
     graph: &Graph,
     store: &Store,
     i: usize,
     force: bool,
     opts: &BuildOptions,
     obs: &dyn Observer,
-) -> NodeReport {
-    let dry_run = opts.dry_run;
+) -> Result<Prepared, NodeReport> {
     let n = &graph.nodes[i];
-    let key = graph.keys[i].clone();
+    let key = &graph.keys[i];
     let t = Instant::now();
-    let mk = |action, message: Option<String>, t: &Instant| NodeReport {
-        node: n.id.clone(),
-        stage: n.stage.name().into(),
-        action,
-        key: key.clone(),
-        seconds: t.elapsed().as_secs_f64(),
-        message,
-    };
-    let _building = if dry_run {
+    let fail = |message: String, t: &Instant| report(graph, i, Action::Failed, Some(message), t);
+    let building = if opts.dry_run {
         None
     } else {
-        match store.build_lock(&key) {
-            Ok(l) => l,
-            Err(e) => return mk(Action::Failed, Some(e.to_string()), &t),
-        }
+        store.build_lock(key).map_err(|e| fail(e.to_string(), &t))?
     };
     if !force {
-        match load_valid(store, &key, &n.id, obs) {
+        match load_valid(store, key, &n.id, obs) {
             Ok(f @ (Found::Local | Found::Pulled)) => {
-                if let Err(e) = store.set_ref(&n.id, &key) {
-                    return mk(Action::Failed, Some(ref_failed(&e)), &t);
-                }
+                store
+                    .set_ref(&n.id, key)
+                    .map_err(|e| fail(ref_failed(&e), &t))?;
                 let action = if f == Found::Pulled {
                     Action::Pulled
                 } else {
                     Action::Reused
                 };
-                return mk(action, None, &t);
+                return Err(report(graph, i, action, None, &t));
             }
             Ok(Found::Absent) => {}
-            Err(e) => return mk(Action::Failed, Some(e.to_string()), &t),
+            Err(e) => return Err(fail(e.to_string(), &t)),
         }
     }
-    if dry_run {
-        return mk(Action::WouldBuild, None, &t);
+    if opts.dry_run {
+        return Err(report(graph, i, Action::WouldBuild, None, &t));
     }
     // Load inputs (verified).
     let mut inputs = BTreeMap::new();
@@ -785,38 +1019,39 @@ fn run_node(
                         Err(q) => format!("; it could not be quarantined: {q}"),
                     };
                 }
-                return mk(Action::Failed, Some(msg), &t);
+                return Err(fail(msg, &t));
             }
         }
     }
-    let progress = obs.started(&n.id, n.stage.name());
-    let ctx = Ctx {
-        node: &n.id,
-        params: &n.params,
-        inputs: &inputs,
-        progress: progress.as_ref(),
-    };
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| n.stage.run(&ctx)));
+    Ok(Prepared {
+        i,
+        t,
+        inputs,
+        _building: building,
+    })
+}
+
+/// Store a computed payload under its node's key (nothing written for a failure or a
+/// non-finite value) and report it.
+fn finish(
+    graph: &Graph,
+    store: &Store,
+    p: Prepared,
+    result: Result<Payload, String>,
+    opts: &BuildOptions,
+) -> NodeReport {
+    let (i, t) = (p.i, p.t);
+    let n = &graph.nodes[i];
+    let key = &graph.keys[i];
+    let fail = |message: String| report(graph, i, Action::Failed, Some(message), &t);
     let payload = match result {
-        Ok(Ok(p)) => p,
-        Ok(Err(e)) => return mk(Action::Failed, Some(e.to_string()), &t),
-        Err(panic) => {
-            let msg = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "panic".into());
-            return mk(Action::Failed, Some(format!("stage panicked: {msg}")), &t);
-        }
+        Ok(p) => p,
+        Err(e) => return fail(e),
     };
     if let Some(name) = payload.first_non_finite() {
-        return mk(
-            Action::Failed,
-            Some(format!(
-                "stage produced a non-finite value in `{name}`; nothing written"
-            )),
-            &t,
-        );
+        return fail(format!(
+            "stage produced a non-finite value in `{name}`; nothing written"
+        ));
     }
     let meta = Meta {
         stage: n.stage.name().into(),
@@ -837,12 +1072,12 @@ fn run_node(
         warnings: opts.warnings.clone(),
     };
     if let Err(e) = store.write(&meta, &payload) {
-        return mk(Action::Failed, Some(e.to_string()), &t);
+        return fail(e.to_string());
     }
-    if let Err(e) = store.set_ref(&n.id, &key) {
-        return mk(Action::Failed, Some(ref_failed(&e)), &t);
+    if let Err(e) = store.set_ref(&n.id, key) {
+        return fail(ref_failed(&e));
     }
-    mk(Action::Built, None, &t)
+    report(graph, i, Action::Built, None, &t)
 }
 
 /// The artifact is stored, but `why` and `status` could not learn which key is current.

@@ -54,6 +54,7 @@ fn node(id: &str, add: f64, inputs: &[&str], stage: &Arc<dyn Stage>) -> Node {
         stage: stage.clone(),
         params: serde_json::json!({"add": add}),
         inputs: inputs.iter().map(|s| s.to_string()).collect(),
+        batch: None,
     }
 }
 
@@ -354,4 +355,187 @@ fn a_cancelled_build_starts_nothing_more_and_the_next_build_completes_it() {
         assert_eq!(acts[id], Action::Built, "{id}");
     }
     assert_eq!(value(&store, &g, "d"), 1.0 + 1010.0 + 1100.0);
+}
+
+/// [`Adder`] that records the size of every batch it is given.
+struct BatchAdder {
+    adder: Adder,
+    batches: Arc<Mutex<Vec<usize>>>,
+}
+
+impl Stage for BatchAdder {
+    fn name(&self) -> &str {
+        "test.adder"
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+        self.adder.run(ctx)
+    }
+    fn run_batch(&self, ctxs: &[Ctx<'_>]) -> Vec<Result<Payload, StageError>> {
+        self.batches.lock().unwrap().push(ctxs.len());
+        ctxs.iter().map(|c| self.adder.run(c)).collect()
+    }
+}
+
+fn batch_adder() -> (Arc<dyn Stage>, Arc<Mutex<Vec<usize>>>) {
+    let batches = Arc::new(Mutex::new(vec![]));
+    let stage = BatchAdder {
+        adder: Adder {
+            runs: Arc::new(AtomicUsize::new(0)),
+        },
+        batches: batches.clone(),
+    };
+    (Arc::new(stage), batches)
+}
+
+/// a → b1, b2, b3 (one batch) → d; `x` (failing when asked) read by b2 only.
+fn fan(stage: &Arc<dyn Stage>, batched: bool, b2_add: f64) -> Vec<Node> {
+    let b = |id: &str, add: f64, inputs: &[&str]| {
+        let n = node(id, add, inputs, stage);
+        if batched {
+            n.batched("b")
+        } else {
+            n
+        }
+    };
+    vec![
+        node("a", 1000.0, &[], stage),
+        node("x", 1.0, &[], stage),
+        b("b1", 10.0, &["a"]),
+        b("b2", b2_add, &["a", "x"]),
+        b("b3", 30.0, &["a"]),
+        node("d", 1.0, &["b1", "b2", "b3"], stage),
+    ]
+}
+
+fn payload_hash(store: &Store, g: &Graph, id: &str) -> String {
+    store.read(g.key(id).unwrap()).unwrap().meta.payload_blake3
+}
+
+#[test]
+fn a_batch_runs_its_stale_members_together_each_stored_as_if_alone() {
+    let (stage, batches) = batch_adder();
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    let g = Graph::new(fan(&stage, true, 20.0)).unwrap();
+    let r = build_parallel(&g, &store);
+    assert!(r.nodes.iter().all(|n| n.action == Action::Built), "{r:?}");
+    let mut sizes = batches.lock().unwrap().clone();
+    sizes.sort();
+    assert_eq!(sizes, [1, 1, 1, 3], "a, x and d alone, the b's together");
+    // The batch enters no key, and each member's payload is the one it has built alone.
+    let alone_dir = tempfile::tempdir().unwrap();
+    let alone_store = Store::open(alone_dir.path()).unwrap();
+    let alone = Graph::new(fan(&stage, false, 20.0)).unwrap();
+    build_parallel(&alone, &alone_store);
+    for id in ["a", "x", "b1", "b2", "b3", "d"] {
+        assert_eq!(g.key(id).unwrap(), alone.key(id).unwrap(), "{id}");
+        assert_eq!(
+            payload_hash(&store, &g, id),
+            payload_hash(&alone_store, &alone, id),
+            "{id}"
+        );
+    }
+    assert_eq!(
+        value(&store, &g, "d"),
+        1.0 + 3.0 * 1000.0 + 10.0 + 21.0 + 30.0
+    );
+    // One member changed: it runs alone, its siblings are reused.
+    batches.lock().unwrap().clear();
+    let g2 = Graph::new(fan(&stage, true, 25.0)).unwrap();
+    let r = build_parallel(&g2, &store);
+    let acts: HashMap<&str, Action> = r
+        .nodes
+        .iter()
+        .map(|n| (n.node.as_str(), n.action))
+        .collect();
+    assert_eq!(
+        (acts["b1"], acts["b2"], acts["b3"], acts["d"]),
+        (Action::Reused, Action::Built, Action::Reused, Action::Built)
+    );
+    let mut sizes = batches.lock().unwrap().clone();
+    sizes.sort();
+    assert_eq!(sizes, [1, 1]);
+}
+
+#[test]
+fn a_failing_or_panicking_member_fails_alone_and_a_failed_input_skips_only_its_reader() {
+    let (stage, _) = batch_adder();
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    let mut nodes = fan(&stage, true, 20.0);
+    let mut set = |id: &str, params: serde_json::Value| {
+        nodes.iter_mut().find(|n| n.id == id).unwrap().params = params;
+    };
+    set("b3", serde_json::json!({"add": 1.0, "panic": true}));
+    let g = Graph::new(nodes.clone()).unwrap();
+    let r = build_parallel(&g, &store);
+    let acts: HashMap<&str, &NodeReport> = r.nodes.iter().map(|n| (n.node.as_str(), n)).collect();
+    assert_eq!(acts["b1"].action, Action::Built);
+    assert_eq!(acts["b2"].action, Action::Built);
+    assert_eq!(acts["b3"].action, Action::Failed);
+    assert!(acts["b3"].message.as_deref().unwrap().contains("panicked"));
+    assert_eq!(acts["d"].action, Action::Skipped);
+    // x fails: b2, which reads it, is skipped; b1 and b3 run.
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    let mut nodes = fan(&stage, true, 20.0);
+    nodes.iter_mut().find(|n| n.id == "x").unwrap().params =
+        serde_json::json!({"add": 1.0, "fail": true});
+    let g = Graph::new(nodes).unwrap();
+    let r = build_parallel(&g, &store);
+    let acts: HashMap<&str, Action> = r
+        .nodes
+        .iter()
+        .map(|n| (n.node.as_str(), n.action))
+        .collect();
+    assert_eq!(
+        (acts["x"], acts["b1"], acts["b2"], acts["b3"], acts["d"]),
+        (
+            Action::Failed,
+            Action::Built,
+            Action::Skipped,
+            Action::Built,
+            Action::Skipped
+        )
+    );
+}
+
+#[test]
+fn a_batch_of_two_stages_or_of_a_member_reading_another_is_refused() {
+    let (stage, _) = batch_adder();
+    let other: Arc<dyn Stage> = Arc::new(Adder {
+        runs: Arc::new(AtomicUsize::new(0)),
+    });
+    struct Renamed(Arc<dyn Stage>);
+    impl Stage for Renamed {
+        fn name(&self) -> &str {
+            "test.other"
+        }
+        fn version(&self) -> u32 {
+            1
+        }
+        fn run(&self, ctx: &Ctx<'_>) -> Result<Payload, StageError> {
+            self.0.run(ctx)
+        }
+    }
+    let renamed: Arc<dyn Stage> = Arc::new(Renamed(other));
+    let nodes = vec![
+        node("a", 1.0, &[], &stage).batched("g"),
+        node("b", 1.0, &[], &renamed).batched("g"),
+    ];
+    let e = Graph::new(nodes).err().expect("two stages in one batch");
+    assert!(e.to_string().contains("batch g: b runs test.other"), "{e}");
+    let nodes = vec![
+        node("a", 1.0, &[], &stage).batched("g"),
+        node("b", 1.0, &["a"], &stage).batched("g"),
+    ];
+    let e = Graph::new(nodes).err().expect("a member reading another");
+    assert!(
+        e.to_string()
+            .contains("b reads a, a member of the same batch"),
+        "{e}"
+    );
 }

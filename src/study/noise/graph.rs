@@ -23,13 +23,17 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
         v.extend([part_id(RSTF, name), part_id(SSTF, name)]);
         v
     };
+    // The receivers' transfer tables are built together: they share the track's waves.
     for r in &receivers {
-        nodes.push(Node::typed(
-            part_id(NOISE_TRANSFER, &r.name),
-            TransferStage,
-            &tp,
-            tables(&r.name),
-        ));
+        nodes.push(
+            Node::typed(
+                part_id(NOISE_TRANSFER, &r.name),
+                TransferStage,
+                &tp,
+                tables(&r.name),
+            )
+            .batched(NOISE_TRANSFER),
+        );
     }
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m

@@ -190,68 +190,162 @@ impl TypedStage for TransferStage {
         5
     }
     fn run(&self, ctx: &Ctx<'_>, p: TransferParams) -> Result<Payload, StageError> {
-        let parts = slab_parts(ctx, &p.model)?;
-        let (rstf, sstf) = read_tables(ctx)?;
-        let recs = receiver_tables(&rstf, &sstf);
-        let nodes = p.nodes();
-        let nr = recs.len();
-        ctx.progress.set_total((2 * nodes.len()) as u64);
-        // rows[loading][node] = (H_R, H_S) as [receiver][β].
-        let mut h = [vec![], vec![]];
-        for (li, loading) in LOADINGS.iter().enumerate() {
-            let sys = system(&p.model, &parts, *loading);
-            h[li] = nodes
-                .par_iter()
-                .map(|(_, f, _)| {
-                    let g = p.grid(*f);
-                    let betas: Vec<f64> = (0..g.len).map(|i| g.beta(i)).collect();
-                    let v =
-                        transfer_batch(&sys, *f, &betas, p.space_harmonics, &recs, p.rails, p.air)
-                            .map_err(|e| StageError::invalid(format!("{e:?} at {f} Hz")))?;
-                    // [β][receiver] to [receiver][β].
-                    let rows: Vec<Vec<(C64, C64)>> = (0..nr)
-                        .map(|r| v.iter().map(|row| row[r]).collect())
-                        .collect();
-                    ctx.progress.inc(1);
-                    Ok(rows)
-                })
-                .collect::<Result<Vec<_>, StageError>>()?;
-        }
-        let counts: Vec<f64> = nodes
-            .iter()
-            .map(|(_, f, _)| p.grid(*f).len as f64)
-            .collect();
-        let total: usize = counts.iter().map(|c| *c as usize).sum();
-        let mut hr = Vec::with_capacity(2 * nr * total);
-        let mut hs = Vec::with_capacity(2 * nr * total);
-        for hl in &h {
-            for r in 0..nr {
-                for row in hl {
-                    hr.extend(row[r].iter().map(|x| x.0));
-                    hs.extend(row[r].iter().map(|x| x.1));
-                }
+        transfer_tables(&p, &[ctx])
+            .pop()
+            .expect("one node in, one result out")
+    }
+
+    /// The receivers' nodes of one study share the track's waves: computed once for all of them
+    /// ([`transfer_batch`]), each node's table the same, to the bit, as when built alone.
+    fn run_batch(
+        &self,
+        items: Vec<(&Ctx<'_>, TransferParams)>,
+    ) -> Vec<Result<Payload, StageError>> {
+        // Nodes with the same parameters (the same track and grids) share one computation.
+        let mut groups: Vec<(TransferParams, Vec<usize>)> = vec![];
+        for (i, (_, p)) in items.iter().enumerate() {
+            let same =
+                |q: &TransferParams| serde_json::to_value(q).ok() == serde_json::to_value(p).ok();
+            match groups.iter_mut().find(|(q, _)| same(q)) {
+                Some((_, members)) => members.push(i),
+                None => groups.push((p.clone(), vec![i])),
             }
         }
-        let mut out = Payload::new();
-        out.push_bincode("receivers", &rstf.receivers);
-        let n = nodes.len();
-        let col =
-            |k: usize| -> Vec<f64> { nodes.iter().map(|x| [x.0 as f64, x.1, x.2][k]).collect() };
-        out.push_f64("band", &["node"], &[n], "", &col(0));
-        out.push_f64("frequency_hz", &["node"], &[n], "Hz", &col(1));
-        out.push_f64("weight_hz", &["node"], &[n], "Hz", &col(2));
-        out.push_f64("beta_count", &["node"], &[n], "", &counts);
-        for (name, v) in [("h_rail", &hr), ("h_slab", &hs)] {
-            out.push_c128(
-                name,
-                &["loading", "receiver", "node_beta"],
-                &[2, nr, total],
-                "Pa m/s per N",
-                v,
-            );
+        let mut out: Vec<Option<Result<Payload, StageError>>> =
+            (0..items.len()).map(|_| None).collect();
+        for (p, members) in groups {
+            let ctxs: Vec<&Ctx<'_>> = members.iter().map(|&i| items[i].0).collect();
+            let mut results = transfer_tables(&p, &ctxs);
+            if members.len() > 1 && results.iter().any(Result::is_err) {
+                // A failure (a κ outside a receiver's table) is the failing node's alone.
+                results = ctxs
+                    .iter()
+                    .map(|c| transfer_tables(&p, &[c]).pop().expect("one result"))
+                    .collect();
+            }
+            for (i, r) in members.into_iter().zip(results) {
+                out[i] = Some(r);
+            }
         }
-        Ok(out)
+        out.into_iter()
+            .map(|r| r.expect("every node is in one group"))
+            .collect()
     }
+}
+
+/// `track.noise_transfer` of the nodes `ctxs` (one receiver part each, or any number), which
+/// share the parameters `p`: the track's waves at every (loading, frequency node, β*) once,
+/// every node's receivers evaluated on them. One result per node; if the shared computation
+/// fails, every node gets its error.
+fn transfer_tables(p: &TransferParams, ctxs: &[&Ctx<'_>]) -> Vec<Result<Payload, StageError>> {
+    let all_fail = |e: StageError| -> Vec<Result<Payload, StageError>> {
+        ctxs.iter()
+            .map(|_| {
+                Err(match &e {
+                    StageError::Invalid(m) => StageError::Invalid(m.clone()),
+                    StageError::Failed(m) => StageError::Failed(m.clone()),
+                })
+            })
+            .collect()
+    };
+    let parts = match ctxs.first().map(|c| slab_parts(c, &p.model)) {
+        Some(Ok(parts)) => parts,
+        Some(Err(e)) => return all_fail(e),
+        None => return vec![],
+    };
+    let tables: Vec<(Tables, Tables)> = match ctxs.iter().map(|c| read_tables(c)).collect() {
+        Ok(t) => t,
+        Err(e) => return all_fail(e),
+    };
+    // Every node's receivers, one after the other; node k owns recs[spans[k]..spans[k + 1]].
+    let mut recs = vec![];
+    let mut spans = vec![0];
+    for (rstf, sstf) in &tables {
+        recs.extend(receiver_tables(rstf, sstf));
+        spans.push(recs.len());
+    }
+    let nodes = p.nodes();
+    for c in ctxs {
+        c.progress.set_total((2 * nodes.len()) as u64);
+    }
+    let mut h: TransferRows = [vec![], vec![]];
+    for (li, loading) in LOADINGS.iter().enumerate() {
+        let sys = system(&p.model, &parts, *loading);
+        let rows = nodes
+            .par_iter()
+            .map(|(_, f, _)| {
+                let g = p.grid(*f);
+                let betas: Vec<f64> = (0..g.len).map(|i| g.beta(i)).collect();
+                let v = transfer_batch(&sys, *f, &betas, p.space_harmonics, &recs, p.rails, p.air)
+                    .map_err(|e| StageError::invalid(format!("{e:?} at {f} Hz")))?;
+                // [β][receiver] to [receiver][β].
+                let rows: Vec<Vec<(C64, C64)>> = (0..recs.len())
+                    .map(|r| v.iter().map(|row| row[r]).collect())
+                    .collect();
+                for c in ctxs {
+                    c.progress.inc(1);
+                }
+                Ok(rows)
+            })
+            .collect::<Result<Vec<_>, StageError>>();
+        match rows {
+            Ok(rows) => h[li] = rows,
+            Err(e) => return all_fail(e),
+        }
+    }
+    tables
+        .iter()
+        .zip(spans.windows(2))
+        .map(|((rstf, _), span)| Ok(transfer_payload(p, &nodes, rstf, &h, span[0]..span[1])))
+        .collect()
+}
+
+/// `(H_R, H_S)` as `[loading][frequency node][receiver][β]`.
+type TransferRows = [Vec<Vec<Vec<(C64, C64)>>>; 2];
+
+/// The `track.noise_transfer` payload of the receivers `range` of `h`, which are
+/// `rstf.receivers`.
+fn transfer_payload(
+    p: &TransferParams,
+    nodes: &[(usize, f64, f64)],
+    rstf: &Tables,
+    h: &TransferRows,
+    range: std::ops::Range<usize>,
+) -> Payload {
+    let nr = range.len();
+    let counts: Vec<f64> = nodes
+        .iter()
+        .map(|(_, f, _)| p.grid(*f).len as f64)
+        .collect();
+    let total: usize = counts.iter().map(|c| *c as usize).sum();
+    let mut hr = Vec::with_capacity(2 * nr * total);
+    let mut hs = Vec::with_capacity(2 * nr * total);
+    for hl in h {
+        for r in range.clone() {
+            for row in hl {
+                hr.extend(row[r].iter().map(|x| x.0));
+                hs.extend(row[r].iter().map(|x| x.1));
+            }
+        }
+    }
+    let mut out = Payload::new();
+    out.push_bincode("receivers", &rstf.receivers);
+    let n = nodes.len();
+    let col = |k: usize| -> Vec<f64> { nodes.iter().map(|x| [x.0 as f64, x.1, x.2][k]).collect() };
+    out.push_f64("band", &["node"], &[n], "", &col(0));
+    out.push_f64("frequency_hz", &["node"], &[n], "Hz", &col(1));
+    out.push_f64("weight_hz", &["node"], &[n], "Hz", &col(2));
+    out.push_f64("beta_count", &["node"], &[n], "", &counts);
+    for (name, v) in [("h_rail", &hr), ("h_slab", &hs)] {
+        out.push_c128(
+            name,
+            &["loading", "receiver", "node_beta"],
+            &[2, nr, total],
+            "Pa m/s per N",
+            v,
+        );
+    }
+    out
 }
 
 /// Parameters of `noise@v`.

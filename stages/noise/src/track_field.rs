@@ -73,7 +73,9 @@ pub fn transfer(
 }
 
 /// [`transfer`] for every load wavenumber of `betas` at one frequency, `[β][receiver]`: the
-/// track's waves come from one [`velocity_harmonics_batch`], which shares the slab's modal sums.
+/// track's waves come from one [`velocity_harmonics_batch`], which shares the slab's modal sums,
+/// and serve every receiver. Each receiver sums the waves inside its own tables' reach, so its
+/// values are the same, to the bit, whichever receivers are computed with it.
 pub fn transfer_batch(
     sys: &TrackSystem<'_>,
     f: f64,
@@ -86,13 +88,22 @@ pub fn transfer_batch(
     let omega = 2.0 * PI * f;
     // Speed 1 m/s: Ω − ω = β, and μ = iωA, λ = iωΛ. Only waves inside the tables reach a
     // receiver (beyond, the tables give zero).
-    let reach = receivers
-        .iter()
-        .flat_map(|r| r.rail.iter().copied().chain(r.slab.iter()))
-        .map(|t| t.grid.kappa_max())
-        .fold(0.0, f64::max);
     let k0 = omega / air.c0;
-    let beta_reach = (k0 * k0 + reach * reach).sqrt();
+    // |β_j| up to which a receiver's tables reach (beyond, they give zero).
+    let beta_reaches: Vec<f64> = receivers
+        .iter()
+        .map(|r| {
+            let reach = r
+                .rail
+                .iter()
+                .copied()
+                .chain(r.slab.iter())
+                .map(|t| t.grid.kappa_max())
+                .fold(0.0, f64::max);
+            (k0 * k0 + reach * reach).sqrt()
+        })
+        .collect();
+    let beta_reach = beta_reaches.iter().copied().fold(0.0, f64::max);
     let loads: Vec<f64> = betas.iter().map(|b| omega + b).collect();
     let waves = velocity_harmonics_batch(sys, 1.0, &loads, f, j_max, &|b| b.abs() <= beta_reach);
     let sign = match side {
@@ -113,7 +124,10 @@ pub fn transfer_batch(
                 // p̃ = iωρ₀ Z(κ(f, −β_j)); the tables of a receiver share κ's stencil and factors.
                 let kappa = bem2p5d::kappa(-bj, k0);
                 let iwr = C64::new(0.0, omega * air.rho0);
-                for (o, rt) in out.iter_mut().zip(receivers) {
+                for ((o, rt), reach) in out.iter_mut().zip(receivers).zip(&beta_reaches) {
+                    if bj.abs() > *reach {
+                        continue;
+                    }
                     let mut point = None;
                     let mut z = rt.rail[0].eval_with(kappa, &mut point)?;
                     if sign != 0.0 {
