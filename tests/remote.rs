@@ -506,3 +506,41 @@ fn remote_faults_are_survived() {
     assert!(reused.iter().all(|n| n.1 == "reused"), "{reused:?}");
     assert_eq!(keys(&nodes), keys(&reused));
 }
+
+/// An `https://` remote goes through rustls: against a server that answers the TLS handshake
+/// with plain text, the client sends its ClientHello, fails the handshake, and the build goes on
+/// locally with a warning, never a panic.
+#[test]
+fn an_https_remote_handshakes_through_rustls() {
+    use std::io::{Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let seen = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let counter = seen.clone();
+    std::thread::spawn(move || {
+        for mut conn in listener.incoming().flatten() {
+            let mut hello = [0u8; 5];
+            // A TLS record starts with content type 22 (handshake).
+            if conn.read_exact(&mut hello).is_ok() && hello[0] == 22 {
+                counter.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            }
+            let _ = conn.write_all(b"HTTP/1.1 400 Bad Request\r\n\r\n");
+        }
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let remote = format!("https://127.0.0.1:{port}/library");
+    let o = cmd(
+        &dir.path().join("s"),
+        &remote,
+        &[],
+        &["build", "--no-plots", "--only", "track.slab_modes"],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("remote store unavailable"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        seen.load(std::sync::atomic::Ordering::SeqCst) >= 1,
+        "no TLS ClientHello reached the server: {err}"
+    );
+}
