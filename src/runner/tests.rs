@@ -81,6 +81,14 @@ fn build_parallel(g: &Graph, store: &Store) -> BuildReport {
     .unwrap()
 }
 
+/// What the build did to each node.
+fn actions(r: &BuildReport) -> HashMap<&str, Action> {
+    r.nodes
+        .iter()
+        .map(|n| (n.node.as_str(), n.action))
+        .collect()
+}
+
 fn value(store: &Store, g: &Graph, id: &str) -> f64 {
     store
         .read(g.key(id).unwrap())
@@ -135,11 +143,7 @@ fn diamond_builds_in_order_then_reuses() {
         by["d"].reasons
     );
     let r = build(&g2, &store, &BuildOptions::default(), &Silent).unwrap();
-    let acts: HashMap<&str, Action> = r
-        .nodes
-        .iter()
-        .map(|n| (n.node.as_str(), n.action))
-        .collect();
+    let acts = actions(&r);
     assert_eq!(
         (acts["a"], acts["b"], acts["c"], acts["d"]),
         (Action::Reused, Action::Reused, Action::Built, Action::Built)
@@ -156,11 +160,7 @@ fn diamond_builds_in_order_then_reuses() {
         &Silent,
     )
     .unwrap();
-    let acts: HashMap<&str, Action> = r
-        .nodes
-        .iter()
-        .map(|n| (n.node.as_str(), n.action))
-        .collect();
+    let acts = actions(&r);
     assert_eq!(acts.len(), 2);
     assert_eq!((acts["a"], acts["b"]), (Action::Reused, Action::Built));
 }
@@ -276,11 +276,7 @@ fn corrupt_artifact_is_quarantined_and_rebuilt() {
     }
     let w = Warn(Mutex::new(vec![]));
     let r = build(&g, &store, &BuildOptions::default(), &w).unwrap();
-    let acts: HashMap<&str, Action> = r
-        .nodes
-        .iter()
-        .map(|n| (n.node.as_str(), n.action))
-        .collect();
+    let acts = actions(&r);
     assert_eq!(acts["b"], Action::Built);
     assert_eq!(
         acts["d"],
@@ -333,11 +329,7 @@ fn a_cancelled_build_starts_nothing_more_and_the_next_build_completes_it() {
         cancel: cancel.clone(),
     };
     let r = build(&g, &store, &opts, &obs).unwrap();
-    let acts: HashMap<&str, Action> = r
-        .nodes
-        .iter()
-        .map(|n| (n.node.as_str(), n.action))
-        .collect();
+    let acts = actions(&r);
     assert_eq!(acts["a"], Action::Built);
     for id in ["b", "c", "d"] {
         assert_eq!(acts[id], Action::Cancelled, "{id}");
@@ -345,11 +337,7 @@ fn a_cancelled_build_starts_nothing_more_and_the_next_build_completes_it() {
     }
     assert!(!r.ok());
     let again = build_parallel(&g, &store);
-    let acts: HashMap<&str, Action> = again
-        .nodes
-        .iter()
-        .map(|n| (n.node.as_str(), n.action))
-        .collect();
+    let acts = actions(&again);
     assert_eq!(acts["a"], Action::Reused);
     for id in ["b", "c", "d"] {
         assert_eq!(acts[id], Action::Built, "{id}");
@@ -446,11 +434,7 @@ fn a_batch_runs_its_stale_members_together_each_stored_as_if_alone() {
     batches.lock().unwrap().clear();
     let g2 = Graph::new(fan(&stage, true, 25.0)).unwrap();
     let r = build_parallel(&g2, &store);
-    let acts: HashMap<&str, Action> = r
-        .nodes
-        .iter()
-        .map(|n| (n.node.as_str(), n.action))
-        .collect();
+    let acts = actions(&r);
     assert_eq!(
         (acts["b1"], acts["b2"], acts["b3"], acts["d"]),
         (Action::Reused, Action::Built, Action::Reused, Action::Built)
@@ -486,11 +470,7 @@ fn a_failing_or_panicking_member_fails_alone_and_a_failed_input_skips_only_its_r
         serde_json::json!({"add": 1.0, "fail": true});
     let g = Graph::new(nodes).unwrap();
     let r = build_parallel(&g, &store);
-    let acts: HashMap<&str, Action> = r
-        .nodes
-        .iter()
-        .map(|n| (n.node.as_str(), n.action))
-        .collect();
+    let acts = actions(&r);
     assert_eq!(
         (acts["x"], acts["b1"], acts["b2"], acts["b3"], acts["d"]),
         (
