@@ -107,7 +107,8 @@ pub trait Stage: Send + Sync {
     /// Run several nodes of this stage at once (the wanted, stale members of one batch,
     /// [`Node::batched`]): one result per context, in their order, each the payload
     /// [`Stage::run`] gives for that context alone. The default runs them one by one; a stage
-    /// overrides it to compute what its nodes share once.
+    /// overrides it to compute what its nodes share once. When any node of a batch fails or
+    /// the call panics, the runner runs each node alone, so that a failure is its own node's.
     fn run_batch(&self, ctxs: &[Ctx<'_>]) -> Vec<Result<Payload, StageError>> {
         ctxs.iter().map(|c| self.run(c)).collect()
     }
@@ -691,14 +692,8 @@ pub fn build(
         let mut done = vec![];
         let mut runnable = vec![];
         for &i in &sched.units[u] {
-            let n = &graph.nodes[i];
-            let early = |action, message: &str| NodeReport {
-                node: n.id.clone(),
-                stage: n.stage.name().into(),
-                action,
-                key: graph.keys[i].clone(),
-                seconds: 0.0,
-                message: Some(message.into()),
+            let early = |action, message: &str| {
+                report(graph, i, action, Some(message.into()), &Instant::now())
             };
             if opts.cancelled() {
                 done.push((i, early(Action::Cancelled, "the build was cancelled")));
@@ -895,19 +890,14 @@ fn run_nodes(
         })
         .collect();
     let mut results = run_guarded(stage.as_ref(), &ctxs);
-    if ctxs.len() > 1
-        && results
-            .iter()
-            .any(|r| r.as_ref().is_err_and(|e| e.panicked))
-    {
-        // A panic is the panicking node's alone: the members again, one by one.
+    if ctxs.len() > 1 && results.iter().any(Result::is_err) {
+        // A failure or a panic is the failing node's alone: the members again, one by one.
         results = ctxs
             .iter()
             .flat_map(|c| run_guarded(stage.as_ref(), std::slice::from_ref(c)))
             .collect();
     }
     drop(ctxs);
-    let results = results.into_iter().map(|r| r.map_err(|e| e.message));
     for (p, result) in ready.into_iter().zip(results) {
         let i = p.i;
         done.push((i, finish(graph, store, p, result, opts)));
@@ -915,51 +905,28 @@ fn run_nodes(
     done
 }
 
-/// Why a node of a batch produced no payload.
-struct RunFailure {
-    message: String,
-    panicked: bool,
-}
-
 /// [`Stage::run_batch`] with a panic caught (every context then fails with its message) and
-/// one result per context.
-fn run_guarded(stage: &dyn Stage, ctxs: &[Ctx<'_>]) -> Vec<Result<Payload, RunFailure>> {
-    let fail_all = |message: String, panicked: bool| {
-        ctxs.iter()
-            .map(|_| {
-                Err(RunFailure {
-                    message: message.clone(),
-                    panicked,
-                })
-            })
-            .collect()
-    };
+/// one result per context, a failure as its message.
+fn run_guarded(stage: &dyn Stage, ctxs: &[Ctx<'_>]) -> Vec<Result<Payload, String>> {
+    let fail_all = |message: String| ctxs.iter().map(|_| Err(message.clone())).collect();
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stage.run_batch(ctxs))) {
         Ok(rs) if rs.len() == ctxs.len() => rs
             .into_iter()
-            .map(|r| {
-                r.map_err(|e| RunFailure {
-                    message: e.to_string(),
-                    panicked: false,
-                })
-            })
+            .map(|r| r.map_err(|e| e.to_string()))
             .collect(),
-        Ok(rs) => fail_all(
-            format!(
-                "stage {} returned {} results for {} nodes",
-                stage.name(),
-                rs.len(),
-                ctxs.len()
-            ),
-            false,
-        ),
+        Ok(rs) => fail_all(format!(
+            "stage {} returned {} results for {} nodes",
+            stage.name(),
+            rs.len(),
+            ctxs.len()
+        )),
         Err(panic) => {
             let msg = panic
                 .downcast_ref::<String>()
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "panic".into());
-            fail_all(format!("stage panicked: {msg}"), true)
+            fail_all(format!("stage panicked: {msg}"))
         }
     }
 }

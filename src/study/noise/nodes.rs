@@ -201,28 +201,23 @@ impl TypedStage for TransferStage {
         &self,
         items: Vec<(&Ctx<'_>, TransferParams)>,
     ) -> Vec<Result<Payload, StageError>> {
-        // Nodes with the same parameters (the same track and grids) share one computation.
-        let mut groups: Vec<(TransferParams, Vec<usize>)> = vec![];
-        for (i, (_, p)) in items.iter().enumerate() {
-            let same =
-                |q: &TransferParams| serde_json::to_value(q).ok() == serde_json::to_value(p).ok();
-            match groups.iter_mut().find(|(q, _)| same(q)) {
-                Some((_, members)) => members.push(i),
-                None => groups.push((p.clone(), vec![i])),
+        // Nodes with the same parameters (the same track and grids) share one computation;
+        // a failing node's error is its own (the runner runs a failed batch's nodes alone).
+        let mut groups: Vec<Vec<usize>> = vec![];
+        for i in 0..items.len() {
+            match groups
+                .iter_mut()
+                .find(|g| items[g[0]].0.params == items[i].0.params)
+            {
+                Some(members) => members.push(i),
+                None => groups.push(vec![i]),
             }
         }
         let mut out: Vec<Option<Result<Payload, StageError>>> =
             (0..items.len()).map(|_| None).collect();
-        for (p, members) in groups {
+        for members in groups {
             let ctxs: Vec<&Ctx<'_>> = members.iter().map(|&i| items[i].0).collect();
-            let mut results = transfer_tables(&p, &ctxs);
-            if members.len() > 1 && results.iter().any(Result::is_err) {
-                // A failure (a κ outside a receiver's table) is the failing node's alone.
-                results = ctxs
-                    .iter()
-                    .map(|c| transfer_tables(&p, &[c]).pop().expect("one result"))
-                    .collect();
-            }
+            let results = transfer_tables(&items[members[0]].1, &ctxs);
             for (i, r) in members.into_iter().zip(results) {
                 out[i] = Some(r);
             }
