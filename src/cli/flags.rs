@@ -50,7 +50,8 @@ pub struct Cli {
     /// A remote store behind the local one (a team's shared library): keys missing locally are
     /// fetched from it and verified; `rnpipe store push` uploads. file:///shared/dir,
     /// s3://bucket/prefix (credentials and endpoint from AWS_*), gs://, az://, https://.
-    /// Default: `[store] remote` of the configuration.
+    /// Default: `[store] remote` of the configuration. Needs a binary built with
+    /// `--features remote`.
     #[arg(long, global = true, env = "RNPIPE_REMOTE", value_name = "URL")]
     pub remote: Option<String>,
     /// Worker threads, at most 1024 (default 0: all cores).

@@ -48,6 +48,31 @@ pub enum FigureError {
     },
 }
 
+/// Draw a PNG of `size` pixels into `path` with `draw`: plotters' bitmap backend on an RGB
+/// buffer, encoded by the `png` crate (8-bit RGB) and written atomically, so a figure on disk is
+/// never a part of one.
+pub fn png<F>(path: &Path, size: (u32, u32), draw: F) -> Result<(), FigureError>
+where
+    F: FnOnce(DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<(), FigureError>,
+{
+    let (w, h) = size;
+    let mut rgb = vec![255u8; 3 * w as usize * h as usize];
+    draw(BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area())?;
+    let mut bytes = Vec::new();
+    {
+        let mut enc = ::png::Encoder::new(&mut bytes, w, h);
+        enc.set_color(::png::ColorType::Rgb);
+        enc.set_depth(::png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(drawing)?;
+        writer.write_image_data(&rgb).map_err(drawing)?;
+        writer.finish().map_err(drawing)?;
+    }
+    crate::store::write_atomic(path, &bytes).map_err(|e| FigureError::Write {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e.to_string()),
+    })
+}
+
 /// A drawing backend's error as a [`FigureError::Draw`].
 pub fn drawing<E: std::fmt::Display>(e: E) -> FigureError {
     FigureError::Draw(e.to_string())
@@ -249,15 +274,11 @@ pub fn both_placed(
         panels,
         legend.clone(),
     )?;
-    let png = out.join(format!("{stem}.png"));
-    draw(
-        BitMapBackend::new(&png, size).into_drawing_area(),
-        title,
-        xlabel,
-        panels,
-        legend,
-    )?;
-    Ok(vec![svg, png])
+    let png_path = out.join(format!("{stem}.png"));
+    png(&png_path, size, |root| {
+        draw(root, title, xlabel, panels, legend)
+    })?;
+    Ok(vec![svg, png_path])
 }
 
 /// Named panels with a linear y axis, in the form [`both`] takes.

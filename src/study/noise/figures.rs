@@ -416,7 +416,7 @@ fn spectrogram(
     let svg = out.join("noise_spectrogram.svg");
     map.draw(SVGBackend::new(&svg, (900, 600)).into_drawing_area())?;
     let png = out.join("noise_spectrogram.png");
-    map.draw(BitMapBackend::new(&png, (900, 600)).into_drawing_area())?;
+    crate::study::chart::png(&png, (900, 600), |root| map.draw(root))?;
     Ok(vec![svg, png])
 }
 

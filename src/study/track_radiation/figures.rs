@@ -100,13 +100,9 @@ pub(crate) fn radiation_figures(
             (f0, f1, bmax),
         )?;
         let png = out.join(format!("{stem}.png"));
-        draw_map(
-            BitMapBackend::new(&png, (900, 700)).into_drawing_area(),
-            &title,
-            &cells,
-            c0,
-            (f0, f1, bmax),
-        )?;
+        crate::study::chart::png(&png, (900, 700), |root| {
+            draw_map(root, &title, &cells, c0, (f0, f1, bmax))
+        })?;
         files.extend([svg, png]);
     }
     Ok(files)

@@ -37,11 +37,7 @@ pub(crate) fn wheelset_figures(
                 &mesh,
             )
         } else {
-            draw_mesh(
-                BitMapBackend::new(&path, (1400, 520)).into_drawing_area(),
-                &title,
-                &mesh,
-            )
+            crate::study::chart::png(&path, (1400, 520), |root| draw_mesh(root, &title, &mesh))
         };
         r?;
         files.push(path);
@@ -131,12 +127,9 @@ pub(crate) fn wheelset_figures(
                     c.study.frequency_max_hz,
                 )
             } else {
-                draw_campbell(
-                    BitMapBackend::new(&path, (1000, 800)).into_drawing_area(),
-                    title,
-                    &lines,
-                    c.study.frequency_max_hz,
-                )
+                crate::study::chart::png(&path, (1000, 800), |root| {
+                    draw_campbell(root, title, &lines, c.study.frequency_max_hz)
+                })
             };
             r?;
             files.push(path);
