@@ -351,4 +351,33 @@ mod font_tests {
         let dark = buf.chunks(3).filter(|px| px[0] < 128).count();
         assert!(dark > 100, "{dark} dark pixels");
     }
+
+    /// [`png`] writes what was drawn: the file decodes as an 8-bit RGB PNG of the size asked,
+    /// white where nothing was drawn and the rectangle's colour inside it; a drawing that fails
+    /// leaves no file.
+    #[test]
+    fn a_png_holds_what_was_drawn_and_a_failed_drawing_no_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.png");
+        png(&path, (64, 32), |root| {
+            root.draw(&Rectangle::new([(8, 4), (24, 12)], RGBColor(10, 20, 30).filled()))
+                .map_err(drawing)?;
+            root.present().map_err(drawing)
+        })
+        .unwrap();
+        let decoder = ::png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(&path).unwrap(),
+        ));
+        let mut reader = decoder.read_info().unwrap();
+        let mut rgb = vec![0u8; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut rgb).unwrap();
+        assert_eq!((info.width, info.height), (64, 32));
+        assert_eq!(info.color_type, ::png::ColorType::Rgb);
+        let px = |x: usize, y: usize| &rgb[3 * (y * 64 + x)..3 * (y * 64 + x) + 3];
+        assert_eq!(px(0, 0), [255, 255, 255]);
+        assert_eq!(px(16, 8), [10, 20, 30]);
+        let failed = dir.path().join("g.png");
+        let r = png(&failed, (8, 8), |_| Err(FigureError::Draw("no".into())));
+        assert!(r.is_err() && !failed.exists());
+    }
 }
