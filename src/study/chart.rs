@@ -360,14 +360,16 @@ mod font_tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f.png");
         png(&path, (64, 32), |root| {
-            root.draw(&Rectangle::new([(8, 4), (24, 12)], RGBColor(10, 20, 30).filled()))
-                .map_err(drawing)?;
+            root.draw(&Rectangle::new(
+                [(8, 4), (24, 12)],
+                RGBColor(10, 20, 30).filled(),
+            ))
+            .map_err(drawing)?;
             root.present().map_err(drawing)
         })
         .unwrap();
-        let decoder = ::png::Decoder::new(std::io::BufReader::new(
-            std::fs::File::open(&path).unwrap(),
-        ));
+        let decoder =
+            ::png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
         let mut reader = decoder.read_info().unwrap();
         let mut rgb = vec![0u8; reader.output_buffer_size().unwrap()];
         let info = reader.next_frame(&mut rgb).unwrap();
