@@ -101,8 +101,12 @@ mod tests {
         let lib = tmp.path().join("lib");
         std::fs::create_dir(&lib).unwrap();
         let url = format!("file://{}", lib.display());
-        let s = open_named(&dir, "--store", &[("--remote", ""), ("store.remote", &url)]).unwrap();
-        assert!(s.remote().is_some());
+        let first = open_named(&dir, "--store", &[("--remote", ""), ("store.remote", &url)]);
+        #[cfg(feature = "remote")]
+        assert!(first.unwrap().remote().is_some());
+        // Without the feature the same source is the one refused.
+        #[cfg(not(feature = "remote"))]
+        assert!(first.is_err_and(|e| e.is_input() && e.to_string().starts_with("store.remote: ")));
         let err = open_named(
             &dir,
             "--store",
