@@ -174,8 +174,10 @@ impl TypedStage for RadiationStage {
         // 4: φ pieces by the phase of e^{−ikR} cos Nφ, the trapezoidal rule where it is cheaper,
         // the far-field kernels by Bessel functions (the high orders' kernels to 3e-10);
         // 5: the kernels' sums over φ in SIMD lanes, added across the lanes once per ring
-        // integral, sin(φ/2) of the trapezoidal rule from a table (rounding-level change).
-        5
+        // integral, sin(φ/2) of the trapezoidal rule from a table (rounding-level change);
+        // 6: panels mirrored in y = 0 and the BEM solved as its even and odd halves, the CHIEF
+        // rings with their images.
+        6
     }
     fn run(&self, ctx: &Ctx<'_>, p: RadiationParams) -> Result<Payload, StageError> {
         let input = ctx.input(MODEL)?;

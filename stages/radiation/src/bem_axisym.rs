@@ -29,7 +29,7 @@ use faer::linalg::solvers::SolveLstsq;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_numerics::bessel_j::bessel_j_orders;
-use std::f64::consts::PI;
+use std::f64::consts::{PI, SQRT_2};
 use wide::f64x4;
 
 /// A straight panel of the generating curve, in (r, y).
@@ -66,6 +66,40 @@ pub fn ring_panels(points: &[[f64; 2]], closed: bool) -> Vec<RingPanel> {
             }
         })
         .collect()
+}
+
+/// Distance below which two points count as each other's mirror image: 1e-9 of the body's
+/// extent.
+fn mirror_tolerance(panels: &[RingPanel]) -> f64 {
+    let extent = panels
+        .iter()
+        .flat_map(|p| [p.a, p.b])
+        .map(|q| q[0].abs().max(q[1].abs()))
+        .fold(0.0, f64::max);
+    1e-9 * extent
+}
+
+/// The panels' mirror images in the plane y = 0, if the body is its own image: `m[j]` is the
+/// panel from `(r_b, −y_b)` to `(r_a, −y_a)` (the image reverses the direction of travel),
+/// `m[j] = j` for a panel that straddles the plane symmetrically. `None` when any panel has no
+/// image (within [`mirror_tolerance`]).
+pub fn mirror_images(panels: &[RingPanel]) -> Option<Vec<usize>> {
+    let tol = mirror_tolerance(panels);
+    let image_of =
+        |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).abs() <= tol && (u[1] + v[1]).abs() <= tol;
+    let mut m = vec![usize::MAX; panels.len()];
+    for j in 0..panels.len() {
+        if m[j] != usize::MAX {
+            continue;
+        }
+        let p = &panels[j];
+        let i = (j..panels.len()).find(|&i| {
+            m[i] == usize::MAX && image_of(panels[i].a, p.b) && image_of(panels[i].b, p.a)
+        })?;
+        m[j] = i;
+        m[i] = j;
+    }
+    Some(m)
 }
 
 /// The exterior problem at wavenumber k for orders 0..=`max_order`.
@@ -486,7 +520,20 @@ impl AxisymProblem<'_> {
     /// Surface pressure per order for the normal derivatives `dpdn[n]` (n = 0..=N;
     /// `∂p_n/∂n = −iωρ₀ v_n`): `dpdn[n]` holds any number of right-hand sides of length
     /// `panels`, one after the other (none: the order is skipped). Returns the same layout.
+    ///
+    /// A body that is its own mirror image in the plane y = 0 ([`mirror_images`]; a wheelset)
+    /// is solved as two problems of half the size ([`Self::solve_mirrored`]); any other by
+    /// [`Self::solve_direct`].
     pub fn solve(&self, dpdn: &[Vec<C64>]) -> Vec<Vec<C64>> {
+        match mirror_images(self.panels) {
+            Some(mirror) => self.solve_mirrored(&mirror, dpdn),
+            None => self.solve_direct(dpdn),
+        }
+    }
+
+    /// [`Self::solve`] on the whole surface: the collocation equations at every panel's
+    /// midpoint and the CHIEF rings, solved in the least-squares sense (QR) per order.
+    pub fn solve_direct(&self, dpdn: &[Vec<C64>]) -> Vec<Vec<C64>> {
         let np = self.panels.len();
         let no = self.max_order + 1;
         let points: Vec<([f64; 2], Option<usize>)> = self
@@ -496,22 +543,7 @@ impl AxisymProblem<'_> {
             .map(|(i, p)| (p.mid, Some(i)))
             .chain(self.chief.iter().map(|&c| (c, None)))
             .collect();
-        // rows[point] = (G[n][j], H[n][j]).
-        let rows: Vec<(OrderRows, OrderRows)> = points
-            .par_iter()
-            .map(|(x, own)| {
-                let mut gr = vec![vec![C64::new(0.0, 0.0); np]; no];
-                let mut hr = vec![vec![C64::new(0.0, 0.0); np]; no];
-                for (j, p) in self.panels.iter().enumerate() {
-                    let (g, h) = self.ring_integrals(*x, p, *own == Some(j));
-                    for n in 0..no {
-                        gr[n][j] = g[n];
-                        hr[n][j] = h[n];
-                    }
-                }
-                (gr, hr)
-            })
-            .collect();
+        let rows = self.kernel_rows(&points);
         (0..no)
             .into_par_iter()
             .map(|n| {
@@ -539,6 +571,142 @@ impl AxisymProblem<'_> {
                     .flat_map(|c| (0..np).map(move |j| (c, j)))
                     .map(|(c, j)| x[(j, c)])
                     .collect()
+            })
+            .collect()
+    }
+
+    /// [`Self::solve`] for a body that is its own mirror image (`mirror[j]`, the image of
+    /// panel j): every `(p, q)` is the sum of a part even in y and a part odd in y, and the
+    /// operator keeps the two apart, so each is a problem with one unknown per image pair
+    /// (even: `p_j = p_{m(j)}`; odd: `p_j = −p_{m(j)}`, none on a panel that is its own image)
+    /// and one equation per pair: columns `H_n(x, j) ± H_n(x, m(j))`, right-hand side
+    /// `½ Σ_j [G_n(x, j) ± G_n(x, m(j))] q_j`. Half the ring integrals of the direct solve,
+    /// a quarter of its QR work (twice over).
+    ///
+    /// The CHIEF rings are taken with their images ([`Self::chief_images`]), and the equations
+    /// of image pairs weighted by √2 against those on the plane, so the result is the
+    /// least-squares solution of the direct problem with the mirrored CHIEF rings added (the
+    /// residual of the whole surface is the even one's plus the odd one's): equal to
+    /// [`Self::solve_direct`] on those rings to rounding.
+    pub fn solve_mirrored(&self, mirror: &[usize], dpdn: &[Vec<C64>]) -> Vec<Vec<C64>> {
+        let np = self.panels.len();
+        let no = self.max_order + 1;
+        // Image pairs (and panels on the plane) by their first panel.
+        let reps: Vec<usize> = (0..np).filter(|&j| j <= mirror[j]).collect();
+        // Points: (position, own panel, paired with an image off the plane).
+        let points: Vec<([f64; 2], Option<usize>, bool)> = reps
+            .iter()
+            .map(|&i| (self.panels[i].mid, Some(i), mirror[i] != i))
+            .chain(
+                self.chief_images()
+                    .into_iter()
+                    .map(|(c, on)| (c, None, !on)),
+            )
+            .collect();
+        let at: Vec<([f64; 2], Option<usize>)> = points.iter().map(|p| (p.0, p.1)).collect();
+        let rows = self.kernel_rows(&at);
+        let parts: Vec<(usize, f64)> = (0..no)
+            .filter(|&n| dpdn[n].len() >= np)
+            .flat_map(|n| [(n, 1.0), (n, -1.0)])
+            .collect();
+        let solved: Vec<Vec<Vec<C64>>> = parts
+            .par_iter()
+            .map(|&(n, sign)| {
+                let rhs_count = dpdn[n].len() / np;
+                // Odd: panels on the plane carry no unknown, their midpoints no equation.
+                let cols: Vec<usize> = reps
+                    .iter()
+                    .copied()
+                    .filter(|&j| sign > 0.0 || mirror[j] != j)
+                    .collect();
+                let eqs: Vec<usize> = (0..points.len())
+                    .filter(|&r| sign > 0.0 || points[r].2)
+                    .collect();
+                let mut a = faer::Mat::<C64>::zeros(eqs.len(), cols.len());
+                let mut rhs = faer::Mat::<C64>::zeros(eqs.len(), rhs_count);
+                for (i, &r) in eqs.iter().enumerate() {
+                    let (gr, hr) = (&rows[r].0[n], &rows[r].1[n]);
+                    let w = if points[r].2 { SQRT_2 } else { 1.0 };
+                    for (c, &j) in cols.iter().enumerate() {
+                        let h = if mirror[j] == j {
+                            hr[j]
+                        } else {
+                            hr[j] + sign * hr[mirror[j]]
+                        };
+                        let own = if points[r].1 == Some(j) { 0.5 } else { 0.0 };
+                        a[(i, c)] = (h - own) * w;
+                    }
+                    for c in 0..rhs_count {
+                        let q = &dpdn[n][c * np..(c + 1) * np];
+                        let b: C64 = (0..np).map(|j| (gr[j] + sign * gr[mirror[j]]) * q[j]).sum();
+                        rhs[(i, c)] = b * (0.5 * w);
+                    }
+                }
+                let x = a.qr().solve_lstsq(&rhs);
+                (0..rhs_count)
+                    .map(|c| {
+                        // The part on the whole surface: the image carries ± the first's value.
+                        let mut p = vec![C64::new(0.0, 0.0); np];
+                        for (k, &j) in cols.iter().enumerate() {
+                            p[j] = x[(k, c)];
+                            if mirror[j] != j {
+                                p[mirror[j]] = x[(k, c)] * sign;
+                            }
+                        }
+                        p
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut out: Vec<Vec<C64>> = vec![vec![]; no];
+        for (&(n, _), part) in parts.iter().zip(solved) {
+            let sum = &mut out[n];
+            if sum.is_empty() {
+                *sum = part.concat();
+            } else {
+                for (s, v) in sum.iter_mut().zip(part.concat()) {
+                    *s += v;
+                }
+            }
+        }
+        out
+    }
+
+    /// The CHIEF rings closed under the mirror y → −y: one point per image pair (the one with
+    /// y ≥ 0) and whether it lies on the plane (within [`mirror_tolerance`]).
+    fn chief_images(&self) -> Vec<([f64; 2], bool)> {
+        let tol = mirror_tolerance(self.panels);
+        let mut out: Vec<([f64; 2], bool)> = vec![];
+        for c in self.chief {
+            let image = [c[0], c[1].abs()];
+            let seen = out
+                .iter()
+                .any(|(o, _)| (o[0] - image[0]).abs() <= tol && (o[1] - image[1]).abs() <= tol);
+            if !seen {
+                out.push((image, image[1] <= tol));
+            }
+        }
+        out
+    }
+
+    /// Ring integrals of every point against every panel (`own`: the point is that panel's
+    /// midpoint), the points side by side: `rows[point] = (G[n][j], H[n][j])`.
+    fn kernel_rows(&self, points: &[([f64; 2], Option<usize>)]) -> Vec<(OrderRows, OrderRows)> {
+        let np = self.panels.len();
+        let no = self.max_order + 1;
+        points
+            .par_iter()
+            .map(|(x, own)| {
+                let mut gr = vec![vec![C64::new(0.0, 0.0); np]; no];
+                let mut hr = vec![vec![C64::new(0.0, 0.0); np]; no];
+                for (j, p) in self.panels.iter().enumerate() {
+                    let (g, h) = self.ring_integrals(*x, p, *own == Some(j));
+                    for n in 0..no {
+                        gr[n][j] = g[n];
+                        hr[n][j] = h[n];
+                    }
+                }
+                (gr, hr)
             })
             .collect()
     }
@@ -884,5 +1052,97 @@ mod tests {
                 assert!(eh <= 1e-14 * sh, "H_{n}: {} vs {}", h1[n], h2[n]);
             }
         }
+    }
+
+    /// A wheelset-like body (two discs on an axle, from the axis at y = −0.8 to the axis at
+    /// y = 0.8), mirrored in y = 0: panels in image pairs (and one on the plane when the count
+    /// is odd).
+    fn mirrored_body(odd: bool) -> Vec<RingPanel> {
+        let half = [
+            [0.0, -0.8],
+            [0.45, -0.8],
+            [0.46, -0.68],
+            [0.1, -0.62],
+            [0.09, -0.2],
+        ];
+        let mut pts: Vec<[f64; 2]> = vec![];
+        for w in half.windows(2) {
+            for i in 0..7 {
+                let t = i as f64 / 7.0;
+                pts.push([
+                    w[0][0] + t * (w[1][0] - w[0][0]),
+                    w[0][1] + t * (w[1][1] - w[0][1]),
+                ]);
+            }
+        }
+        pts.push(half[4]);
+        // Odd: a panel across the plane; even: a panel end on it.
+        let last = if odd { [0.09, -0.01] } else { [0.09, 0.0] };
+        pts.push(last);
+        let skip = usize::from(!odd);
+        let mirrored: Vec<[f64; 2]> = pts.iter().rev().skip(skip).map(|p| [p[0], -p[1]]).collect();
+        pts.extend(mirrored);
+        ring_panels(&pts, false)
+    }
+
+    /// The even and odd halves of a mirrored body solve the direct problem with the CHIEF rings'
+    /// images added, to rounding, in every order, for velocities with no symmetry (random
+    /// right-hand sides, two per order), with and without a panel on the plane and a CHIEF
+    /// ring on it; and a body that is not its own image has none.
+    #[test]
+    fn mirrored_halves_solve_the_whole_problem() {
+        for odd in [false, true] {
+            let panels = mirrored_body(odd);
+            let mirror = mirror_images(&panels).expect("the body is its own image");
+            let on_plane = (0..panels.len()).filter(|&j| mirror[j] == j).count();
+            assert_eq!(on_plane, usize::from(odd));
+            let chief = [[0.3, -0.72], [0.2, 0.7], [0.095, 0.0]];
+            let closed: Vec<[f64; 2]> = chief
+                .iter()
+                .flat_map(|c| [*c, [c[0], -c[1]]])
+                .take(5)
+                .collect();
+            let np = panels.len();
+            let mut seed = 0x9e37_79b9_u64;
+            let mut random = || {
+                seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            for f in [300.0, 2500.0] {
+                let max_order = 4;
+                let q: Vec<Vec<C64>> = (0..=max_order)
+                    .map(|_| (0..2 * np).map(|_| C64::new(random(), random())).collect())
+                    .collect();
+                let k = 2.0 * PI * f / 343.0;
+                let problem = AxisymProblem {
+                    panels: &panels,
+                    k,
+                    max_order,
+                    chief: &chief,
+                };
+                let whole = AxisymProblem {
+                    chief: &closed,
+                    ..problem.clone()
+                };
+                let halves = problem.solve_mirrored(&mirror, &q);
+                let direct = whole.solve_direct(&q);
+                assert_eq!(problem.solve(&q), halves, "solve takes the mirrored route");
+                for n in 0..=max_order {
+                    let scale = direct[n].iter().map(|z| z.norm()).fold(0.0, f64::max);
+                    let err = halves[n]
+                        .iter()
+                        .zip(&direct[n])
+                        .map(|(a, b)| (a - b).norm())
+                        .fold(0.0, f64::max);
+                    assert!(
+                        err <= 1e-11 * scale,
+                        "order {n}, {f} Hz: off by {err:e} of {scale:e}"
+                    );
+                }
+            }
+        }
+        let mut lopsided = mirrored_body(false);
+        lopsided[3].b[1] += 1e-6;
+        assert!(mirror_images(&lopsided).is_none());
     }
 }

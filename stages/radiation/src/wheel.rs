@@ -177,17 +177,43 @@ pub fn surface(
     }
     let mut panels = vec![];
     let mut weights = vec![];
-    for pieces in all_pieces {
-        let (p, w) = group_pieces(pieces, target);
+    let mut chains: Vec<Vec<Piece>> = all_pieces
+        .into_iter()
+        .map(|p| split_long(p, target))
+        .collect();
+    let mut runs: Vec<Vec<std::ops::Range<usize>>> = vec![];
+    for i in 0..chains.len() {
+        let image = (0..i).find_map(|j| image_rotation(&chains[j], &chains[i]).map(|s| (j, s)));
+        let r = match image {
+            Some((j, s)) => {
+                // Panels that are the images of chain j's.
+                chains[i].rotate_left(s);
+                let n = chains[i].len();
+                runs[j]
+                    .iter()
+                    .rev()
+                    .map(|r| n - r.end..n - r.start)
+                    .collect()
+            }
+            None => {
+                if let Some(s) = self_image_rotation(&chains[i]) {
+                    chains[i].rotate_left(s);
+                }
+                panel_runs(&chains[i], target)
+            }
+        };
+        runs.push(r);
+    }
+    for (fine, r) in chains.iter().zip(runs) {
+        let (p, w) = group_pieces(fine, r);
         panels.extend(p);
         weights.extend(w);
     }
     Ok(WheelSurface { panels, weights })
 }
 
-/// Split pieces longer than `target` and group consecutive, nearly collinear ones into panels.
-fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<PanelWeights>) {
-    // Split long pieces.
+/// Pieces longer than `target` split into equal ones.
+fn split_long(pieces: Vec<Piece>, target: f64) -> Vec<Piece> {
     let mut fine: Vec<Piece> = vec![];
     for p in pieces {
         let m = (p.len() / target).ceil().max(1.0) as usize;
@@ -213,20 +239,21 @@ fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<PanelWe
             });
         }
     }
-    // Group consecutive, nearly collinear pieces into panels.
-    let cos_corner = 10f64.to_radians().cos();
+    fine
+}
+
+/// The panels of a chain of pieces, one per run of [`panel_runs`], with their velocity weights.
+fn group_pieces(
+    fine: &[Piece],
+    runs: Vec<std::ops::Range<usize>>,
+) -> (Vec<RingPanel>, Vec<PanelWeights>) {
     let mut panel_pts = vec![fine[0].a];
     let mut weights: Vec<PanelWeights> = vec![];
-    let mut group: Vec<&Piece> = vec![];
-    let flush = |group: &mut Vec<&Piece>,
-                 pts: &mut Vec<[f64; 2]>,
-                 weights: &mut Vec<PanelWeights>| {
-        if group.is_empty() {
-            return;
-        }
+    for run in runs {
+        let group = &fine[run];
         let total: f64 = group.iter().map(|p| p.len()).sum();
         let mut w: HashMap<usize, [f64; 2]> = HashMap::new();
-        for p in group.iter() {
+        for p in group {
             let f = 0.5 * p.len() / total;
             // The piece's own outward normal (dy, −dr).
             let d = p.dir();
@@ -240,30 +267,125 @@ fn group_pieces(pieces: Vec<Piece>, target: f64) -> (Vec<RingPanel>, Vec<PanelWe
         let mut w: Vec<(usize, f64, f64)> = w.into_iter().map(|(r, v)| (r, v[0], v[1])).collect();
         w.sort_by_key(|x| x.0);
         weights.push(w);
-        pts.push(group.last().unwrap().b);
-        group.clear();
-    };
-    for p in &fine {
-        if let Some(first) = group.first() {
-            let (d0, d1) = (first.dir(), p.dir());
-            let len: f64 = group.iter().map(|q| q.len()).sum::<f64>() + p.len();
-            let cap_change = first.wa.is_empty() != p.wa.is_empty();
-            if d0[0] * d1[0] + d0[1] * d1[1] < cos_corner
-                || len > target * (1.0 + 1e-9)
-                || cap_change
-            {
-                flush(&mut group, &mut panel_pts, &mut weights);
-            }
-        }
-        group.push(p);
+        panel_pts.push(group[group.len() - 1].b);
     }
-    flush(&mut group, &mut panel_pts, &mut weights);
     let is_closed = (panel_pts[0][0] - panel_pts.last().unwrap()[0]).abs() < 1e-12
         && (panel_pts[0][1] - panel_pts.last().unwrap()[1]).abs() < 1e-12;
     if is_closed {
         panel_pts.pop();
     }
     (ring_panels(&panel_pts, is_closed), weights)
+}
+
+/// The runs of consecutive pieces that make the panels: greedily from the start, a run ending
+/// before a corner sharper than 10°, a change between a cap (zero velocity) and the body, or
+/// the length `target`. A chain that is its own mirror image in y = 0 (a wheelset's section
+/// from axis to axis) is grouped on its first half and the runs mirrored onto the second, so
+/// that the panels are too and the BEM solves the two halves apart
+/// ([`crate::bem_axisym::AxisymProblem::solve_mirrored`]); a piece across the plane is a
+/// panel of its own.
+fn panel_runs(fine: &[Piece], target: f64) -> Vec<std::ops::Range<usize>> {
+    let n = fine.len();
+    if !is_mirrored(fine) {
+        return greedy_runs(fine, target);
+    }
+    let mut runs = greedy_runs(&fine[..n / 2], target);
+    let first_half = runs.clone();
+    if n % 2 == 1 {
+        runs.push(n / 2..n / 2 + 1);
+    }
+    runs.extend(first_half.iter().rev().map(|r| n - r.end..n - r.start));
+    runs
+}
+
+/// [`panel_runs`] greedily from the start.
+fn greedy_runs(fine: &[Piece], target: f64) -> Vec<std::ops::Range<usize>> {
+    let cos_corner = 10f64.to_radians().cos();
+    let mut runs = vec![];
+    let mut start = 0;
+    let mut len = 0.0;
+    for (i, p) in fine.iter().enumerate() {
+        if i > start {
+            let (d0, d1) = (fine[start].dir(), p.dir());
+            let cap_change = fine[start].wa.is_empty() != p.wa.is_empty();
+            if d0[0] * d1[0] + d0[1] * d1[1] < cos_corner
+                || len + p.len() > target * (1.0 + 1e-9)
+                || cap_change
+            {
+                runs.push(start..i);
+                start = i;
+                len = 0.0;
+            }
+        }
+        len += p.len();
+    }
+    if start < fine.len() {
+        runs.push(start..fine.len());
+    }
+    runs
+}
+
+/// Whether the chain of pieces is its own mirror image in y = 0, traversed backwards: piece k
+/// the image of piece n − 1 − k (within 1e-9 of the section's size), caps onto caps.
+fn is_mirrored(fine: &[Piece]) -> bool {
+    !fine.is_empty() && is_image_of(fine, fine, 0)
+}
+
+/// Whether chain `b`, started at its piece `s`, is the image of chain `a` traversed backwards:
+/// `b[(s + k) mod n]` the image of `a[n − 1 − k]` (within 1e-9 of the section's size), caps
+/// onto caps.
+fn is_image_of(a: &[Piece], b: &[Piece], s: usize) -> bool {
+    let size = a
+        .iter()
+        .chain(b)
+        .flat_map(|p| [p.a, p.b])
+        .map(|q| q[0].abs().max(q[1].abs()))
+        .fold(0.0, f64::max);
+    let tol = 1e-9 * size;
+    let image = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).abs() <= tol && (u[1] + v[1]).abs() <= tol;
+    let n = a.len();
+    n == b.len()
+        && (0..n).all(|k| {
+            let (p, q) = (&b[(s + k) % n], &a[n - 1 - k]);
+            image(p.a, q.b) && image(p.b, q.a) && p.wa.is_empty() == q.wa.is_empty()
+        })
+}
+
+/// Whether a chain of pieces closes on itself.
+fn is_loop(c: &[Piece]) -> bool {
+    match (c.first(), c.last()) {
+        (Some(f), Some(l)) => (f.a[0] - l.b[0]).abs() < 1e-12 && (f.a[1] - l.b[1]).abs() < 1e-12,
+        _ => false,
+    }
+}
+
+/// The start `s` at which the chain `b` is the image of the chain `a` ([`is_image_of`]): any
+/// piece of a loop, the first of an open chain.
+fn image_rotation(a: &[Piece], b: &[Piece]) -> Option<usize> {
+    if is_loop(a) != is_loop(b) {
+        return None;
+    }
+    let starts = if is_loop(b) { b.len() } else { 1 };
+    (0..starts).find(|&s| is_image_of(a, b, s))
+}
+
+/// The start at which a loop is its own image ([`is_mirrored`]): a piece that begins on the
+/// plane y = 0. `None` for an open chain or a loop that is not its own image.
+fn self_image_rotation(c: &[Piece]) -> Option<usize> {
+    if !is_loop(c) {
+        return None;
+    }
+    let size = c
+        .iter()
+        .map(|p| p.a[0].abs().max(p.a[1].abs()))
+        .fold(0.0, f64::max);
+    (0..c.len()).find(|&s| {
+        c[s].a[1].abs() <= 1e-9 * size && {
+            let mut turned = c.to_vec();
+            turned.rotate_left(s);
+            is_mirrored(&turned)
+        }
+    })
 }
 
 /// Modal radiation matrices `R_n` (row-major `M_n × M_n`, W per (m/s)² of modal velocity) at
@@ -339,6 +461,85 @@ pub fn velocity_gram(s: &WheelSurface, modes: &[(usize, Vec<f64>)]) -> Vec<Vec<f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Appends a closed loop of quadratic edges through `corners` (counter-clockwise), `n`
+    /// edges per side.
+    fn add_loop(
+        corners: &[[f64; 2]],
+        n: usize,
+        pts: &mut Vec<[f64; 2]>,
+        edges: &mut Vec<[usize; 3]>,
+    ) {
+        let start = pts.len();
+        for i in 0..corners.len() {
+            let (a, b) = (corners[i], corners[(i + 1) % corners.len()]);
+            for k in 0..2 * n {
+                let t = k as f64 / (2 * n) as f64;
+                pts.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            }
+        }
+        let count = pts.len() - start;
+        for i in (0..count).step_by(2) {
+            edges.push([start + i, start + i + 1, start + (i + 2) % count]);
+        }
+    }
+
+    /// A section that is its own mirror image in y = 0: a hollow axle with an uneven rim, and
+    /// two separate loops, images of each other, traversed from unrelated corners. Its panels
+    /// come in image pairs (with the bore closed: an open chain from axis to axis; open: one
+    /// loop around the bore), which the greedy grouping alone does not give; a section that
+    /// is not its own image is grouped greedily, within the target length.
+    #[test]
+    fn a_mirrored_section_gives_mirrored_panels() {
+        let axle = [
+            [0.02, -0.5],
+            [0.1, -0.5],
+            [0.13, -0.37],
+            [0.1, -0.3],
+            [0.1, 0.3],
+            [0.13, 0.37],
+            [0.1, 0.5],
+            [0.02, 0.5],
+        ];
+        let disc = [[0.2, 0.2], [0.31, 0.21], [0.3, 0.27], [0.2, 0.26]];
+        // The image, counter-clockwise again, from another corner.
+        let image: Vec<[f64; 2]> = [2, 1, 0, 3]
+            .iter()
+            .map(|&i| [disc[i][0], -disc[i][1]])
+            .collect();
+        let (mut pts, mut edges) = (vec![], vec![]);
+        add_loop(&axle, 3, &mut pts, &mut edges);
+        add_loop(&disc, 2, &mut pts, &mut edges);
+        add_loop(&image, 2, &mut pts, &mut edges);
+        let target = 0.037;
+        for close_bore in [true, false] {
+            let s = surface(&pts, &edges, target, close_bore).unwrap();
+            let mirror = crate::bem_axisym::mirror_images(&s.panels);
+            assert!(
+                mirror.is_some(),
+                "close_bore = {close_bore}: panels not mirrored"
+            );
+            assert!(s.panels.iter().all(|p| p.len <= target * (1.0 + 1e-9)));
+        }
+        // Five equal pieces on a line across the plane, panels up to two pieces long: greedily
+        // 2 + 2 + 1, mirrored 2 + 1 + 2.
+        let line: Vec<Piece> = (0..5)
+            .map(|k| Piece {
+                a: [0.1, -0.05 + 0.02 * k as f64],
+                b: [0.1, -0.03 + 0.02 * k as f64],
+                wa: vec![(k, 1.0)],
+                wb: vec![(k + 1, 1.0)],
+            })
+            .collect();
+        assert_eq!(greedy_runs(&line, 0.045), [0..2, 2..4, 4..5]);
+        assert_eq!(panel_runs(&line, 0.045), [0..2, 2..3, 3..5]);
+        // Not its own image: grouped greedily, still within the target.
+        let mut lopsided = pts.clone();
+        lopsided[13][1] += 0.003;
+        let s = surface(&lopsided, &edges, target, true).unwrap();
+        assert!(crate::bem_axisym::mirror_images(&s.panels).is_none());
+        assert!(s.panels.iter().all(|p| p.len <= target * (1.0 + 1e-9)));
+    }
 
     /// A hollow cylinder section (annulus r ∈ [0.02, 0.1], y ∈ [−0.5, 0.5]) as one closed
     /// chain of quadratic edges: the bore is closed, the end faces reach the axis, panels obey
