@@ -188,8 +188,9 @@ impl TypedStage for PointReceptanceStage {
     }
     fn version(&self) -> u32 {
         // 2: the log grid refined where the curves are steep or peak (every resonance drawn);
-        // 3: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change).
-        3
+        // 3: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
+        // 4: the seats' phases e^{ipx_s} by powers too (rounding-level change).
+        4
     }
     fn run(&self, ctx: &Ctx<'_>, p: PointReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
@@ -278,8 +279,9 @@ impl TypedStage for DecayStage {
         DECAY
     }
     fn version(&self) -> u32 {
-        // 2: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change).
-        2
+        // 2: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
+        // 3: the seats' phases e^{ipx_s} by powers too (rounding-level change).
+        3
     }
     fn run(&self, ctx: &Ctx<'_>, p: DecayParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
@@ -349,8 +351,9 @@ impl TypedStage for ReceptanceStage {
     }
     fn version(&self) -> u32 {
         // 4: load frequencies integrated only where interpolation in Ω would not do;
-        // 5: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change).
-        5
+        // 5: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
+        // 6: the seats' phases e^{ipx_s} by powers too (rounding-level change).
+        6
     }
     fn run(&self, ctx: &Ctx<'_>, p: ReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;

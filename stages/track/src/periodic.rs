@@ -358,9 +358,9 @@ impl Track {
         let inv_d0 = 1.0 / d0;
         let rhs = DVector::from_iterator(
             s,
-            self.fasteners
-                .iter()
-                .map(|&x| (C64::i() * beta * x).exp() * inv_d0),
+            self.seat_phases(C64::new(beta, 0.0))
+                .into_iter()
+                .map(|e| e * inv_d0),
         );
         let forces = m
             .lu()
@@ -481,6 +481,25 @@ impl Track {
         }
     }
 
+    /// `e^{ip x_s}` at every seat: for seats Δ apart ([`Self::uniform_step`]) as
+    /// `e^{ip x_0}` times powers of `e^{ipΔ}`, two exponentials for all S (within a few ulps
+    /// per seat of the direct ones, tested), else one per seat.
+    pub fn seat_phases(&self, p: C64) -> Vec<C64> {
+        let i = C64::i();
+        let Some(step) = self.uniform_step() else {
+            return self.fasteners.iter().map(|&x| (i * p * x).exp()).collect();
+        };
+        let z = (i * p * step).exp();
+        let mut e = (i * p * self.fasteners[0]).exp();
+        (0..self.fasteners.len())
+            .map(|_| {
+                let out = e;
+                e *= z;
+                out
+            })
+            .collect()
+    }
+
     /// Δ when the seats lie Δ = L/S apart (`x_s = x_0 + sΔ`, the default track), for
     /// [`LatticeSum::eval_steps`]; `None` for any other layout.
     fn uniform_step(&self) -> Option<f64> {
@@ -555,9 +574,10 @@ impl FloquetSolution {
         ];
         for n in 0..2 {
             let p = lat.waves.p[n];
-            for (k, (f, &x)) in self.forces.iter().zip(&track.fasteners).enumerate() {
-                pm[n][k + 1] = pm[n][k] + f * (-i * p * x).exp();
-                mm[n][k + 1] = mm[n][k] + f * (i * p * x).exp();
+            let (minus, plus) = (track.seat_phases(-p), track.seat_phases(p));
+            for (k, f) in self.forces.iter().enumerate() {
+                pm[n][k + 1] = pm[n][k] + f * minus[k];
+                mm[n][k + 1] = mm[n][k] + f * plus[k];
             }
         }
         let shift_p: Vec<C64> = (0..2)
@@ -691,6 +711,26 @@ mod tests {
                 track.add_lattice_uniform(&lat, step, &mut a);
                 track.add_lattice(&lat, &mut b);
                 assert!((&a - &b).norm() <= 1e-13 * b.norm(), "{f} Hz, β = {beta}");
+            }
+        }
+        // The seats' phases by powers, for the wavenumbers of the free waves at 20 Hz to 8 kHz
+        // and real ones.
+        for f in [20.0, 1000.0, 8000.0] {
+            let waves = track.rail.at(2.0 * PI * f).free_waves();
+            for p in waves
+                .p
+                .iter()
+                .flat_map(|p| [*p, -*p])
+                .chain([C64::new(0.48, 0.0)])
+            {
+                let powers = track.seat_phases(p);
+                for (x, e) in track.fasteners.iter().zip(&powers) {
+                    let direct = (C64::i() * p * x).exp();
+                    assert!(
+                        (e - direct).norm() <= 1e-13 * direct.norm(),
+                        "{f} Hz, p = {p}"
+                    );
+                }
             }
         }
         // Seats not Δ apart take the direct sums.
