@@ -98,4 +98,56 @@ fn axisymmetric() {
         "axisymmetric BEM, far-field kernels at one polar angle:                   {:8.3} ms",
         t.elapsed().as_secs_f64() * 1e3 / reps as f64
     );
+    mirrored(&pts);
+}
+
+/// The whole solve of a wheelset (the section above and its image in y = 0, 2 x 200 panels,
+/// 12 CHIEF rings, orders 0-8, ten right-hand sides per order) at 2.5 kHz: on the whole surface
+/// and as the two mirrored halves.
+fn mirrored(half: &[[f64; 2]]) {
+    let step = (half.len() / 200).max(1);
+    let mut pts: Vec<[f64; 2]> = half.iter().step_by(step).copied().collect();
+    if pts.last() != half.last() {
+        pts.push(*half.last().expect("points"));
+    }
+    let image: Vec<[f64; 2]> = pts.iter().rev().skip(1).map(|p| [p[0], -p[1]]).collect();
+    pts.extend(image);
+    let panels = ring_panels(&pts, false);
+    let mirror = rnpipe_radiation::bem_axisym::mirror_images(&panels).expect("a mirrored body");
+    let chief: Vec<[f64; 2]> = (0..12)
+        .map(|i| [0.05 + 0.03 * i as f64, -0.9 + 0.15 * i as f64])
+        .collect();
+    let problem = AxisymProblem {
+        panels: &panels,
+        k: 2.0 * PI * 2500.0 / 343.0,
+        max_order: 8,
+        chief: &chief,
+    };
+    let np = panels.len();
+    let q: Vec<Vec<num_complex::Complex64>> = (0..=8)
+        .map(|n| {
+            (0..10 * np)
+                .map(|i| num_complex::Complex64::new((i % 7) as f64, n as f64))
+                .collect()
+        })
+        .collect();
+    let time = |f: &dyn Fn()| {
+        (0..3)
+            .map(|_| {
+                let t = Instant::now();
+                f();
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let direct = time(&|| {
+        std::hint::black_box(problem.solve_direct(&q));
+    });
+    let halves = time(&|| {
+        std::hint::black_box(problem.solve_mirrored(&mirror, &q));
+    });
+    println!(
+        "axisymmetric BEM, solve of a mirrored wheelset ({np} panels, 2.5 kHz): whole {:7.3} s, halves {:7.3} s",
+        direct, halves
+    );
 }

@@ -245,6 +245,21 @@ impl AxisymProblem<'_> {
         w: &[f64; 8],
         acc: &mut Acc,
     ) {
+        self.lanes::<2>(x, p, src, half_sines, w, acc)
+    }
+
+    /// [`Self::points`] on the first `4 H` angles only (H = 1: the first four, when the others
+    /// would carry zero weight).
+    #[inline]
+    fn lanes<const H: usize>(
+        &self,
+        x: [f64; 2],
+        p: &RingPanel,
+        src: [f64; 2],
+        half_sines: &[f64; 8],
+        w: &[f64; 8],
+        acc: &mut Acc,
+    ) {
         let (dr, dy) = (src[0] - x[0], src[1] - x[1]);
         let meridian = f64x4::splat(dr * dr + dy * dy);
         let ring = f64x4::splat(4.0 * x[0] * src[0]);
@@ -253,9 +268,9 @@ impl AxisymProblem<'_> {
         let k = f64x4::splat(self.k);
         let one = f64x4::ONE;
         // Per half: the kernels' parts [Re G, Im G, Re H, Im H] and cos φ.
-        let mut kern = [[f64x4::ZERO; 4]; 2];
-        let mut c1 = [f64x4::ZERO; 2];
-        for h in 0..2 {
+        let mut kern = [[f64x4::ZERO; 4]; H];
+        let mut c1 = [f64x4::ZERO; H];
+        for h in 0..H {
             let four =
                 |a: &[f64; 8]| f64x4::from([a[4 * h], a[4 * h + 1], a[4 * h + 2], a[4 * h + 3]]);
             let s = four(half_sines);
@@ -277,7 +292,7 @@ impl AxisymProblem<'_> {
             // cos φ = 1 − 2 sin²(φ/2).
             c1[h] = f64x4::splat(-2.0).mul_add(s2, one);
         }
-        let (mut cm, mut c) = (c1, [one; 2]);
+        let (mut cm, mut c) = (c1, [one; H]);
         for lanes in acc.lanes.iter_mut() {
             for (h, kh) in kern.iter().enumerate() {
                 for (l, v) in lanes.iter_mut().zip(kh) {
@@ -295,11 +310,26 @@ impl AxisymProblem<'_> {
     /// fewer points than the graded Gauss pieces of [`Self::phi_range`], else by those.
     fn phi_integral(&self, x: [f64; 2], p: &RingPanel, src: [f64; 2], w: f64, acc: &mut Acc) {
         match self.trapezoid_points(x, src) {
-            Some(m) if m + 1 < 8 * self.piece_count(x, src, 0.0, PI) => {
+            Some(m)
+                if m + 1 < 8 * self.fewest_pieces(x, src)
+                    || m + 1 < 8 * self.piece_count(x, src, 0.0, PI) =>
+            {
                 self.phi_trapezoid(x, p, src, m, w, acc)
             }
             _ => self.phi_range(x, p, src, 0.0, PI, w, acc),
         }
+    }
+
+    /// A lower bound of [`Self::piece_count`] on `[0, π]` without the grading: each interval
+    /// takes at least its phase `k ΔR + N Δφ` over [`PIECE_PHASE`] pieces, R grows with φ, so
+    /// the pieces are at least `(k (R(π) − R(0)) + Nπ) / PIECE_PHASE`. Where the trapezoidal
+    /// rule is cheaper than that, the count is not needed (the same choice, fewer operations).
+    fn fewest_pieces(&self, x: [f64; 2], src: [f64; 2]) -> usize {
+        let (dr, dy) = (src[0] - x[0], src[1] - x[1]);
+        let d2 = dr * dr + dy * dy;
+        let span = (d2 + 4.0 * x[0] * src[0]).sqrt() - d2.sqrt();
+        let phase = self.k * span + self.max_order as f64 * PI;
+        (phase / PIECE_PHASE).floor() as usize
     }
 
     /// Intervals M of the trapezoidal rule `φ_i = iπ/M` that integrate the ring kernels of all
@@ -358,7 +388,11 @@ impl AxisymProblem<'_> {
                         wts[i] = if j == 0 || j == m { w * h } else { 2.0 * w * h };
                     }
                 }
-                self.points(x, p, src, &half, &wts, acc);
+                if points - start <= 4 {
+                    self.lanes::<1>(x, p, src, &half, &wts, acc);
+                } else {
+                    self.points(x, p, src, &half, &wts, acc);
+                }
             }
         });
     }
@@ -1052,6 +1086,56 @@ mod tests {
                 assert!(eh <= 1e-14 * sh, "H_{n}: {} vs {}", h1[n], h2[n]);
             }
         }
+    }
+
+    /// The bound that skips the count of Gauss pieces never exceeds the count (so the rule
+    /// chosen is the one the count would choose), for source points from on top of the field
+    /// point to across the body, 50 Hz to 8 kHz, orders 0 to 24; and four lanes alone equal
+    /// eight whose last four carry no weight, bit for bit.
+    #[test]
+    fn the_shortcuts_of_the_ring_integrals_change_nothing() {
+        let panels = ring_panels(&[[0.2, 0.0], [0.45, 0.02], [0.46, 0.1]], false);
+        let x = [0.3, 0.05];
+        let mut tight = 0;
+        for f in [50.0, 800.0, 3000.0, 8000.0] {
+            for max_order in [0, 8, 24] {
+                let problem = AxisymProblem {
+                    panels: &panels,
+                    k: 2.0 * PI * f / 343.0,
+                    max_order,
+                    chief: &[],
+                };
+                for r in [0.01, 0.1, 0.29, 0.3, 0.31, 0.45, 0.9] {
+                    for y in [-1.0, 0.0, 0.05, 0.051, 0.3] {
+                        let (bound, count) = (
+                            problem.fewest_pieces(x, [r, y]),
+                            problem.piece_count(x, [r, y], 0.0, PI),
+                        );
+                        assert!(
+                            bound <= count,
+                            "{f} Hz, N = {max_order}, ({r}, {y}): {bound} > {count}"
+                        );
+                        tight += usize::from(2 * bound >= count);
+                    }
+                }
+            }
+        }
+        assert!(
+            tight > 100,
+            "the bound is at least half the count in {tight} of 420 cases"
+        );
+        let problem = AxisymProblem {
+            panels: &panels,
+            k: 2.0 * PI * 4000.0 / 343.0,
+            max_order: 9,
+            chief: &[],
+        };
+        let half = [0.01, 0.2, 0.5, 0.9, 0.3, 0.7, 0.8, 0.95];
+        let w = [0.1, 0.2, 0.3, 0.4, 0.0, 0.0, 0.0, 0.0];
+        let (mut four, mut eight) = (Acc::new(10), Acc::new(10));
+        problem.lanes::<1>(x, &panels[1], [0.44, 0.03], &half, &w, &mut four);
+        problem.points(x, &panels[1], [0.44, 0.03], &half, &w, &mut eight);
+        assert_eq!(four.finish(), eight.finish());
     }
 
     /// A wheelset-like body (two discs on an axle, from the axis at y = −0.8 to the axis at
