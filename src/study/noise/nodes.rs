@@ -187,8 +187,9 @@ impl TypedStage for TransferStage {
         // Legendre transforms in closed form (1e-14);
         // 4: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
         // 5: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15);
-        // 6: the seats' phases e^{ipx_s} by powers (rounding-level change).
-        6
+        // 6: the seats' phases e^{ipx_s} by powers (rounding-level change);
+        // 7: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry).
+        7
     }
     fn run(&self, ctx: &Ctx<'_>, p: TransferParams) -> Result<Payload, StageError> {
         transfer_tables(&p, &[ctx])

@@ -125,6 +125,48 @@ pub struct SeatModes {
     /// `Σ_{m > M} φ_m(s, 1) ψ_m(s') / ω_m*²` (mode-acceleration correction; the dynamic term of
     /// those modes, `ω²/ω_m*²` smaller, is neglected).
     pub residual: [[DMatrix<C64>; 2]; 2],
+    /// When every outer product is symmetric (to 1e-8 of its largest entry: a slab and rails
+    /// symmetric about the track's centre line, whose modes are even or odd across it, to the
+    /// eigensolver's 1e-10), the seat pairs (a, b), a ≤ b, and the symmetric parts of the outer
+    /// products of `outer` on them: `H` is summed on the triangle, half the work.
+    triangle: Option<Triangle>,
+}
+
+/// The upper triangle of the seat matrices: its `(a, b)` pairs and, per case, each retained
+/// mode's outer product on them.
+#[derive(Clone, Debug)]
+struct Triangle {
+    pairs: Vec<(usize, usize)>,
+    packed: [Vec<Vec<f64>>; 2],
+}
+
+impl Triangle {
+    /// The triangle of the symmetric parts of `outer` (S × S, column-major) if every matrix is
+    /// symmetric to 1e-8 of its largest entry (the rest is the eigensolver's noise).
+    fn of(outer: &[Vec<(usize, Vec<f64>)>; 2], s: usize) -> Option<Triangle> {
+        let pairs: Vec<(usize, usize)> =
+            (0..s).flat_map(|b| (0..=b).map(move |a| (a, b))).collect();
+        let symmetric = outer.iter().flatten().all(|(_, o)| {
+            let scale = o.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            pairs
+                .iter()
+                .all(|&(a, b)| (o[a + b * s] - o[b + a * s]).abs() <= 1e-8 * scale)
+        });
+        symmetric.then(|| Triangle {
+            packed: outer.clone().map(|modes| {
+                modes
+                    .iter()
+                    .map(|(_, o)| {
+                        pairs
+                            .iter()
+                            .map(|&(a, b)| 0.5 * (o[a + b * s] + o[b + a * s]))
+                            .collect()
+                    })
+                    .collect()
+            }),
+            pairs,
+        })
+    }
 }
 
 impl SeatModes {
@@ -202,6 +244,7 @@ impl SeatModes {
                 .collect()
         });
         SeatModes {
+            triangle: Triangle::of(&outer, s),
             outer,
             omega2_free: modes.omega2_free[..keep].to_vec(),
             ca_omega2,
@@ -221,16 +264,37 @@ impl SeatModes {
             self.residual[case][0].clone()
         };
         let foundation = C64::new(self.ca_omega2, self.ca_omega2 * self.ca_loss_factor * sg);
+        let pole = |m: usize| {
+            let w2 = C64::new(
+                self.omega2_free[m],
+                self.omega2_free[m] * self.slab_loss_factor * sg,
+            );
+            1.0 / (w2 + foundation - omega * omega)
+        };
+        if let Some(tri) = &self.triangle {
+            let n = tri.pairs.len();
+            let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+            for ((m, _), packed) in self.outer[case].iter().zip(&tri.packed[case]) {
+                let inv = pole(*m);
+                for ((r, i), pk) in re.iter_mut().zip(im.iter_mut()).zip(packed) {
+                    *r += inv.re * pk;
+                    *i += inv.im * pk;
+                }
+            }
+            for (&(a, b), (r, i)) in tri.pairs.iter().zip(re.into_iter().zip(im)) {
+                h[(a, b)] += C64::new(r, i);
+                if a != b {
+                    h[(b, a)] += C64::new(r, i);
+                }
+            }
+            return h;
+        }
         let hv = h.as_mut_slice();
         // Real and imaginary parts summed apart: real axpys, which vectorise.
         let mut re = vec![0.0; hv.len()];
         let mut im = vec![0.0; hv.len()];
         for (m, outer) in &self.outer[case] {
-            let w2 = C64::new(
-                self.omega2_free[*m],
-                self.omega2_free[*m] * self.slab_loss_factor * sg,
-            );
-            let inv = 1.0 / (w2 + foundation - omega * omega);
+            let inv = pole(*m);
             for ((r, i), pk) in re.iter_mut().zip(im.iter_mut()).zip(outer) {
                 *r += inv.re * pk;
                 *i += inv.im * pk;
@@ -688,6 +752,47 @@ mod tests {
     /// The lattice sums of seats Δ apart by powers of `e^{±ipΔ}` equal the sums evaluated one
     /// by one, to rounding, from 20 Hz to 8 kHz and across the Brillouin zone (propagating and
     /// strongly evanescent free waves alike); so does the seat matrix built from them.
+    /// Table 1's slab under symmetric rails: every outer product is symmetric (to the
+    /// eigensolver's 1e-10), and `H` summed on the triangle equals the whole sum within 1e-9,
+    /// both loadings, both signs of ω, 20 Hz to
+    /// 8 kHz and near a slab resonance; rails off the centre line take the whole sum.
+    #[test]
+    fn the_seat_receptance_on_its_triangle_is_the_whole_sum() {
+        let track = table1_track(Foundation::Slab);
+        let seats = crate::fixtures::table1_seats(&track, 2000.0);
+        assert!(
+            seats.triangle.is_some(),
+            "Table 1 is symmetric about its centre line"
+        );
+        let whole = SeatModes {
+            triangle: None,
+            ..seats.clone()
+        };
+        let resonance = seats.omega2_free[seats.omega2_free.len() / 2].sqrt();
+        for omega in [
+            2.0 * PI * 20.0,
+            resonance,
+            2.0 * PI * 900.0,
+            -2.0 * PI * 300.0,
+            2.0 * PI * 8000.0,
+        ] {
+            for loading in [Loading::Symmetric, Loading::Antisymmetric] {
+                let (a, b) = (
+                    seats.seat_receptance(omega, loading),
+                    whole.seat_receptance(omega, loading),
+                );
+                assert!(
+                    (&a - &b).norm() <= 1e-9 * b.norm(),
+                    "ω = {omega}, {loading:?}"
+                );
+            }
+        }
+        let mut lopsided = track.clone();
+        lopsided.rail_y[1] += 0.05;
+        let off = crate::fixtures::table1_seats(&lopsided, 2000.0);
+        assert!(off.triangle.is_none());
+    }
+
     #[test]
     fn lattice_sums_by_powers_equal_the_direct_sums() {
         let track = table1_track(Foundation::Rigid);
