@@ -234,24 +234,10 @@ impl AxisymProblem<'_> {
 
     /// [`Self::point`] at eight angles φ given by their `sin(φ/2)`, in two SIMD vectors of four
     /// (`wide`: `e^{−ikR}` and the kernels four at a time, the libm calls being most of the cost
-    /// of a scalar point), every order accumulated lane by lane into `acc.lanes`.
+    /// of a scalar point), every order accumulated lane by lane into `acc.lanes`; with H = 1
+    /// the first four angles only (when the others would carry zero weight).
     #[inline]
-    fn points(
-        &self,
-        x: [f64; 2],
-        p: &RingPanel,
-        src: [f64; 2],
-        half_sines: &[f64; 8],
-        w: &[f64; 8],
-        acc: &mut Acc,
-    ) {
-        self.lanes::<2>(x, p, src, half_sines, w, acc)
-    }
-
-    /// [`Self::points`] on the first `4 H` angles only (H = 1: the first four, when the others
-    /// would carry zero weight).
-    #[inline]
-    fn lanes<const H: usize>(
+    fn points<const H: usize>(
         &self,
         x: [f64; 2],
         p: &RingPanel,
@@ -389,9 +375,9 @@ impl AxisymProblem<'_> {
                     }
                 }
                 if points - start <= 4 {
-                    self.lanes::<1>(x, p, src, &half, &wts, acc);
+                    self.points::<1>(x, p, src, &half, &wts, acc);
                 } else {
-                    self.points(x, p, src, &half, &wts, acc);
+                    self.points::<2>(x, p, src, &half, &wts, acc);
                 }
             }
         });
@@ -427,7 +413,7 @@ impl AxisymProblem<'_> {
                         .to_array()
                 });
                 let half_sines = std::array::from_fn(|i| sines[i / 4][i % 4]);
-                self.points(x, p, src, &half_sines, &wts, acc);
+                self.points::<2>(x, p, src, &half_sines, &wts, acc);
             }
         });
     }
@@ -1071,7 +1057,7 @@ mod tests {
             let no = problem.max_order + 1;
             let mut eight = Acc::new(no);
             let half_sines = phi.map(|p| (0.5 * p).sin());
-            problem.points(x, &panels[1], src, &half_sines, &w, &mut eight);
+            problem.points::<2>(x, &panels[1], src, &half_sines, &w, &mut eight);
             let (g1, h1) = eight.finish();
             let mut single = Acc::new(no);
             for i in 0..8 {
@@ -1133,8 +1119,8 @@ mod tests {
         let half = [0.01, 0.2, 0.5, 0.9, 0.3, 0.7, 0.8, 0.95];
         let w = [0.1, 0.2, 0.3, 0.4, 0.0, 0.0, 0.0, 0.0];
         let (mut four, mut eight) = (Acc::new(10), Acc::new(10));
-        problem.lanes::<1>(x, &panels[1], [0.44, 0.03], &half, &w, &mut four);
-        problem.points(x, &panels[1], [0.44, 0.03], &half, &w, &mut eight);
+        problem.points::<1>(x, &panels[1], [0.44, 0.03], &half, &w, &mut four);
+        problem.points::<2>(x, &panels[1], [0.44, 0.03], &half, &w, &mut eight);
         assert_eq!(four.finish(), eight.finish());
     }
 

@@ -362,7 +362,7 @@ fn is_loop(c: &[Piece]) -> bool {
 /// The start `s` at which the chain `b` is the image of the chain `a` ([`is_image_of`]): any
 /// piece of a loop, the first of an open chain.
 fn image_rotation(a: &[Piece], b: &[Piece]) -> Option<usize> {
-    if is_loop(a) != is_loop(b) {
+    if a.len() != b.len() || is_loop(a) != is_loop(b) {
         return None;
     }
     let starts = if is_loop(b) { b.len() } else { 1 };
