@@ -68,15 +68,22 @@ pub fn ring_panels(points: &[[f64; 2]], closed: bool) -> Vec<RingPanel> {
         .collect()
 }
 
-/// Distance below which two points count as each other's mirror image: 1e-9 of the body's
-/// extent.
-fn mirror_tolerance(panels: &[RingPanel]) -> f64 {
-    let extent = panels
-        .iter()
-        .flat_map(|p| [p.a, p.b])
+/// Distance below which two points count as each other's mirror image: 1e-9 of the extent of
+/// the points `(r, y)`.
+pub(crate) fn mirror_tolerance_of(points: impl Iterator<Item = [f64; 2]>) -> f64 {
+    1e-9 * points
         .map(|q| q[0].abs().max(q[1].abs()))
-        .fold(0.0, f64::max);
-    1e-9 * extent
+        .fold(0.0, f64::max)
+}
+
+/// Whether u is the mirror image `(r, −y)` of v within `tol`.
+pub(crate) fn is_mirror_image(u: [f64; 2], v: [f64; 2], tol: f64) -> bool {
+    (u[0] - v[0]).abs() <= tol && (u[1] + v[1]).abs() <= tol
+}
+
+/// [`mirror_tolerance_of`] the panels' ends.
+fn mirror_tolerance(panels: &[RingPanel]) -> f64 {
+    mirror_tolerance_of(panels.iter().flat_map(|p| [p.a, p.b]))
 }
 
 /// The panels' mirror images in the plane y = 0, if the body is its own image: `m[j]` is the
@@ -85,8 +92,7 @@ fn mirror_tolerance(panels: &[RingPanel]) -> f64 {
 /// image (within [`mirror_tolerance`]).
 pub fn mirror_images(panels: &[RingPanel]) -> Option<Vec<usize>> {
     let tol = mirror_tolerance(panels);
-    let image_of =
-        |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).abs() <= tol && (u[1] + v[1]).abs() <= tol;
+    let image_of = |u: [f64; 2], v: [f64; 2]| is_mirror_image(u, v, tol);
     let mut m = vec![usize::MAX; panels.len()];
     for j in 0..panels.len() {
         if m[j] != usize::MAX {

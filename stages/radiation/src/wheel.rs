@@ -18,7 +18,9 @@
 //! BEM of [`crate::bem_axisym`]. R_n depends on the frequency only, not on the speed: the BEM
 //! runs once, and every speed and loading case is a product of small matrices.
 
-use crate::bem_axisym::{ring_panels, AxisymProblem, RingPanel};
+use crate::bem_axisym::{
+    is_mirror_image, mirror_tolerance_of, ring_panels, AxisymProblem, RingPanel,
+};
 use num_complex::Complex64 as C64;
 use std::collections::HashMap;
 
@@ -335,14 +337,8 @@ fn is_mirrored(fine: &[Piece]) -> bool {
 /// `b[(s + k) mod n]` the image of `a[n − 1 − k]` (within 1e-9 of the section's size), caps
 /// onto caps.
 fn is_image_of(a: &[Piece], b: &[Piece], s: usize) -> bool {
-    let size = a
-        .iter()
-        .chain(b)
-        .flat_map(|p| [p.a, p.b])
-        .map(|q| q[0].abs().max(q[1].abs()))
-        .fold(0.0, f64::max);
-    let tol = 1e-9 * size;
-    let image = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).abs() <= tol && (u[1] + v[1]).abs() <= tol;
+    let tol = mirror_tolerance_of(a.iter().chain(b).flat_map(|p| [p.a, p.b]));
+    let image = |u: [f64; 2], v: [f64; 2]| is_mirror_image(u, v, tol);
     let n = a.len();
     n == b.len()
         && (0..n).all(|k| {
@@ -375,12 +371,9 @@ fn self_image_rotation(c: &[Piece]) -> Option<usize> {
     if !is_loop(c) {
         return None;
     }
-    let size = c
-        .iter()
-        .map(|p| p.a[0].abs().max(p.a[1].abs()))
-        .fold(0.0, f64::max);
+    let tol = mirror_tolerance_of(c.iter().map(|p| p.a));
     (0..c.len()).find(|&s| {
-        c[s].a[1].abs() <= 1e-9 * size && {
+        c[s].a[1].abs() <= tol && {
             let mut turned = c.to_vec();
             turned.rotate_left(s);
             is_mirrored(&turned)
