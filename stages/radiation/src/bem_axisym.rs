@@ -662,9 +662,11 @@ impl AxisymProblem<'_> {
                         let own = if points[r].1 == Some(j) { 0.5 } else { 0.0 };
                         a[(i, c)] = (h - own) * w;
                     }
+                    // The row's G with its images, once for every right-hand side.
+                    let gs: Vec<C64> = (0..np).map(|j| gr[j] + sign * gr[mirror[j]]).collect();
                     for c in 0..rhs_count {
                         let q = &dpdn[n][c * np..(c + 1) * np];
-                        let b: C64 = (0..np).map(|j| (gr[j] + sign * gr[mirror[j]]) * q[j]).sum();
+                        let b: C64 = gs.iter().zip(q).map(|(g, q)| g * q).sum();
                         rhs[(i, c)] = b * (0.5 * w);
                     }
                 }

@@ -153,8 +153,8 @@ impl Triangle {
                 .all(|&(a, b)| (o[a + b * s] - o[b + a * s]).abs() <= 1e-8 * scale)
         });
         symmetric.then(|| Triangle {
-            packed: outer.clone().map(|modes| {
-                modes
+            packed: std::array::from_fn(|case| {
+                outer[case]
                     .iter()
                     .map(|(_, o)| {
                         pairs
