@@ -188,8 +188,9 @@ impl TypedStage for TransferStage {
         // 4: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
         // 5: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15);
         // 6: the seats' phases e^{ipx_s} by powers (rounding-level change);
-        // 7: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry).
-        7
+        // 7: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry);
+        // 8: the seat systems assembled in place and solved by rnpipe_numerics::small_lu (rounding-level change).
+        8
     }
     fn run(&self, ctx: &Ctx<'_>, p: TransferParams) -> Result<Payload, StageError> {
         transfer_tables(&p, &[ctx])
@@ -597,8 +598,9 @@ impl TypedStage for NoiseStage {
         // 5: the wheel's band integrals read from noise.wheel_transfer (both wheels summed
         // before the strength multiplies them: rounding-level change);
         // 6: the static line's track waves with the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
-        // 7: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15).
-        7
+        // 7: K₀, K₁ on the radiating branch (y ≥ 2) from a tabulated smooth factor times e^{−iy} (1e-15);
+        // 8: the static line's seat systems assembled in place and solved by rnpipe_numerics::small_lu (rounding-level change).
+        8
     }
     fn run(&self, ctx: &Ctx<'_>, p: NoiseParams) -> Result<Payload, StageError> {
         let bands = p.transfer.bands();

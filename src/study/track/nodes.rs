@@ -190,8 +190,9 @@ impl TypedStage for PointReceptanceStage {
         // 2: the log grid refined where the curves are steep or peak (every resonance drawn);
         // 3: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
         // 4: the seats' phases e^{ipx_s} by powers too (rounding-level change);
-        // 5: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry).
-        5
+        // 5: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry);
+        // 6: the seat systems assembled in place and solved by rnpipe_numerics::small_lu (rounding-level change).
+        6
     }
     fn run(&self, ctx: &Ctx<'_>, p: PointReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
@@ -282,8 +283,9 @@ impl TypedStage for DecayStage {
     fn version(&self) -> u32 {
         // 2: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
         // 3: the seats' phases e^{ipx_s} by powers too (rounding-level change);
-        // 4: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry).
-        4
+        // 4: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry);
+        // 5: the seat systems assembled in place and solved by rnpipe_numerics::small_lu (rounding-level change).
+        5
     }
     fn run(&self, ctx: &Ctx<'_>, p: DecayParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;
@@ -355,8 +357,9 @@ impl TypedStage for ReceptanceStage {
         // 4: load frequencies integrated only where interpolation in Ω would not do;
         // 5: the rail's lattice sums between seats Δ apart by powers of e^{±ipΔ} (rounding-level change);
         // 6: the seats' phases e^{ipx_s} by powers too (rounding-level change);
-        // 7: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry).
-        7
+        // 7: the slab's seat matrix summed on its triangle (1e-10: the eigensolver's asymmetry);
+        // 8: the seat systems assembled in place and solved by rnpipe_numerics::small_lu (rounding-level change).
+        8
     }
     fn run(&self, ctx: &Ctx<'_>, p: ReceptanceParams) -> Result<Payload, StageError> {
         let seats = seat_modes(ctx, &p.model)?;

@@ -15,6 +15,8 @@
 //! - [`oscillatory`]: `∫ f(β) e^{iβx} dβ` for many x by a Filon-type rule on the Kronrod nodes,
 //!   adaptive on f alone (spherical-Bessel moments of the Legendre basis).
 //! - [`polyroots`]: roots of complex polynomials (Aberth–Ehrlich iteration with Newton polishing).
+//! - [`small_lu`]: LU with partial pivoting of small dense complex matrices (the seat systems
+//!   of the periodic track), solved for many right-hand sides.
 //! - [`bands`]: IEC 61260-1 one-third-octave bands.
 //! - [`sampling`]: a smooth function on a uniform grid, evaluated only where sixth-order
 //!   Lagrange interpolation would miss a tolerance.
@@ -32,5 +34,6 @@ pub mod oscillatory;
 pub mod polyroots;
 pub mod quadrature;
 pub mod sampling;
+pub mod small_lu;
 
 pub use num_complex::Complex64 as C64;

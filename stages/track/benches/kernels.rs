@@ -1,9 +1,12 @@
 //! Timings of the stage-2 kernels (`cargo bench -p rnpipe-track`): one Floquet solve per (β, ω),
-//! the closed-form lattice sum, a moving-load receptance at one load frequency (β-line integral)
+//! the closed-form lattice sum, the slab's seat receptance and the seat system's LU and solves,
+//! a moving-load receptance at one load frequency (β-line integral)
 //! and a stationary one (Brillouin-zone integral), and the folded integral of a whole
 //! load-frequency grid against the same grid by line integrals. Plain timing loops: median of
 //! repeated runs.
 
+use num_complex::Complex64 as C64;
+use rnpipe_numerics::small_lu::SmallLu;
 use rnpipe_track::fixtures::{table1_ritz, table1_slab, table1_track};
 use rnpipe_track::folded::{FoldedGrid, LoadFrequencyGrid, MovingLoadIntegral};
 use rnpipe_track::moving::{receptance_at, receptance_on_line, BetaQuadrature, ReceptanceRequest};
@@ -61,6 +64,7 @@ fn main() {
         black_box(&a);
     });
     println!("Floquet solve + 25 harmonics (slab, S = 10): {ns:10.0} ns");
+    seat_system_kernels(&track, &seats, w);
     let xp = [0.0, 2.5, 4.5, 7.0, 9.5, -2.5, -4.5, -7.0, -9.5];
     for (name, speed, probes, x) in [
         (
@@ -98,6 +102,49 @@ fn main() {
     folded_grid(&track, &seats, &xp);
     folded_full_grid(&track, &seats, &xp);
     sampled_full_grid(&track, &seats, &xp);
+}
+
+/// The slab's seat receptance `H(ω)` and the factorisation and solves of a seat system
+/// (`I/k_p* + H`, S = 10) by `rnpipe_numerics::small_lu` and, for comparison, by nalgebra's LU.
+fn seat_system_kernels(track: &rnpipe_track::periodic::Track, seats: &SeatModes, w: f64) {
+    let s = track.fasteners.len();
+    let mut h = vec![C64::new(0.0, 0.0); s * s];
+    let ns = median_ns(9, 20_000, || {
+        seats.seat_receptance(black_box(w), Loading::Symmetric, &mut h);
+        black_box(&h);
+    });
+    println!("seat receptance H(ω), S = {s}:              {ns:10.0} ns");
+    let kp_inv = 1.0 / track.pad(w);
+    for a in 0..s {
+        h[a + a * s] += kp_inv;
+    }
+    let ns_small = median_ns(9, 20_000, || {
+        black_box(SmallLu::new(s, black_box(h.clone())));
+    });
+    let dense = nalgebra::DMatrix::from_column_slice(s, s, &h);
+    let ns_nalgebra = median_ns(9, 20_000, || {
+        black_box(black_box(dense.clone()).lu());
+    });
+    println!("seat system LU: small_lu {ns_small:6.0} ns, nalgebra {ns_nalgebra:6.0} ns");
+    let lu = SmallLu::new(s, h.clone());
+    let nlu = dense.lu();
+    for m in [1, 10] {
+        let b: Vec<C64> = (0..s * m).map(|k| C64::new(1.0, k as f64)).collect();
+        let ns_small = median_ns(9, 20_000, || {
+            let mut x = b.clone();
+            black_box(lu.solve_mut(&mut x));
+            black_box(x);
+        });
+        let rhs = nalgebra::DMatrix::from_column_slice(s, m, &b);
+        let ns_nalgebra = median_ns(9, 20_000, || {
+            let mut x = rhs.clone();
+            black_box(nlu.solve_mut(&mut x));
+            black_box(x);
+        });
+        println!(
+            "seat system, {m:2} right-hand sides: small_lu {ns_small:6.0} ns, nalgebra {ns_nalgebra:6.0} ns"
+        );
+    }
 }
 
 /// The whole grid of `track.receptance@350kmh` in the default study (N = 8, 3 958 load

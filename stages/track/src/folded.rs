@@ -649,7 +649,7 @@ impl<'a> FoldedGrid<'a> {
         let (lu, rail) = track.seat_system(bn, omega, req.loading, req.seats);
         let eb = &mut scratch.eb;
         eb.clear();
-        eb.extend(track.fasteners.iter().map(|&xs| (C64::i() * bn * xs).exp()));
+        eb.extend(track.seat_phases(C64::new(bn, 0.0)));
         let eb = &*eb;
         let span = (targets[nt - 1].m - m_lo) as usize + nj;
         scratch.inv_d.resize(span, C64::new(0.0, 0.0));
@@ -687,7 +687,7 @@ impl<'a> FoldedGrid<'a> {
                     rhs[(s, t)] = eb[s] * zp[s] * d0;
                 }
             }
-            if !lu.solve_mut(rhs) {
+            if !lu.solve_mut(rhs.as_mut_slice()) {
                 return Err(FoldError::Singular { b: bn, omega });
             }
             for (t, target) in targets.iter().enumerate() {
@@ -832,7 +832,7 @@ impl SeatPeriod {
         let ns = eb.len();
         let p = self.p as usize;
         let mut x = DMatrix::<C64>::from_fn(ns, p, |s, r| eb[s] * self.rows[r][s].conj());
-        if !lu.solve_mut(&mut x) {
+        if !lu.solve_mut(x.as_mut_slice()) {
             return false;
         }
         table.clear();

@@ -24,13 +24,13 @@
 
 use crate::slab_modes::SlabModes;
 use crate::timoshenko::{sign, FreeWaves, Rail, RailAt};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use num_complex::Complex64 as C64;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// The LU factorisation of a seat system ([`Track::seat_system`]).
-pub type SeatLu = nalgebra::linalg::LU<C64, nalgebra::Dyn, nalgebra::Dyn>;
+pub type SeatLu = rnpipe_numerics::small_lu::SmallLu;
 
 /// How the fasteners are supported.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -254,57 +254,62 @@ impl SeatModes {
         }
     }
 
-    /// The seat receptance matrix `H(ω)` (m/N), S × S.
-    pub fn seat_receptance(&self, omega: f64, loading: Loading) -> DMatrix<C64> {
+    /// The seat receptance matrix `H(ω)` (m/N), S × S column-major, into `h` (overwritten):
+    /// the residual plus `Σ_m outer_m / (ω_m*² − ω²)`, real and imaginary parts summed apart
+    /// (real axpys, which vectorise), on the triangle when there is one.
+    pub fn seat_receptance(&self, omega: f64, loading: Loading, h: &mut [C64]) {
         let case = if loading == Loading::Symmetric { 0 } else { 1 };
         let sg = sign(omega);
-        let mut h = if sg < 0.0 {
-            self.residual[case][1].clone()
-        } else {
-            self.residual[case][0].clone()
-        };
+        let residual = &self.residual[case][if sg < 0.0 { 1 } else { 0 }];
+        h.copy_from_slice(residual.as_slice());
+        let s = residual.nrows();
         let foundation = C64::new(self.ca_omega2, self.ca_omega2 * self.ca_loss_factor * sg);
-        let pole = |m: usize| {
-            let w2 = C64::new(
-                self.omega2_free[m],
-                self.omega2_free[m] * self.slab_loss_factor * sg,
-            );
-            1.0 / (w2 + foundation - omega * omega)
-        };
-        if let Some(tri) = &self.triangle {
-            let n = tri.pairs.len();
-            let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
-            for ((m, _), packed) in self.outer[case].iter().zip(&tri.packed[case]) {
-                let inv = pole(*m);
-                for ((r, i), pk) in re.iter_mut().zip(im.iter_mut()).zip(packed) {
-                    *r += inv.re * pk;
-                    *i += inv.im * pk;
+        let poles: Vec<C64> = self.outer[case]
+            .iter()
+            .map(|(m, _)| {
+                let w2 = C64::new(
+                    self.omega2_free[*m],
+                    self.omega2_free[*m] * self.slab_loss_factor * sg,
+                );
+                (w2 + foundation - omega * omega).inv()
+            })
+            .collect();
+        match &self.triangle {
+            Some(tri) => {
+                let terms = tri.packed[case].iter().map(Vec::as_slice);
+                let sums = weighted_sum(&poles, terms, tri.pairs.len());
+                for (&(a, b), v) in tri.pairs.iter().zip(sums) {
+                    h[a + b * s] += v;
+                    if a != b {
+                        h[b + a * s] += v;
+                    }
                 }
             }
-            for (&(a, b), (r, i)) in tri.pairs.iter().zip(re.into_iter().zip(im)) {
-                h[(a, b)] += C64::new(r, i);
-                if a != b {
-                    h[(b, a)] += C64::new(r, i);
+            None => {
+                let terms = self.outer[case].iter().map(|(_, o)| o.as_slice());
+                for (hk, v) in h.iter_mut().zip(weighted_sum(&poles, terms, s * s)) {
+                    *hk += v;
                 }
             }
-            return h;
         }
-        let hv = h.as_mut_slice();
-        // Real and imaginary parts summed apart: real axpys, which vectorise.
-        let mut re = vec![0.0; hv.len()];
-        let mut im = vec![0.0; hv.len()];
-        for (m, outer) in &self.outer[case] {
-            let inv = pole(*m);
-            for ((r, i), pk) in re.iter_mut().zip(im.iter_mut()).zip(outer) {
-                *r += inv.re * pk;
-                *i += inv.im * pk;
-            }
-        }
-        for ((hk, r), i) in hv.iter_mut().zip(re).zip(im) {
-            *hk += C64::new(r, i);
-        }
-        h
     }
+}
+
+/// `Σ_m w_m t_m` of real vectors `t_m` (length n) with complex weights, the real and imaginary
+/// parts summed apart: real axpys, which vectorise.
+fn weighted_sum<'a>(
+    weights: &[C64],
+    terms: impl Iterator<Item = &'a [f64]>,
+    n: usize,
+) -> impl Iterator<Item = C64> {
+    let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+    for (w, t) in weights.iter().zip(terms) {
+        for ((r, i), t) in re.iter_mut().zip(im.iter_mut()).zip(t) {
+            *r += w.re * t;
+            *i += w.im * t;
+        }
+    }
+    re.into_iter().zip(im).map(|(r, i)| C64::new(r, i))
 }
 
 /// The closed-form lattice sum `S(y) = Σ_J e^{iβJL} g(y − JL)` for one (β, ω).
@@ -389,6 +394,8 @@ pub struct FloquetSolution {
     pub inv_d0: C64,
     /// Pad forces `F_s` of bay 0 (empty for the continuous foundation).
     pub forces: Vec<C64>,
+    /// The seats' phases `e^{iβx_s}` (empty for the continuous foundation).
+    phases: Vec<C64>,
     rail: RailAt,
     lattice: Option<LatticeSum>,
 }
@@ -412,30 +419,26 @@ impl Track {
                 omega,
                 inv_d0: 1.0 / (d0 + kf),
                 forces: vec![],
+                phases: vec![],
                 rail,
                 lattice: None,
             };
         }
         let lattice = LatticeSum::new(rail.free_waves(), beta, self.bay_length);
-        let m = self.system_matrix(&lattice, omega, loading, seats);
+        let lu = self.system_matrix(&lattice, omega, loading, seats);
         let s = self.fasteners.len();
         let inv_d0 = 1.0 / d0;
-        let rhs = DVector::from_iterator(
-            s,
-            self.seat_phases(C64::new(beta, 0.0))
-                .into_iter()
-                .map(|e| e * inv_d0),
-        );
-        let forces = m
-            .lu()
-            .solve(&rhs)
-            .map(|v| v.iter().copied().collect())
-            .unwrap_or_else(|| vec![C64::new(f64::NAN, 0.0); s]);
+        let phases = self.seat_phases(C64::new(beta, 0.0));
+        let mut forces: Vec<C64> = phases.iter().map(|e| e * inv_d0).collect();
+        if !lu.solve_mut(&mut forces) {
+            forces = vec![C64::new(f64::NAN, 0.0); s];
+        }
         FloquetSolution {
             beta,
             omega,
             inv_d0,
             forces,
+            phases,
             rail,
             lattice: Some(lattice),
         }
@@ -456,24 +459,26 @@ impl Track {
     ) -> Vec<Vec<C64>> {
         let rail = self.rail.at(omega);
         let lattice = LatticeSum::new(rail.free_waves(), b, self.bay_length);
-        let lu = self.system_matrix(&lattice, omega, loading, seats).lu();
+        let lu = self.system_matrix(&lattice, omega, loading, seats);
         let s = self.fasteners.len();
+        let phases = self.seat_phases(C64::new(b, 0.0));
         loads
             .iter()
             .map(|&x_load| {
-                let rhs = DVector::from_iterator(
-                    s,
-                    self.fasteners.iter().map(|&x| lattice.eval(x - x_load)),
-                );
-                let forces: Vec<C64> = lu
+                let rhs: Vec<C64> = self
+                    .fasteners
+                    .iter()
+                    .map(|&x| lattice.eval(x - x_load))
+                    .collect();
+                let forces = lu
                     .solve(&rhs)
-                    .map(|v| v.iter().copied().collect())
                     .unwrap_or_else(|| vec![C64::new(f64::NAN, 0.0); s]);
                 let sol = FloquetSolution {
                     beta: b,
                     omega,
                     inv_d0: C64::new(0.0, 0.0),
                     forces,
+                    phases: phases.clone(),
                     rail,
                     lattice: Some(lattice),
                 };
@@ -501,15 +506,12 @@ impl Track {
     ) -> (SeatLu, RailAt) {
         let rail = self.rail.at(omega);
         let lattice = LatticeSum::new(rail.free_waves(), b, self.bay_length);
-        (
-            self.system_matrix(&lattice, omega, loading, seats).lu(),
-            rail,
-        )
+        (self.system_matrix(&lattice, omega, loading, seats), rail)
     }
 
-    /// `R(β, ω)`, the rail's lattice sums between seats, added to `m`: each distinct
-    /// difference `x_s − x_s'` evaluated once.
-    fn add_lattice(&self, lattice: &LatticeSum, m: &mut DMatrix<C64>) {
+    /// `R(β, ω)`, the rail's lattice sums between seats, added to `m` (S × S, column-major):
+    /// each distinct difference `x_s − x_s'` evaluated once.
+    fn add_lattice(&self, lattice: &LatticeSum, m: &mut [C64]) {
         let s = self.fasteners.len();
         let mut uniq: Vec<(f64, C64)> = Vec::with_capacity(2 * s);
         for a in 0..s {
@@ -523,7 +525,7 @@ impl Track {
                         v
                     }
                 };
-                m[(a, b)] += v;
+                m[a + b * s] += v;
             }
         }
     }
@@ -531,16 +533,13 @@ impl Track {
     /// [`Self::add_lattice`] for seats Δ apart around the bay (L = SΔ): `x_a − x_b` is
     /// `(a − b)Δ`, folded into `[0, L)` as `(a − b)Δ` or `(S + a − b)Δ` one period back, and
     /// the S values come from [`LatticeSum::eval_steps`].
-    fn add_lattice_uniform(&self, lattice: &LatticeSum, step: f64, m: &mut DMatrix<C64>) {
+    fn add_lattice_uniform(&self, lattice: &LatticeSum, step: f64, m: &mut [C64]) {
         let s = self.fasteners.len();
         let v = lattice.eval_steps(step, s);
-        for a in 0..s {
-            for b in 0..s {
-                m[(a, b)] += if a >= b {
-                    v[a - b]
-                } else {
-                    v[s + a - b] / lattice.shift
-                };
+        let back: Vec<C64> = v.iter().map(|x| x / lattice.shift).collect();
+        for (b, col) in m.chunks_exact_mut(s).enumerate() {
+            for (a, e) in col.iter_mut().enumerate() {
+                *e += if a >= b { v[a - b] } else { back[s + a - b] };
             }
         }
     }
@@ -575,28 +574,28 @@ impl Track {
         (s >= 2 && uniform).then_some(step)
     }
 
-    /// `I/k_p* + R(β, ω) + H(ω)` for the discrete foundations.
+    /// `I/k_p* + R(β, ω) + H(ω)` for the discrete foundations, factorised.
     fn system_matrix(
         &self,
         lattice: &LatticeSum,
         omega: f64,
         loading: Loading,
         seats: Option<&SeatModes>,
-    ) -> DMatrix<C64> {
+    ) -> SeatLu {
         let s = self.fasteners.len();
-        let mut m = match (self.foundation, seats) {
-            (Foundation::Slab, Some(seats)) => seats.seat_receptance(omega, loading),
-            _ => DMatrix::<C64>::zeros(s, s),
-        };
+        let mut m = vec![C64::new(0.0, 0.0); s * s];
+        if let (Foundation::Slab, Some(seats)) = (self.foundation, seats) {
+            seats.seat_receptance(omega, loading, &mut m);
+        }
         let kp_inv = 1.0 / self.pad(omega);
         match self.uniform_step() {
             Some(step) => self.add_lattice_uniform(lattice, step, &mut m),
             None => self.add_lattice(lattice, &mut m),
         }
         for a in 0..s {
-            m[(a, a)] += kp_inv;
+            m[a + a * s] += kp_inv;
         }
-        m
+        SeatLu::new(s, m)
     }
 }
 
@@ -689,8 +688,8 @@ impl FloquetSolution {
         let fb: Vec<C64> = self
             .forces
             .iter()
-            .zip(&track.fasteners)
-            .map(|(f, &x)| f * (-C64::i() * self.beta * x).exp())
+            .zip(&self.phases)
+            .map(|(f, e)| f * e.conj())
             .collect();
         for (jj, slot) in out.iter_mut().enumerate().take(nj) {
             let j = jj as f64 - j_max as f64;
@@ -777,14 +776,13 @@ mod tests {
             2.0 * PI * 8000.0,
         ] {
             for loading in [Loading::Symmetric, Loading::Antisymmetric] {
-                let (a, b) = (
-                    seats.seat_receptance(omega, loading),
-                    whole.seat_receptance(omega, loading),
-                );
-                assert!(
-                    (&a - &b).norm() <= 1e-9 * b.norm(),
-                    "ω = {omega}, {loading:?}"
-                );
+                let n = track.fasteners.len();
+                let (mut a, mut b) = (vec![C64::default(); n * n], vec![C64::default(); n * n]);
+                seats.seat_receptance(omega, loading, &mut a);
+                whole.seat_receptance(omega, loading, &mut b);
+                let norm = |v: &[C64]| v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+                let diff: Vec<C64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+                assert!(norm(&diff) <= 1e-9 * norm(&b), "ω = {omega}, {loading:?}");
             }
         }
         let mut lopsided = track.clone();
@@ -813,8 +811,8 @@ mod tests {
                     );
                 }
                 let (mut a, mut b) = (DMatrix::zeros(s, s), DMatrix::zeros(s, s));
-                track.add_lattice_uniform(&lat, step, &mut a);
-                track.add_lattice(&lat, &mut b);
+                track.add_lattice_uniform(&lat, step, a.as_mut_slice());
+                track.add_lattice(&lat, b.as_mut_slice());
                 assert!((&a - &b).norm() <= 1e-13 * b.norm(), "{f} Hz, β = {beta}");
             }
         }
