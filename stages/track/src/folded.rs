@@ -605,9 +605,11 @@ impl<'a> FoldedGrid<'a> {
         let resolved = sums;
         let raw_error = (0..nt)
             .map(|t| {
-                (t * nj..(t + 1) * nj)
-                    .map(|i| (kron[i] - gauss[i]).norm() / (2.0 * PI))
-                    .fold(0.0, f64::max)
+                // The largest |Kronrod − Gauss| from the largest square (one root, no hypot).
+                let worst = (t * nj..(t + 1) * nj)
+                    .map(|i| (kron[i] - gauss[i]).norm_sqr())
+                    .fold(0.0, f64::max);
+                worst.sqrt() / (2.0 * PI)
             })
             .collect();
         Ok(Panel {
@@ -659,7 +661,8 @@ impl<'a> FoldedGrid<'a> {
         let inv_d = &scratch.inv_d;
         let periodic = self.period.as_ref().filter(|p| p.cheaper_than(nt, ns, nj));
         if let Some(period) = periodic {
-            if !period.table(&lu, eb, &mut scratch.table) {
+            let work = (&mut scratch.solved, &mut scratch.left);
+            if !period.table(&lu, eb, work, &mut scratch.table) {
                 return Err(FoldError::Singular { b: bn, omega });
             }
             let p = period.p as usize;
@@ -776,6 +779,10 @@ struct NodeScratch {
     inv_d: Vec<C64>,
     rhs: DMatrix<C64>,
     table: Vec<C64>,
+    /// The P right-hand sides of [`SeatPeriod::table`] and their solutions, S × P.
+    solved: Vec<C64>,
+    /// `u_r ∘ ē` of [`SeatPeriod::table`], S × P.
+    left: Vec<C64>,
     fb: Vec<C64>,
     eb: Vec<C64>,
 }
@@ -826,22 +833,37 @@ impl SeatPeriod {
         p * seats * (seats + p) < targets * seats * (seats + harmonics)
     }
 
-    /// `W(r, r')` for `r, r' = 0..P` into `table[r·P + r']`, at one node (`e_s = e^{ibx_s}`);
-    /// false if the seat system is singular.
-    fn table(&self, lu: &crate::periodic::SeatLu, eb: &[C64], table: &mut Vec<C64>) -> bool {
+    /// `W(r, r')` for `r, r' = 0..P` into `table[r·P + r']`, at one node (`e_s = e^{ibx_s}`):
+    /// the P solves `X = S⁻¹ (e ∘ ū_r')`, then `W = Aᵀ X` with the columns `u_r ∘ ē` of A as one
+    /// matrix product; false if the seat system is singular.
+    fn table(
+        &self,
+        lu: &crate::periodic::SeatLu,
+        eb: &[C64],
+        (x, a): (&mut Vec<C64>, &mut Vec<C64>),
+        table: &mut Vec<C64>,
+    ) -> bool {
         let ns = eb.len();
         let p = self.p as usize;
-        let mut x = DMatrix::<C64>::from_fn(ns, p, |s, r| eb[s] * self.rows[r][s].conj());
-        if !lu.solve_mut(x.as_mut_slice()) {
+        x.clear();
+        a.clear();
+        for u in &self.rows {
+            x.extend(u.iter().zip(eb).map(|(u, e)| e * u.conj()));
+            a.extend(u.iter().zip(eb).map(|(u, e)| u * e.conj()));
+        }
+        if !lu.solve_mut(x) {
             return false;
         }
-        table.clear();
-        for u in &self.rows {
-            let a: Vec<C64> = u.iter().zip(eb).map(|(u, e)| u * e.conj()).collect();
-            table.extend(
-                (0..p).map(|r| x.column(r).iter().zip(&a).map(|(x, a)| a * x).sum::<C64>()),
-            );
-        }
+        table.resize(p * p, C64::new(0.0, 0.0));
+        // table[r·P + r'] = Σ_s A[s, r] X[s, r'], the column-major P × P matrix Xᵀ A.
+        matmul(
+            MatMut::from_column_major_slice_mut(table, p, p),
+            Accum::Replace,
+            MatRef::from_column_major_slice(x, ns, p).transpose(),
+            MatRef::from_column_major_slice(a, ns, p),
+            C64::new(1.0, 0.0),
+            Par::Seq,
+        );
         true
     }
 
