@@ -3,7 +3,7 @@
 //! circumferential orders converged (the highest order carries a negligible share).
 
 use rnpipe::study::wheel_radiation::nodes::{
-    chief, modes, surface_at, wheel_power, Radiation, RadiationParams,
+    chief, chief_candidates, modes, surface_at, wheel_power, Radiation, RadiationParams,
 };
 use rnpipe::study::wheelset::nodes::body;
 use rnpipe_radiation::wheel::{modal_radiation, velocity_gram};
@@ -36,10 +36,11 @@ fn radiation(
         c0: 343.0,
     };
     let md = modes(model);
-    let chief = chief(mesh, 12);
+    let candidates = chief_candidates(mesh);
     let mut r = vec![vec![]; md.len()];
     for f in freqs {
         let s = surface_at(model, mesh, &p, *f).unwrap();
+        let chief = chief(&candidates, &s, &p, *f);
         for (n, m) in modal_radiation(&s, &md, 2.0 * PI * f / 343.0, 1.21, 343.0, &chief)
             .into_iter()
             .enumerate()
@@ -131,13 +132,14 @@ fn rigid_translations_radiate_with_the_exact_panel_velocity() {
         rho0: 1.21,
         c0: 343.0,
     };
-    let ch = chief(&mesh, 12);
+    let candidates = chief_candidates(&mesh);
     let md: Vec<(usize, Vec<f64>)> = vec![
         (1, model.boundary.iter().flat_map(|_| [0.0, 1.0]).collect()),
         (1, model.boundary.iter().flat_map(|_| [1.0, 0.0]).collect()),
     ];
     for f in [100.0, 400.0, 1000.0, 2000.0] {
         let s = surface_at(&model, &mesh, &p, f).unwrap();
+        let ch = chief(&candidates, &s, &p, f);
         let k = 2.0 * PI * f / 343.0;
         let via_nodes = modal_radiation(&s, &md, k, 1.21, 343.0, &ch);
         let prob = AxisymProblem {

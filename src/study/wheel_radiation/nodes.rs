@@ -19,7 +19,7 @@ use crate::study::wheelset::nodes::{input_model, MODEL};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_radiation::modal_power::{gram_form, radiated_form, FormScratch, SplitMatrix};
-use rnpipe_radiation::wheel::{modal_radiation, surface, velocity_gram, WheelSurface};
+use rnpipe_radiation::wheel::{chief_rings, modal_radiation, surface, velocity_gram, WheelSurface};
 use rnpipe_wheelset::mesh::Mesh;
 use rnpipe_wheelset::model::{ModelError, WheelsetModel};
 use rnpipe_wheelset::spinning::SpinningWheelset;
@@ -130,12 +130,12 @@ pub fn modes(model: &WheelsetModel) -> Vec<(usize, Vec<f64>)> {
         .collect()
 }
 
-/// CHIEF rings: centroids of `n` elements spread through the section (inside the steel).
-pub fn chief(mesh: &Mesh, n: usize) -> Vec<[f64; 2]> {
-    let ne = mesh.elements.len();
-    (0..n.min(ne))
-        .map(|i| {
-            let el = &mesh.elements[(i * ne) / n.max(1) + ne / (2 * n.max(1))];
+/// Candidate CHIEF rings: the centroids of the section's elements (inside the steel), off the
+/// axis, in the mesh's order.
+pub fn chief_candidates(mesh: &Mesh) -> Vec<[f64; 2]> {
+    mesh.elements
+        .iter()
+        .map(|el| {
             let c = el.kind.corners();
             let mut p = [0.0, 0.0];
             for &k in &el.nodes[..c] {
@@ -148,6 +148,30 @@ pub fn chief(mesh: &Mesh, n: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// The CHIEF rings of the surface `s` at frequency f ([`chief_rings`]): `chief_points` of the
+/// candidates at least half the frequency's panel length inside the surface, where the ring
+/// integrals' own rule resolves the nearest panel (six pieces of eight Gauss points, each piece
+/// three of its lengths or more away).
+pub fn chief(
+    candidates: &[[f64; 2]],
+    s: &WheelSurface,
+    p: &RadiationParams,
+    f: f64,
+) -> Vec<[f64; 2]> {
+    chief_rings(
+        candidates,
+        &s.panels,
+        p.chief_points,
+        0.5 * panel_length(p, f),
+    )
+}
+
+/// The acoustic panels' target length at f: `c₀ / (f · panels_per_wavelength)`, at most
+/// `max_panel_m`.
+fn panel_length(p: &RadiationParams, f: f64) -> f64 {
+    (p.c0 / (f * p.panels_per_wavelength)).min(p.max_panel_m)
+}
+
 /// The acoustic surface at frequency f.
 pub fn surface_at(
     model: &WheelsetModel,
@@ -156,8 +180,7 @@ pub fn surface_at(
     f: f64,
 ) -> Result<WheelSurface, StageError> {
     let (pts, edges) = boundary(model, mesh);
-    let target = (p.c0 / (f * p.panels_per_wavelength)).min(p.max_panel_m);
-    surface(&pts, &edges, target, p.close_bore).map_err(StageError::invalid)
+    surface(&pts, &edges, panel_length(p, f), p.close_bore).map_err(StageError::invalid)
 }
 
 /// `wheel.radiation`.
@@ -176,15 +199,16 @@ impl TypedStage for RadiationStage {
         // 5: the kernels' sums over φ in SIMD lanes, added across the lanes once per ring
         // integral, sin(φ/2) of the trapezoidal rule from a table (rounding-level change);
         // 6: panels mirrored in y = 0 and the BEM solved as its even and odd halves, the CHIEF
-        // rings with their images.
-        6
+        // rings with their images;
+        // 7: the CHIEF rings at least half a panel inside the surface.
+        7
     }
     fn run(&self, ctx: &Ctx<'_>, p: RadiationParams) -> Result<Payload, StageError> {
         let input = ctx.input(MODEL)?;
         let model = input_model(ctx)?;
         let mesh: Mesh = input.payload.bincode("mesh").map_err(StageError::invalid)?;
         let md = modes(&model);
-        let ch = chief(&mesh, p.chief_points);
+        let candidates = chief_candidates(&mesh);
         let nf = p.frequencies_hz.len();
         ctx.progress.set_total(nf as u64);
         // The frequencies are independent problems: solved side by side (the highest first,
@@ -197,6 +221,7 @@ impl TypedStage for RadiationStage {
                 let f = p.frequencies_hz[i];
                 let s = surface_at(&model, &mesh, &p, f)?;
                 let k = 2.0 * PI * f / p.c0;
+                let ch = chief(&candidates, &s, &p, f);
                 let rf = modal_radiation(&s, &md, k, p.rho0, p.c0, &ch);
                 ctx.progress.inc(1);
                 Ok((i, s.panels.len(), rf))

@@ -47,6 +47,17 @@ pub struct RingPanel {
     pub len: f64,
 }
 
+impl RingPanel {
+    /// The distance from x to the panel's segment in the (r, y) plane.
+    pub fn distance(&self, x: [f64; 2]) -> f64 {
+        let (dr, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
+        let t = (((x[0] - self.a[0]) * dr + (x[1] - self.a[1]) * dy) / (self.len * self.len))
+            .clamp(0.0, 1.0);
+        let c = [self.a[0] + t * dr, self.a[1] + t * dy];
+        (x[0] - c[0]).hypot(x[1] - c[1])
+    }
+}
+
 /// Panels of an open or closed polyline traversed with the body on the left in the (r, y) plane
 /// (counter-clockwise around the section), so that the outward normal is `(dy, −dr)/len`.
 pub fn ring_panels(points: &[[f64; 2]], closed: bool) -> Vec<RingPanel> {
@@ -514,15 +525,7 @@ impl AxisymProblem<'_> {
             }
             return acc.finish();
         }
-        // Distance from x to the panel.
-        let d = {
-            let (dr, dy) = (p.b[0] - p.a[0], p.b[1] - p.a[1]);
-            let t =
-                (((x[0] - p.a[0]) * dr + (x[1] - p.a[1]) * dy) / (p.len * p.len)).clamp(0.0, 1.0);
-            let c = at(t);
-            (x[0] - c[0]).hypot(x[1] - c[1])
-        };
-        let rel = d / p.len;
+        let rel = p.distance(x) / p.len;
         let subs = if rel < 0.5 {
             16
         } else if rel < 2.0 {

@@ -381,6 +381,45 @@ fn self_image_rotation(c: &[Piece]) -> Option<usize> {
     })
 }
 
+/// CHIEF rings for one frequency's surface: `n` of the interior points `candidates` (r, y),
+/// spread evenly through their order, among those at least `min_depth` from every panel; if
+/// fewer are that deep, the n deepest.
+///
+/// A ring close to the surface makes a poor interior equation: its integrals over the nearest
+/// panel are nearly singular, the least accurate of the system, and their size gives the row
+/// the most weight in the least squares. With rings anywhere in the steel (element centroids,
+/// some 0.3–3 mm inside the surface), the default wheelset's power moved by up to 0.5 dB between
+/// 80 and 100 rings.
+pub fn chief_rings(
+    candidates: &[[f64; 2]],
+    panels: &[RingPanel],
+    n: usize,
+    min_depth: f64,
+) -> Vec<[f64; 2]> {
+    let depth: Vec<f64> = candidates
+        .iter()
+        .map(|&x| {
+            panels
+                .iter()
+                .map(|p| p.distance(x))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let mut pool: Vec<usize> = (0..candidates.len())
+        .filter(|&i| depth[i] >= min_depth)
+        .collect();
+    if pool.len() < n {
+        pool = (0..candidates.len()).collect();
+        pool.sort_by(|&a, &b| depth[b].total_cmp(&depth[a]).then(a.cmp(&b)));
+        pool.truncate(n);
+        pool.sort_unstable();
+    }
+    let m = pool.len();
+    (0..n.min(m))
+        .map(|k| candidates[pool[(k * m) / n + m / (2 * n)]])
+        .collect()
+}
+
 /// Modal radiation matrices `R_n` (row-major `M_n × M_n`, W per (m/s)² of modal velocity) at
 /// wavenumber k for each order's modal displacements at the boundary rows (`modes[n]`:
 /// `(M_n, 2·rows × M_n)` row-major, rows 2i and 2i + 1 the components u_r and u_y), by the BEM
@@ -585,5 +624,48 @@ mod tests {
         // Without closing: a closed loop including the bore.
         let open = surface(&pts, &edges, 0.05, false).unwrap();
         assert!(open.panels.iter().any(|p| (p.mid[0] - 0.02).abs() < 1e-12));
+    }
+
+    /// A square section 0.1 m on a side (r from 0.1 to 0.2): of a grid of candidates, the rings
+    /// are the requested number, spread through the candidates' order, and each at least the
+    /// depth asked for; when too few are that deep, the deepest.
+    #[test]
+    fn chief_rings_keep_away_from_the_surface() {
+        let corners = [[0.1, -0.05], [0.2, -0.05], [0.2, 0.05], [0.1, 0.05]];
+        let outline: Vec<[f64; 2]> = (0..40)
+            .map(|k| {
+                let (side, t) = (k / 10, (k % 10) as f64 / 10.0);
+                let (a, b) = (corners[side], corners[(side + 1) % 4]);
+                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+            })
+            .collect();
+        let panels = ring_panels(&outline, true);
+        let candidates: Vec<[f64; 2]> = (0..19)
+            .flat_map(|i| {
+                (0..19).map(move |j| [0.105 + 0.005 * i as f64, -0.045 + 0.005 * j as f64])
+            })
+            .collect();
+        let depth = |x: [f64; 2]| {
+            panels
+                .iter()
+                .map(|p| p.distance(x))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let rings = chief_rings(&candidates, &panels, 12, 0.02);
+        assert_eq!(rings.len(), 12);
+        assert!(rings.iter().all(|&x| depth(x) >= 0.02 - 1e-12));
+        // Spread: rings on several radii of the 13 × 13 candidates at least 2 cm deep.
+        let rows: std::collections::BTreeSet<i64> =
+            rings.iter().map(|x| (x[0] * 1e4).round() as i64).collect();
+        assert!(rows.len() >= 4, "{rings:?}");
+        // Only the centre is 5 cm deep: asked for three, the three deepest (4.5 cm or more).
+        let deepest = chief_rings(&candidates, &panels, 3, 0.05);
+        assert_eq!(deepest.len(), 3);
+        assert!(
+            deepest.iter().all(|&x| depth(x) >= 0.045 - 1e-12),
+            "{deepest:?}"
+        );
+        // Fewer candidates than rings: every candidate.
+        assert_eq!(chief_rings(&candidates[..5], &panels, 12, 0.0).len(), 5);
     }
 }
