@@ -425,7 +425,7 @@ impl Track {
             };
         }
         let lattice = LatticeSum::new(rail.free_waves(), beta, self.bay_length);
-        let lu = self.system_matrix(&lattice, omega, loading, seats);
+        let lu = self.factorised_system(&lattice, omega, loading, seats);
         let s = self.fasteners.len();
         let inv_d0 = 1.0 / d0;
         let phases = self.seat_phases(C64::new(beta, 0.0));
@@ -459,7 +459,7 @@ impl Track {
     ) -> Vec<Vec<C64>> {
         let rail = self.rail.at(omega);
         let lattice = LatticeSum::new(rail.free_waves(), b, self.bay_length);
-        let lu = self.system_matrix(&lattice, omega, loading, seats);
+        let lu = self.factorised_system(&lattice, omega, loading, seats);
         let s = self.fasteners.len();
         let phases = self.seat_phases(C64::new(b, 0.0));
         loads
@@ -506,7 +506,10 @@ impl Track {
     ) -> (SeatLu, RailAt) {
         let rail = self.rail.at(omega);
         let lattice = LatticeSum::new(rail.free_waves(), b, self.bay_length);
-        (self.system_matrix(&lattice, omega, loading, seats), rail)
+        (
+            self.factorised_system(&lattice, omega, loading, seats),
+            rail,
+        )
     }
 
     /// `R(β, ω)`, the rail's lattice sums between seats, added to `m` (S × S, column-major):
@@ -575,7 +578,7 @@ impl Track {
     }
 
     /// `I/k_p* + R(β, ω) + H(ω)` for the discrete foundations, factorised.
-    fn system_matrix(
+    fn factorised_system(
         &self,
         lattice: &LatticeSum,
         omega: f64,
