@@ -93,11 +93,6 @@ impl SmallLu {
         }
     }
 
-    /// The order n.
-    pub fn order(&self) -> usize {
-        self.n
-    }
-
     /// Overwrite the right-hand sides `b` (n × m, column-major, m = `b.len() / n`) with
     /// `A⁻¹ b`; false (and `b` unspecified) if `A` is singular.
     ///
