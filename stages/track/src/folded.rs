@@ -849,8 +849,9 @@ impl SeatPeriod {
         a.clear();
         for u in &self.rows {
             x.extend(u.iter().zip(eb).map(|(u, e)| e * u.conj()));
-            a.extend(u.iter().zip(eb).map(|(u, e)| u * e.conj()));
         }
+        // `u ∘ ē` is the conjugate of `e ∘ ū`, exactly.
+        a.extend(x.iter().map(|v| v.conj()));
         if !lu.solve_mut(x) {
             return false;
         }
