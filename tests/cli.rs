@@ -139,6 +139,7 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
             || n.starts_with("wheel.")
             || n.starts_with("noise@")
             || n.starts_with("noise.history@")
+            || n.starts_with("track.power@")
         {
             "built"
         } else {
@@ -173,11 +174,15 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
         "track.sstf",
         "track.noise_transfer/25m_1.2m",
         "noise@350kmh",
+        "track.power_gram",
+        "track.power_transfer",
+        "track.power@350kmh",
     ] {
         assert_eq!(r[n], "reused", "{n}");
     }
     assert_eq!(r["wheel.power@300kmh"], "built");
     assert_eq!(r["noise@300kmh"], "built");
+    assert_eq!(r["track.power@300kmh"], "built");
     // 3c. The pad stiffness rebuilds the receptance nodes but not the slab modes, nor the
     // wheel's transfer to the receivers.
     let r = actions(&report(
@@ -186,12 +191,15 @@ fn incremental_builds_reuse_exactly_what_did_not_change() {
     ));
     assert_eq!(r["track.slab_modes"], "reused");
     assert_eq!(r["noise.wheel_transfer@350kmh/25m_1.2m"], "reused");
+    assert_eq!(r["track.power_gram"], "reused");
     for n in [
         "track.decay",
         "track.point_receptance@0kmh",
         "track.receptance@350kmh",
         "track.noise_transfer/25m_1.2m",
         "noise@350kmh",
+        "track.power_transfer",
+        "track.power@350kmh",
     ] {
         assert_eq!(r[n], "built", "{n}");
     }

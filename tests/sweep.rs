@@ -54,7 +54,7 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
         "--dry-run",
     ]);
     assert!(
-        dry.contains("6 studies, 105 distinct nodes, 0 not in the store"),
+        dry.contains("6 studies, 114 distinct nodes, 0 not in the store"),
         "{dry}"
     );
     assert_eq!(
@@ -97,6 +97,7 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
             "track.rstf",
             "track.sstf",
             "track.slab_modes",
+            "track.power_gram",
             "noise.wheel_transfer@350kmh/7.5m_3.5m",
         ] {
             assert_eq!(action(id), want, "study {i}: {id}");
@@ -104,6 +105,7 @@ fn a_two_by_three_sweep_computes_shared_nodes_once() {
         // The pad stiffness changes the track receptance once per value (studies 0 and 3).
         let want = if i % 3 == 0 { "built" } else { "reused" };
         assert_eq!(action("track.receptance@350kmh"), want, "study {i}");
+        assert_eq!(action("track.power_transfer"), want, "study {i}");
     }
     let csv = std::fs::read_to_string(out.join("sweep_results.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();

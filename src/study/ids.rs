@@ -30,6 +30,8 @@ pub enum PerSpeed {
     Noise,
     /// `noise.history@v/<receiver>`: the pass-by time history by band.
     History,
+    /// `track.power@v`: the track's sound power under the train.
+    TrackPower,
 }
 
 impl PerSpeed {
@@ -44,6 +46,7 @@ impl PerSpeed {
             PerSpeed::WheelTransfer => "noise.wheel_transfer@",
             PerSpeed::Noise => "noise@",
             PerSpeed::History => "noise.history@",
+            PerSpeed::TrackPower => "track.power@",
         }
     }
 

@@ -34,6 +34,22 @@ fn check_train(v: &mut Validator<'_>, c: &StudyConfig) {
         "[]",
         "needs at least one wheelset",
     );
+    let (axles, wheelsets) = (tr.axles_per_vehicle, tr.wheelset_positions_m.len());
+    v.check(
+        (1..=16).contains(&axles),
+        "train.axles_per_vehicle",
+        axles,
+        "a vehicle has 1 to 16 axles (CNOSSOS-EU's N_a; 4 for a bogie car)",
+    );
+    v.warn_unless(
+        axles == 0 || wheelsets % axles as usize == 0,
+        "train.axles_per_vehicle",
+        axles,
+        &format!(
+            "the train's {wheelsets} wheelsets are not a whole number of such vehicles: \
+             the CNOSSOS-EU export counts {wheelsets}/{axles} vehicles"
+        ),
+    );
     let extra: Vec<(String, &Vec<f64>)> = c
         .forces
         .extra_groups_m

@@ -13,6 +13,14 @@ pub struct TrainConfig {
     pub wheelset_positions_m: Vec<f64>,
     /// The four-wheelset group of two adjacent bogies (m).
     pub group_positions_m: Vec<f64>,
+    /// Axles of one vehicle, N_a of CNOSSOS-EU's source powers (`rnpipe export cnossos`): the
+    /// vehicle is the directive's unit. 4: the paper's EMU (8 cars, 32 wheelsets).
+    #[serde(default = "default_axles_per_vehicle")]
+    pub axles_per_vehicle: u32,
+}
+
+fn default_axles_per_vehicle() -> u32 {
+    4
 }
 
 /// `[roughness]`.

@@ -8,7 +8,8 @@ use crate::study::track::nodes::TrackModel;
 use crate::study::{ids, outline, receivers, track, track_radiation};
 
 /// Stage 6's nodes: each receiver's transfer table, the pass-by energies of each speed and
-/// receiver, their merges, and each speed's and receiver's time history.
+/// receiver, their merges, each speed's and receiver's time history, and the track's power
+/// table and its sound power at each speed.
 pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     use receivers::{merge_node, part_id};
     use track_radiation::nodes::{RSTF, SSTF};
@@ -35,6 +36,14 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
             .batched(NOISE_TRANSFER),
         );
     }
+    let mut power_inputs = slab_inputs.to_vec();
+    power_inputs.push(track_radiation::nodes::POWER_GRAM.into());
+    nodes.push(Node::typed(
+        super::power::POWER_TRANSFER,
+        super::power::PowerTransferStage,
+        &tp,
+        power_inputs,
+    ));
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m
         + outline::height(&study.rail_outline);
@@ -55,6 +64,19 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
             static_rel_tol: 1e-3,
             wheel_source: c.noise.wheel_source,
         };
+        let mut inputs = slab_inputs.to_vec();
+        inputs.extend(super::power::inputs(*v));
+        nodes.push(Node::typed(
+            ids::PerSpeed::TrackPower.at(*v),
+            super::power::TrackPowerStage,
+            &super::power::PowerParams {
+                transfer: tp.clone(),
+                speed_m_per_s: p.speed_m_per_s,
+                static_wheel_load_n: p.static_wheel_load_n,
+                static_rel_tol: p.static_rel_tol,
+            },
+            inputs,
+        ));
         let (harmonic_spacing_hz, harmonics) =
             crate::study::frequencies::force_harmonics(c, *v, *bays);
         let wid = ids::PerSpeed::WheelTransfer.at(*v);

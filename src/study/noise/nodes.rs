@@ -42,7 +42,7 @@ use std::f64::consts::PI;
 pub const NOISE_TRANSFER: &str = "track.noise_transfer";
 /// Pass-by sets, in array order.
 pub const SETS: [&str; 2] = ["train", "group"];
-const LOADINGS: [Loading; 2] = [Loading::Symmetric, Loading::Antisymmetric];
+pub(crate) const LOADINGS: [Loading; 2] = [Loading::Symmetric, Loading::Antisymmetric];
 
 /// Parameters of `track.noise_transfer`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -70,7 +70,7 @@ pub struct TransferParams {
 }
 
 impl TransferParams {
-    fn bands(&self) -> Vec<Band> {
+    pub(crate) fn bands(&self) -> Vec<Band> {
         bands_between(self.f_min_hz, self.f_max_hz)
     }
 
@@ -107,10 +107,13 @@ impl TransferParams {
 }
 
 /// The slab's seat modes and modal field (slab foundation).
-fn slab_parts(
+/// The slab's seat modes, modes and seat shapes (slab foundation).
+pub(crate) type SlabParts = (SeatModes, SlabModes, SeatShapes);
+
+pub(crate) fn slab_parts(
     ctx: &Ctx<'_>,
     model: &TrackModel,
-) -> Result<Option<(SeatModes, SlabModes, SeatShapes)>, StageError> {
+) -> Result<Option<SlabParts>, StageError> {
     if model.track.foundation != Foundation::Slab {
         return Ok(None);
     }
@@ -131,7 +134,7 @@ fn slab_parts(
     Ok(Some((seats, modes, shapes)))
 }
 
-fn system<'a>(
+pub(crate) fn system<'a>(
     model: &'a TrackModel,
     parts: &'a Option<(SeatModes, SlabModes, SeatShapes)>,
     loading: Loading,
@@ -365,10 +368,10 @@ pub struct NoiseParams {
 }
 
 /// Force combs `[set][loading]`.
-type Combs = [[ForceComb; 2]; 2];
+pub(crate) type Combs = [[ForceComb; 2]; 2];
 
 /// The force comb of set s, loading l from a `forces@v` artifact, and the sets' wheelset counts.
-fn combs(forces: &Artifact) -> Result<(f64, Combs, [f64; 2]), StageError> {
+pub(crate) fn combs(forces: &Artifact) -> Result<(f64, Combs, [f64; 2]), StageError> {
     let (_, fq) = forces
         .payload
         .f64s("frequency_hz")

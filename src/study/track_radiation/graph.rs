@@ -6,8 +6,8 @@ use crate::study::config::StudyConfig;
 use crate::study::loaded::LoadedStudy;
 use crate::study::receivers;
 
-/// Stage 5's nodes: the rails' boundary solutions, and each receiver's rail and slab tables
-/// with their merges.
+/// Stage 5's nodes: the rails' boundary solutions, the track's power form, and each receiver's
+/// rail and slab tables with their merges.
 pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     let c = &study.config;
     let r = &c.radiation;
@@ -54,6 +54,17 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
             vec![],
         ));
     }
+    nodes.push(Node::typed(
+        POWER_GRAM,
+        PowerGramStage,
+        &PowerGramParams {
+            slab_width_m: c.track.slab_width_m,
+            functions: c.track.numerics.ritz_across,
+            step_per_m: r.receiver_step_per_m,
+            gamma_max_per_m: k0_max(c),
+        },
+        vec![RAIL_BOUNDARY.into()],
+    ));
     nodes.push(receivers::merge_node(RSTF, &receivers));
     nodes.push(receivers::merge_node(SSTF, &receivers));
 }

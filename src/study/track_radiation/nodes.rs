@@ -9,6 +9,8 @@
 //!   receiver costs seconds.
 //! - `track.sstf`: the slab sound transfer functions of Eq. 22 at the receivers, per lateral
 //!   function `Φ_j`, on the same kind of table.
+//! - `track.power_gram`: the power form `M(γ)` of a travelling wave of the rails and the slab
+//!   (their far fields integrated over the half circle), on a γ grid: the track's sound power.
 
 use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
@@ -17,6 +19,7 @@ use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_radiation::rail::{RailBoundary, RailLibrary, RailPair};
 use rnpipe_radiation::rayleigh::{net_strengths, strip_integrals};
+use rnpipe_radiation::track_power::{PowerGram, Strip};
 use rnpipe_radiation::transfer::{KappaGrid, KappaTable};
 use serde::{Deserialize, Serialize};
 
@@ -287,5 +290,84 @@ impl TypedStage for SstfStage {
             tables,
         }
         .write(&p.grid, &monopole)
+    }
+}
+
+/// Node id of the track's power form per travelling wave.
+pub const POWER_GRAM: &str = "track.power_gram";
+
+/// Parameters of `track.power_gram`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PowerGramParams {
+    /// Slab width b_s (m).
+    pub slab_width_m: f64,
+    /// Number of lateral functions Φ_j (the slab's Ritz order across).
+    pub functions: usize,
+    /// Step of the γ grid (rad/m).
+    pub step_per_m: f64,
+    /// The largest γ = √(k₀² − β²) needed: k₀ at the top band's upper edge (rad/m).
+    pub gamma_max_per_m: f64,
+}
+
+/// Read the power form of a `track.power_gram` artifact.
+pub fn read_gram(a: &Artifact) -> Result<PowerGram, StageError> {
+    let (_, step) = a.payload.f64s("step_per_m").map_err(StageError::invalid)?;
+    let (shape, values) = a.payload.c128s("gram").map_err(StageError::invalid)?;
+    let [len, sources, s2] = shape[..] else {
+        return Err(StageError::invalid(format!("gram of shape {shape:?}")));
+    };
+    if sources != s2 || sources < 2 || step.len() != 1 {
+        return Err(StageError::invalid(format!("gram of shape {shape:?}")));
+    }
+    Ok(PowerGram {
+        step: step[0],
+        len,
+        sources,
+        values,
+    })
+}
+
+/// `track.power_gram`: `M(γ)` of `rnpipe_radiation::track_power` on a γ grid, from the rails'
+/// boundary solutions and the slab's lateral functions: every wave's radiated power per unit
+/// length (the rails', the slab's and their cross terms).
+pub struct PowerGramStage;
+
+impl TypedStage for PowerGramStage {
+    type Params = PowerGramParams;
+    fn name(&self) -> &str {
+        POWER_GRAM
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>, p: PowerGramParams) -> Result<Payload, StageError> {
+        let lib = read_library(ctx.input(RAIL_BOUNDARY)?)?;
+        if p.gamma_max_per_m + 2.0 * p.step_per_m > lib.grid.gamma_max() * (1.0 + 1e-12) {
+            return Err(StageError::invalid(format!(
+                "track.rail_boundary reaches γ = {} rad/m, the power form needs {}",
+                lib.grid.gamma_max(),
+                p.gamma_max_per_m + 2.0 * p.step_per_m
+            )));
+        }
+        let strip = Strip {
+            width: p.slab_width_m,
+            functions: p.functions,
+        };
+        ctx.progress.set_total(1);
+        let gram = PowerGram::new(&lib, &strip, p.step_per_m, p.gamma_max_per_m);
+        ctx.progress.inc(1);
+        if gram.values.iter().any(|v| !v.is_finite()) {
+            return Err(StageError::invalid("the power form is not finite"));
+        }
+        let mut out = Payload::new();
+        out.push_f64("step_per_m", &["scalar"], &[1], "rad/m", &[gram.step]);
+        out.push_c128(
+            "gram",
+            &["gamma", "source", "source"],
+            &[gram.len, gram.sources, gram.sources],
+            "1",
+            &gram.values,
+        );
+        Ok(out)
     }
 }

@@ -366,6 +366,60 @@ impl Problem<'_> {
     }
 }
 
+impl Problem<'_> {
+    /// Far-field directivities of the even and the odd solution in the direction
+    /// `r̂ = (cos θ, sin θ)` of the (y, z) plane: the field at `x = R r̂` is, as R → ∞,
+    /// `U(x) = √(π/2κR) e^{−κR} D̂(θ)`, with (from `K₀(κ|x − y|) → √(π/2κR) e^{−κR} e^{κ r̂·y}`)
+    ///
+    /// `D̂(θ) = (1/2π) Σ_panels Σ_images ∫ [κ (r̂·n) p − ∂p/∂n] e^{κ r̂·y} dΓ_y`,
+    ///
+    /// each panel's integral in closed form (`p`, `∂p/∂n` constant on it, the phase linear).
+    /// On the radiating branch `κ = iγ`, `|√(π/2κR)|² R = π/2γ`.
+    pub fn far_field_parities(&self, theta: f64, p: [&[C64]; 2], dpdn: &[C64]) -> [C64; 2] {
+        let k = self.kappa;
+        let dir = [theta.cos(), theta.sin()];
+        let mut groups = [[C64::new(0.0, 0.0); 2]; 2];
+        for img in self.images() {
+            let g = &mut groups[usize::from(img.flip_y)];
+            for (j, pan) in self.panels.iter().enumerate() {
+                let (a, b) = (self.map(img, pan.a), self.map(img, pan.b));
+                let nn = [
+                    if img.flip_y {
+                        -pan.normal[0]
+                    } else {
+                        pan.normal[0]
+                    },
+                    if img.flip_z {
+                        -pan.normal[1]
+                    } else {
+                        pan.normal[1]
+                    },
+                ];
+                let za = k * (dir[0] * a[0] + dir[1] * a[1]);
+                let dz = k * (dir[0] * (b[0] - a[0]) + dir[1] * (b[1] - a[1]));
+                let integral = za.exp() * pan.len * exp_mean(dz);
+                let rn = dir[0] * nn[0] + dir[1] * nn[1];
+                for (gk, pk) in g.iter_mut().zip(p) {
+                    *gk += integral * (k * rn * pk[j] - dpdn[j]);
+                }
+            }
+        }
+        [1.0, -1.0].map(|s| {
+            let i = usize::from(s < 0.0);
+            (groups[0][i] + s * groups[1][i]) / (2.0 * PI)
+        })
+    }
+}
+
+/// `(e^z − 1)/z`, the mean of `e^{zt}` over t ∈ [0, 1] (1 at z = 0).
+fn exp_mean(z: C64) -> C64 {
+    if z.norm() < 1e-4 {
+        C64::new(1.0, 0.0) + z * (0.5 + z / 6.0)
+    } else {
+        (z.exp() - 1.0) / z
+    }
+}
+
 /// Euler's constant, exposed for tests of the small-argument expansion.
 pub const GAMMA: f64 = EULER_GAMMA;
 

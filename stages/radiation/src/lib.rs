@@ -11,6 +11,8 @@
 //! - [`rayleigh`]: the slab sound transfer functions, Eq. 22;
 //! - [`rail_section`]: the default 60 kg/m rail outline; [`gmsh_outline`]: a user's from Gmsh;
 //! - [`rail`]: rail sound transfer functions of the two rails over the rigid slab;
+//! - [`track_power`]: the track's radiated power per unit length per travelling wave, from
+//!   the rails' and the slab's far fields;
 //! - [`transfer`]: transfer functions tabulated over κ, the one parameter they depend on.
 
 #![allow(clippy::needless_range_loop)]
@@ -23,5 +25,6 @@ pub mod moving_source;
 pub mod rail;
 pub mod rail_section;
 pub mod rayleigh;
+pub mod track_power;
 pub mod transfer;
 pub mod wheel;

@@ -191,6 +191,16 @@ impl RailPair {
         [0.5 * (ue + uo), 0.5 * (ue - uo)]
     }
 
+    /// Far-field directivities `D̂(θ)` ([`Problem::far_field_parities`]) of rail 0 alone and of
+    /// rail 1 alone moving with `∂u/∂n = n_z` (the other rail still), in the direction θ of the
+    /// (y, z) plane.
+    pub fn far_field(&self, kappa: C64, b: &RailBoundary, theta: f64) -> [C64; 2] {
+        let [de, dd] =
+            self.problem(kappa, 1.0)
+                .far_field_parities(theta, [&b.even, &b.odd], &self.datum());
+        [0.5 * (de + dd), 0.5 * (de - dd)]
+    }
+
     /// Surface u on both rails' panels ([`RailPair::full_panels`] order) when rail `k` alone
     /// moves.
     pub fn full_surface(&self, b: &RailBoundary, k: usize) -> Vec<C64> {

@@ -1,0 +1,313 @@
+//! The track's sound power under the train (the source power of noise mapping, CNOSSOS-EU's
+//! `L_W,TR`): `rnpipe_noise::track_power` bound to the runner.
+//!
+//! - `track.power_transfer`: the power per unit length per unit moving force `Q(β*, f)` (the
+//!   rails', the slab's and the track's, both rails radiating) on the frequency nodes and β*
+//!   grid of `track.noise_transfer`, both loadings: speed-independent, like it.
+//! - `track.power@<v>kmh`: the sound power (W) of the track under the whole train and under the
+//!   group, per 1/3-octave band, from the force combs of `forces@v`: `c` times the energy per
+//!   unit length that a pass-by radiates, the dynamic harmonics by the density form and the
+//!   static load's line exactly, as `noise@v` integrates the receivers' `|H|²`.
+
+use super::nodes::{combs, slab_parts, system, SlabParts, TransferParams, LOADINGS};
+use crate::runner::{Ctx, StageError, TypedStage};
+use crate::store::{Artifact, Payload};
+use crate::study::ids::PerSpeed;
+use crate::study::track_radiation::nodes::{read_gram, POWER_GRAM};
+use rayon::prelude::*;
+use rnpipe_noise::passby::static_breaks;
+use rnpipe_noise::track_power::{node_energies, power_batch, static_band};
+use rnpipe_radiation::track_power::{PowerGram, PowerParts};
+use rnpipe_track::periodic::Loading;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Node id of the track's power transfer table.
+pub const POWER_TRANSFER: &str = "track.power_transfer";
+/// The parts of the track's power, in array order.
+pub const PARTS: [&str; 3] = ["rail", "slab", "track"];
+
+/// The power form, checked against the slab's lateral functions (any number without a slab).
+fn gram(ctx: &Ctx<'_>, parts: &Option<SlabParts>) -> Result<PowerGram, StageError> {
+    let g = read_gram(ctx.input(POWER_GRAM)?)?;
+    let Some((_, modes, _)) = parts else {
+        return Ok(g);
+    };
+    let functions = modes.order.across;
+    if g.sources != 2 + functions {
+        return Err(StageError::invalid(format!(
+            "track.power_gram has {} slab functions, the track {functions}",
+            g.sources - 2
+        )));
+    }
+    Ok(g)
+}
+
+/// `track.power_transfer`.
+pub struct PowerTransferStage;
+
+impl TypedStage for PowerTransferStage {
+    type Params = TransferParams;
+    fn name(&self) -> &str {
+        POWER_TRANSFER
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>, p: TransferParams) -> Result<Payload, StageError> {
+        let parts = slab_parts(ctx, &p.model)?;
+        let gram = gram(ctx, &parts)?;
+        let nodes = p.nodes();
+        ctx.progress.set_total((2 * nodes.len()) as u64);
+        let mut q: Vec<f64> = vec![];
+        for loading in LOADINGS {
+            let sys = system(&p.model, &parts, loading);
+            let rows = nodes
+                .par_iter()
+                .map(|(_, f, _)| {
+                    let g = p.grid(*f);
+                    let betas: Vec<f64> = (0..g.len).map(|i| g.beta(i)).collect();
+                    let v = power_batch(&sys, *f, &betas, p.space_harmonics, &gram, p.air)
+                        .map_err(|e| StageError::invalid(format!("{e:?} at {f} Hz")))?;
+                    ctx.progress.inc(1);
+                    Ok(v)
+                })
+                .collect::<Result<Vec<Vec<PowerParts>>, StageError>>()?;
+            for part in 0..3 {
+                for row in &rows {
+                    q.extend(row.iter().map(|x| [x.rail, x.slab, x.track][part]));
+                }
+            }
+        }
+        if q.iter().any(|x| !x.is_finite()) {
+            return Err(StageError::invalid("a power sample is not finite"));
+        }
+        let total = q.len() / 6;
+        let mut out = Payload::new();
+        let n = nodes.len();
+        let col =
+            |k: usize| -> Vec<f64> { nodes.iter().map(|x| [x.0 as f64, x.1, x.2][k]).collect() };
+        let counts: Vec<f64> = nodes
+            .iter()
+            .map(|(_, f, _)| p.grid(*f).len as f64)
+            .collect();
+        out.push_f64("band", &["node"], &[n], "", &col(0));
+        out.push_f64("frequency_hz", &["node"], &[n], "Hz", &col(1));
+        out.push_f64("weight_hz", &["node"], &[n], "Hz", &col(2));
+        out.push_f64("beta_count", &["node"], &[n], "", &counts);
+        out.push_f64(
+            "power",
+            &["loading", "part", "node_beta"],
+            &[2, 3, total],
+            "W m/s^2 per N^2 per m",
+            &q,
+        );
+        Ok(out)
+    }
+}
+
+/// `track.power_transfer` as `track.power@v` reads it.
+struct PowerTable {
+    frequency_hz: Vec<f64>,
+    band: Vec<usize>,
+    weight_hz: Vec<f64>,
+    offsets: Vec<usize>,
+    power: Vec<f64>,
+}
+
+impl PowerTable {
+    fn read(a: &Artifact, tp: &TransferParams) -> Result<Self, StageError> {
+        let pl = &a.payload;
+        let (_, frequency_hz) = pl.f64s("frequency_hz").map_err(StageError::invalid)?;
+        let (_, band) = pl.f64s("band").map_err(StageError::invalid)?;
+        let (_, weight_hz) = pl.f64s("weight_hz").map_err(StageError::invalid)?;
+        let (_, counts) = pl.f64s("beta_count").map_err(StageError::invalid)?;
+        let (shape, power) = pl.f64s("power").map_err(StageError::invalid)?;
+        let mut offsets = vec![0usize];
+        for (f, n) in frequency_hz.iter().zip(&counts) {
+            if tp.grid(*f).len != *n as usize {
+                return Err(StageError::invalid(
+                    "track.power_transfer: β grid differs from the parameters'",
+                ));
+            }
+            offsets.push(offsets.last().unwrap() + *n as usize);
+        }
+        if shape != [2, 3, *offsets.last().unwrap()] {
+            return Err(StageError::invalid(format!(
+                "track.power_transfer: power of shape {shape:?}"
+            )));
+        }
+        Ok(PowerTable {
+            frequency_hz,
+            band: band.iter().map(|b| *b as usize).collect(),
+            weight_hz,
+            offsets,
+            power,
+        })
+    }
+
+    /// Node i's samples for a loading, as [`PowerParts`].
+    fn samples(&self, loading: usize, i: usize) -> Vec<PowerParts> {
+        let total = *self.offsets.last().unwrap();
+        let at = |part: usize| {
+            let row = (loading * 3 + part) * total;
+            &self.power[row + self.offsets[i]..row + self.offsets[i + 1]]
+        };
+        let (r, s, t) = (at(0), at(1), at(2));
+        (0..r.len())
+            .map(|k| PowerParts {
+                rail: r[k],
+                slab: s[k],
+                track: t[k],
+            })
+            .collect()
+    }
+}
+
+/// Parameters of `track.power@v`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PowerParams {
+    /// The transfer table's parameters (its β grid, bands, the track for the static line).
+    pub transfer: TransferParams,
+    /// Train speed c (m/s).
+    pub speed_m_per_s: f64,
+    /// Static wheel load P₀ (N): the k = 0 line of the symmetric case.
+    pub static_wheel_load_n: f64,
+    /// Relative tolerance of the static line's band integrals.
+    pub static_rel_tol: f64,
+}
+
+/// `track.power@v`.
+pub struct TrackPowerStage;
+
+impl TypedStage for TrackPowerStage {
+    type Params = PowerParams;
+    fn name(&self) -> &str {
+        "track.power"
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn run(&self, ctx: &Ctx<'_>, p: PowerParams) -> Result<Payload, StageError> {
+        let tp = &p.transfer;
+        let c = p.speed_m_per_s;
+        let bands = tp.bands();
+        let nb = bands.len();
+        let forces_id = ctx
+            .inputs
+            .keys()
+            .find(|k| k.starts_with(PerSpeed::Forces.prefix()))
+            .ok_or_else(|| StageError::invalid("missing input forces@v"))?;
+        let forces = ctx.input(forces_id)?;
+        let (_, comb, wheelsets) = combs(forces)?;
+        let table = PowerTable::read(ctx.input(POWER_TRANSFER)?, tp)?;
+        ctx.progress
+            .set_total((table.frequency_hz.len() + nb) as u64);
+        // power[set][loading][part][band] (W): c times the energy per unit length.
+        let mut power = vec![0.0; 2 * 2 * 3 * nb];
+        let idx = |s: usize, li: usize, q: usize, b: usize| ((s * 2 + li) * 3 + q) * nb + b;
+        let rows: Vec<[[[f64; 3]; 2]; 2]> = (0..table.frequency_hz.len())
+            .into_par_iter()
+            .map(|i| {
+                let f = table.frequency_hz[i];
+                let grid = tp.grid(f);
+                let out = std::array::from_fn(|s| {
+                    std::array::from_fn(|li| {
+                        node_energies(
+                            &comb[s][li],
+                            c,
+                            f,
+                            table.weight_hz[i],
+                            grid,
+                            &table.samples(li, i),
+                        )
+                    })
+                });
+                ctx.progress.inc(1);
+                out
+            })
+            .collect();
+        for (i, row) in rows.iter().enumerate() {
+            for (s, by_loading) in row.iter().enumerate() {
+                for (li, parts) in by_loading.iter().enumerate() {
+                    for (q, e) in parts.iter().enumerate() {
+                        power[idx(s, li, q, table.band[i])] += c * e;
+                    }
+                }
+            }
+        }
+        let statics = static_line(ctx, &p)?;
+        let p0 = p.static_wheel_load_n * p.static_wheel_load_n;
+        let mut static_power = vec![0.0; 2 * 3 * nb];
+        for (b, e) in statics.iter().enumerate() {
+            for (s, n) in wheelsets.iter().enumerate() {
+                for (q, x) in e.iter().enumerate() {
+                    let w = c * n * p0 * x;
+                    static_power[(s * 3 + q) * nb + b] = w;
+                    power[idx(s, 0, q, b)] += w;
+                }
+            }
+        }
+        if power.iter().any(|x| !x.is_finite()) {
+            return Err(StageError::invalid("a band power is not finite"));
+        }
+        let mut out = Payload::new();
+        let nominal: Vec<f64> = bands.iter().map(|b| b.nominal_hz).collect();
+        let exact: Vec<f64> = bands.iter().map(|b| b.exact_hz).collect();
+        out.push_f64("band_hz", &["band"], &[nb], "Hz", &nominal);
+        out.push_f64("band_exact_hz", &["band"], &[nb], "Hz", &exact);
+        out.push_f64("speed_m_per_s", &["scalar"], &[1], "m/s", &[c]);
+        out.push_f64("wheelsets", &["set"], &[2], "1", &wheelsets);
+        out.push_f64(
+            "power_w",
+            &["set", "loading", "part", "band"],
+            &[2, 2, 3, nb],
+            "W",
+            &power,
+        );
+        out.push_f64(
+            "static_power_w",
+            &["set", "part", "band"],
+            &[2, 3, nb],
+            "W",
+            &static_power,
+        );
+        Ok(out)
+    }
+}
+
+/// The static line (k = 0, symmetric case) per unit `S₀`, per band: `[rail, slab, track]` (J/m).
+fn static_line(ctx: &Ctx<'_>, p: &PowerParams) -> Result<Vec<[f64; 3]>, StageError> {
+    let tp = &p.transfer;
+    let c = p.speed_m_per_s;
+    let bands = tp.bands();
+    let parts = slab_parts(ctx, &tp.model)?;
+    let gram = gram(ctx, &parts)?;
+    let sys = system(&tp.model, &parts, Loading::Symmetric);
+    let f_top = bands.last().map(|b| b.upper_hz).unwrap_or(0.0);
+    let breaks = static_breaks(c, tp.air.c0, tp.model.track.bay_length, f_top);
+    let q = |f: f64| {
+        let beta = -2.0 * PI * f / c;
+        power_batch(&sys, f, &[beta], tp.space_harmonics, &gram, tp.air)
+            .map(|mut v| v.pop().expect("one β in, one out"))
+            .map_err(|e| format!("{e:?} at {f} Hz (static line)"))
+    };
+    bands
+        .par_iter()
+        .map(|band| {
+            let e = static_band(q, c, band, &breaks, p.static_rel_tol);
+            ctx.progress.inc(1);
+            e
+        })
+        .collect::<Result<_, String>>()
+        .map_err(StageError::invalid)
+}
+
+/// The node ids `track.power@v` reads (with the slab's modes on a slab foundation).
+pub fn inputs(kmh: f64) -> Vec<String> {
+    vec![
+        POWER_TRANSFER.into(),
+        POWER_GRAM.into(),
+        PerSpeed::Forces.at(kmh),
+    ]
+}
