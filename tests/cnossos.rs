@@ -1,7 +1,8 @@
 //! `rnpipe export cnossos` on the tiny grid at two speeds: the directive's formula
 //! `L_R,TOT + L_H + 10 lg N_a` gives back the study's own sound powers per band within 0.1 dB,
 //! those powers recomputed here from the nodes' raw arrays (`track.power@v`, `wheel.power@v`,
-//! `forces@v`), and the speed means and their errors are what their definitions say.
+//! `forces@v`), and the speed means and their errors are what their definitions say; the power
+//! table is the same built alone or in one batch with the receivers' tables.
 
 use std::path::Path;
 use std::process::Command;
@@ -174,4 +175,23 @@ fn cnossos_terms_recombine_to_the_study_powers() {
         }
     }
     println!("largest recombination error: {worst:.2e} dB");
+    // The power table shares the track's waves with the receivers' tables when they are built
+    // together (one batch): the same bits as built alone.
+    let (_dir2, batched) = scratch_store();
+    run(
+        &batched,
+        &[
+            "build",
+            "--no-plots",
+            "--only",
+            "noise@350kmh",
+            "--only",
+            "track.power_transfer",
+        ],
+    );
+    let table = |s: &Path| run(s, &["export", "track.power_transfer", "--array", "power"]);
+    assert!(
+        table(&batched) == table(&store),
+        "the power table differs in a batch"
+    );
 }

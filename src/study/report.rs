@@ -16,7 +16,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// What a figure shows and which nodes it is drawn from (node-id prefixes).
-const FIGURES: [(&str, &str, &[&str]); 20] = [
+const FIGURES: [(&str, &str, &[&str]); 21] = [
     (
         "roughness",
         "Fig. 7: combined roughness and the contact filter",
@@ -116,6 +116,11 @@ const FIGURES: [(&str, &str, &[&str]); 20] = [
         "noise_spectrogram",
         "The whole train's A-weighted band levels against time (F weighting)",
         &[PerSpeed::History.prefix()],
+    ),
+    (
+        "cnossos_transfer",
+        "CNOSSOS-EU transfer functions L_H,TR and L_H,VEH of the study's track and vehicle",
+        &[PerSpeed::TrackPower.prefix(), PerSpeed::WheelPower.prefix()],
     ),
 ];
 
@@ -242,6 +247,7 @@ pub fn write(
     md.push_str(&overall_levels(c, &sweeps));
     md.push_str(&findings_section(c, &sweeps[1]));
     md.push_str(&passby_section(c, graph, store, &sweeps[0]));
+    md.push_str(&cnossos_section(study, graph, store));
     md.push_str(&super::differences::section(study, graph, store, variants));
     let (fig_md, fig_html) = figure_sections(graph, &files);
     md.push_str(&fig_md);
@@ -416,6 +422,60 @@ fn passby_section(c: &StudyConfig, graph: &Graph, store: &Store, train: &Option<
         let _ = writeln!(
             md,
             "\nNot available: build `noise.history@<v>kmh/<receiver>`."
+        );
+    }
+    md
+}
+
+/// The study's CNOSSOS-EU source terms (`rnpipe export cnossos`): the transfer functions'
+/// means over the study speeds, their spread, and what reading the roughness from the spectra
+/// changes, per band.
+fn cnossos_section(study: &LoadedStudy, graph: &Graph, store: &Store) -> String {
+    use super::noise::cnossos::{cnossos_table, COLUMNS};
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "\n## CNOSSOS-EU source terms (rnpipe export cnossos)\n\n\
+         The track's and the vehicle's transfer functions L_H (dB re 1 pW/µm² per axle; the \
+         directive's L_W,0 = L_R,TOT + L_H + 10 lg N_a, N_a = {} axles per vehicle) derived from \
+         the study's sound powers and the roughness that drove them: their mean over the study \
+         speeds, the spread over the speeds (largest minus smallest), and the largest difference \
+         between the roughness read from the spectra at λ = V/f and the study's harmonics.\n",
+        study.config.train.axles_per_vehicle
+    );
+    let Ok(t) = cnossos_table(study, graph, store, "cnossos", &ExportOptions::default()) else {
+        let _ = writeln!(
+            md,
+            "Not available: build `track.power@<v>kmh` and `wheel.power@<v>kmh`."
+        );
+        return md;
+    };
+    let col = |name: &str| COLUMNS.iter().position(|c| *c == name).expect("a column");
+    let _ = writeln!(
+        md,
+        "| band (Hz) | L_H,TR mean | spread | L_H,VEH mean | spread | spectrum − study (dB) |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    let mut bands: Vec<f64> = t.rows.iter().map(|r| r[col("band_hz")]).collect();
+    bands.sort_by(f64::total_cmp);
+    bands.dedup();
+    for b in bands {
+        let rows: Vec<&Vec<f64>> = t.rows.iter().filter(|r| r[col("band_hz")] == b).collect();
+        let spread = |name: &str| {
+            let v = rows.iter().map(|r| r[col(name)]);
+            v.clone().fold(f64::MIN, f64::max) - v.fold(f64::MAX, f64::min)
+        };
+        let worst = rows
+            .iter()
+            .map(|r| r[col("spectrum_error_db")])
+            .fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
+        let _ = writeln!(
+            md,
+            "| {b} | {:.1} | {:.1} | {:.1} | {:.1} | {worst:+.2} |",
+            rows[0][col("l_h_tr_mean_db")],
+            spread("l_h_tr_db"),
+            rows[0][col("l_h_veh_mean_db")],
+            spread("l_h_veh_db"),
         );
     }
     md

@@ -17,7 +17,68 @@ pub(crate) fn figures(
 ) -> Result<Vec<PathBuf>, FigureError> {
     let mut files = noise_figures(study, graph, store, out)?;
     files.extend(history_figures(study, graph, store, out)?);
+    files.extend(cnossos_figure(study, graph, store, out)?);
     Ok(files)
+}
+
+/// CNOSSOS-EU's transfer functions of the study (`rnpipe export cnossos`): L_H,TR and L_H,VEH
+/// per axle and unit roughness at every study speed, with their mean over the speeds; drawn
+/// when every speed's `track.power@v`, `wheel.power@v` and `forces@v` are in the store.
+fn cnossos_figure(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    out: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
+    use crate::study::noise::cnossos::{cnossos_table, COLUMNS};
+    let opts = crate::study::table::ExportOptions::default();
+    let Ok(t) = cnossos_table(study, graph, store, "cnossos", &opts) else {
+        return Ok(vec![]);
+    };
+    let col = |name: &str| COLUMNS.iter().position(|c| *c == name).expect("a column");
+    let (v, f) = (col("speed_kmh"), col("band_hz"));
+    let panel = |name: &str, mean: &str| -> Vec<Curve> {
+        let mut curves: Vec<Curve> = study
+            .config
+            .study
+            .speeds_kmh
+            .iter()
+            .map(|s| {
+                let pts = t
+                    .rows
+                    .iter()
+                    .filter(|r| r[v] == *s)
+                    .map(|r| (r[f], r[col(name)]));
+                (format!("{s} km/h"), pts.collect())
+            })
+            .collect();
+        let first = study.config.study.speeds_kmh[0];
+        let pts = t
+            .rows
+            .iter()
+            .filter(|r| r[v] == first)
+            .map(|r| (r[f], r[col(mean)]));
+        curves.push(("mean over the speeds".to_string(), pts.collect()));
+        curves
+    };
+    let panels = vec![
+        (
+            "L_H,TR (dB re 1 pW/µm² per axle)".to_string(),
+            panel("l_h_tr_db", "l_h_tr_mean_db"),
+        ),
+        (
+            "L_H,VEH (dB re 1 pW/µm² per axle)".to_string(),
+            panel("l_h_veh_db", "l_h_veh_mean_db"),
+        ),
+    ];
+    let refs = linear_panels(&panels);
+    both(
+        out,
+        "cnossos_transfer",
+        "CNOSSOS-EU transfer functions of the track and the vehicle, from the study (rnpipe export cnossos)",
+        &refs,
+        (900, 700),
+    )
 }
 
 /// Stage 6: Figs. 15–18. A-weighted 1/3-octave levels over the train's passing time at the plot

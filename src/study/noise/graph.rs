@@ -38,12 +38,18 @@ pub fn add_nodes(study: &LoadedStudy, nodes: &mut Vec<Node>) {
     }
     let mut power_inputs = slab_inputs.to_vec();
     power_inputs.push(track_radiation::nodes::POWER_GRAM.into());
-    nodes.push(Node::typed(
-        super::power::POWER_TRANSFER,
-        super::power::PowerTransferStage,
-        &tp,
-        power_inputs,
-    ));
+    nodes.push(
+        Node::typed(
+            super::power::POWER_TRANSFER,
+            TransferStage,
+            &TransferParams {
+                power: true,
+                ..tp.clone()
+            },
+            power_inputs,
+        )
+        .batched(NOISE_TRANSFER),
+    );
     let height = c.wheelset.running_radius_m
         + c.track.rail_height_above_slab_m
         + outline::height(&study.rail_outline);
@@ -164,6 +170,7 @@ pub fn noise_transfer_params(c: &StudyConfig, model: &TrackModel) -> super::node
             rho0: c.air.density_kg_per_m3,
             c0: c.air.sound_speed_m_per_s,
         },
+        power: false,
     }
 }
 

@@ -19,7 +19,7 @@ use crate::study::noise::config::WheelSource;
 use crate::study::noise::wheel_transfer::{WheelTransfer, WHEEL_TRANSFER};
 use crate::study::receivers::ReceiverPoint;
 use crate::study::track::nodes::{TrackModel, SLAB_MODES};
-use crate::study::track_radiation::nodes::{Tables, RSTF, SSTF};
+use crate::study::track_radiation::nodes::{read_gram, Tables, POWER_GRAM, RSTF, SSTF};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use rnpipe_noise::passby::{
@@ -28,10 +28,12 @@ use rnpipe_noise::passby::{
 };
 use rnpipe_noise::tables::{BandEnergies, Source, StaticShares};
 use rnpipe_noise::track_field::{
-    beta_cut, transfer, transfer_batch, Air, RailSide, ReceiverTables,
+    beta_cut, load_waves, transfer, transfer_of_waves, wave_reach, Air, RailSide, ReceiverTables,
 };
+use rnpipe_noise::track_power::power_of_waves;
 use rnpipe_numerics::bands::{bands_between, Band};
 use rnpipe_numerics::quadrature::gauss_legendre;
+use rnpipe_radiation::track_power::{PowerGram, PowerParts};
 use rnpipe_track::periodic::{Foundation, Loading, SeatModes};
 use rnpipe_track::slab_modes::SlabModes;
 use rnpipe_track::spectra::{SeatShapes, SlabField, TrackSystem};
@@ -67,9 +69,22 @@ pub struct TransferParams {
     pub rails: RailSide,
     /// Air.
     pub air: Air,
+    /// The node is `track.power_transfer`, the track's radiated power on the same grids
+    /// ([`super::power`]), which shares the track's waves with the receivers' tables.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub power: bool,
 }
 
 impl TransferParams {
+    /// The parameters the track's waves depend on: these with `power` cleared (the nodes of
+    /// one batch that agree on them share one computation).
+    fn waves_key(&self) -> TransferParams {
+        TransferParams {
+            power: false,
+            ..self.clone()
+        }
+    }
+
     pub(crate) fn bands(&self) -> Vec<Band> {
         bands_between(self.f_min_hz, self.f_max_hz)
     }
@@ -196,7 +211,7 @@ impl TypedStage for TransferStage {
         8
     }
     fn run(&self, ctx: &Ctx<'_>, p: TransferParams) -> Result<Payload, StageError> {
-        transfer_tables(&p, &[ctx])
+        transfer_tables(&p.waves_key(), &[(ctx, p.power)])
             .pop()
             .expect("one node in, one result out")
     }
@@ -210,11 +225,19 @@ impl TypedStage for TransferStage {
         // Nodes with the same parameters (the same track and grids) share one computation;
         // a failing node's error is its own (the runner runs a failed batch's nodes alone).
         let mut groups: Vec<Vec<usize>> = vec![];
+        // The parameters without `power`, as the nodes' keys hold them.
+        let shared: Vec<serde_json::Value> = items
+            .iter()
+            .map(|(c, _)| {
+                let mut v = c.params.clone();
+                if let Some(o) = v.as_object_mut() {
+                    o.remove("power");
+                }
+                v
+            })
+            .collect();
         for i in 0..items.len() {
-            match groups
-                .iter_mut()
-                .find(|g| items[g[0]].0.params == items[i].0.params)
-            {
+            match groups.iter_mut().find(|g| shared[g[0]] == shared[i]) {
                 Some(members) => members.push(i),
                 None => groups.push(vec![i]),
             }
@@ -222,8 +245,11 @@ impl TypedStage for TransferStage {
         let mut out: Vec<Option<Result<Payload, StageError>>> =
             (0..items.len()).map(|_| None).collect();
         for members in groups {
-            let ctxs: Vec<&Ctx<'_>> = members.iter().map(|&i| items[i].0).collect();
-            let results = transfer_tables(&items[members[0]].1, &ctxs);
+            let ctxs: Vec<(&Ctx<'_>, bool)> = members
+                .iter()
+                .map(|&i| (items[i].0, items[i].1.power))
+                .collect();
+            let results = transfer_tables(&items[members[0]].1.waves_key(), &ctxs);
             for (i, r) in members.into_iter().zip(results) {
                 out[i] = Some(r);
             }
@@ -234,11 +260,15 @@ impl TypedStage for TransferStage {
     }
 }
 
-/// `track.noise_transfer` of the nodes `ctxs` (one receiver part each, or any number), which
-/// share the parameters `p`: the track's waves at every (loading, frequency node, β*) once,
-/// every node's receivers evaluated on them. One result per node; if the shared computation
-/// fails, every node gets its error.
-fn transfer_tables(p: &TransferParams, ctxs: &[&Ctx<'_>]) -> Vec<Result<Payload, StageError>> {
+/// `track.noise_transfer` of the nodes `ctxs` (one receiver part each, or any number) and
+/// `track.power_transfer` (the nodes flagged `true`), which share the parameters `p`: the
+/// track's waves at every (loading, frequency node, β*) once, every node's receivers and the
+/// power form evaluated on them. One result per node; if the shared computation fails, every
+/// node gets its error.
+fn transfer_tables(
+    p: &TransferParams,
+    ctxs: &[(&Ctx<'_>, bool)],
+) -> Vec<Result<Payload, StageError>> {
     let all_fail = |e: StageError| -> Vec<Result<Payload, StageError>> {
         ctxs.iter()
             .map(|_| {
@@ -249,15 +279,24 @@ fn transfer_tables(p: &TransferParams, ctxs: &[&Ctx<'_>]) -> Vec<Result<Payload,
             })
             .collect()
     };
-    let parts = match ctxs.first().map(|c| slab_parts(c, &p.model)) {
+    let parts = match ctxs.first().map(|c| slab_parts(c.0, &p.model)) {
         Some(Ok(parts)) => parts,
         Some(Err(e)) => return all_fail(e),
         None => return vec![],
     };
-    let tables: Vec<(Tables, Tables)> = match ctxs.iter().map(|c| read_tables(c)).collect() {
-        Ok(t) => t,
-        Err(e) => return all_fail(e),
+    let gram = match ctxs.iter().find(|c| c.1) {
+        Some(c) => match gram(c.0, &parts) {
+            Ok(g) => Some(g),
+            Err(e) => return all_fail(e),
+        },
+        None => None,
     };
+    let receiver_nodes: Vec<&Ctx<'_>> = ctxs.iter().filter(|c| !c.1).map(|c| c.0).collect();
+    let tables: Vec<(Tables, Tables)> =
+        match receiver_nodes.iter().map(|c| read_tables(c)).collect() {
+            Ok(t) => t,
+            Err(e) => return all_fail(e),
+        };
     // Every node's receivers, one after the other; node k owns recs[spans[k]..spans[k + 1]].
     let mut recs = vec![];
     let mut spans = vec![0];
@@ -267,9 +306,10 @@ fn transfer_tables(p: &TransferParams, ctxs: &[&Ctx<'_>]) -> Vec<Result<Payload,
     }
     let nodes = p.nodes();
     for c in ctxs {
-        c.progress.set_total((2 * nodes.len()) as u64);
+        c.0.progress.set_total((2 * nodes.len()) as u64);
     }
     let mut h: TransferRows = [vec![], vec![]];
+    let mut q: PowerRows = [vec![], vec![]];
     for (li, loading) in LOADINGS.iter().enumerate() {
         let sys = system(&p.model, &parts, *loading);
         let rows = nodes
@@ -277,28 +317,116 @@ fn transfer_tables(p: &TransferParams, ctxs: &[&Ctx<'_>]) -> Vec<Result<Payload,
             .map(|(_, f, _)| {
                 let g = p.grid(*f);
                 let betas: Vec<f64> = (0..g.len).map(|i| g.beta(i)).collect();
-                let v = transfer_batch(&sys, *f, &betas, p.space_harmonics, &recs, p.rails, p.air)
-                    .map_err(|e| StageError::invalid(format!("{e:?} at {f} Hz")))?;
+                let k0 = 2.0 * PI * f / p.air.c0;
+                let reach = wave_reach(&recs, k0).max(if gram.is_some() { k0 } else { 0.0 });
+                let waves = load_waves(&sys, *f, &betas, p.space_harmonics, reach);
+                let fail = |e| StageError::invalid(format!("{e:?} at {f} Hz"));
+                let v = transfer_of_waves(
+                    &sys,
+                    *f,
+                    &betas,
+                    &waves,
+                    p.space_harmonics,
+                    &recs,
+                    p.rails,
+                    p.air,
+                )
+                .map_err(fail)?;
+                let power = match &gram {
+                    Some(gr) => {
+                        power_of_waves(&sys, *f, &betas, &waves, p.space_harmonics, gr, p.air)
+                            .map_err(fail)?
+                    }
+                    None => vec![],
+                };
                 // [β][receiver] to [receiver][β].
                 let rows: Vec<Vec<(C64, C64)>> = (0..recs.len())
                     .map(|r| v.iter().map(|row| row[r]).collect())
                     .collect();
                 for c in ctxs {
-                    c.progress.inc(1);
+                    c.0.progress.inc(1);
                 }
-                Ok(rows)
+                Ok((rows, power))
             })
             .collect::<Result<Vec<_>, StageError>>();
         match rows {
-            Ok(rows) => h[li] = rows,
+            Ok(rows) => {
+                (h[li], q[li]) = rows.into_iter().unzip();
+            }
             Err(e) => return all_fail(e),
         }
     }
-    tables
+    let mut receiver_payloads = tables
         .iter()
         .zip(spans.windows(2))
-        .map(|((rstf, _), span)| Ok(transfer_payload(p, &nodes, rstf, &h, span[0]..span[1])))
+        .map(|((rstf, _), span)| transfer_payload(p, &nodes, rstf, &h, span[0]..span[1]));
+    ctxs.iter()
+        .map(|c| {
+            Ok(if c.1 {
+                power_payload(p, &nodes, &q)
+            } else {
+                receiver_payloads
+                    .next()
+                    .expect("one payload per receiver node")
+            })
+        })
         .collect()
+}
+
+/// The track's power `[loading][frequency node][β]`.
+pub(crate) type PowerRows = [Vec<Vec<PowerParts>>; 2];
+
+/// The power form, checked against the slab's lateral functions (any number without a slab).
+pub(crate) fn gram(ctx: &Ctx<'_>, parts: &Option<SlabParts>) -> Result<PowerGram, StageError> {
+    let g = read_gram(ctx.input(POWER_GRAM)?)?;
+    let Some((_, modes, _)) = parts else {
+        return Ok(g);
+    };
+    let functions = modes.order.across;
+    if g.sources != 2 + functions {
+        return Err(StageError::invalid(format!(
+            "track.power_gram has {} slab functions, the track {functions}",
+            g.sources - 2
+        )));
+    }
+    Ok(g)
+}
+
+/// The `track.power_transfer` payload: Q `[loading][part][node, β]` on the frequency nodes and
+/// β grids of `p` (rows `q` from the shared computation of the transfer tables).
+pub(crate) fn power_payload(
+    p: &TransferParams,
+    nodes: &[(usize, f64, f64)],
+    q: &PowerRows,
+) -> Payload {
+    let mut flat: Vec<f64> = vec![];
+    for rows in q {
+        for part in 0..3 {
+            for row in rows {
+                flat.extend(row.iter().map(|x| [x.rail, x.slab, x.track][part]));
+            }
+        }
+    }
+    let total = flat.len() / 6;
+    let mut out = Payload::new();
+    let n = nodes.len();
+    let col = |k: usize| -> Vec<f64> { nodes.iter().map(|x| [x.0 as f64, x.1, x.2][k]).collect() };
+    let counts: Vec<f64> = nodes
+        .iter()
+        .map(|(_, f, _)| p.grid(*f).len as f64)
+        .collect();
+    out.push_f64("band", &["node"], &[n], "", &col(0));
+    out.push_f64("frequency_hz", &["node"], &[n], "Hz", &col(1));
+    out.push_f64("weight_hz", &["node"], &[n], "Hz", &col(2));
+    out.push_f64("beta_count", &["node"], &[n], "", &counts);
+    out.push_f64(
+        "power",
+        &["loading", "part", "node_beta"],
+        &[2, 3, total],
+        "W m/s^2 per N^2 per m",
+        &flat,
+    );
+    out
 }
 
 /// `(H_R, H_S)` as `[loading][frequency node][receiver][β]`.

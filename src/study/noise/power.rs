@@ -3,21 +3,23 @@
 //!
 //! - `track.power_transfer`: the power per unit length per unit moving force `Q(β*, f)` (the
 //!   rails', the slab's and the track's, both rails radiating) on the frequency nodes and β*
-//!   grid of `track.noise_transfer`, both loadings: speed-independent, like it.
+//!   grid of `track.noise_transfer`, both loadings: speed-independent, like it. It is a node of
+//!   the transfer tables' stage (`track.noise_transfer`'s, with `power` set) in their batch, so
+//!   that it shares their track waves when they are built together.
 //! - `track.power@<v>kmh`: the sound power (W) of the track under the whole train and under the
 //!   group, per 1/3-octave band, from the force combs of `forces@v`: `c` times the energy per
 //!   unit length that a pass-by radiates, the dynamic harmonics by the density form and the
 //!   static load's line exactly, as `noise@v` integrates the receivers' `|H|²`.
 
-use super::nodes::{combs, slab_parts, system, SlabParts, TransferParams, LOADINGS};
+use super::nodes::{combs, gram, slab_parts, system, TransferParams};
 use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
 use crate::study::ids::PerSpeed;
-use crate::study::track_radiation::nodes::{read_gram, POWER_GRAM};
+use crate::study::track_radiation::nodes::POWER_GRAM;
 use rayon::prelude::*;
 use rnpipe_noise::passby::static_breaks;
 use rnpipe_noise::track_power::{node_energies, power_batch, static_band};
-use rnpipe_radiation::track_power::{PowerGram, PowerParts};
+use rnpipe_radiation::track_power::PowerParts;
 use rnpipe_track::periodic::Loading;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -26,85 +28,6 @@ use std::f64::consts::PI;
 pub const POWER_TRANSFER: &str = "track.power_transfer";
 /// The parts of the track's power, in array order.
 pub const PARTS: [&str; 3] = ["rail", "slab", "track"];
-
-/// The power form, checked against the slab's lateral functions (any number without a slab).
-fn gram(ctx: &Ctx<'_>, parts: &Option<SlabParts>) -> Result<PowerGram, StageError> {
-    let g = read_gram(ctx.input(POWER_GRAM)?)?;
-    let Some((_, modes, _)) = parts else {
-        return Ok(g);
-    };
-    let functions = modes.order.across;
-    if g.sources != 2 + functions {
-        return Err(StageError::invalid(format!(
-            "track.power_gram has {} slab functions, the track {functions}",
-            g.sources - 2
-        )));
-    }
-    Ok(g)
-}
-
-/// `track.power_transfer`.
-pub struct PowerTransferStage;
-
-impl TypedStage for PowerTransferStage {
-    type Params = TransferParams;
-    fn name(&self) -> &str {
-        POWER_TRANSFER
-    }
-    fn version(&self) -> u32 {
-        1
-    }
-    fn run(&self, ctx: &Ctx<'_>, p: TransferParams) -> Result<Payload, StageError> {
-        let parts = slab_parts(ctx, &p.model)?;
-        let gram = gram(ctx, &parts)?;
-        let nodes = p.nodes();
-        ctx.progress.set_total((2 * nodes.len()) as u64);
-        let mut q: Vec<f64> = vec![];
-        for loading in LOADINGS {
-            let sys = system(&p.model, &parts, loading);
-            let rows = nodes
-                .par_iter()
-                .map(|(_, f, _)| {
-                    let g = p.grid(*f);
-                    let betas: Vec<f64> = (0..g.len).map(|i| g.beta(i)).collect();
-                    let v = power_batch(&sys, *f, &betas, p.space_harmonics, &gram, p.air)
-                        .map_err(|e| StageError::invalid(format!("{e:?} at {f} Hz")))?;
-                    ctx.progress.inc(1);
-                    Ok(v)
-                })
-                .collect::<Result<Vec<Vec<PowerParts>>, StageError>>()?;
-            for part in 0..3 {
-                for row in &rows {
-                    q.extend(row.iter().map(|x| [x.rail, x.slab, x.track][part]));
-                }
-            }
-        }
-        if q.iter().any(|x| !x.is_finite()) {
-            return Err(StageError::invalid("a power sample is not finite"));
-        }
-        let total = q.len() / 6;
-        let mut out = Payload::new();
-        let n = nodes.len();
-        let col =
-            |k: usize| -> Vec<f64> { nodes.iter().map(|x| [x.0 as f64, x.1, x.2][k]).collect() };
-        let counts: Vec<f64> = nodes
-            .iter()
-            .map(|(_, f, _)| p.grid(*f).len as f64)
-            .collect();
-        out.push_f64("band", &["node"], &[n], "", &col(0));
-        out.push_f64("frequency_hz", &["node"], &[n], "Hz", &col(1));
-        out.push_f64("weight_hz", &["node"], &[n], "Hz", &col(2));
-        out.push_f64("beta_count", &["node"], &[n], "", &counts);
-        out.push_f64(
-            "power",
-            &["loading", "part", "node_beta"],
-            &[2, 3, total],
-            "W m/s^2 per N^2 per m",
-            &q,
-        );
-        Ok(out)
-    }
-}
 
 /// `track.power_transfer` as `track.power@v` reads it.
 struct PowerTable {

@@ -23,7 +23,7 @@
 use num_complex::Complex64 as C64;
 use rnpipe_radiation::bem2p5d;
 use rnpipe_radiation::transfer::{KappaTable, OutOfRange};
-use rnpipe_track::spectra::{velocity_harmonics_batch, TrackSystem};
+use rnpipe_track::spectra::{velocity_harmonics_batch, TrackSystem, VelocityHarmonics};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -73,9 +73,8 @@ pub fn transfer(
 }
 
 /// [`transfer`] for every load wavenumber of `betas` at one frequency, `[β][receiver]`: the
-/// track's waves come from one [`velocity_harmonics_batch`], which shares the slab's modal sums,
-/// and serve every receiver. Each receiver sums the waves inside its own tables' reach, so its
-/// values are the same, to the bit, whichever receivers are computed with it.
+/// track's waves come from one [`load_waves`], which shares the slab's modal sums, and serve
+/// every receiver ([`transfer_of_waves`]).
 pub fn transfer_batch(
     sys: &TrackSystem<'_>,
     f: f64,
@@ -85,27 +84,67 @@ pub fn transfer_batch(
     side: RailSide,
     air: Air,
 ) -> Result<Vec<Vec<(C64, C64)>>, OutOfRange> {
-    let omega = 2.0 * PI * f;
-    // Speed 1 m/s: Ω − ω = β, and μ = iωA, λ = iωΛ. Only waves inside the tables reach a
-    // receiver (beyond, the tables give zero).
-    let k0 = omega / air.c0;
-    // |β_j| up to which a receiver's tables reach (beyond, they give zero).
-    let beta_reaches: Vec<f64> = receivers
+    let k0 = 2.0 * PI * f / air.c0;
+    let waves = load_waves(sys, f, betas, j_max, wave_reach(receivers, k0));
+    transfer_of_waves(sys, f, betas, &waves, j_max, receivers, side, air)
+}
+
+/// The largest `|β_j|` any of `receivers` hears at `k₀`: `√(k₀² + κ_max²)` of the farthest
+/// reaching table (beyond, the tables give zero).
+pub fn wave_reach(receivers: &[ReceiverTables<'_>], k0: f64) -> f64 {
+    receivers
         .iter()
-        .map(|r| {
-            let reach = r
-                .rail
-                .iter()
-                .copied()
-                .chain(r.slab.iter())
-                .map(|t| t.grid.kappa_max())
-                .fold(0.0, f64::max);
-            (k0 * k0 + reach * reach).sqrt()
-        })
-        .collect();
-    let beta_reach = beta_reaches.iter().copied().fold(0.0, f64::max);
+        .map(|r| receiver_reach(r, k0))
+        .fold(0.0, f64::max)
+}
+
+fn receiver_reach(r: &ReceiverTables<'_>, k0: f64) -> f64 {
+    let reach = r
+        .rail
+        .iter()
+        .copied()
+        .chain(r.slab.iter())
+        .map(|t| t.grid.kappa_max())
+        .fold(0.0, f64::max);
+    (k0 * k0 + reach * reach).sqrt()
+}
+
+/// The track's waves under a unit force moving at unit speed, for every load wavenumber of
+/// `betas` at spectral frequency f: `velocity_harmonics_batch` at load frequencies `ω + β*`,
+/// with the slab's coefficients for the space harmonics `|β_j| ≤ reach` (the rail's for all).
+/// The waves kept do not depend on `reach` (each harmonic's coefficients are its own sums), so
+/// consumers with different reaches can share one call.
+pub fn load_waves(
+    sys: &TrackSystem<'_>,
+    f: f64,
+    betas: &[f64],
+    j_max: usize,
+    reach: f64,
+) -> Vec<VelocityHarmonics> {
+    let omega = 2.0 * PI * f;
     let loads: Vec<f64> = betas.iter().map(|b| omega + b).collect();
-    let waves = velocity_harmonics_batch(sys, 1.0, &loads, f, j_max, &|b| b.abs() <= beta_reach);
+    velocity_harmonics_batch(sys, 1.0, &loads, f, j_max, &|b| b.abs() <= reach)
+}
+
+/// `(H_R, H_S)` `[β][receiver]` from the waves of [`load_waves`] (which must reach
+/// [`wave_reach`]). Each receiver sums the waves inside its own tables' reach, so its values
+/// are the same, to the bit, whichever receivers are computed with it.
+#[allow(clippy::too_many_arguments)]
+pub fn transfer_of_waves(
+    sys: &TrackSystem<'_>,
+    f: f64,
+    betas: &[f64],
+    waves: &[VelocityHarmonics],
+    j_max: usize,
+    receivers: &[ReceiverTables<'_>],
+    side: RailSide,
+    air: Air,
+) -> Result<Vec<Vec<(C64, C64)>>, OutOfRange> {
+    let omega = 2.0 * PI * f;
+    // Speed 1 m/s: Ω − ω = β, and μ = iωA, λ = iωΛ.
+    let k0 = omega / air.c0;
+    let beta_reaches: Vec<f64> = receivers.iter().map(|r| receiver_reach(r, k0)).collect();
+    let beta_reach = beta_reaches.iter().copied().fold(0.0, f64::max);
     let sign = match side {
         RailSide::Right => 0.0,
         RailSide::Both => sys.loading.sign(),

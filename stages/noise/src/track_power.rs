@@ -20,11 +20,11 @@
 use num_complex::Complex64 as C64;
 use rnpipe_radiation::track_power::{PowerGram, PowerParts};
 use rnpipe_radiation::transfer::OutOfRange;
-use rnpipe_track::spectra::{velocity_harmonics_batch, TrackSystem};
+use rnpipe_track::spectra::{TrackSystem, VelocityHarmonics};
 use std::f64::consts::PI;
 
 use crate::passby::{band_energies, dynamic_spectrum, BetaGrid, ForceComb};
-use crate::track_field::Air;
+use crate::track_field::{load_waves, Air};
 use rnpipe_numerics::bands::Band;
 
 /// `Q(β*, ω)` of the module docs for every load wavenumber of `betas` at frequency `f` (Hz), per
@@ -38,10 +38,25 @@ pub fn power_batch(
     gram: &PowerGram,
     air: Air,
 ) -> Result<Vec<PowerParts>, OutOfRange> {
+    let k0 = 2.0 * PI * f / air.c0;
+    let waves = load_waves(sys, f, betas, j_max, k0);
+    power_of_waves(sys, f, betas, &waves, j_max, gram, air)
+}
+
+/// [`power_batch`] from the waves of [`load_waves`] (which must reach k₀ at least): the same,
+/// to the bit, whatever reach they were computed with, so that they can be shared with the
+/// receivers' tables.
+pub fn power_of_waves(
+    sys: &TrackSystem<'_>,
+    f: f64,
+    betas: &[f64],
+    waves: &[VelocityHarmonics],
+    j_max: usize,
+    gram: &PowerGram,
+    air: Air,
+) -> Result<Vec<PowerParts>, OutOfRange> {
     let omega = 2.0 * PI * f;
     let k0 = omega / air.c0;
-    let loads: Vec<f64> = betas.iter().map(|b| omega + b).collect();
-    let waves = velocity_harmonics_batch(sys, 1.0, &loads, f, j_max, &|b| b.abs() < k0);
     let sign = sys.loading.sign();
     let l = sys.track.bay_length;
     let scale = omega * air.rho0;

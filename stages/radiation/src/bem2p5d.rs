@@ -377,28 +377,58 @@ impl Problem<'_> {
     /// On the radiating branch `κ = iγ`, `|√(π/2κR)|² R = π/2γ`.
     pub fn far_field_parities(&self, theta: f64, p: [&[C64]; 2], dpdn: &[C64]) -> [C64; 2] {
         let k = self.kappa;
+        let inv_k = k.inv();
         let dir = [theta.cos(), theta.sin()];
-        let mut groups = [[C64::new(0.0, 0.0); 2]; 2];
+        let zg = self.ground_z.unwrap_or(0.0);
+        let ground_phase = (k * (2.0 * zg * dir[1])).exp();
+        let mut images = [Image {
+            flip_y: false,
+            flip_z: false,
+        }; 4];
+        let mut ni = 0;
         for img in self.images() {
-            let g = &mut groups[usize::from(img.flip_y)];
-            for (j, pan) in self.panels.iter().enumerate() {
-                let (a, b) = (self.map(img, pan.a), self.map(img, pan.b));
-                let nn = [
-                    if img.flip_y {
-                        -pan.normal[0]
+            images[ni] = img;
+            ni += 1;
+        }
+        let images = &images[..ni];
+        // e^{κ r̂·y} at every image of a point from two exponentials: a mirror in y = 0 inverts
+        // the first factor, the ground image z ↦ 2z_g − z the second (times e^{2κ z_g sin θ}).
+        let phases = |x: [f64; 2]| -> [C64; 4] {
+            let (fy, fz) = ((k * (x[0] * dir[0])).exp(), (k * (x[1] * dir[1])).exp());
+            let (gy, gz) = (fy.inv(), ground_phase / fz);
+            let mut out = [C64::new(0.0, 0.0); 4];
+            for (o, img) in out.iter_mut().zip(images) {
+                *o = if img.flip_y { gy } else { fy } * if img.flip_z { gz } else { fz };
+            }
+            out
+        };
+        let mut groups = [[C64::new(0.0, 0.0); 2]; 2];
+        let mut last: Option<([f64; 2], [C64; 4])> = None;
+        for (j, pan) in self.panels.iter().enumerate() {
+            let ea = match last {
+                Some((x, e)) if x == pan.a => e,
+                _ => phases(pan.a),
+            };
+            let eb = phases(pan.b);
+            last = Some((pan.b, eb));
+            let (dy, dzz) = (pan.b[0] - pan.a[0], pan.b[1] - pan.a[1]);
+            for (i, img) in images.iter().enumerate() {
+                let (sy, sz) = (
+                    if img.flip_y { -1.0 } else { 1.0 },
+                    if img.flip_z { -1.0 } else { 1.0 },
+                );
+                // r̂·(b − a) and r̂·n of the image panel.
+                let t = sy * dir[0] * dy + sz * dir[1] * dzz;
+                let rn = sy * dir[0] * pan.normal[0] + sz * dir[1] * pan.normal[1];
+                let dz = k * t;
+                // ∫ e^{κ r̂·y} dΓ over the straight panel: L (e_b − e_a)/(κt).
+                let integral = pan.len
+                    * if dz.norm_sqr() < 1e-8 {
+                        ea[i] * (1.0 + dz * (0.5 + dz / 6.0))
                     } else {
-                        pan.normal[0]
-                    },
-                    if img.flip_z {
-                        -pan.normal[1]
-                    } else {
-                        pan.normal[1]
-                    },
-                ];
-                let za = k * (dir[0] * a[0] + dir[1] * a[1]);
-                let dz = k * (dir[0] * (b[0] - a[0]) + dir[1] * (b[1] - a[1]));
-                let integral = za.exp() * pan.len * exp_mean(dz);
-                let rn = dir[0] * nn[0] + dir[1] * nn[1];
+                        (eb[i] - ea[i]) * (inv_k / t)
+                    };
+                let g = &mut groups[usize::from(img.flip_y)];
                 for (gk, pk) in g.iter_mut().zip(p) {
                     *gk += integral * (k * rn * pk[j] - dpdn[j]);
                 }
@@ -408,15 +438,6 @@ impl Problem<'_> {
             let i = usize::from(s < 0.0);
             (groups[0][i] + s * groups[1][i]) / (2.0 * PI)
         })
-    }
-}
-
-/// `(e^z − 1)/z`, the mean of `e^{zt}` over t ∈ [0, 1] (1 at z = 0).
-fn exp_mean(z: C64) -> C64 {
-    if z.norm() < 1e-4 {
-        C64::new(1.0, 0.0) + z * (0.5 + z / 6.0)
-    } else {
-        (z.exp() - 1.0) / z
     }
 }
 

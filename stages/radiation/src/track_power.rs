@@ -86,12 +86,18 @@ pub struct PowerParts {
     pub track: f64,
 }
 
-/// The directivities of every source at (γ, θ) into `d`: rails from `lib` (None beyond its
-/// range), then the strip.
-fn directivities(lib: &RailLibrary, strip: &Strip, gamma: f64, theta: f64, d: &mut [C64]) {
-    let kappa = C64::new(0.0, gamma);
-    let rails = match lib.boundary_at(kappa) {
-        Some(b) if gamma > 0.0 => lib.rails.far_field(kappa, &b, theta),
+/// The directivities of every source at (γ, θ) into `d`: the rails' from their boundary
+/// solution `b` at κ = iγ (none: silent), then the strip's (above the slab only).
+fn directivities(
+    lib: &RailLibrary,
+    b: Option<&crate::rail::RailBoundary>,
+    strip: &Strip,
+    gamma: f64,
+    theta: f64,
+    d: &mut [C64],
+) {
+    let rails = match b {
+        Some(b) if gamma > 0.0 => lib.rails.far_field(C64::new(0.0, gamma), b, theta),
         _ => [C64::new(0.0, 0.0); 2],
     };
     d[..2].copy_from_slice(&rails);
@@ -132,8 +138,9 @@ pub fn gram_at(lib: &RailLibrary, strip: &Strip, gamma: f64) -> Vec<C64> {
         .fold(0.5 * strip.width, f64::max);
     let mut m = vec![C64::new(0.0, 0.0); ns * ns];
     let mut d = vec![C64::new(0.0, 0.0); ns];
+    let b = lib.boundary_at(C64::new(0.0, gamma));
     for (theta, w) in directions(gamma, extent, lib.rails.ground) {
-        directivities(lib, strip, gamma, theta, &mut d);
+        directivities(lib, b.as_ref(), strip, gamma, theta, &mut d);
         for a in 0..ns {
             let da = d[a] * (0.5 * PI * w);
             for b in 0..ns {
@@ -358,11 +365,12 @@ mod tests {
         let gamma = 11.0;
         let extent = 1.25;
         let one = directions(gamma, extent, true);
+        let b = lib.boundary_at(C64::new(0.0, gamma));
         let sum = |rule: &[(f64, f64)]| -> C64 {
             let mut d = vec![C64::new(0.0, 0.0); 4];
             rule.iter()
                 .map(|(t, w)| {
-                    directivities(&lib, &strip, gamma, *t, &mut d);
+                    directivities(&lib, b.as_ref(), &strip, gamma, *t, &mut d);
                     d[0] * d[3].conj() * *w
                 })
                 .sum()
