@@ -22,6 +22,7 @@ use std::path::PathBuf;
 ///   rnpipe export wheelset.modes --speed-kmh 350 --format json
 ///   rnpipe export wheelset.mesh --format msh -o wheel.msh   # edit, then --set wheelset.mesh='"wheel.msh"'
 ///   rnpipe export forces --speed-kmh 250 --group group --loading sym -o f.csv
+///   rnpipe export noise.audio --speed-kmh 350 --receiver 7.5m_1.2m -o passby.wav
 ///   rnpipe --remote s3://team-bucket/rnpipe store push      # share the library (AWS_* creds)
 ///   rnpipe --set roughness.seed=1,2,3 sweep                 # a sweep: three studies, one store
 ///   rnpipe sweep --emit slurm                               # the embedded [sweep] on Slurm
@@ -103,6 +104,8 @@ pub enum ExportFormat {
     /// Gmsh .msh v4 ASCII (only for `wheelset.mesh`: the cross-section, to edit and feed back
     /// through `wheelset.mesh = "file.msh"`).
     Msh,
+    /// WAV (only for `noise.audio`: mono, 32-bit float or 24-bit PCM).
+    Wav,
 }
 
 /// Commands.
@@ -215,9 +218,9 @@ pub struct DagArgs {
 pub struct ExportArgs {
     #[arg(help = table_names_help())]
     pub name: String,
-    /// Output format.
-    #[arg(long, value_enum, default_value = "csv")]
-    pub format: ExportFormat,
+    /// Output format (default: csv; wav for noise.audio).
+    #[arg(long, value_enum)]
+    pub format: Option<ExportFormat>,
     /// Output file (default: standard output; required for npy).
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -261,6 +264,28 @@ pub struct ExportArgs {
     /// Export this raw array of node NAME instead of a table (npy keeps its shape and dtype).
     #[arg(long, value_name = "ARRAY")]
     pub array: Option<String>,
+    /// noise.audio: the sources heard (default: total).
+    #[arg(long, value_enum)]
+    pub source: Option<crate::study::noise::audio::AudioSource>,
+    /// noise.audio: sample rate in Hz (default 48000; at least 2.2 times the highest band's
+    /// upper edge).
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<u32>,
+    /// noise.audio: 32 (IEEE float, the default) or 24 (PCM) bits per sample.
+    #[arg(long)]
+    pub bits: Option<u16>,
+    /// noise.audio: the pressure of a sample of 1.0, "0 dBFS = X Pa" (default 20 Pa, written
+    /// in the file's comment).
+    #[arg(long, value_name = "PA")]
+    pub full_scale_pa: Option<f64>,
+    /// noise.audio: seed of the random phases of the wheels' harmonics and the track's noise
+    /// (default: roughness.seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// noise.audio: one random realisation as synthesised, without the band gains that hold
+    /// it to the history's expected levels (its short-time level scatters about them).
+    #[arg(long)]
+    pub raw: bool,
 }
 
 /// Options of `rnpipe report`.
@@ -420,7 +445,7 @@ fn non_negative(s: &str) -> Result<f64, String> {
 /// The `export` NAME help, from the list of public tables.
 fn table_names_help() -> String {
     format!(
-        "Table name ({}, or wheelset.mesh) or, with --array, a node id",
+        "Table name ({}, wheelset.mesh or noise.audio) or, with --array, a node id",
         crate::study::export::public_names().join(", ")
     )
 }

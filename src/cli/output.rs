@@ -88,9 +88,9 @@ pub fn write_table(
             units,
             needs_file(path, "nc")?,
         )?),
-        ExportFormat::Msh => Err(std::io::Error::new(
+        ExportFormat::Msh | ExportFormat::Wav => Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
-            "--format msh is only for wheelset.mesh",
+            "--format msh is only for wheelset.mesh, wav only for noise.audio",
         )),
         ExportFormat::Csv => {
             let mut w = sink(path)?;
@@ -207,9 +207,9 @@ pub fn write_array(
         ));
     }
     match format {
-        ExportFormat::Msh => Err(std::io::Error::new(
+        ExportFormat::Msh | ExportFormat::Wav => Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
-            "--format msh is only for wheelset.mesh",
+            "--format msh is only for wheelset.mesh, wav only for noise.audio",
         )),
         ExportFormat::Nc => Ok(super::netcdf::write_array(
             a,

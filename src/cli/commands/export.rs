@@ -6,7 +6,12 @@ use crate::cli::flags::Cli;
 use crate::cli::flags::{ExportArgs, ExportFormat};
 use crate::cli::output;
 use crate::cli::stdout::write_error;
+use crate::cli::wav::{write_wav, WavError, WavOptions};
+use crate::runner::Graph;
+use crate::store::Store;
 use crate::study::export::{self, ExportError, ExportOptions};
+use crate::study::loaded::LoadedStudy;
+use crate::study::noise::audio::{passby_audio, AudioRequest, AudioSource, PassbyAudio};
 use crate::study::table::SpeedSelection;
 
 /// A public table, the wheelset's mesh, or (with `--array`) one raw array of a node.
@@ -14,18 +19,25 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
     let (s, g) = load(cli)?;
     let store = open_store(cli)?;
     let out = a.output.as_deref();
+    if a.name == "noise.audio" {
+        return audio(&s, &g, &store, a);
+    }
+    let format = a.format.unwrap_or(ExportFormat::Csv);
+    if format == ExportFormat::Wav {
+        return Err(input("--format wav is only for noise.audio"));
+    }
     if a.name == "wheelset.mesh" {
         let (_, mesh) =
             crate::study::wheelset::export::wheelset_model(&g, &store).map_err(usage_or_failed)?;
-        return output::write_mesh(&mesh, a.format, out).map_err(|e| write_error(e, out));
+        return output::write_mesh(&mesh, format, out).map_err(|e| write_error(e, out));
     }
-    if matches!(a.format, ExportFormat::Msh) {
+    if matches!(format, ExportFormat::Msh) {
         return Err(input("--format msh is only for wheelset.mesh"));
     }
-    if matches!(a.format, ExportFormat::Npy | ExportFormat::Nc) && out.is_none() {
+    if matches!(format, ExportFormat::Npy | ExportFormat::Nc) && out.is_none() {
         return Err(input(format!(
             "--format {} needs -o FILE (binary, not for a terminal)",
-            if a.format == ExportFormat::Nc {
+            if format == ExportFormat::Nc {
                 "nc"
             } else {
                 "npy"
@@ -38,7 +50,7 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
             .read(key)
             .map_err(|e| failed(format!("{}: {e}", a.name)))?;
         let x = art.payload.get(arr).map_err(input)?;
-        return output::write_array(x, &art.payload, &a.name, a.format, out)
+        return output::write_array(x, &art.payload, &a.name, format, out)
             .map_err(|e| write_error(e, out));
     }
     let opts = ExportOptions {
@@ -60,7 +72,87 @@ pub fn export(cli: &Cli, a: &ExportArgs) -> Result<(), CliError> {
     };
     let t = export::table(&s, &g, &store, &a.name, &opts).map_err(usage_or_failed)?;
     let units = crate::study::export::column_units(&a.name, &t.columns);
-    output::write_table(&t, &a.name, &units, a.format, out).map_err(|e| write_error(e, out))
+    output::write_table(&t, &a.name, &units, format, out).map_err(|e| write_error(e, out))
+}
+
+/// `noise.audio`: the pass-by at one receiver and speed as a calibrated WAV file.
+fn audio(s: &LoadedStudy, g: &Graph, store: &Store, a: &ExportArgs) -> Result<(), CliError> {
+    let Some(path) = a.output.as_deref() else {
+        return Err(input("noise.audio needs -o FILE.wav"));
+    };
+    if a.format.is_some_and(|f| f != ExportFormat::Wav) {
+        return Err(input(
+            "noise.audio is written as WAV: --format wav or no --format",
+        ));
+    }
+    let bits = a.bits.unwrap_or(32);
+    if bits != 32 && bits != 24 {
+        return Err(input(format!(
+            "--bits = {bits}: 32 (IEEE float) or 24 (PCM)"
+        )));
+    }
+    let full_scale_pa = a.full_scale_pa.unwrap_or(20.0);
+    if !(full_scale_pa.is_finite() && full_scale_pa > 0.0) {
+        return Err(input(format!(
+            "--full-scale-pa = {full_scale_pa}: a pressure > 0 in Pa"
+        )));
+    }
+    let rate = a.rate.unwrap_or(48_000);
+    let req = AudioRequest {
+        speed_kmh: a.speed_kmh.unwrap_or(s.config.study.speeds_kmh[0]),
+        receiver: match &a.receiver {
+            Some(r) => r.clone(),
+            None => s.config.receivers[0].name.clone(),
+        },
+        source: a.source.unwrap_or(AudioSource::Total),
+        rate: f64::from(rate),
+        seed: a.seed.unwrap_or(s.config.roughness.seed),
+        calibrate: !a.raw,
+    };
+    let audio = passby_audio(s, g, store, &req).map_err(usage_or_failed)?;
+    let comment = audio_comment(&req, &audio, full_scale_pa);
+    let title = format!(
+        "rnpipe pass-by, {} km/h, receiver {}, {}",
+        req.speed_kmh,
+        req.receiver,
+        req.source.name()
+    );
+    let options = WavOptions {
+        rate,
+        bits,
+        full_scale_pa,
+        title: &title,
+        comment: &comment,
+    };
+    write_wav(path, &audio.pressure, &options).map_err(|e| match e {
+        WavError::Clips { .. } => input(e),
+        other => failed(format!("{}: {other}", path.display())),
+    })?;
+    eprintln!("wrote {}: {comment}", path.display());
+    Ok(())
+}
+
+/// The file's comment: what it holds, its time origin and its calibration.
+fn audio_comment(req: &AudioRequest, audio: &PassbyAudio, full_scale_pa: f64) -> String {
+    let peak = audio.pressure.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    format!(
+        "{} s of noise.history@{}kmh/{} ({}), seed {}; the first sample at t = {:.3} s, the \
+         train's front passes at t = 0 and its end at Tp = {:.3} s; 0 dBFS = {} Pa (a sample of \
+         1.0 is {} Pa), peak {:.1} dBFS; gains to the history's levels {:.2} dB rms by band (slow), \
+         {:.2} dB rms broadband (F)",
+        audio.samples.len as f64 / audio.samples.rate,
+        req.speed_kmh,
+        req.receiver,
+        req.source.name(),
+        req.seed,
+        audio.samples.start,
+        audio.passing_time_s,
+        full_scale_pa,
+        full_scale_pa,
+        20.0 * (peak / full_scale_pa).max(1e-12).log10(),
+        audio.calibration.band_gain_db,
+        audio.calibration.level_gain_db,
+    )
 }
 
 /// A wrong request exits 2, anything else 1.

@@ -152,7 +152,7 @@ impl TypedStage for HistoryStage {
 }
 
 /// The one input of a per-speed kind.
-fn by_prefix<'a>(ctx: &'a Ctx<'_>, kind: PerSpeed) -> Result<&'a Artifact, StageError> {
+pub(crate) fn by_prefix<'a>(ctx: &'a Ctx<'_>, kind: PerSpeed) -> Result<&'a Artifact, StageError> {
     let mut found = ctx
         .inputs
         .iter()
@@ -168,24 +168,24 @@ fn by_prefix<'a>(ctx: &'a Ctx<'_>, kind: PerSpeed) -> Result<&'a Artifact, Stage
 
 /// The x of a set's front at t = 0 relative to its wheelsets: the train's overhang beyond the
 /// end wheelsets is half of what its length exceeds their span.
-fn front(positions: &[f64], length: f64) -> f64 {
+pub(crate) fn front(positions: &[f64], length: f64) -> f64 {
     let (lo, hi) = positions
         .iter()
         .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
     hi + 0.5 * (length - (hi - lo)).max(0.0)
 }
 
-/// The wheels' `⟨p_b²⟩(t)` `[band][time]` of one set: every wheelset's harmonics (both loadings
-/// in energy) as moving monopoles, the left wheels mirrored when asked.
-fn wheels(
+/// Every wheel source of one set: (pole, wheelset) with each harmonic's strength `|Q_k|²`,
+/// both loadings added (Eq. 11), in bins of `bin` harmonics
+/// (`rnpipe_noise::history_sources::binned_strengths`; 1: the comb itself).
+pub(crate) fn wheel_sources(
     p: &HistoryParams,
     set: &Forces,
     power: &WheelPower,
     f0: f64,
     x_front: f64,
-    receiver: &ReceiverPoint,
-    bands: &[Band],
-) -> Result<Vec<f64>, StageError> {
+    bin: usize,
+) -> Result<Vec<(WheelPole, WheelsetSource)>, StageError> {
     let air = p.air;
     let k_max = set.harmonics.saturating_sub(1);
     if power.reach() * (1.0 + 1e-9) < k_max as f64 * f0 {
@@ -195,14 +195,10 @@ fn wheels(
             k_max as f64 * f0
         )));
     }
-    // A refined comb (f₀ below 1.5 Hz) is heard in bins of `bin` harmonics
-    // (`rnpipe_noise::history_sources::binned_strengths`).
-    let bin = ((HISTORY_BIN_HZ / f0).floor() as usize).max(1);
     let poles: &[WheelPole] = match p.wheel_source {
         WheelSource::Monopole => &[WheelPole::Monopole],
         WheelSource::MonopoleDipole => &[WheelPole::Monopole, WheelPole::DipoleY],
     };
-    // (pole, wheelset): each harmonic's strength, both loadings added (Eq. 11).
     let mut sources = vec![];
     for pole in poles {
         for (l, x) in set.positions.iter().enumerate() {
@@ -233,28 +229,67 @@ fn wheels(
             ));
         }
     }
-    let f0_heard = f0 * bin as f64;
-    let motion = Motion {
+    Ok(sources)
+}
+
+/// The sides the wheels are heard from: the right wheel (y = +y_w), and the left when asked.
+pub(crate) fn wheel_sides(p: &HistoryParams) -> &'static [f64] {
+    if p.left_wheels {
+        &[1.0, -1.0]
+    } else {
+        &[1.0]
+    }
+}
+
+/// Where a wheel source of `pole` on `side` is heard from by `receiver`.
+pub(crate) fn wheel_geometry(
+    p: &HistoryParams,
+    receiver: &ReceiverPoint,
+    pole: WheelPole,
+    side: f64,
+) -> WheelGeometry {
+    WheelGeometry {
+        source: [side * p.wheel_source_m[0], p.wheel_source_m[1]],
+        receiver: [receiver.y_m, receiver.z_m],
+        ground: p.ground,
+        pole,
+    }
+}
+
+/// The shared motion of a pass-by's sources.
+pub(crate) fn motion(p: &HistoryParams) -> Motion {
+    Motion {
         speed: p.speed_m_per_s,
-        c0: air.c0,
-        rho0: air.rho0,
-    };
+        c0: p.air.c0,
+        rho0: p.air.rho0,
+    }
+}
+
+/// The wheels' `⟨p_b²⟩(t)` `[band][time]` of one set: every wheelset's harmonics (both loadings
+/// in energy) as moving monopoles, the left wheels mirrored when asked.
+fn wheels(
+    p: &HistoryParams,
+    set: &Forces,
+    power: &WheelPower,
+    f0: f64,
+    x_front: f64,
+    receiver: &ReceiverPoint,
+    bands: &[Band],
+) -> Result<Vec<f64>, StageError> {
+    // A refined comb (f₀ below 1.5 Hz) is heard in bins of `bin` harmonics.
+    let bin = ((HISTORY_BIN_HZ / f0).floor() as usize).max(1);
+    let sources = wheel_sources(p, set, power, f0, x_front, bin)?;
+    let f0_heard = f0 * bin as f64;
+    let motion = motion(p);
     let axis = p.axis();
-    let sides: &[f64] = if p.left_wheels { &[1.0, -1.0] } else { &[1.0] };
     let parts: Vec<Vec<f64>> = sources
         .par_iter()
-        .flat_map_iter(|(pole, ws)| sides.iter().map(move |side| (*pole, ws, *side)))
+        .flat_map_iter(|(pole, ws)| wheel_sides(p).iter().map(move |side| (*pole, ws, *side)))
         .map(|(pole, ws, side)| {
-            let geometry = WheelGeometry {
-                source: [side * p.wheel_source_m[0], p.wheel_source_m[1]],
-                receiver: [receiver.y_m, receiver.z_m],
-                ground: p.ground,
-                pole,
-            };
             wheel_history(
                 std::slice::from_ref(ws),
                 f0_heard,
-                geometry,
+                wheel_geometry(p, receiver, pole, side),
                 motion,
                 bands,
                 axis,
@@ -286,11 +321,7 @@ fn track(
     let axis = p.axis();
     let c = p.speed_m_per_s;
     let m = c / p.air.c0;
-    let motion = Motion {
-        speed: c,
-        c0: p.air.c0,
-        rho0: p.air.rho0,
-    };
+    let motion = motion(p);
     let r = &noise.receiver;
     let rail = LineGeometry {
         distance: (r.y_m - p.rail_m[0]).hypot(r.z_m - p.rail_m[1]),
@@ -359,8 +390,8 @@ fn decay_per_band(a: &Artifact, bands: &[Band]) -> Result<Vec<f64>, StageError> 
 }
 
 /// One set's complex forces `[loading][wheelset][harmonic]` and positions.
-struct Forces {
-    positions: Vec<f64>,
+pub(crate) struct Forces {
+    pub(crate) positions: Vec<f64>,
     harmonics: usize,
     values: Vec<C64>,
 }
@@ -372,13 +403,13 @@ impl Forces {
 }
 
 /// `forces@v` as the history reads it: f₀ and the train's and the group's forces.
-struct SetForces {
-    f0: f64,
-    sets: [Forces; 2],
+pub(crate) struct SetForces {
+    pub(crate) f0: f64,
+    pub(crate) sets: [Forces; 2],
 }
 
 impl SetForces {
-    fn read(a: &Artifact) -> Result<Self, StageError> {
+    pub(crate) fn read(a: &Artifact) -> Result<Self, StageError> {
         let pl = &a.payload;
         let (_, fq) = pl.f64s("frequency_hz").map_err(StageError::invalid)?;
         let f0 = fq

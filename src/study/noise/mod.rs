@@ -7,6 +7,7 @@
 //! band integrals per unit source), `power.rs` (the track's sound power), `fit.rs` (Table 2's level–speed fits) and `ranking.rs`
 //! (Section III.E's source ranking, as band-by-band checks).
 
+pub mod audio;
 pub mod check;
 pub mod cnossos;
 pub mod config;

@@ -169,7 +169,7 @@ impl WheelGeometry {
     /// The coherent monopoles `(y, z, weight)` of a unit source: the monopole, or the dipole's
     /// pair `±1/δ` along y (the image of a y-dipole is one of the same sign); then, over the
     /// ground, their images.
-    fn points(&self) -> Vec<(f64, f64, f64)> {
+    pub(crate) fn points(&self) -> Vec<(f64, f64, f64)> {
         let [y, z] = self.source;
         let h = 0.5 * DIPOLE_SPACING_M;
         let mut pts = match self.pole {

@@ -11,6 +11,8 @@
 //!   track's moving pattern on stationary radiators) and the ISO 3095 quantities of a history;
 //! - [`history_sources`]: what the history's kernels are fed with: the wheels' harmonics binned
 //!   to the frequencies they are heard at, the track's moving pattern of each band;
+//! - [`audio`]: the pass-by's pressure signal for listening: the wheels' combs as moving
+//!   monopoles sample by sample, the track as band noise, both held to the history's levels;
 //! - [`cnossos`]: CNOSSOS-EU's rolling-noise source terms (the transfer functions L_H per axle
 //!   and unit roughness) from a study's powers and roughness;
 //! - [`weighting`]: the A frequency weighting of IEC 61672-1;
@@ -19,6 +21,7 @@
 //! - [`tables`]: the pass-by's band energies, static shares and band histories as typed tables
 //!   (set, loading, receiver, source, band, time), and their levels (Eqs. 30–31).
 
+pub mod audio;
 pub mod cnossos;
 pub mod history;
 pub mod history_sources;
