@@ -16,6 +16,7 @@ use crate::study::noise::history::{
 use crate::study::noise::nodes::WheelPower;
 use crate::study::receivers::{part_id, ReceiverPoint};
 use crate::study::table::{artifact, st, usage_error, ExportError};
+use rayon::prelude::*;
 use rnpipe_noise::audio::{
     at_samples, band_limited, band_noise, calibrate, wheel_pressure, Calibration, Comb, Phases,
     Samples,
@@ -129,6 +130,7 @@ impl History {
     /// `⟨p_b²⟩(t)` of `parts` added, at the samples, per band.
     fn targets(&self, parts: &[Source], samples: Samples) -> Vec<Vec<f64>> {
         (0..self.bands.len())
+            .into_par_iter()
             .map(|b| {
                 let mut sum = vec![0.0; self.axis.len];
                 for q in parts {

@@ -146,7 +146,8 @@ impl PeriodicSignal {
     /// `(q(τ), q̇(τ))`.
     pub fn at(&self, tau: f64) -> (f64, f64) {
         let n = self.table.len();
-        let u = (tau * self.f0).rem_euclid(1.0) * n as f64;
+        let periods = tau * self.f0;
+        let u = (periods - periods.floor()) * n as f64;
         let i = (u.floor() as usize).min(n - 1);
         let s = u - i as f64;
         let (a, b) = (self.table[i], self.table[(i + 1) % n]);
@@ -352,22 +353,32 @@ pub struct Calibration {
 
 /// A moving average of `x` over `w` samples (centred, shortened at the ends).
 fn moving_average(x: &[f64], w: usize) -> Vec<f64> {
-    let half = w / 2;
-    let mut prefix = Vec::with_capacity(x.len() + 1);
+    let (n, half) = (x.len(), w / 2);
+    let mut prefix = Vec::with_capacity(n + 1);
+    let mut sum = 0.0;
     prefix.push(0.0);
     for v in x {
-        prefix.push(prefix.last().unwrap() + v);
+        sum += v;
+        prefix.push(sum);
     }
-    (0..x.len())
-        .map(|i| {
-            let (lo, hi) = (i.saturating_sub(half), (i + half + 1).min(x.len()));
-            (prefix[hi] - prefix[lo]) / (hi - lo) as f64
-        })
-        .collect()
+    let edge = |i: usize| {
+        let (lo, hi) = (i.saturating_sub(half), (i + half + 1).min(n));
+        (prefix[hi] - prefix[lo]) / (hi - lo) as f64
+    };
+    if n <= 2 * half + 1 {
+        return (0..n).map(edge).collect();
+    }
+    let scale = 1.0 / (2 * half + 1) as f64;
+    let mut out: Vec<f64> = (0..half).map(edge).collect();
+    out.extend(
+        prefix[2 * half + 1..]
+            .iter()
+            .zip(&prefix[..n - 2 * half])
+            .map(|(hi, lo)| (hi - lo) * scale),
+    );
+    out.extend((n - half..n).map(edge));
+    out
 }
-
-/// How many times [`calibrate`] does its two passes.
-const ROUNDS: usize = 2;
 
 /// How many times [`gains`] corrects its gains.
 pub const GAIN_PASSES: usize = 3;
@@ -447,13 +458,14 @@ fn rms([a, b]: [f64; 2]) -> f64 {
 }
 
 /// The signal `x` (samples at `rate`) held to the target mean squares `targets[b][i]` (Pa²)
-/// of `bands` (see the module docs), in two passes of [`gains`]:
+/// of `bands` (see the module docs), in two passes:
 ///
 /// 1. each band b (its FFT bins, analytic signal `z_b`) slowly, over `2 W_b`
-///    ([`band_half_width`]): its energy and its slow course are the target's;
-/// 2. the sum by one broadband gain G(t), fast (over τ_F), so that its A-weighted envelope
-///    `|Σ_b √w_b g_b z_b|²/2` (w_b the A weighting at the band's exact centre, as the history's
-///    levels) is `Σ_b w_b target_b(t)`: the file's L_pAF(t) is the history's.
+///    ([`band_half_width`], [`slow_gains`]): its energy and its slow course are the target's;
+/// 2. the bands wide enough ([`follows_the_level`]) by one broadband gain G(t), fast (over
+///    τ_F, [`gains`]), so that their A-weighted envelope `|Σ_b √w_b g_b z_b|²/2` (w_b the A
+///    weighting at the band's exact centre, as the history's levels) is `Σ_b w_b target_b(t)`:
+///    the file's L_pAF(t) is the history's where those bands carry it.
 ///
 /// Content outside the bands is removed.
 pub fn calibrate(
@@ -467,59 +479,49 @@ pub fn calibrate(
     let spectrum = Spectrum::of(x);
     let len = x.len();
     let samples = |seconds: f64| ((rate * seconds).round() as usize).max(1);
-    let mut level = vec![1.0; len];
-    let mut out = vec![0.0; len];
-    let mut spread = [[0.0; 2]; 2];
-    for _ in 0..ROUNDS {
-        let zero = || {
-            let c = vec![C64::new(0.0, 0.0); len];
-            (c.clone(), c, vec![0.0; len], [0.0; 2])
-        };
-        let per_thread = bands.len().div_ceil(rayon::current_num_threads()).max(1);
-        let (y, weighted, target_a, band_spread) = bands
-            .par_iter()
-            .zip(targets)
-            .with_min_len(per_thread)
-            .fold(zero, |(mut y, mut za, mut ta, spread), (band, target)| {
-                let z = spectrum.analytic(band_bins(band, spectrum.n, rate));
-                let fast = follows_the_level(band);
-                let envelope: Vec<f64> = z
-                    .iter()
-                    .zip(&level)
-                    .map(|(v, l)| 0.5 * if fast { l * l } else { 1.0 } * v.norm_sqr())
-                    .collect();
-                let g = slow_gains(&envelope, target, samples(band_half_width(band)));
+    let zero = || {
+        let c = vec![C64::new(0.0, 0.0); len];
+        (c.clone(), c, vec![0.0; len], [0.0; 2])
+    };
+    let per_thread = bands.len().div_ceil(rayon::current_num_threads()).max(1);
+    // y: the slow bands' sum as its real part, the fast bands' as its imaginary part (until
+    // the broadband gain); za: the fast bands' A-weighted analytic sum, ta its target.
+    let (y, za, ta, band_spread) = bands
+        .par_iter()
+        .zip(targets)
+        .with_min_len(per_thread)
+        .fold(zero, |(mut y, mut za, mut ta, spread), (band, target)| {
+            let z = spectrum.analytic(band_bins(band, spectrum.n, rate));
+            let envelope: Vec<f64> = z.iter().map(|v| 0.5 * v.norm_sqr()).collect();
+            let g = slow_gains(&envelope, target, samples(band_half_width(band)));
+            if follows_the_level(band) {
                 let w = 10f64.powf(a_weighting_db(band.exact_hz) / 10.0);
                 for i in 0..len {
-                    if fast {
-                        let v = level[i] * g[i] * z[i];
-                        // The fast bands' sum as the imaginary part of y until the last gain.
-                        y[i] += C64::new(0.0, v.re);
-                        za[i] += w.sqrt() * v;
-                        ta[i] += w * target[i];
-                    } else {
-                        y[i] += g[i] * z[i].re;
-                    }
+                    let v = g[i] * z[i];
+                    y[i].im += v.re;
+                    za[i] += w.sqrt() * v;
+                    ta[i] += w * target[i];
                 }
-                let s = gain_spread(&g, target);
-                (y, za, ta, [spread[0] + s[0], spread[1] + s[1]])
-            })
-            .reduce(zero, |mut a, b| {
+            } else {
                 for i in 0..len {
-                    a.0[i] += b.0[i];
-                    a.1[i] += b.1[i];
-                    a.2[i] += b.2[i];
+                    y[i].re += g[i] * z[i].re;
                 }
-                (a.0, a.1, a.2, [a.3[0] + b.3[0], a.3[1] + b.3[1]])
-            });
-        let envelope: Vec<f64> = weighted.iter().map(|v| 0.5 * v.norm_sqr()).collect();
-        let fast = gains(&envelope, &target_a, samples(LEVEL_HALF_WIDTH_S));
-        for (l, g) in level.iter_mut().zip(&fast) {
-            *l *= g;
-        }
-        out = y.iter().zip(&fast).map(|(v, g)| v.re + g * v.im).collect();
-        spread = [band_spread, gain_spread(&level, &target_a)];
-    }
+            }
+            let s = gain_spread(&g, target);
+            (y, za, ta, [spread[0] + s[0], spread[1] + s[1]])
+        })
+        .reduce(zero, |mut a, b| {
+            for i in 0..len {
+                a.0[i] += b.0[i];
+                a.1[i] += b.1[i];
+                a.2[i] += b.2[i];
+            }
+            (a.0, a.1, a.2, [a.3[0] + b.3[0], a.3[1] + b.3[1]])
+        });
+    let envelope: Vec<f64> = za.iter().map(|v| 0.5 * v.norm_sqr()).collect();
+    let level = gains(&envelope, &ta, samples(LEVEL_HALF_WIDTH_S));
+    let out = y.iter().zip(&level).map(|(v, g)| v.re + g * v.im).collect();
+    let spread = [band_spread, gain_spread(&level, &ta)];
     Ok((
         out,
         Calibration {
@@ -721,6 +723,20 @@ mod tests {
                 (ms / expected - 1.0).abs() < 0.02,
                 "{centre}: {ms} vs {expected}"
             );
+        }
+    }
+
+    #[test]
+    fn the_moving_average_is_the_mean_over_its_window() {
+        let x: Vec<f64> = (0..50).map(|i| ((i * 37) % 11) as f64).collect();
+        for w in [1, 2, 5, 9, 49, 120] {
+            let half = w / 2;
+            let got = moving_average(&x, w);
+            for (i, g) in got.iter().enumerate() {
+                let window = &x[i.saturating_sub(half)..(i + half + 1).min(x.len())];
+                let mean = window.iter().sum::<f64>() / window.len() as f64;
+                assert!((g - mean).abs() < 1e-12, "w = {w}, i = {i}: {g} vs {mean}");
+            }
         }
     }
 
