@@ -10,7 +10,6 @@ pub mod netcdf;
 pub mod output;
 pub mod progress;
 pub mod stdout;
-pub mod wav;
 
 pub use error::CliError;
 pub use flags::{Cli, Command};

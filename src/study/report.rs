@@ -206,6 +206,9 @@ pub enum ReportError {
     /// The noise levels could not be read.
     #[error("the report cannot read the noise levels: {0}")]
     Levels(super::table::ExportError),
+    /// A pass-by file could not be made.
+    #[error("the report's pass-by files: {0}")]
+    Audio(String),
     /// A file could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {
@@ -247,13 +250,17 @@ pub fn write(
     md.push_str(&overall_levels(c, &sweeps));
     md.push_str(&findings_section(c, &sweeps[1]));
     md.push_str(&passby_section(c, graph, store, &sweeps[0]));
+    let listening = super::noise::listening::listening(study, graph, store, dir)
+        .map_err(|e| ReportError::Audio(e.to_string()))?;
+    md.push_str(&listening.markdown);
+    files.extend(listening.files);
     md.push_str(&cnossos_section(study, graph, store));
     md.push_str(&super::differences::section(study, graph, store, variants));
     let (fig_md, fig_html) = figure_sections(graph, &files);
     md.push_str(&fig_md);
     md.push_str(&unusual_values(study));
     md.push_str(&artifacts(c, graph, store));
-    let html = html_page(c, &md, &fig_html);
+    let html = html_page(c, &md, &listening.html, &fig_html);
     let index = dir.join("index.html");
     let summary = dir.join("report.md");
     for (p, text) in [(&index, &html), (&summary, &md)] {
@@ -609,7 +616,7 @@ fn artifacts(c: &StudyConfig, graph: &Graph, store: &Store) -> String {
 }
 
 /// The HTML page: the Markdown's tables re-rendered simply, figures inline.
-fn html_page(c: &StudyConfig, md: &str, fig_html: &str) -> String {
+fn html_page(c: &StudyConfig, md: &str, audio_html: &str, fig_html: &str) -> String {
     let mut html = String::new();
     let _ = write!(
         html,
@@ -617,6 +624,10 @@ fn html_page(c: &StudyConfig, md: &str, fig_html: &str) -> String {
         html_escape(&c.study.name)
     );
     html.push_str(&markdown_to_html(&md_without_figures(md)));
+    if !audio_html.is_empty() {
+        html.push_str("<h2>Listening: L_pAF(t) and the pass-by</h2>");
+        html.push_str(audio_html);
+    }
     html.push_str("<h2>Figures</h2>");
     html.push_str(fig_html);
     html.push_str("</body></html>\n");

@@ -6,12 +6,14 @@ use crate::cli::flags::Cli;
 use crate::cli::flags::{ExportArgs, ExportFormat};
 use crate::cli::output;
 use crate::cli::stdout::write_error;
-use crate::cli::wav::{write_wav, WavError, WavOptions};
 use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::export::{self, ExportError, ExportOptions};
 use crate::study::loaded::LoadedStudy;
-use crate::study::noise::audio::{passby_audio, AudioRequest, AudioSource, PassbyAudio};
+use crate::study::noise::audio::{
+    write_passby, AudioRequest, AudioSource, PassbyFileError, WavFormat,
+};
+use crate::study::noise::wav::WavError;
 use crate::study::table::SpeedSelection;
 
 /// A public table, the wheelset's mesh, or (with `--array`) one raw array of a node.
@@ -109,50 +111,17 @@ fn audio(s: &LoadedStudy, g: &Graph, store: &Store, a: &ExportArgs) -> Result<()
         seed: a.seed.unwrap_or(s.config.roughness.seed),
         calibrate: !a.raw,
     };
-    let audio = passby_audio(s, g, store, &req).map_err(usage_or_failed)?;
-    let comment = audio_comment(&req, &audio, full_scale_pa);
-    let title = format!(
-        "rnpipe pass-by, {} km/h, receiver {}, {}",
-        req.speed_kmh,
-        req.receiver,
-        req.source.name()
-    );
-    let options = WavOptions {
-        rate,
+    let format = WavFormat {
         bits,
         full_scale_pa,
-        title: &title,
-        comment: &comment,
     };
-    write_wav(path, &audio.pressure, &options).map_err(|e| match e {
-        WavError::Clips { .. } => input(e),
-        other => failed(format!("{}: {other}", path.display())),
+    let (_, comment) = write_passby(s, g, store, &req, format, path).map_err(|e| match e {
+        PassbyFileError::Export(e) => usage_or_failed(e),
+        PassbyFileError::Wav(e @ WavError::Clips { .. }) => input(e),
+        PassbyFileError::Wav(e) => failed(format!("{}: {e}", path.display())),
     })?;
     eprintln!("wrote {}: {comment}", path.display());
     Ok(())
-}
-
-/// The file's comment: what it holds, its time origin and its calibration.
-fn audio_comment(req: &AudioRequest, audio: &PassbyAudio, full_scale_pa: f64) -> String {
-    let peak = audio.pressure.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    format!(
-        "{} s of noise.history@{}kmh/{} ({}), seed {}; the first sample at t = {:.3} s, the \
-         train's front passes at t = 0 and its end at Tp = {:.3} s; 0 dBFS = {} Pa (a sample of \
-         1.0 is {} Pa), peak {:.1} dBFS; gains to the history's levels {:.2} dB rms by band (slow), \
-         {:.2} dB rms broadband (F)",
-        audio.samples.len as f64 / audio.samples.rate,
-        req.speed_kmh,
-        req.receiver,
-        req.source.name(),
-        req.seed,
-        audio.samples.start,
-        audio.passing_time_s,
-        full_scale_pa,
-        full_scale_pa,
-        20.0 * (peak / full_scale_pa).max(1e-12).log10(),
-        audio.calibration.band_gain_db,
-        audio.calibration.level_gain_db,
-    )
 }
 
 /// A wrong request exits 2, anything else 1.

@@ -14,6 +14,7 @@ use crate::study::noise::history::{
     front, motion, wheel_geometry, wheel_sides, wheel_sources, HistoryParams, SetForces,
 };
 use crate::study::noise::nodes::WheelPower;
+use crate::study::noise::wav::{write_wav, WavError, WavOptions};
 use crate::study::receivers::{part_id, ReceiverPoint};
 use crate::study::table::{artifact, st, usage_error, ExportError};
 use rayon::prelude::*;
@@ -24,6 +25,7 @@ use rnpipe_noise::audio::{
 use rnpipe_noise::history::TimeAxis;
 use rnpipe_noise::tables::{BandHistories, Source};
 use rnpipe_numerics::bands::Band;
+use std::path::Path;
 
 /// Which sources are heard.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -280,4 +282,103 @@ fn wheels(
         }
     }
     Ok(out)
+}
+
+/// How a pass-by file is written.
+#[derive(Clone, Copy, Debug)]
+pub struct WavFormat {
+    /// 32 (float) or 24 (PCM).
+    pub bits: u16,
+    /// The pressure of a sample of 1.0 (Pa): "0 dBFS = X Pa".
+    pub full_scale_pa: f64,
+}
+
+/// Why a pass-by file was not written.
+#[derive(Debug, thiserror::Error)]
+pub enum PassbyFileError {
+    /// The synthesis' inputs or request.
+    #[error("{0}")]
+    Export(#[from] ExportError),
+    /// The file.
+    #[error("{0}")]
+    Wav(#[from] WavError),
+}
+
+/// What a file of `req` is made from: the artifacts (with their keys) and the request, written
+/// in the file (INFO/ISBJ) so that a report can tell its own file from a stale one.
+pub fn identity(graph: &Graph, req: &AudioRequest, format: WavFormat) -> String {
+    let history = part_id(&PerSpeed::History.at(req.speed_kmh), &req.receiver);
+    let mut nodes = vec![history];
+    if req.source.parts().contains(&Source::Wheel) {
+        nodes.push(PerSpeed::Forces.at(req.speed_kmh));
+        nodes.push(PerSpeed::WheelPower.at(req.speed_kmh));
+    }
+    let keys: Vec<String> = nodes
+        .iter()
+        .map(|n| format!("{n} {}", graph.key(n).unwrap_or("-")))
+        .collect();
+    format!(
+        "rnpipe noise.audio from {}; source {}, seed {}, {} Hz, {} bits, 0 dBFS = {} Pa{}",
+        keys.join(", "),
+        req.source.name(),
+        req.seed,
+        req.rate,
+        format.bits,
+        format.full_scale_pa,
+        if req.calibrate { "" } else { ", raw" }
+    )
+}
+
+/// The file's comment: what it holds, its time origin and its calibration.
+fn comment(req: &AudioRequest, audio: &PassbyAudio, full_scale_pa: f64) -> String {
+    let peak = audio.pressure.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    format!(
+        "{:.3} s of noise.history@{}kmh/{} ({}), seed {}; the first sample at t = {:.3} s, the \
+         train's front passes at t = 0 and its end at Tp = {:.3} s; 0 dBFS = {} Pa (a sample of \
+         1.0 is {} Pa), peak {:.1} dBFS; gains to the history's levels {:.2} dB rms by band \
+         (slow), {:.2} dB rms broadband (F)",
+        audio.samples.len as f64 / audio.samples.rate,
+        req.speed_kmh,
+        req.receiver,
+        req.source.name(),
+        req.seed,
+        audio.samples.start,
+        audio.passing_time_s,
+        full_scale_pa,
+        full_scale_pa,
+        20.0 * (peak / full_scale_pa).max(1e-12).log10(),
+        audio.calibration.band_gain_db,
+        audio.calibration.level_gain_db,
+    )
+}
+
+/// Synthesise `req` and write it to `path` as a WAV file (atomically): the pass-by and the
+/// file's comment.
+pub fn write_passby(
+    study: &LoadedStudy,
+    graph: &Graph,
+    store: &Store,
+    req: &AudioRequest,
+    format: WavFormat,
+    path: &Path,
+) -> Result<(PassbyAudio, String), PassbyFileError> {
+    let audio = passby_audio(study, graph, store, req)?;
+    let comment = comment(req, &audio, format.full_scale_pa);
+    let title = format!(
+        "rnpipe pass-by, {} km/h, receiver {}, {}",
+        req.speed_kmh,
+        req.receiver,
+        req.source.name()
+    );
+    let subject = identity(graph, req, format);
+    let options = WavOptions {
+        rate: req.rate.round() as u32,
+        bits: format.bits,
+        full_scale_pa: format.full_scale_pa,
+        title: &title,
+        subject: &subject,
+        comment: &comment,
+    };
+    write_wav(path, &audio.pressure, &options)?;
+    Ok((audio, comment))
 }

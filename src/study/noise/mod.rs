@@ -16,9 +16,11 @@ pub mod figures;
 pub mod fit;
 pub mod graph;
 pub mod history;
+pub mod listening;
 pub mod nodes;
 pub mod power;
 pub mod ranking;
+pub mod wav;
 pub mod wheel_transfer;
 
 use crate::study::stage::{col, dim, shared, Layout, PublicTable, StageEntry};

@@ -1,6 +1,7 @@
 //! The pass-by's WAV file: mono, 32-bit IEEE float or 24-bit PCM, written by `hound`, with a
-//! `LIST`/`INFO` chunk after the samples (title, software, and the calibration
-//! "0 dBFS = X Pa" as the comment) that players and `soundfile`/`audioread` show or skip.
+//! `LIST`/`INFO` chunk after the samples (title, software, what it was made from as the
+//! subject, and the calibration "0 dBFS = X Pa" as the comment) that players and
+//! `soundfile`/`audioread` show or skip.
 
 use std::io::Cursor;
 use std::path::Path;
@@ -15,6 +16,8 @@ pub struct WavOptions<'a> {
     pub full_scale_pa: f64,
     /// INFO/INAM.
     pub title: &'a str,
+    /// INFO/ISBJ: what the samples were made from (artifact keys, seed, rate).
+    pub subject: &'a str,
     /// INFO/ICMT.
     pub comment: &'a str,
 }
@@ -76,6 +79,7 @@ pub fn wav_bytes(pressure: &[f64], o: &WavOptions<'_>) -> Result<Vec<u8>, WavErr
     bytes.extend(info_chunk(&[
         (*b"INAM", o.title),
         (*b"ISFT", concat!("rnpipe ", env!("CARGO_PKG_VERSION"))),
+        (*b"ISBJ", o.subject),
         (*b"ICMT", o.comment),
     ]));
     let riff = (bytes.len() - 8) as u32;
@@ -102,6 +106,16 @@ fn info_chunk(fields: &[([u8; 4], &str)]) -> Vec<u8> {
     chunk
 }
 
+/// Whether the file at `path` is a WAV made from `subject` (its INFO/ISBJ text).
+pub fn made_from(path: &Path, subject: &str) -> bool {
+    let Ok(bytes) = std::fs::read(path) else {
+        return false;
+    };
+    let mut text = subject.as_bytes().to_vec();
+    text.push(0);
+    bytes.starts_with(b"RIFF") && bytes.windows(text.len()).any(|w| w == text.as_slice())
+}
+
 /// Write the file atomically.
 pub fn write_wav(path: &Path, pressure: &[f64], o: &WavOptions<'_>) -> Result<(), WavError> {
     let bytes = wav_bytes(pressure, o)?;
@@ -118,6 +132,7 @@ mod tests {
             bits,
             full_scale_pa: 2.0,
             title: "t",
+            subject: "made from nothing",
             comment: "0 dBFS = 2 Pa",
         }
     }
@@ -131,6 +146,11 @@ mod tests {
             assert_eq!(riff + 8, bytes.len());
             let text = String::from_utf8_lossy(&bytes);
             assert!(text.contains("0 dBFS = 2 Pa"));
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("p.wav");
+            std::fs::write(&path, &bytes).unwrap();
+            assert!(made_from(&path, "made from nothing"));
+            assert!(!made_from(&path, "made from"));
             let mut r = hound::WavReader::new(Cursor::new(bytes)).unwrap();
             let spec = r.spec();
             assert_eq!(
