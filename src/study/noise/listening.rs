@@ -7,6 +7,7 @@
 //! request (its INFO/ISBJ) is kept.
 
 use super::audio::{identity, write_passby, AudioRequest, AudioSource, PassbyFileError, WavFormat};
+use super::export::receiver_history;
 use super::wav::{made_from, WavError};
 use crate::runner::Graph;
 use crate::store::Store;
@@ -83,10 +84,12 @@ pub fn listening(
                 calibrate: true,
             };
             write_or_keep(study, graph, store, &req, &path)?;
-            let _ = writeln!(rows, "| {} | {v} | `{name}` |", r.name);
+            let start = receiver_history(graph, store, *v, &r.name, 0)?.axis.start;
+            let _ = writeln!(rows, "| {} | {v} | `{name}` | {start:.2} |", r.name);
             let _ = write!(
                 players,
-                "<p>{v} km/h: <audio controls preload=\"none\" src=\"{name}\"></audio></p>"
+                "<p>{v} km/h: <audio controls preload=\"none\" src=\"{name}\"></audio> \
+                 (its start is t = {start:.2} s)</p>"
             );
             out.files.push(path);
         }
@@ -109,8 +112,9 @@ pub fn listening(
              Pa; played back at a gain that makes 1.0 {FULL_SCALE_PA} Pa it gives the \
              predicted levels): the wheels as moving sources with their Doppler shift and \
              ground image, the track as band noise, held to the history's band energies and \
-             L_pAF(t). t = 0 s in the file is the start of the history's window.\n\n\
-             | receiver | speed (km/h) | file |\n|---|---|---|\n{rows}"
+             L_pAF(t). Each file starts where the history's window does (t = 0: the front \
+             passes the receiver).\n\n\
+             | receiver | speed (km/h) | file | starts at t (s) |\n|---|---|---|---|\n{rows}"
         );
     }
     Ok(out)
