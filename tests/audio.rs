@@ -35,6 +35,22 @@ fn rnpipe(store: &Path, args: &[&str]) -> std::process::Output {
         .expect("rnpipe runs")
 }
 
+/// `export noise.audio` of the receiver to `path` with `extra` options, which must succeed.
+fn export_audio(store: &Path, path: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "export",
+        "noise.audio",
+        "--receiver",
+        RECEIVER,
+        "-o",
+        path.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    let o = rnpipe(store, &args);
+    ok(&o);
+    o
+}
+
 /// A CSV export's rows (after its `#` comment and header).
 fn rows(csv: &str) -> Vec<Vec<f64>> {
     csv.lines()
@@ -99,17 +115,12 @@ fn the_passby_file_has_the_histories_levels_and_band_energies() {
     let node = format!("noise.history@350kmh/{RECEIVER}");
     ok(&rnpipe(&store, &["build", "--no-plots", "--only", &node]));
     let wav = dir.path().join("passby.wav");
-    let wav = wav.to_str().unwrap();
-    let o = rnpipe(
-        &store,
-        &["export", "noise.audio", "--receiver", RECEIVER, "-o", wav],
-    );
-    ok(&o);
+    let o = export_audio(&store, &wav, &[]);
     let said = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(said.contains("0 dBFS = 20 Pa"), "{said}");
-    let bytes = std::fs::read(wav).unwrap();
+    let bytes = std::fs::read(&wav).unwrap();
     assert!(String::from_utf8_lossy(&bytes).contains("0 dBFS = 20 Pa"));
-    let (p, rate) = pressure(Path::new(wav));
+    let (p, rate) = pressure(&wav);
     assert_eq!(rate, 48_000.0);
     let history = rows(&ok(&rnpipe(
         &store,
@@ -196,32 +207,10 @@ fn the_passby_file_has_the_histories_levels_and_band_energies() {
 
     // The same seed: the same bytes; another: other bytes, the same levels.
     let again = dir.path().join("again.wav");
-    ok(&rnpipe(
-        &store,
-        &[
-            "export",
-            "noise.audio",
-            "--receiver",
-            RECEIVER,
-            "-o",
-            again.to_str().unwrap(),
-        ],
-    ));
+    export_audio(&store, &again, &[]);
     assert_eq!(std::fs::read(&again).unwrap(), bytes);
     let other = dir.path().join("other.wav");
-    ok(&rnpipe(
-        &store,
-        &[
-            "export",
-            "noise.audio",
-            "--receiver",
-            RECEIVER,
-            "--seed",
-            "2",
-            "-o",
-            other.to_str().unwrap(),
-        ],
-    ));
+    export_audio(&store, &other, &["--seed", "2"]);
     let (q, _) = pressure(&other);
     assert_ne!(q, p);
     let level_2 = fast_a_level(&q, rate);
@@ -232,19 +221,7 @@ fn the_passby_file_has_the_histories_levels_and_band_energies() {
 
     // 24-bit PCM: the same pressure to its quantisation.
     let pcm = dir.path().join("pcm.wav");
-    ok(&rnpipe(
-        &store,
-        &[
-            "export",
-            "noise.audio",
-            "--receiver",
-            RECEIVER,
-            "--bits",
-            "24",
-            "-o",
-            pcm.to_str().unwrap(),
-        ],
-    ));
+    export_audio(&store, &pcm, &["--bits", "24"]);
     let mut r = hound::WavReader::open(&pcm).unwrap();
     assert_eq!(r.spec().bits_per_sample, 24);
     let full = FULL_SCALE_PA / 8_388_607.0;

@@ -10,6 +10,7 @@ use crate::runner::Graph;
 use crate::store::Store;
 use crate::study::ids::PerSpeed;
 use crate::study::loaded::LoadedStudy;
+use crate::study::noise::export::study_receiver;
 use crate::study::noise::history::{
     front, motion, wheel_geometry, wheel_sides, wheel_sources, HistoryParams, SetForces,
 };
@@ -161,19 +162,7 @@ pub fn passby_audio(
             &format!("the pass-by is heard at the study speeds: {speeds:?}"),
         )));
     }
-    let names: Vec<&str> = study
-        .config
-        .receivers
-        .iter()
-        .map(|r| r.name.as_str())
-        .collect();
-    if !names.contains(&req.receiver.as_str()) {
-        return Err(ExportError::Usage(usage_error(
-            "--receiver",
-            &req.receiver,
-            &format!("the study's receivers are {}", names.join(", ")),
-        )));
-    }
+    study_receiver(study, Some(&req.receiver))?;
     let id = part_id(&PerSpeed::History.at(req.speed_kmh), &req.receiver);
     let node = graph
         .node(&id)

@@ -206,6 +206,30 @@ fn noise_rows(
     }
 }
 
+/// The receiver asked for by name (`--receiver`; default the study's first), which must be one
+/// of the study's.
+pub(crate) fn study_receiver<'a>(
+    study: &'a LoadedStudy,
+    asked: Option<&'a str>,
+) -> Result<&'a str, ExportError> {
+    let names: Vec<&str> = study
+        .config
+        .receivers
+        .iter()
+        .map(|r| r.name.as_str())
+        .collect();
+    let receiver = asked.unwrap_or(names[0]);
+    if names.contains(&receiver) {
+        Ok(receiver)
+    } else {
+        Err(ExportError::Usage(usage_error(
+            "--receiver",
+            receiver,
+            &format!("the study's receivers are {}", names.join(", ")),
+        )))
+    }
+}
+
 /// The history of one speed and receiver (`noise.history@v/<receiver>`) for pass-by set `set`.
 pub fn receiver_history(
     graph: &Graph,
@@ -260,20 +284,7 @@ pub(crate) fn history_table(
 ) -> Result<Table, ExportError> {
     let set = passby_set(study, opts)?;
     let v = study_speed(study, opts, "the histories are")?;
-    let names: Vec<&str> = study
-        .config
-        .receivers
-        .iter()
-        .map(|r| r.name.as_str())
-        .collect();
-    let receiver = opts.receiver.as_deref().unwrap_or(names[0]);
-    if !names.contains(&receiver) {
-        return Err(ExportError::Usage(usage_error(
-            "--receiver",
-            receiver,
-            &format!("the study's receivers are {}", names.join(", ")),
-        )));
-    }
+    let receiver = study_receiver(study, opts.receiver.as_deref())?;
     let h = receiver_history(graph, store, v, receiver, set)?;
     let times = h.axis.times();
     let cols = |c: &[&str]| c.iter().map(|s| s.to_string()).collect::<Vec<_>>();
