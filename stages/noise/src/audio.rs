@@ -21,11 +21,14 @@
 //!
 //! **Expected levels ([`calibrate`]).** A random-phase signal's short-time level scatters about
 //! its expectation (for a band of width B heard through the F weighting, by about
-//! `4.34/√(2Bτ_F)` dB). The sum is therefore split into its bands (the FFT bins inside each
-//! band), each band's Hilbert envelope is smoothed over `W_b = 2 max(1/B_b, τ_F/4)` and the
-//! band scaled to the history's `⟨p_b²⟩(t)` ([`band_gains`]): the signal keeps its waveform
-//! (pitch, Doppler sweep, noise texture) on time scales below W_b and follows the predicted
-//! levels above it. Content outside the study's bands is removed.
+//! `4.34/√(2Bτ_F)` dB), and the history is the expectation. The sum is therefore split into
+//! its bands (the FFT bins inside each band) and held to the history in two passes: each band
+//! slowly, by the ratio of its smoothed target to its smoothed Hilbert envelope
+//! ([`slow_gains`], over `max(8/B_b, τ_F/4)`), which fixes its energy without spreading it into
+//! its neighbours; then the bands from 315 Hz up by one fast broadband gain ([`gains`], over
+//! τ_F) that brings their A-weighted envelope to the history's. The signal keeps its waveform
+//! (pitch, Doppler sweep, noise texture) on shorter time scales. Content outside the study's
+//! bands is removed.
 
 use crate::history::{Motion, Retarded, TimeAxis, WheelGeometry, TAU_FAST_S};
 use crate::weighting::a_weighting_db;
