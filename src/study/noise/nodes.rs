@@ -552,13 +552,48 @@ pub(crate) fn interp(fs: &[f64], v: &[f64], f: f64) -> f64 {
 
 /// `track.noise_transfer` as `noise@v` reads it: per table frequency (node) its band, Gauss
 /// weight and β samples, and H's rail and slab parts `[loading][receiver][node, β]`.
+/// How a transfer table (`track.noise_transfer`, `track.power_transfer`) samples its load
+/// frequencies: node i's β samples are `offsets[i]..offsets[i + 1]` of a row.
+pub(crate) struct SampleGrid {
+    pub(crate) frequency_hz: Vec<f64>,
+    pub(crate) band: Vec<usize>,
+    pub(crate) weight_hz: Vec<f64>,
+    pub(crate) offsets: Vec<usize>,
+}
+
+impl SampleGrid {
+    /// Read the grid of `node`'s table, checked against the parameters it was built with.
+    pub(crate) fn read(pl: &Payload, tp: &TransferParams, node: &str) -> Result<Self, StageError> {
+        let (_, frequency_hz) = pl.f64s("frequency_hz").map_err(StageError::invalid)?;
+        let (_, band) = pl.f64s("band").map_err(StageError::invalid)?;
+        let (_, weight_hz) = pl.f64s("weight_hz").map_err(StageError::invalid)?;
+        let (_, counts) = pl.f64s("beta_count").map_err(StageError::invalid)?;
+        let mut offsets = vec![0usize];
+        for (f, n) in frequency_hz.iter().zip(&counts) {
+            if tp.grid(*f).len != *n as usize {
+                return Err(StageError::invalid(format!(
+                    "{node}: β grid differs from the parameters'"
+                )));
+            }
+            offsets.push(offsets.last().unwrap() + *n as usize);
+        }
+        Ok(SampleGrid {
+            frequency_hz,
+            band: band.iter().map(|b| *b as usize).collect(),
+            weight_hz,
+            offsets,
+        })
+    }
+
+    /// The samples of a row.
+    pub(crate) fn total(&self) -> usize {
+        *self.offsets.last().unwrap()
+    }
+}
+
 struct TransferTable {
     receivers: Vec<ReceiverPoint>,
-    frequency_hz: Vec<f64>,
-    band: Vec<usize>,
-    weight_hz: Vec<f64>,
-    /// Node i's samples are `offsets[i]..offsets[i + 1]` of a receiver's row.
-    offsets: Vec<usize>,
+    grid: SampleGrid,
     h_rail: Vec<C64>,
     h_slab: Vec<C64>,
 }
@@ -568,36 +603,17 @@ impl TransferTable {
     fn read(a: &Artifact, tp: &TransferParams) -> Result<Self, StageError> {
         let pl = &a.payload;
         let receivers: Vec<ReceiverPoint> = pl.bincode("receivers").map_err(StageError::invalid)?;
-        let (_, frequency_hz) = pl.f64s("frequency_hz").map_err(StageError::invalid)?;
-        let (_, band) = pl.f64s("band").map_err(StageError::invalid)?;
-        let (_, weight_hz) = pl.f64s("weight_hz").map_err(StageError::invalid)?;
-        let (_, counts) = pl.f64s("beta_count").map_err(StageError::invalid)?;
+        let grid = SampleGrid::read(pl, tp, "track.noise_transfer")?;
         let (shape, h_rail) = pl.c128s("h_rail").map_err(StageError::invalid)?;
         let (_, h_slab) = pl.c128s("h_slab").map_err(StageError::invalid)?;
-        let mut offsets = vec![0usize];
-        for n in &counts {
-            offsets.push(offsets.last().unwrap() + *n as usize);
-        }
-        if *offsets.last().unwrap() != shape[2] || shape[1] != receivers.len() {
+        if grid.total() != shape[2] || shape[1] != receivers.len() {
             return Err(StageError::invalid(
                 "track.noise_transfer: inconsistent table",
             ));
         }
-        if frequency_hz
-            .iter()
-            .zip(&counts)
-            .any(|(f, n)| tp.grid(*f).len != *n as usize)
-        {
-            return Err(StageError::invalid(
-                "track.noise_transfer: β grid differs from the parameters'",
-            ));
-        }
         Ok(TransferTable {
             receivers,
-            frequency_hz,
-            band: band.iter().map(|b| *b as usize).collect(),
-            weight_hz,
-            offsets,
+            grid,
             h_rail,
             h_slab,
         })
@@ -605,8 +621,9 @@ impl TransferTable {
 
     /// Node i's samples of H's rail and slab parts for a loading and a receiver.
     fn samples(&self, loading: usize, receiver: usize, i: usize) -> (&[C64], &[C64]) {
-        let row = (loading * self.receivers.len() + receiver) * self.offsets.last().unwrap();
-        let (a, b) = (row + self.offsets[i], row + self.offsets[i + 1]);
+        let offsets = &self.grid.offsets;
+        let row = (loading * self.receivers.len() + receiver) * self.grid.total();
+        let (a, b) = (row + offsets[i], row + offsets[i + 1]);
         (&self.h_rail[a..b], &self.h_slab[a..b])
     }
 }
@@ -737,7 +754,7 @@ impl TypedStage for NoiseStage {
         let bands = p.transfer.bands();
         let src = Sources::read(ctx)?;
         let table = TransferTable::read(ctx.input_of(NOISE_TRANSFER)?, &p.transfer)?;
-        let nodes = table.frequency_hz.len();
+        let nodes = table.grid.frequency_hz.len();
         ctx.progress.set_total((nodes + bands.len() + 1) as u64);
         let mut energy = BandEnergies::zeros(table.receivers.len(), bands.len());
         let transfers = wheel_transfers(ctx, &p, &src, &table.receivers, bands.len())?;
@@ -769,10 +786,10 @@ fn track_dynamic(
 ) {
     let nr = table.receivers.len();
     // rows[node][set][loading][receiver] = [rail, slab, track].
-    let rows: Vec<[[Vec<[f64; 3]>; 2]; 2]> = (0..table.frequency_hz.len())
+    let rows: Vec<[[Vec<[f64; 3]>; 2]; 2]> = (0..table.grid.frequency_hz.len())
         .into_par_iter()
         .map(|i| {
-            let f = table.frequency_hz[i];
+            let f = table.grid.frequency_hz[i];
             let grid = p.transfer.grid(f);
             let out = std::array::from_fn(|s| {
                 std::array::from_fn(|li| {
@@ -783,7 +800,7 @@ fn track_dynamic(
                                 &src.comb[s][li],
                                 p.speed_m_per_s,
                                 f,
-                                table.weight_hz[i],
+                                table.grid.weight_hz[i],
                                 grid,
                                 h_rail,
                                 h_slab,
@@ -797,7 +814,7 @@ fn track_dynamic(
         })
         .collect();
     for (i, row) in rows.iter().enumerate() {
-        let b = table.band[i];
+        let b = table.grid.band[i];
         for (s, by_loading) in row.iter().enumerate() {
             for (li, by_receiver) in by_loading.iter().enumerate() {
                 for (r, parts) in by_receiver.iter().enumerate() {

@@ -15,6 +15,7 @@ use super::nodes::{combs, gram, slab_parts, system, TransferParams};
 use crate::runner::{Ctx, StageError, TypedStage};
 use crate::store::{Artifact, Payload};
 use crate::study::ids::PerSpeed;
+use crate::study::noise::nodes::SampleGrid;
 use crate::study::track_radiation::nodes::POWER_GRAM;
 use rayon::prelude::*;
 use rnpipe_noise::passby::static_breaks;
@@ -31,50 +32,29 @@ pub const PARTS: [&str; 3] = ["rail", "slab", "track"];
 
 /// `track.power_transfer` as `track.power@v` reads it.
 struct PowerTable {
-    frequency_hz: Vec<f64>,
-    band: Vec<usize>,
-    weight_hz: Vec<f64>,
-    offsets: Vec<usize>,
+    grid: SampleGrid,
     power: Vec<f64>,
 }
 
 impl PowerTable {
     fn read(a: &Artifact, tp: &TransferParams) -> Result<Self, StageError> {
         let pl = &a.payload;
-        let (_, frequency_hz) = pl.f64s("frequency_hz").map_err(StageError::invalid)?;
-        let (_, band) = pl.f64s("band").map_err(StageError::invalid)?;
-        let (_, weight_hz) = pl.f64s("weight_hz").map_err(StageError::invalid)?;
-        let (_, counts) = pl.f64s("beta_count").map_err(StageError::invalid)?;
+        let grid = SampleGrid::read(pl, tp, "track.power_transfer")?;
         let (shape, power) = pl.f64s("power").map_err(StageError::invalid)?;
-        let mut offsets = vec![0usize];
-        for (f, n) in frequency_hz.iter().zip(&counts) {
-            if tp.grid(*f).len != *n as usize {
-                return Err(StageError::invalid(
-                    "track.power_transfer: β grid differs from the parameters'",
-                ));
-            }
-            offsets.push(offsets.last().unwrap() + *n as usize);
-        }
-        if shape != [2, 3, *offsets.last().unwrap()] {
+        if shape != [2, 3, grid.total()] {
             return Err(StageError::invalid(format!(
                 "track.power_transfer: power of shape {shape:?}"
             )));
         }
-        Ok(PowerTable {
-            frequency_hz,
-            band: band.iter().map(|b| *b as usize).collect(),
-            weight_hz,
-            offsets,
-            power,
-        })
+        Ok(PowerTable { grid, power })
     }
 
     /// Node i's samples for a loading, as [`PowerParts`].
     fn samples(&self, loading: usize, i: usize) -> Vec<PowerParts> {
-        let total = *self.offsets.last().unwrap();
+        let (total, offsets) = (self.grid.total(), &self.grid.offsets);
         let at = |part: usize| {
             let row = (loading * 3 + part) * total;
-            &self.power[row + self.offsets[i]..row + self.offsets[i + 1]]
+            &self.power[row + offsets[i]..row + offsets[i + 1]]
         };
         let (r, s, t) = (at(0), at(1), at(2));
         (0..r.len())
@@ -125,14 +105,14 @@ impl TypedStage for TrackPowerStage {
         let (_, comb, wheelsets) = combs(forces)?;
         let table = PowerTable::read(ctx.input(POWER_TRANSFER)?, tp)?;
         ctx.progress
-            .set_total((table.frequency_hz.len() + nb) as u64);
+            .set_total((table.grid.frequency_hz.len() + nb) as u64);
         // power[set][loading][part][band] (W): c times the energy per unit length.
         let mut power = vec![0.0; 2 * 2 * 3 * nb];
         let idx = |s: usize, li: usize, q: usize, b: usize| ((s * 2 + li) * 3 + q) * nb + b;
-        let rows: Vec<[[[f64; 3]; 2]; 2]> = (0..table.frequency_hz.len())
+        let rows: Vec<[[[f64; 3]; 2]; 2]> = (0..table.grid.frequency_hz.len())
             .into_par_iter()
             .map(|i| {
-                let f = table.frequency_hz[i];
+                let f = table.grid.frequency_hz[i];
                 let grid = tp.grid(f);
                 let out = std::array::from_fn(|s| {
                     std::array::from_fn(|li| {
@@ -140,7 +120,7 @@ impl TypedStage for TrackPowerStage {
                             &comb[s][li],
                             c,
                             f,
-                            table.weight_hz[i],
+                            table.grid.weight_hz[i],
                             grid,
                             &table.samples(li, i),
                         )
@@ -154,7 +134,7 @@ impl TypedStage for TrackPowerStage {
             for (s, by_loading) in row.iter().enumerate() {
                 for (li, parts) in by_loading.iter().enumerate() {
                     for (q, e) in parts.iter().enumerate() {
-                        power[idx(s, li, q, table.band[i])] += c * e;
+                        power[idx(s, li, q, table.grid.band[i])] += c * e;
                     }
                 }
             }
